@@ -1,0 +1,101 @@
+#pragma once
+// Walls (eq 28 and section 2.3): infinite planes and finite convex polygons, with their own
+// material and a prescribed translational motion. A wall acts on a particle like a partner of
+// infinite radius and mass (R_ij = R_i, m_ij = m_i); its velocity enters the contact's relative
+// velocity. Each wall accumulates the force and torque that the particles exert on it every
+// force evaluation (the keel reaction of eqs 45-46 is read from these).
+//
+// Choices where the paper is silent:
+//  - an infinite plane is one-sided: its normal points into the domain and a particle whose
+//    centre has crossed it (signed distance < 0) is still pushed back along the normal. A thin
+//    plane that let particles through would lose them at the first fast impact.
+//  - a finite polygon is two-sided and has no thickness; contact is with its face, an edge or a
+//    corner, whichever holds the point closest to the sphere's centre, and the normal runs from
+//    that point to the centre.
+//  - the torque is taken about the wall's reference point (the plane's point, the polygon's
+//    vertex centroid) at its current position.
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "demmat/core/vec3.hpp"
+
+namespace demmat {
+
+// Translation at a constant velocity between start and stop times, at rest outside. Several
+// such pieces (stages) can be chained later without changing the contact code.
+struct WallMotion {
+    Vec3 velocity;
+    double start = -std::numeric_limits<double>::infinity();
+    double stop = std::numeric_limits<double>::infinity();
+
+    Vec3 velocity_at(double t) const { return (t >= start && t < stop) ? velocity : Vec3{}; }
+    // Displacement from time 0 to time t.
+    Vec3 displacement(double t) const;
+};
+
+enum class WallShape { plane, polygon };
+
+struct WallDef {
+    std::string name;
+    WallShape shape = WallShape::plane;
+    Vec3 point;                  // plane: a point on it
+    Vec3 normal;                 // plane: (A, B, C) of eq 28, need not be unit, points into the domain
+    std::vector<Vec3> vertices;  // polygon: planar, convex, in order (either orientation)
+    int material = 0;
+    WallMotion motion;
+
+    // Plane A x + B y + C z + D = 0 (eq 28), normal (A, B, C) towards the domain.
+    static WallDef plane(double a, double b, double c, double d, int material = 0);
+    static WallDef plane_through(const Vec3& point, const Vec3& normal, int material = 0);
+    // Rectangle centred at `centre` with half-edge vectors u and v (perpendicular).
+    static WallDef rectangle(const Vec3& centre, const Vec3& u, const Vec3& v, int material = 0);
+    static WallDef polygon(std::vector<Vec3> vertices, int material = 0);
+};
+
+// Validates a definition; returns an empty string when usable, else what is wrong.
+std::string validate(const WallDef& def);
+
+// The point of a wall nearest a sphere centre, as contact geometry needs it.
+struct WallProximity {
+    Vec3 normal;      // unit, from the wall towards the centre (n_ij with the wall as j)
+    double distance;  // from the centre to the wall along `normal` (negative: centre behind a plane)
+};
+
+class Wall {
+public:
+    explicit Wall(const WallDef& def);  // throws std::invalid_argument when validate() fails
+
+    const WallDef& def() const { return def_; }
+    const std::string& name() const { return def_.name; }
+    WallShape shape() const { return def_.shape; }
+    int material() const { return def_.material; }
+
+    // Places the wall where its motion has it at time t.
+    void move_to(double t);
+    const Vec3& displacement() const { return displacement_; }
+    const Vec3& velocity() const { return velocity_; }
+    Vec3 reference_point() const { return reference_ + displacement_; }
+    Vec3 vertex(std::size_t k) const { return def_.vertices[k] + displacement_; }
+    std::size_t vertex_count() const { return def_.vertices.size(); }
+    const Vec3& unit_normal() const { return unit_normal_; }
+
+    WallProximity proximity(const Vec3& centre) const;
+
+    // Axis-aligned bounds of the wall; infinite for a plane.
+    bool is_bounded() const { return def_.shape == WallShape::polygon; }
+    void bounds(Vec3& lo, Vec3& hi) const;
+
+    // Force and torque exerted by the particles, summed over the last force evaluation.
+    Vec3 force, torque;
+
+private:
+    WallDef def_;
+    Vec3 unit_normal_;
+    Vec3 reference_;              // at t = 0
+    std::vector<Vec3> edge_out_;  // polygon: in-plane outward normal of edge k (vertex k -> k+1)
+    Vec3 displacement_;
+    Vec3 velocity_;
+};
+
+}  // namespace demmat

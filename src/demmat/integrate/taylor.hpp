@@ -1,0 +1,21 @@
+#pragma once
+// Taylor series expansion scheme (the paper's third scheme, after Taguchi): the forces at the
+// start of the step drive a second-order Taylor expansion of the position and a first-order
+// one of the velocity:
+//   a = F(x(t), v(t)) / m;  x(t+dt) = x + v dt + a dt^2/2;  v(t+dt) = v + a dt
+// The velocity update is explicit Euler, so the scheme is first order overall: that is why it
+// has the largest errors of Table 2.
+#include "demmat/integrate/integrator.hpp"
+
+namespace demmat {
+
+class Taylor final : public Integrator {
+public:
+    IntegratorKind kind() const override { return IntegratorKind::taylor; }
+    void begin_step(ParticleStore&, double) const override {}
+    void end_step(ParticleStore& p, double dt) const override;
+    double force_time_fraction() const override { return 0.0; }
+    bool needs_initial_forces() const override { return false; }
+};
+
+}  // namespace demmat

@@ -1,0 +1,17 @@
+#pragma once
+// What the contact geometry hands to a contact law: everything a law may use about one contact,
+// for a particle pair and a particle-wall contact alike (a wall is the partner j with infinite
+// radius and mass, so r_eff = R_i and m_eff = m_i there).
+#include "demmat/core/vec3.hpp"
+
+namespace demmat {
+
+struct ContactKinematics {
+    Vec3 normal;          // n_ij, unit, pointing from j towards i (eq 3)
+    double overlap;       // h_ij > 0 (eq 2)
+    double r_eff;         // R_ij = R_i R_j / (R_i + R_j) (eq 19); R_i for a wall
+    double m_eff;         // m_ij = m_i m_j / (m_i + m_j) (eq 22); m_i for a wall
+    Vec3 velocity;        // v_ij = v_cij - v_cji at the contact point, rotation included (eqs 6-8)
+};
+
+}  // namespace demmat

@@ -1,0 +1,38 @@
+#pragma once
+// A contact law assembled from slots (normal elastic, normal damping, tangential), eq 18:
+//   F_ij = F_n,ij + F_t,ij
+// The composition is a type, chosen once per run (see law_choice.hpp), so the force loop is
+// compiled for it and makes no virtual call per contact. The same law serves particle pairs
+// and particle-wall contacts.
+#include "demmat/model/contact_kinematics.hpp"
+#include "demmat/model/material.hpp"
+
+namespace demmat {
+
+struct ContactForce {
+    Vec3 force;          // on i from j
+    double normal = 0;   // signed normal component (positive = repulsive)
+    bool sliding = false;
+};
+
+template <class Normal, class Damping, class Tangential>
+struct ContactLaw {
+    using normal_model = Normal;
+    using damping_model = Damping;
+    using tangential_model = Tangential;
+    static constexpr bool has_history = Tangential::has_history;
+
+    static ContactForce evaluate(const PairParams& p, const ContactKinematics& c, Vec3& delta_t, double dt) {
+        const Vec3& n = c.normal;
+        const double vn = dot(c.velocity, n);                   // eq 12-14
+        const Vec3 vt = c.velocity - vn * n;                     // eq 15
+        const double fn = Normal::force(p, c.r_eff, c.overlap)   // eqs 19-20
+                          + Damping::force(p, c.m_eff, vn);      // eqs 21-22
+        ContactForce out;
+        out.normal = fn;
+        out.force = fn * n + Tangential::force(p, c, std::abs(fn), vt, delta_t, dt, out.sliding);
+        return out;
+    }
+};
+
+}  // namespace demmat

@@ -1,0 +1,60 @@
+#include "demmat/model/material.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace demmat {
+
+PairParams mix(const Material& a, const Material& b) {
+    const double ea = a.def.youngs_modulus, eb = b.def.youngs_modulus;
+    const double na = a.def.poisson_ratio, nb = b.def.poisson_ratio;
+    const double ga = a.shear_modulus, gb = b.shear_modulus;
+    PairParams p;
+    p.e_eff = ea * eb / (ea * (1.0 - nb * nb) + eb * (1.0 - na * na));                 // eq 19
+    p.g_eff = (ga > 0 && gb > 0) ? ga * gb / (ga * (2.0 - nb) + gb * (2.0 - na)) : 0.0;  // eq 26
+    p.gamma_n = std::sqrt(a.def.gamma_n * b.def.gamma_n);
+    p.gamma_t = std::sqrt(a.def.gamma_t * b.def.gamma_t);
+    p.friction = std::sqrt(a.def.friction * b.def.friction);
+    return p;
+}
+
+std::string validate(const MaterialDef& d) {
+    if (!(d.youngs_modulus > 0) || !std::isfinite(d.youngs_modulus))
+        return fmt::format("Young's modulus E must be a positive number of Pa, got {}", d.youngs_modulus);
+    if (!(d.poisson_ratio > -1.0 && d.poisson_ratio < 0.5))
+        return fmt::format("Poisson's ratio nu must lie in (-1, 0.5), got {}", d.poisson_ratio);
+    if (!(d.shear_modulus >= 0) || !std::isfinite(d.shear_modulus))
+        return fmt::format("shear modulus G must be >= 0 Pa (0 derives it from E and nu), got {}", d.shear_modulus);
+    if (!(d.gamma_n >= 0) || !std::isfinite(d.gamma_n))
+        return fmt::format("gamma_n must be >= 0 1/s, got {}", d.gamma_n);
+    if (!(d.gamma_t >= 0) || !std::isfinite(d.gamma_t))
+        return fmt::format("gamma_t must be >= 0 1/s, got {}", d.gamma_t);
+    if (!(d.friction >= 0) || !std::isfinite(d.friction))
+        return fmt::format("friction coefficient mu must be >= 0, got {}", d.friction);
+    if (!(d.density >= 0) || !std::isfinite(d.density))
+        return fmt::format("density must be >= 0 kg/m^3, got {}", d.density);
+    return {};
+}
+
+int MaterialTable::add(const MaterialDef& def) {
+    if (auto err = validate(def); !err.empty())
+        throw std::invalid_argument(fmt::format("material '{}': {}", def.name, err));
+    Material m{def, def.shear_modulus > 0 ? def.shear_modulus
+                                          : def.youngs_modulus / (2.0 * (1.0 + def.poisson_ratio))};
+    materials_.push_back(m);
+    const int n = size();
+    std::vector<PairParams> pairs(static_cast<size_t>(n * n));
+    for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) pairs[static_cast<size_t>(a * n + b)] = mix(materials_[a], materials_[b]);
+    pairs_ = std::move(pairs);
+    return n - 1;
+}
+
+int MaterialTable::find(const std::string& name) const {
+    for (int i = 0; i < size(); ++i)
+        if (materials_[static_cast<size_t>(i)].def.name == name) return i;
+    return -1;
+}
+
+}  // namespace demmat

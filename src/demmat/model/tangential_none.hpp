@@ -1,0 +1,19 @@
+#pragma once
+// No tangential force: frictionless contacts (the paper's validation Tests 1-3).
+#include "demmat/core/vec3.hpp"
+#include "demmat/model/contact_kinematics.hpp"
+#include "demmat/model/material.hpp"
+
+namespace demmat {
+
+struct NoTangential {
+    static constexpr const char* name = "none";
+    static constexpr bool has_history = false;
+    static Vec3 force(const PairParams&, const ContactKinematics&, double /*fn_abs*/, const Vec3& /*vt*/,
+                      Vec3& /*delta_t*/, double /*dt*/, bool& sliding) {
+        sliding = false;
+        return {};
+    }
+};
+
+}  // namespace demmat

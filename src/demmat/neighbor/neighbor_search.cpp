@@ -1,0 +1,35 @@
+#include "demmat/neighbor/neighbor_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace demmat {
+
+bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wall>& walls) const {
+    if (!valid_ || position_at_build_.size() != p.size() || wall_displacement_at_build_.size() != walls.size())
+        return true;
+    double dp2 = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) dp2 = std::max(dp2, norm2(p.position[i] - position_at_build_[i]));
+    double dw2 = 0;
+    for (std::size_t w = 0; w < walls.size(); ++w)
+        dw2 = std::max(dw2, norm2(walls[w].displacement() - wall_displacement_at_build_[w]));
+    const double dp = std::sqrt(dp2), dw = std::sqrt(dw2);
+    return !(dp + std::max(dp, dw) <= skin_);  // NaN rebuilds too
+}
+
+bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& walls) {
+    if (!needs_rebuild(p, walls)) return false;
+    double max_radius = 0;
+    for (double r : p.radius) max_radius = std::max(max_radius, r);
+    grid_.build(p.position, p.size(), 2.0 * max_radius + skin_);
+    pairs_.build(p, grid_, skin_);
+    walls_.build(p, grid_, walls, skin_, max_radius);
+    position_at_build_.assign(p.position.begin(), p.position.end());
+    wall_displacement_at_build_.clear();
+    for (const auto& w : walls) wall_displacement_at_build_.push_back(w.displacement());
+    valid_ = true;
+    ++builds_;
+    return true;
+}
+
+}  // namespace demmat

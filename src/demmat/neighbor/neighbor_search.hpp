@@ -1,0 +1,47 @@
+#pragma once
+// Owns the cell grid and the two Verlet lists and decides when to rebuild them: when the
+// largest particle displacement since the last build, d_p, plus the larger of d_p and the
+// largest wall displacement, d_w, exceeds the skin. (Two particles approach each other by at
+// most 2 d_p, a particle and a wall by at most d_p + d_w.) That is the usual half-skin rule
+// for pairs, extended to moving walls.
+#include <vector>
+
+#include "demmat/geometry/wall.hpp"
+#include "demmat/neighbor/cell_grid.hpp"
+#include "demmat/neighbor/pair_list.hpp"
+#include "demmat/neighbor/wall_list.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat {
+
+class NeighborSearch {
+public:
+    explicit NeighborSearch(double skin = 0.0) : skin_(skin) {}
+
+    double skin() const { return skin_; }
+    void set_skin(double skin) { skin_ = skin; invalidate(); }
+    // Forces a rebuild at the next update (particles added or removed, walls changed).
+    void invalidate() { valid_ = false; }
+
+    // Rebuilds the lists if needed; returns true when it did.
+    bool update(const ParticleStore& particles, const std::vector<Wall>& walls);
+
+    PairList& pairs() { return pairs_; }
+    const PairList& pairs() const { return pairs_; }
+    WallList& wall_contacts() { return walls_; }
+    std::size_t builds() const { return builds_; }
+
+private:
+    bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
+
+    double skin_;
+    bool valid_ = false;
+    std::size_t builds_ = 0;
+    CellGrid grid_;
+    PairList pairs_;
+    WallList walls_;
+    std::vector<Vec3> position_at_build_;
+    std::vector<Vec3> wall_displacement_at_build_;
+};
+
+}  // namespace demmat

@@ -1,0 +1,34 @@
+#pragma once
+// Half Verlet list of particle pairs (i < j by slot) within R_i + R_j + skin, in compressed
+// rows, with each entry's contact history (the tangential displacement delta_t of eq 16)
+// stored beside it, so the force loop reads history without a lookup. A rebuild carries the
+// history of every pair that is still listed; pairs that left the list forget theirs.
+#include <cstdint>
+#include <vector>
+
+#include "demmat/core/vec3.hpp"
+#include "demmat/neighbor/cell_grid.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat {
+
+class PairList {
+public:
+    void build(const ParticleStore& particles, const CellGrid& grid, double skin);
+
+    std::size_t rows() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
+    std::uint32_t row_begin(std::size_t i) const { return offsets_[i]; }
+    std::uint32_t row_end(std::size_t i) const { return offsets_[i + 1]; }
+    std::uint32_t partner(std::uint32_t entry) const { return partner_[entry]; }
+    Vec3& history(std::uint32_t entry) { return history_[entry]; }
+    const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
+    std::size_t size() const { return partner_.size(); }
+
+private:
+    std::vector<std::uint32_t> offsets_, partner_;
+    std::vector<Vec3> history_;
+    std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory
+    std::vector<Vec3> old_history_;
+};
+
+}  // namespace demmat

@@ -1,0 +1,59 @@
+#include "demmat/neighbor/wall_list.hpp"
+
+#include <algorithm>
+
+namespace demmat {
+
+void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::vector<Wall>& walls, double skin,
+                     double max_radius) {
+    std::swap(offsets_, old_offsets_);
+    std::swap(particle_, old_particle_);
+    std::swap(history_, old_history_);
+    const bool carry = old_offsets_.size() == walls.size() + 1 && old_particle_count_ == p.size();
+    old_particle_count_ = p.size();
+
+    offsets_.assign(walls.size() + 1, 0);
+    particle_.clear();
+    const auto near = [&](const Wall& wall, std::uint32_t i) {
+        return wall.proximity(p.position[i]).distance < p.radius[i] + skin;
+    };
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        const Wall& wall = walls[w];
+        const std::size_t first = particle_.size();
+        if (!wall.is_bounded()) {
+            for (std::uint32_t i = 0; i < p.size(); ++i)
+                if (near(wall, i)) particle_.push_back(i);
+        } else {
+            Vec3 lo, hi;
+            wall.bounds(lo, hi);
+            const double reach = max_radius + skin;
+            int c0[3], c1[3];
+            for (int a = 0; a < 3; ++a) {
+                c0[a] = grid.coord(lo[a] - reach, a);
+                c1[a] = grid.coord(hi[a] + reach, a);
+            }
+            const auto& sorted = grid.sorted();
+            for (int z = c0[2]; z <= c1[2]; ++z)
+                for (int y = c0[1]; y <= c1[1]; ++y)
+                    for (int x = c0[0]; x <= c1[0]; ++x) {
+                        const std::size_t c = grid.cell_index(x, y, z);
+                        for (std::uint32_t k = grid.begin(c); k < grid.end(c); ++k)
+                            if (near(wall, sorted[k])) particle_.push_back(sorted[k]);
+                    }
+            std::sort(particle_.begin() + static_cast<std::ptrdiff_t>(first), particle_.end());
+        }
+        offsets_[w + 1] = static_cast<std::uint32_t>(particle_.size());
+    }
+
+    history_.assign(particle_.size(), Vec3{});
+    if (!carry) return;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        std::uint32_t o = old_offsets_[w];
+        for (std::uint32_t e = offsets_[w]; e < offsets_[w + 1] && o < old_offsets_[w + 1]; ++e) {
+            while (o < old_offsets_[w + 1] && old_particle_[o] < particle_[e]) ++o;
+            if (o < old_offsets_[w + 1] && old_particle_[o] == particle_[e]) history_[e] = old_history_[o];
+        }
+    }
+}
+
+}  // namespace demmat

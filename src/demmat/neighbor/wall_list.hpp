@@ -1,0 +1,36 @@
+#pragma once
+// Verlet list of particle-wall candidates (centre within R_i + skin of the wall), grouped by
+// wall, with each entry's contact history beside it. Bounded walls (polygons, later mesh
+// triangles) only look at the cells their bounding box touches, so many small facets do not
+// cost a pass over all particles each.
+#include <cstdint>
+#include <vector>
+
+#include "demmat/core/vec3.hpp"
+#include "demmat/geometry/wall.hpp"
+#include "demmat/neighbor/cell_grid.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat {
+
+class WallList {
+public:
+    void build(const ParticleStore& particles, const CellGrid& grid, const std::vector<Wall>& walls,
+               double skin, double max_radius);
+
+    std::size_t walls() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
+    std::uint32_t begin(std::size_t w) const { return offsets_[w]; }
+    std::uint32_t end(std::size_t w) const { return offsets_[w + 1]; }
+    std::uint32_t particle(std::uint32_t entry) const { return particle_[entry]; }
+    Vec3& history(std::uint32_t entry) { return history_[entry]; }
+    std::size_t size() const { return particle_.size(); }
+
+private:
+    std::vector<std::uint32_t> offsets_, particle_;
+    std::vector<Vec3> history_;
+    std::vector<std::uint32_t> old_offsets_, old_particle_;
+    std::vector<Vec3> old_history_;
+    std::size_t old_particle_count_ = 0;
+};
+
+}  // namespace demmat

@@ -1,0 +1,45 @@
+#pragma once
+// Per-particle forces from the surrounding media (section 2.3): gravity, and any further field
+// a run adds. Called once per force evaluation (a virtual call per step, not per particle),
+// after the contact forces, on the owned particles.
+#include <memory>
+
+#include "demmat/core/vec3.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat {
+
+class BodyForce {
+public:
+    virtual ~BodyForce() = default;
+    virtual void apply(ParticleStore& p, double t) const = 0;
+    // Potential energy of the field, where it has one (for energy balances); 0 otherwise.
+    virtual double potential_energy(const ParticleStore&) const { return 0.0; }
+};
+
+// F_i += m_i g (eq 31).
+class Gravity final : public BodyForce {
+public:
+    explicit Gravity(const Vec3& g) : g_(g) {}
+    void apply(ParticleStore& p, double t) const override;
+    double potential_energy(const ParticleStore& p) const override;
+    const Vec3& acceleration() const { return g_; }
+
+private:
+    Vec3 g_;
+};
+
+// Background drag F_i += -c m_i v_i (and T_i += -c I_i w_i): a settling aid that takes kinetic
+// energy out of a bed poured under gravity. Not part of the paper's model; active only while
+// a run asks for it.
+class BackgroundDrag final : public BodyForce {
+public:
+    explicit BackgroundDrag(double rate) : rate_(rate) {}  // 1/s
+    void apply(ParticleStore& p, double t) const override;
+    void set_rate(double rate) { rate_ = rate; }
+
+private:
+    double rate_;
+};
+
+}  // namespace demmat

@@ -1,0 +1,53 @@
+#include "demmat/sim/particles.hpp"
+
+#include <algorithm>
+
+namespace demmat {
+
+void ParticleStore::enable_gear_state() {
+    gear_enabled_ = true;
+    for (auto* a : {&b3, &b4, &b5, &rot_b3, &rot_b4, &rot_b5}) a->assign(size(), Vec3{});
+}
+
+std::size_t ParticleStore::append(ParticleId pid, double r, double m, int mat, const Vec3& x, const Vec3& v,
+                                  const Vec3& w) {
+    const std::size_t slot = size();
+    for_each_array([](auto& a) { a.emplace_back(); });
+    id[slot] = pid;
+    radius[slot] = r;
+    mass[slot] = m;
+    inv_mass[slot] = 1.0 / m;
+    inertia[slot] = 0.4 * m * r * r;
+    inv_inertia[slot] = 1.0 / inertia[slot];
+    material[slot] = mat;
+    position[slot] = x;
+    velocity[slot] = v;
+    angular_velocity[slot] = w;
+    owned = size();
+    return slot;
+}
+
+void ParticleStore::swap_remove(std::size_t i) {
+    const std::size_t last = size() - 1;
+    for_each_array([&](auto& a) {
+        if (i != last) a[i] = a[last];
+        a.pop_back();
+    });
+    owned = size();
+}
+
+void ParticleStore::permute(const std::vector<std::size_t>& order) {
+    for_each_array([&](auto& a) {
+        auto copy = a;
+        for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+    });
+}
+
+void ParticleStore::clear_forces() {
+    std::fill(force.begin(), force.end(), Vec3{});
+    std::fill(torque.begin(), torque.end(), Vec3{});
+    std::fill(force_sum.begin(), force_sum.end(), 0.0);
+    std::fill(contact_count.begin(), contact_count.end(), 0);
+}
+
+}  // namespace demmat

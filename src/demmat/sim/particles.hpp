@@ -1,0 +1,75 @@
+#pragma once
+// Particle storage: one array per field (structure of arrays), indexed by storage slot.
+// Global ids are kept apart from slots: slots may be reordered (spatial sorting) or particles
+// moved to another storage (domain decomposition), ids never change. Slots [0, owned) are
+// particles this storage integrates; slots [owned, size) are reserved for ghost copies of
+// particles owned elsewhere (none yet: single domain).
+#include <cstdint>
+#include <vector>
+
+#include "demmat/core/vec3.hpp"
+
+namespace demmat {
+
+using ParticleId = std::int64_t;
+
+struct ParticleDef {
+    Vec3 position;
+    Vec3 velocity;
+    Vec3 angular_velocity;
+    double radius = 0.0;
+    int material = 0;
+    ParticleId id = -1;   // -1: the world assigns the next free id
+    double mass = 0.0;    // <= 0: rho 4/3 pi R^3 from the material's density
+};
+
+struct ParticleStore {
+    // identity and constants
+    std::vector<ParticleId> id;
+    std::vector<double> radius, mass, inv_mass, inertia, inv_inertia;  // I = 2/5 m R^2
+    std::vector<int> material;
+    // translation: x, v, a = F/m at the last force evaluation (eq 29)
+    std::vector<Vec3> position, velocity, acceleration;
+    // rotation (eq 30): theta is the integral of omega (the paper's rotation variable; an
+    // orientation for output, it does not enter the forces of spheres)
+    std::vector<Vec3> rotation, angular_velocity, angular_acceleration;
+    // 5th-order Gear scaled derivatives b_n = d^n x/dt^n dt^n/n!, n = 3..5 (eqs 33-41); empty
+    // unless the Gear integrator is in use
+    std::vector<Vec3> b3, b4, b5, rot_b3, rot_b4, rot_b5;
+    // accumulated every force evaluation
+    std::vector<Vec3> force, torque;
+    std::vector<double> force_sum;   // f_i = sum_j |F_ij| (eq 44), walls included
+    std::vector<int> contact_count;
+
+    std::size_t owned = 0;
+
+    std::size_t size() const { return id.size(); }
+
+    // Visits every per-particle array, so that adding a field cannot be forgotten by copy,
+    // removal or reordering.
+    template <class Fn>
+    void for_each_array(Fn&& fn) {
+        fn(id); fn(radius); fn(mass); fn(inv_mass); fn(inertia); fn(inv_inertia); fn(material);
+        fn(position); fn(velocity); fn(acceleration);
+        fn(rotation); fn(angular_velocity); fn(angular_acceleration);
+        fn(force); fn(torque); fn(force_sum); fn(contact_count);
+        if (has_gear_state()) { fn(b3); fn(b4); fn(b5); fn(rot_b3); fn(rot_b4); fn(rot_b5); }
+    }
+
+    bool has_gear_state() const { return gear_enabled_; }
+    void enable_gear_state();
+
+    // Appends a particle with all fields zero but those given; returns its slot.
+    std::size_t append(ParticleId pid, double r, double m, int mat, const Vec3& x, const Vec3& v, const Vec3& w);
+    // Removes slot i by moving the last particle into it (O(1); changes one slot).
+    void swap_remove(std::size_t i);
+    // Reorders so that new slot k holds old slot order[k].
+    void permute(const std::vector<std::size_t>& order);
+
+    void clear_forces();
+
+private:
+    bool gear_enabled_ = false;
+};
+
+}  // namespace demmat

@@ -1,0 +1,99 @@
+#include "demmat/sim/time_step.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+
+#include "demmat/model/normal_hertz.hpp"
+#include "demmat/model/normal_hooke.hpp"
+#include "demmat/sim/world.hpp"
+
+namespace demmat {
+
+double cundall_strack_step(double mass, double stiffness) { return 2.0 * std::sqrt(mass / stiffness); }
+
+double hooke_collision_time(const PairParams& p, double r_eff, double m_eff, bool with_damping) {
+    const double w0 = std::sqrt(HookeNormal::stiffness(p, r_eff) / m_eff);
+    const double half_gamma = with_damping ? 0.5 * p.gamma_n : 0.0;
+    const double wd2 = w0 * w0 - half_gamma * half_gamma;
+    return wd2 > 0 ? M_PI / std::sqrt(wd2) : std::numeric_limits<double>::infinity();  // overdamped: no rebound
+}
+
+double hertz_max_overlap(const PairParams& p, double r_eff, double m_eff, double v) {
+    const double k = (4.0 / 3.0) * p.e_eff * std::sqrt(r_eff);  // F = k h^(3/2)
+    return std::pow(5.0 * m_eff * v * v / (4.0 * k), 0.4);
+}
+
+double hertz_collision_time(const PairParams& p, double r_eff, double m_eff, double v) {
+    static const double c = 2.0 * std::tgamma(1.4) * std::tgamma(0.5) / std::tgamma(0.9);
+    return c * hertz_max_overlap(p, r_eff, m_eff, v) / v;
+}
+
+double rayleigh_step(double radius, double density, double shear_modulus, double nu) {
+    return M_PI * radius * std::sqrt(density / shear_modulus) / (0.1631 * nu + 0.8766);
+}
+
+double collision_time(NormalModel law, const PairParams& p, double r_eff, double m_eff, double v) {
+    return law == NormalModel::hooke ? hooke_collision_time(p, r_eff, m_eff)
+                                     : hertz_collision_time(p, r_eff, m_eff, v);
+}
+
+TimeStepAdvice advise_time_step(const World& world, double v) {
+    const auto& mats = world.materials();
+    const auto& p = world.particles();
+    const double inf = std::numeric_limits<double>::infinity();
+    // the smallest particle of each material, with its mass
+    std::vector<double> rmin(static_cast<std::size_t>(mats.size()), inf), mmin(rmin.size(), inf);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const auto m = static_cast<std::size_t>(p.material[i]);
+        if (p.radius[i] < rmin[m]) {
+            rmin[m] = p.radius[i];
+            mmin[m] = p.mass[i];
+        }
+    }
+    TimeStepAdvice a;
+    a.impact_speed = v;
+    a.collision_time = inf;
+    a.critical_step = inf;
+    a.rayleigh_step = inf;
+    const NormalModel law = world.config().law.normal;
+    const auto consider = [&](const PairParams& pp, double r_eff, double m_eff, std::string name) {
+        const double tc = collision_time(law, pp, r_eff, m_eff, v);
+        if (tc < a.collision_time) {
+            a.collision_time = tc;
+            a.stiffest_pair = std::move(name);
+            const double k = law == NormalModel::hooke
+                                 ? HookeNormal::stiffness(pp, r_eff)
+                                 : HertzNormal::stiffness(pp, r_eff, hertz_max_overlap(pp, r_eff, m_eff, v));
+            a.critical_step = cundall_strack_step(m_eff, k);
+        }
+    };
+    for (int ma = 0; ma < mats.size(); ++ma) {
+        const auto ua = static_cast<std::size_t>(ma);
+        if (rmin[ua] == inf) continue;
+        const auto& mat = mats[ma];
+        if (mat.def.density > 0)
+            a.rayleigh_step = std::min(a.rayleigh_step,
+                                       rayleigh_step(rmin[ua], mat.def.density, mat.shear_modulus, mat.def.poisson_ratio));
+        for (int mb = ma; mb < mats.size(); ++mb) {
+            const auto ub = static_cast<std::size_t>(mb);
+            if (rmin[ub] == inf) continue;
+            consider(mats.pair(ma, mb), rmin[ua] * rmin[ub] / (rmin[ua] + rmin[ub]),
+                     mmin[ua] * mmin[ub] / (mmin[ua] + mmin[ub]), mat.def.name + "-" + mats[mb].def.name);
+        }
+        for (const auto& w : world.walls())
+            consider(mats.pair(ma, w.material()), rmin[ua], mmin[ua], mat.def.name + "-wall:" + w.name());
+    }
+    return a;
+}
+
+std::optional<std::string> time_step_warning(const World& world, double dt, double v) {
+    const auto a = advise_time_step(world, v);
+    if (!(dt > a.recommended())) return std::nullopt;
+    return fmt::format(
+        "warning: dt = {:.4g} s exceeds T_c/30 = {:.4g} s of the stiffest pair ({}: T_c = {:.4g} s at an impact "
+        "speed of {:g} m/s); the paper finds dt <= T_c/30 needed for accuracy. Cundall-Strack critical step: {:.4g} s",
+        dt, a.recommended(), a.stiffest_pair, a.collision_time, v, a.critical_step);
+}
+
+}  // namespace demmat

@@ -1,0 +1,155 @@
+#include "demmat/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "demmat/sim/time_step.hpp"
+
+namespace demmat {
+
+World::World(const WorldConfig& config) : config_(config), integrator_(make_integrator(config.integrator)) {
+    if (!(config_.dt > 0) || !std::isfinite(config_.dt))
+        throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", config_.dt));
+    if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
+    if (norm2(config_.gravity) > 0) {
+        auto g = std::make_unique<Gravity>(config_.gravity);
+        gravity_ = g.get();
+        body_forces_.push_back(std::move(g));
+    }
+    integrator_->prepare(particles_);
+}
+
+ParticleId World::add_particle(const ParticleDef& def) {
+    if (def.material < 0 || def.material >= materials_.size())
+        throw std::invalid_argument(fmt::format("particle: material index {} is not defined", def.material));
+    if (!(def.radius > 0) || !std::isfinite(def.radius))
+        throw std::invalid_argument(fmt::format("particle: radius must be a positive number of m, got {}", def.radius));
+    if (!is_finite(def.position) || !is_finite(def.velocity) || !is_finite(def.angular_velocity))
+        throw std::invalid_argument("particle: position and velocities must be finite");
+    double mass = def.mass;
+    if (!(mass > 0)) {
+        const double rho = materials_[def.material].def.density;
+        if (!(rho > 0))
+            throw std::invalid_argument(fmt::format(
+                "particle: material '{}' has no density and the particle no mass", materials_[def.material].def.name));
+        mass = rho * 4.0 / 3.0 * M_PI * def.radius * def.radius * def.radius;
+    }
+    const ParticleId pid = def.id >= 0 ? def.id : next_id_;
+    if (find(pid) >= 0) throw std::invalid_argument(fmt::format("particle: id {} is already used", pid));
+    next_id_ = std::max(next_id_, pid + 1);
+    particles_.append(pid, def.radius, mass, def.material, def.position, def.velocity, def.angular_velocity);
+    state_changed();
+    return pid;
+}
+
+std::size_t World::add_wall(const WallDef& def) {
+    if (def.material < 0 || def.material >= materials_.size())
+        throw std::invalid_argument(fmt::format("wall '{}': material index {} is not defined", def.name, def.material));
+    walls_.emplace_back(def);
+    walls_.back().move_to(time_);
+    state_changed();
+    return walls_.size() - 1;
+}
+
+void World::add_body_force(std::unique_ptr<BodyForce> force) { body_forces_.push_back(std::move(force)); }
+
+std::ptrdiff_t World::find(ParticleId pid) const {
+    const auto it = std::find(particles_.id.begin(), particles_.id.end(), pid);
+    return it == particles_.id.end() ? -1 : it - particles_.id.begin();
+}
+
+void World::state_changed() {
+    ready_ = false;
+    search_.invalidate();
+}
+
+void World::set_dt(double dt) {
+    if (!(dt > 0) || !std::isfinite(dt))
+        throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", dt));
+    if (ready_) integrator_->change_time_step(particles_, config_.dt, dt);
+    config_.dt = dt;
+}
+
+void World::ensure_ready() {
+    if (ready_) return;
+    if (config_.skin < 0) {
+        double rmin = particles_.radius.empty() ? 0.0 : *std::min_element(particles_.radius.begin(), particles_.radius.end());
+        config_.skin = 0.3 * rmin;
+    }
+    if (search_.skin() != config_.skin) search_.set_skin(config_.skin);
+    integrator_->prepare(particles_);
+    if (integrator_->needs_initial_forces()) {
+        evaluate_forces(time_, 0.0);
+        update_accelerations(particles_);
+    }
+    ready_ = true;
+}
+
+void World::evaluate_forces(double t, double history_dt) {
+    for (auto& w : walls_) {
+        w.move_to(t);
+        w.force = w.torque = Vec3{};
+    }
+    search_.update(particles_, walls_);
+    particles_.clear_forces();
+    stats_ = with_law(config_.law, [&](auto law) {
+        return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt);
+    });
+    for (const auto& f : body_forces_) f->apply(particles_, t);
+}
+
+void World::step() {
+    ensure_ready();
+    const double dt = config_.dt;
+    integrator_->begin_step(particles_, dt);
+    evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
+    integrator_->end_step(particles_, dt);
+    time_ += dt;
+    ++steps_;
+    for (auto& w : walls_) w.move_to(time_);
+    check_stability();
+}
+
+void World::run(std::uint64_t steps) {
+    for (std::uint64_t s = 0; s < steps; ++s) step();
+}
+
+void World::check_stability() const {
+    const auto advice = [&] {
+        const auto a = advise_time_step(*this, 1.0);
+        return fmt::format("dt = {:.3g} s; T_c/30 of the stiffest pair at 1 m/s is {:.3g} s", config_.dt,
+                           a.collision_time / 30.0);
+    };
+    const ParticleStore& p = particles_;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        if (is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i])) continue;
+        throw SimulationUnstable(fmt::format(
+            "unstable at step {} (t = {:.6g} s): particle id {} has a non-finite state (x = ({}, {}, {}), "
+            "v = ({}, {}, {})); {}",
+            steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
+            p.velocity[i].y, p.velocity[i].z, advice()));
+    }
+    if (stats_.max_overlap_ratio > config_.max_overlap_ratio)
+        throw SimulationUnstable(fmt::format(
+            "unstable at step {} (t = {:.6g} s): an overlap reached {:.3g} of a radius (limit {:.3g}); {}", steps_,
+            time_, stats_.max_overlap_ratio, config_.max_overlap_ratio, advice()));
+}
+
+EnergyReport World::energies() {
+    ensure_ready();
+    EnergyReport e;
+    const ParticleStore& p = particles_;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        e.kinetic += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+        e.rotational += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
+    }
+    for (const auto& f : body_forces_) e.gravitational += f->potential_energy(p);
+    search_.update(particles_, walls_);
+    e.elastic = with_law(config_.law, [&](auto law) {
+        return normal_elastic_energy<decltype(law)>(particles_, materials_, search_, walls_);
+    });
+    return e;
+}
+
+}  // namespace demmat

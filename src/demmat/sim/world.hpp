@@ -1,0 +1,100 @@
+#pragma once
+// The simulated world: materials, particles, walls, body forces, the contact law, the
+// integrator and the neighbour search, and the step loop of section 3.3:
+//   predict/drift -> walls to the force time -> contact search (when the skin is used up) ->
+//   contact and body forces -> correct/kick -> t += dt.
+// Built from plain definition structs (add_material, add_particle, add_wall), stepped, read:
+// that is the whole public surface, which a Python binding can mirror one to one.
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "demmat/geometry/wall.hpp"
+#include "demmat/integrate/integrator.hpp"
+#include "demmat/model/law_choice.hpp"
+#include "demmat/model/material.hpp"
+#include "demmat/neighbor/neighbor_search.hpp"
+#include "demmat/sim/body_force.hpp"
+#include "demmat/sim/contact_pass.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat {
+
+struct WorldConfig {
+    double dt = 1e-5;  // s
+    Vec3 gravity;      // m/s^2
+    LawChoice law;
+    IntegratorKind integrator = IntegratorKind::gear5;
+    double skin = -1.0;               // m; < 0: 0.3 x the smallest radius, fixed at the first step
+    double max_overlap_ratio = 1.0;   // an overlap beyond this fraction of a radius stops the run
+};
+
+// Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
+// WorldConfig::max_overlap_ratio. what() says which particle, where, and with which neighbour.
+class SimulationUnstable : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct EnergyReport {
+    double kinetic = 0, rotational = 0, gravitational = 0, elastic = 0;
+    double total() const { return kinetic + rotational + gravitational + elastic; }
+};
+
+class World {
+public:
+    explicit World(const WorldConfig& config);
+
+    int add_material(const MaterialDef& def) { return materials_.add(def); }
+    ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
+    std::size_t add_wall(const WallDef& def);         // throws std::invalid_argument
+    void add_body_force(std::unique_ptr<BodyForce> force);
+
+    void step();
+    void run(std::uint64_t steps);
+
+    double time() const { return time_; }
+    std::uint64_t step_count() const { return steps_; }
+    double dt() const { return config_.dt; }
+    void set_dt(double dt);
+    const WorldConfig& config() const { return config_; }
+    const MaterialTable& materials() const { return materials_; }
+    const ParticleStore& particles() const { return particles_; }
+    ParticleStore& particles() { return particles_; }  // for setting state; call state_changed() after
+    const std::vector<Wall>& walls() const { return walls_; }
+    Wall& wall(std::size_t w) { return walls_[w]; }
+    const ContactStats& contact_stats() const { return stats_; }
+    const NeighborSearch& neighbor_search() const { return search_; }
+    const Integrator& integrator() const { return *integrator_; }
+    const Gravity* gravity() const { return gravity_; }
+
+    // Slot of a particle id, or -1.
+    std::ptrdiff_t find(ParticleId id) const;
+    // Call after editing positions or velocities directly: accelerations are recomputed before
+    // the next step and the neighbour lists rebuilt.
+    void state_changed();
+
+    EnergyReport energies();
+
+private:
+    void ensure_ready();
+    void evaluate_forces(double t, double history_dt);
+    void check_stability() const;
+
+    WorldConfig config_;
+    MaterialTable materials_;
+    ParticleStore particles_;
+    std::vector<Wall> walls_;
+    std::vector<std::unique_ptr<BodyForce>> body_forces_;
+    const Gravity* gravity_ = nullptr;
+    std::unique_ptr<Integrator> integrator_;
+    NeighborSearch search_;
+    ContactStats stats_;
+    double time_ = 0.0;
+    std::uint64_t steps_ = 0;
+    ParticleId next_id_ = 0;
+    bool ready_ = false;
+};
+
+}  // namespace demmat
