@@ -25,7 +25,8 @@ target_include_directories(demmat_engine PUBLIC src)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(demmat_engine PUBLIC fmt::fmt)
 
-add_executable(demmat app/main.cpp)
+add_executable(demmat app/main.cpp app/validate_command.cpp)
+target_include_directories(demmat PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(demmat PRIVATE demmat_engine CLI11::CLI11)
 set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -1,1 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Unit tests of the pieces and analytic validation, one executable per level.
+add_executable(demmat_unit_tests
+  test_materials.cpp test_contact_law.cpp test_walls.cpp test_neighbor.cpp test_world.cpp test_time_step.cpp)
+target_link_libraries(demmat_unit_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_unit_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(demmat_validation_tests test_paper_validation.cpp test_linear_solution.cpp)
+target_link_libraries(demmat_validation_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
