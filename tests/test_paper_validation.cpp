@@ -72,10 +72,88 @@ INSTANTIATE_TEST_SUITE_P(Table2, PaperTest,
                          ::testing::Combine(::testing::Values(1, 2, 3), ::testing::Values(Partner::wall, Partner::particle)),
                          name_of);
 
-TEST(ConvergenceOrder, Print) {
-    for (int test : {1, 2, 3})
+// Measured order of each scheme, fitted over dt = T_c/10 .. T_c/160 with the run starting at
+// first contact (docs/validation.md lists the values). Test 1 (elastic, force continuous):
+// Verlet ~2 (measured 2.07), Taylor ~1 (1.04, its velocity update is explicit Euler), Gear at
+// least 2 (2.01: Hooke's force has a kink at first contact, where Gear's higher derivatives
+// start at zero, so it cannot reach order 5). The bounds are the theory's orders with a margin
+// for a five-point fit.
+TEST(ConvergenceOrder, ElasticTest1MatchesTheory) {
+    for (auto partner : {Partner::wall, Partner::particle}) {
+        EXPECT_NEAR(measured_order(1, partner, kVerlet), 2.0, 0.25);
+        EXPECT_NEAR(measured_order(1, partner, kTaylor), 1.0, 0.15);
+        EXPECT_GE(measured_order(1, partner, kGear), 1.9);
+    }
+}
+
+// With damping the force jumps at the end of a contact (-gamma_n m v_n is not zero at h = 0)
+// and that jump falls between grid points, so every scheme is at most first order, and where
+// on the grid the contact ends scatters the five-point fit (measured: Gear 0.58, Verlet 1.18,
+// Taylor 1.11 in Test 2; 1.20, 1.09, 1.14 in Test 3 at the wall). Asserted: each converges at
+// an order of at least 1/2 and none above second order.
+TEST(ConvergenceOrder, DampedTestsConverge) {
+    for (int test : {2, 3})
         for (auto partner : {Partner::wall, Partner::particle})
-            for (auto scheme : {kGear, kVerlet, kTaylor})
-                printf("test %d %s %s order %.3f\n", test, partner == Partner::wall ? "wall" : "particle",
-                       to_string(scheme).c_str(), measured_order(test, partner, scheme));
+            for (auto scheme : {kGear, kVerlet, kTaylor}) {
+                const double order = measured_order(test, partner, scheme);
+                SCOPED_TRACE(describe({test, partner, scheme}));
+                EXPECT_GE(order, 0.5);
+                EXPECT_LE(order, 2.0);
+            }
+}
+
+// Test 1: an elastic collision gives back the impact speed. Gear and Verlet are second order
+// with a continuous force, so at T_c/100 the rebound speed is within 1e-3 of v0 (measured
+// 8e-5 and 2e-6); Taylor's first-order energy error is 2.5e-3 at T_c/1000, bounded at 1e-2.
+TEST(Restitution, ElasticCollisionRestoresSpeed) {
+    for (auto law : {NormalModel::hooke, NormalModel::hertz})
+        for (auto partner : {Partner::wall, Partner::particle}) {
+            for (auto scheme : {kGear, kVerlet}) {
+                const auto r = run_paper_test({1, partner, scheme, 100, law, 1.5});
+                EXPECT_NEAR(r.rebound_speed / Table1::speed, 1.0, 1e-3) << describe({1, partner, scheme, 100, law});
+            }
+            const auto coarse = run_paper_test({1, partner, kTaylor, 100, law, 1.5});
+            const auto fine = run_paper_test({1, partner, kTaylor, 1000, law, 1.5});
+            EXPECT_NEAR(fine.rebound_speed / Table1::speed, 1.0, 1e-2);
+            EXPECT_LT(std::abs(fine.rebound_speed - 1.0), std::abs(coarse.rebound_speed - 1.0));
+        }
+}
+
+// Test 2: the linear spring-dashpot's coefficient of restitution, e = exp(-gamma pi / (2 w_d)),
+// w_d = sqrt(w0^2 - gamma^2/4), computed here from Table 1's data independently of the
+// engine. The damping force jumps by gamma m_ij v at separation, which the schemes see up to one
+// step late, so the rebound speed is known to gamma dt v: that is the tolerance.
+TEST(Restitution, DampedLinearContactMatchesAnalyticCoefficient) {
+    const double e_star = Table1::youngs_modulus / (2 * (1 - Table1::poisson_ratio * Table1::poisson_ratio));
+    const double k = 4.0 / 3.0 * e_star * Table1::radius;  // wall case: R_ij = R, m_ij = m
+    const double w0 = std::sqrt(k / Table1::mass), g = Table1::gamma_n;
+    const double wd = std::sqrt(w0 * w0 - 0.25 * g * g);
+    const double e = std::exp(-g * M_PI / (2 * wd));
+    for (auto partner : {Partner::wall, Partner::particle})
+        for (auto scheme : {kGear, kVerlet}) {
+            const auto r = run_paper_test({2, partner, scheme, 1000, NormalModel::hooke, 1.5});
+            EXPECT_NEAR(r.rebound_speed_exact, e * Table1::speed, 1e-9);
+            EXPECT_NEAR(r.rebound_speed / Table1::speed, e, g * r.dt * e) << describe({2, partner, scheme, 1000});
+            EXPECT_NEAR(r.contact_duration, M_PI / wd, r.dt);
+        }
+}
+
+// Hertz law (Test 1 with alpha = 3/2): contact duration and maximum overlap of Hertz theory,
+// h_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5), T_c = 2.9432 h_max / v. At T_c/100 Gear and
+// Verlet are within 1e-3 of both (measured 5e-5 or better); Taylor within 1e-2 at T_c/1000.
+TEST(HertzTheory, ContactDurationAndMaximumOverlap) {
+    const double e_star = Table1::youngs_modulus / (2 * (1 - Table1::poisson_ratio * Table1::poisson_ratio));
+    for (auto partner : {Partner::wall, Partner::particle}) {
+        const double share = partner == Partner::wall ? 1.0 : 0.5;
+        const double r = share * Table1::radius, m = share * Table1::mass, v = Table1::speed;
+        const double h_max = std::pow(15 * m * v * v / (16 * e_star * std::sqrt(r)), 0.4);
+        const double t_c = 2.9432 * h_max / v;
+        for (auto [scheme, n, tol] : {std::tuple{kGear, 100.0, 1e-3}, {kVerlet, 100.0, 1e-3}, {kTaylor, 1000.0, 1e-2}}) {
+            const auto res = run_paper_test({1, partner, scheme, n, NormalModel::hertz, 1.5});
+            SCOPED_TRACE(describe({1, partner, scheme, n, NormalModel::hertz}));
+            EXPECT_NEAR(res.contact_duration / t_c, 1.0, tol);
+            // overlap: the moving particle's share of it is what z records; compare the overlap itself
+            EXPECT_NEAR(res.max_overlap / h_max, 1.0, tol);
+        }
+    }
 }

@@ -29,11 +29,12 @@ PairParams table1_pair() {
 
 }  // namespace
 
-double table1_collision_time(NormalModel law) {
-    // wall case: R_ij = R, m_ij = m; the particle case halves both and gives the same T_c
-    auto p = table1_pair();
-    if (law == NormalModel::hooke) return hooke_collision_time(p, Table1::radius, Table1::mass, false);
-    return hertz_collision_time(p, Table1::radius, Table1::mass, Table1::speed);
+double table1_collision_time(NormalModel law, Partner partner) {
+    const double share = partner == Partner::wall ? 1.0 : 0.5;  // R_ij and m_ij of two equal spheres
+    const auto p = table1_pair();
+    const double r = share * Table1::radius, m = share * Table1::mass;
+    if (law == NormalModel::hooke) return hooke_collision_time(p, r, m, false);
+    return hertz_collision_time(p, r, m, Table1::speed);
 }
 
 std::string describe(const PaperTestCase& c) {
@@ -45,7 +46,7 @@ PaperTestResult run_paper_test(const PaperTestCase& c) {
     const double R = Table1::radius, v0 = Table1::speed;
     const bool damped = c.test >= 2, gravity = c.test >= 3;
     PaperTestResult out;
-    out.collision_time = table1_collision_time(c.law);
+    out.collision_time = table1_collision_time(c.law, c.partner);
     out.dt = out.collision_time / c.steps_per_collision;
 
     WorldConfig cfg;

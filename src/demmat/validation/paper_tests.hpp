@@ -11,8 +11,9 @@
 //  - geometry: motion along z; the moving particle starts touching its partner (h = 0 at
 //    t = 0, on the time grid) with velocity -v0; in Test 3 gravity points along -z, onto the
 //    wall, and acts on both particles of the particle-particle case.
-//  - T_c: the undamped Hooke collision time pi / w0 (w0^2 = k / m_ij) of Table 1's pair; the
-//    same for the wall and particle cases and for all three tests, so dt = T_c/N is one step.
+//  - T_c: the undamped collision time of Table 1's pair (Hooke: pi / w0, w0^2 = k / m_ij, the
+//    same for the wall and particle cases; Hertz: at v0), for all three tests alike, so that
+//    dt = T_c/N is the same step in Tests 1, 2 and 3.
 //  - eq 43: the root mean square sqrt(1/N sum (z_analytic - z_method)^2) of the moving
 //    particle's position over every step of the window (the printed formula lacks the root;
 //    see PAPER.md).
@@ -51,8 +52,10 @@ struct Table1 {
                             gamma_n = 10.0, speed = 1.0, gravity = 9.81;
 };
 
-// The undamped collision time of Table 1's pair (identical for the wall and particle cases).
-double table1_collision_time(NormalModel law);
+// The undamped collision time of Table 1's pair at the impact speed v0. Under Hooke's law it
+// is the same for the wall and particle cases (m_ij and R_ij both halve); under Hertz's law the
+// particle pair's is 2^(-1/5) of the wall's.
+double table1_collision_time(NormalModel law, Partner partner);
 
 PaperTestResult run_paper_test(const PaperTestCase& c);
 
