@@ -64,6 +64,18 @@ int run_validate(const ValidateOptions& opt) {
         auto out = fmt::output_file(write_to(opt.output_dir, "table2.csv"));
         out.print("{}", csv);
         fmt::print("wrote {}\n", write_to(opt.output_dir, "table2.csv"));
+        // error against dt for the convergence plot and the fitted orders
+        auto conv = fmt::output_file(write_to(opt.output_dir, "convergence.csv"));
+        conv.print("test,partner,scheme,steps_per_collision,dt,error_rms_m\n");
+        for (int test = 1; test <= 3; ++test)
+            for (Partner partner : {Partner::wall, Partner::particle})
+                for (auto scheme : kSchemes)
+                    for (double n : {10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 80.0, 120.0, 160.0}) {
+                        const auto r = validation::run_paper_test({test, partner, scheme, n});
+                        conv.print("{},{},{},{},{:.6e},{:.6e}\n", test, partner == Partner::wall ? "wall" : "particle",
+                                   to_string(scheme), n, r.dt, r.error);
+                    }
+        fmt::print("wrote {}\n", write_to(opt.output_dir, "convergence.csv"));
     }
     return 0;
 }
