@@ -7,9 +7,9 @@
 
 namespace demmat {
 
-Vec3 WallMotion::displacement(double t) const {
-    // time spent moving within [0, t]; the wall starts at its defined position at t = 0
-    const double moving = std::max(0.0, std::min(stop, t) - std::max(start, 0.0));
+Vec3 WallMotion::displacement(double t0, double t1) const {
+    // time spent moving within [t0, t1]
+    const double moving = std::max(0.0, std::min(stop, t1) - std::max(start, t0));
     return velocity * moving;
 }
 
@@ -120,12 +120,25 @@ Wall::Wall(const WallDef& def) : def_(def) {
             edge_out_.push_back(out / norm(out));
         }
     }
+    motion_ = def_.motion;
     move_to(0.0);
 }
 
 void Wall::move_to(double t) {
-    displacement_ = def_.motion.displacement(t);
-    velocity_ = def_.motion.velocity_at(t);
+    displacement_ = anchor_displacement_ + motion_.displacement(anchor_time_, t);
+    velocity_ = motion_.velocity_at(t);
+}
+
+void Wall::set_motion(const WallMotion& motion, double t_now) {
+    anchor_displacement_ += motion_.displacement(anchor_time_, t_now);
+    anchor_time_ = t_now;
+    motion_ = motion;
+    move_to(t_now);
+}
+
+void Wall::translate(const Vec3& d) {
+    anchor_displacement_ += d;
+    displacement_ += d;
 }
 
 namespace {

@@ -30,8 +30,9 @@ struct WallMotion {
     double stop = std::numeric_limits<double>::infinity();
 
     Vec3 velocity_at(double t) const { return (t >= start && t < stop) ? velocity : Vec3{}; }
-    // Displacement from time 0 to time t.
-    Vec3 displacement(double t) const;
+    // Displacement between times t0 <= t1.
+    Vec3 displacement(double t0, double t1) const;
+    Vec3 displacement(double t) const { return displacement(0.0, t); }
 };
 
 enum class WallShape { plane, polygon };
@@ -73,6 +74,11 @@ public:
 
     // Places the wall where its motion has it at time t.
     void move_to(double t);
+    // Replaces the motion from time t_now on (a new stage), keeping the wall where it is.
+    void set_motion(const WallMotion& motion, double t_now);
+    const WallMotion& motion() const { return motion_; }
+    // Moves the wall by d at once (placing a tool before a stage).
+    void translate(const Vec3& d);
     const Vec3& displacement() const { return displacement_; }
     const Vec3& velocity() const { return velocity_; }
     Vec3 reference_point() const { return reference_ + displacement_; }
@@ -94,6 +100,9 @@ private:
     Vec3 unit_normal_;
     Vec3 reference_;              // at t = 0
     std::vector<Vec3> edge_out_;  // polygon: in-plane outward normal of edge k (vertex k -> k+1)
+    WallMotion motion_;
+    double anchor_time_ = 0.0;  // the motion counts from here
+    Vec3 anchor_displacement_;  // displacement reached at anchor_time_
     Vec3 displacement_;
     Vec3 velocity_;
 };

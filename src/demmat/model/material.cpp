@@ -43,12 +43,27 @@ int MaterialTable::add(const MaterialDef& def) {
     Material m{def, def.shear_modulus > 0 ? def.shear_modulus
                                           : def.youngs_modulus / (2.0 * (1.0 + def.poisson_ratio))};
     materials_.push_back(m);
+    update_pairs();
+    return size() - 1;
+}
+
+void MaterialTable::set_stiffness_scale(double scale) {
+    if (!(scale > 0) || !std::isfinite(scale))
+        throw std::invalid_argument(fmt::format("stiffness scale must be positive, got {}", scale));
+    stiffness_scale_ = scale;
+    update_pairs();
+}
+
+void MaterialTable::update_pairs() {
     const int n = size();
-    std::vector<PairParams> pairs(static_cast<size_t>(n * n));
+    pairs_.assign(static_cast<size_t>(n * n), PairParams{});
     for (int a = 0; a < n; ++a)
-        for (int b = 0; b < n; ++b) pairs[static_cast<size_t>(a * n + b)] = mix(materials_[a], materials_[b]);
-    pairs_ = std::move(pairs);
-    return n - 1;
+        for (int b = 0; b < n; ++b) {
+            PairParams p = mix(materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
+            p.e_eff *= stiffness_scale_;
+            p.g_eff *= stiffness_scale_;
+            pairs_[static_cast<size_t>(a * n + b)] = p;
+        }
 }
 
 int MaterialTable::find(const std::string& name) const {

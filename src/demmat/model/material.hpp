@@ -53,7 +53,15 @@ public:
     const PairParams& pair(int a, int b) const { return pairs_[static_cast<size_t>(a * size() + b)]; }
     int find(const std::string& name) const;  // -1 when absent
 
+    // Scales every pair's E* and G* (a settling aid: a bed is poured soft and stiffened
+    // gradually). 1 is the materials as defined.
+    void set_stiffness_scale(double scale);
+    double stiffness_scale() const { return stiffness_scale_; }
+
 private:
+    void update_pairs();
+
+    double stiffness_scale_ = 1.0;
     std::vector<Material> materials_;
     std::vector<PairParams> pairs_;  // size() x size(), symmetric
 };

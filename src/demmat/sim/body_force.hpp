@@ -37,6 +37,7 @@ public:
     explicit BackgroundDrag(double rate) : rate_(rate) {}  // 1/s
     void apply(ParticleStore& p, double t) const override;
     void set_rate(double rate) { rate_ = rate; }
+    double rate() const { return rate_; }
 
 private:
     double rate_;

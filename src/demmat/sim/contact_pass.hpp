@@ -23,7 +23,52 @@ struct ContactStats {
     std::size_t wall_contacts = 0;
     std::size_t sliding = 0;
     double max_overlap_ratio = 0;  // largest h / min(R_i, R_j)
+    // where that largest overlap is: particle slots, and the partner's slot or -1 - wall index
+    std::ptrdiff_t worst_particle = -1, worst_partner = -1;
+
+    std::size_t contacts() const { return pair_contacts + wall_contacts; }
 };
+
+// Geometry of one contact: kinematics for the law and the lever arms of the torques.
+struct ContactGeometry {
+    ContactKinematics kin;
+    Vec3 arm_i, arm_j;  // d_cij, d_cji (eq 5); arm_j unused for walls
+};
+
+// Sphere-sphere (eqs 1-8). False when the spheres do not overlap.
+inline bool pair_geometry(const ParticleStore& p, std::size_t i, std::size_t j, ContactGeometry& g) {
+    const Vec3 xij = p.position[i] - p.position[j];  // eq 1
+    const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
+    const double d2 = norm2(xij);
+    if (!(d2 < reach * reach) || d2 == 0.0) return false;
+    const double dist = std::sqrt(d2);
+    ContactKinematics& c = g.kin;
+    c.normal = xij / dist;     // eq 3
+    c.overlap = reach - dist;  // eq 2
+    g.arm_i = -(ri - 0.5 * c.overlap) * c.normal;  // eq 5
+    g.arm_j = (rj - 0.5 * c.overlap) * c.normal;
+    c.velocity = (p.velocity[i] + cross(p.angular_velocity[i], g.arm_i)) -
+                 (p.velocity[j] + cross(p.angular_velocity[j], g.arm_j));  // eqs 6-8
+    c.r_eff = ri * rj / reach;
+    c.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    return true;
+}
+
+// Sphere-wall: the wall is partner j with infinite radius and mass and a prescribed velocity.
+inline bool wall_geometry(const ParticleStore& p, std::size_t i, const Wall& wall, ContactGeometry& g) {
+    const double ri = p.radius[i];
+    const WallProximity near = wall.proximity(p.position[i]);
+    const double h = ri - near.distance;
+    if (!(h > 0.0)) return false;
+    ContactKinematics& c = g.kin;
+    c.normal = near.normal;
+    c.overlap = h;
+    g.arm_i = -(ri - 0.5 * h) * c.normal;
+    c.velocity = p.velocity[i] + cross(p.angular_velocity[i], g.arm_i) - wall.velocity();
+    c.r_eff = ri;
+    c.m_eff = p.mass[i];
+    return true;
+}
 
 // history_dt: the time over which the tangential history integrates this evaluation (dt in a
 // step; 0 for the evaluation of the initial state, which must not advance history).
@@ -31,37 +76,27 @@ template <class Law>
 ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
                                  std::vector<Wall>& walls, double history_dt) {
     ContactStats stats;
+    const auto note_overlap = [&](double ratio, std::size_t i, std::ptrdiff_t partner) {
+        if (ratio <= stats.max_overlap_ratio) return;
+        stats.max_overlap_ratio = ratio;
+        stats.worst_particle = static_cast<std::ptrdiff_t>(i);
+        stats.worst_partner = partner;
+    };
     PairList& pairs = search.pairs();
+    ContactGeometry g;
     for (std::size_t i = 0; i < pairs.rows(); ++i) {
-        const Vec3 xi = p.position[i];
-        const double ri = p.radius[i], mi = p.mass[i];
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
             const std::uint32_t j = pairs.partner(e);
-            const Vec3 xij = xi - p.position[j];  // eq 1
-            const double rj = p.radius[j];
-            const double reach = ri + rj;
-            const double d2 = norm2(xij);
-            if (!(d2 < reach * reach) || d2 == 0.0) {
+            if (!pair_geometry(p, i, j, g)) {
                 pairs.history(e) = Vec3{};  // contact over: forget delta_t (eq 16)
                 continue;
             }
-            const double dist = std::sqrt(d2);
-            ContactKinematics c;
-            c.normal = xij / dist;     // eq 3
-            c.overlap = reach - dist;  // eq 2
-            const Vec3 arm_i = -(ri - 0.5 * c.overlap) * c.normal;  // eq 5
-            const Vec3 arm_j = (rj - 0.5 * c.overlap) * c.normal;
-            c.velocity = (p.velocity[i] + cross(p.angular_velocity[i], arm_i)) -
-                         (p.velocity[j] + cross(p.angular_velocity[j], arm_j));  // eqs 6-8
-            c.r_eff = ri * rj / reach;
-            const double mj = p.mass[j];
-            c.m_eff = mi * mj / (mi + mj);
-            const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), c, pairs.history(e),
+            const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), g.kin, pairs.history(e),
                                          history_dt);
             p.force[i] += f.force;
             p.force[j] -= f.force;
-            p.torque[i] += cross(arm_i, f.force);
-            p.torque[j] -= cross(arm_j, f.force);
+            p.torque[i] += cross(g.arm_i, f.force);
+            p.torque[j] -= cross(g.arm_j, f.force);
             const double magnitude = norm(f.force);
             p.force_sum[i] += magnitude;
             p.force_sum[j] += magnitude;
@@ -69,44 +104,61 @@ ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& material
             ++p.contact_count[j];
             ++stats.pair_contacts;
             stats.sliding += f.sliding;
-            stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, c.overlap / std::min(ri, rj));
+            note_overlap(g.kin.overlap / std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
 
     WallList& list = search.wall_contacts();
     for (std::size_t w = 0; w < walls.size(); ++w) {
         Wall& wall = walls[w];
-        const Vec3 wall_velocity = wall.velocity(), wall_point = wall.reference_point();
+        const Vec3 wall_point = wall.reference_point();
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
             const std::uint32_t i = list.particle(e);
-            const double ri = p.radius[i];
-            const WallProximity near = wall.proximity(p.position[i]);
-            const double h = ri - near.distance;
-            if (!(h > 0.0)) {
+            if (!wall_geometry(p, i, wall, g)) {
                 list.history(e) = Vec3{};
                 continue;
             }
-            ContactKinematics c;
-            c.normal = near.normal;
-            c.overlap = h;
-            const Vec3 arm = -(ri - 0.5 * h) * c.normal;
-            c.velocity = p.velocity[i] + cross(p.angular_velocity[i], arm) - wall_velocity;
-            c.r_eff = ri;         // infinite wall radius
-            c.m_eff = p.mass[i];  // infinite wall mass
-            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), c, list.history(e),
+            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, list.history(e),
                                          history_dt);
             p.force[i] += f.force;
-            p.torque[i] += cross(arm, f.force);
+            p.torque[i] += cross(g.arm_i, f.force);
             wall.force -= f.force;
-            wall.torque -= cross(p.position[i] + arm - wall_point, f.force);
+            wall.torque -= cross(p.position[i] + g.arm_i - wall_point, f.force);
             p.force_sum[i] += norm(f.force);
             ++p.contact_count[i];
             ++stats.wall_contacts;
             stats.sliding += f.sliding;
-            stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, h / ri);
+            note_overlap(g.kin.overlap / p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
         }
     }
     return stats;
+}
+
+// Calls fn(slot_i, partner, geometry, force) for every current contact, partner being the
+// slot of j or -1 - wall index, with the force the law gives now (history read, not advanced).
+// For output; not on the step path.
+template <class Law, class Fn>
+void visit_contacts(const ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
+                    const std::vector<Wall>& walls, Fn&& fn) {
+    ContactGeometry g;
+    const PairList& pairs = search.pairs();
+    for (std::size_t i = 0; i < pairs.rows(); ++i)
+        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
+            const std::uint32_t j = pairs.partner(e);
+            if (!pair_geometry(p, i, j, g)) continue;
+            Vec3 history = pairs.history(e);
+            const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), g.kin, history, 0.0);
+            fn(i, static_cast<std::ptrdiff_t>(j), g, f);
+        }
+    WallList& list = search.wall_contacts();
+    for (std::size_t w = 0; w < walls.size(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            const std::uint32_t i = list.particle(e);
+            if (!wall_geometry(p, i, walls[w], g)) continue;
+            Vec3 history = list.history(e);
+            const auto f = Law::evaluate(materials.pair(p.material[i], walls[w].material()), g.kin, history, 0.0);
+            fn(static_cast<std::size_t>(i), -1 - static_cast<std::ptrdiff_t>(w), g, f);
+        }
 }
 
 // Elastic energy stored in the normal springs of all current contacts (tangential springs
@@ -116,22 +168,20 @@ double normal_elastic_energy(const ParticleStore& p, const MaterialTable& materi
                              const std::vector<Wall>& walls) {
     using Normal = typename Law::normal_model;
     double energy = 0;
+    ContactGeometry g;
     const PairList& pairs = search.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
             const std::uint32_t j = pairs.partner(e);
-            const double reach = p.radius[i] + p.radius[j];
-            const double h = reach - norm(p.position[i] - p.position[j]);
-            if (h > 0)
-                energy += Normal::energy(materials.pair(p.material[i], p.material[j]),
-                                         p.radius[i] * p.radius[j] / reach, h);
+            if (pair_geometry(p, i, j, g))
+                energy += Normal::energy(materials.pair(p.material[i], p.material[j]), g.kin.r_eff, g.kin.overlap);
         }
     WallList& list = search.wall_contacts();
     for (std::size_t w = 0; w < walls.size(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
             const std::uint32_t i = list.particle(e);
-            const double h = p.radius[i] - walls[w].proximity(p.position[i]).distance;
-            if (h > 0) energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), p.radius[i], h);
+            if (wall_geometry(p, i, walls[w], g))
+                energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), g.kin.r_eff, g.kin.overlap);
         }
     return energy;
 }

@@ -54,6 +54,17 @@ std::size_t World::add_wall(const WallDef& def) {
 
 void World::add_body_force(std::unique_ptr<BodyForce> force) { body_forces_.push_back(std::move(force)); }
 
+void World::set_drag(double rate) {
+    if (!(rate >= 0) || !std::isfinite(rate))
+        throw std::invalid_argument(fmt::format("background drag must be >= 0 1/s, got {}", rate));
+    if (!drag_) {
+        auto d = std::make_unique<BackgroundDrag>(rate);
+        drag_ = d.get();
+        body_forces_.push_back(std::move(d));
+    }
+    drag_->set_rate(rate);
+}
+
 std::ptrdiff_t World::find(ParticleId pid) const {
     const auto it = std::find(particles_.id.begin(), particles_.id.end(), pid);
     return it == particles_.id.end() ? -1 : it - particles_.id.begin();
@@ -130,10 +141,18 @@ void World::check_stability() const {
             steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
             p.velocity[i].y, p.velocity[i].z, advice()));
     }
-    if (stats_.max_overlap_ratio > config_.max_overlap_ratio)
+    if (stats_.max_overlap_ratio > config_.max_overlap_ratio) {
+        const auto i = static_cast<std::size_t>(stats_.worst_particle);
+        const std::string partner =
+            stats_.worst_partner >= 0
+                ? fmt::format("particle id {}", p.id[static_cast<std::size_t>(stats_.worst_partner)])
+                : fmt::format("wall '{}'", walls_[static_cast<std::size_t>(-1 - stats_.worst_partner)].name());
         throw SimulationUnstable(fmt::format(
-            "unstable at step {} (t = {:.6g} s): an overlap reached {:.3g} of a radius (limit {:.3g}); {}", steps_,
-            time_, stats_.max_overlap_ratio, config_.max_overlap_ratio, advice()));
+            "unstable at step {} (t = {:.6g} s): particle id {} at ({:.6g}, {:.6g}, {:.6g}) overlaps {} by {:.3g} "
+            "of its radius (limit {:.3g}); {}",
+            steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, partner,
+            stats_.max_overlap_ratio, config_.max_overlap_ratio, advice()));
+    }
 }
 
 EnergyReport World::energies() {

@@ -77,6 +77,24 @@ public:
 
     EnergyReport energies();
 
+    // Settling aids (not the paper's model): a background drag rate (1/s, 0 = off) and a factor
+    // on every contact's E* and G* (1 = the materials as defined).
+    void set_drag(double rate);
+    double drag() const { return drag_ ? drag_->rate() : 0.0; }
+    void set_stiffness_scale(double scale) { materials_.set_stiffness_scale(scale); }
+    double stiffness_scale() const { return materials_.stiffness_scale(); }
+
+    // Calls fn(slot_i, partner, const ContactGeometry&, const ContactForce&) for each current
+    // contact; partner is a slot, or -1 - wall index. For output, not for the step.
+    template <class Fn>
+    void for_each_contact(Fn&& fn) {
+        ensure_ready();
+        search_.update(particles_, walls_);
+        with_law(config_.law, [&](auto law) {
+            visit_contacts<decltype(law)>(particles_, materials_, search_, walls_, fn);
+        });
+    }
+
 private:
     void ensure_ready();
     void evaluate_forces(double t, double history_dt);
@@ -88,6 +106,7 @@ private:
     std::vector<Wall> walls_;
     std::vector<std::unique_ptr<BodyForce>> body_forces_;
     const Gravity* gravity_ = nullptr;
+    BackgroundDrag* drag_ = nullptr;
     std::unique_ptr<Integrator> integrator_;
     NeighborSearch search_;
     ContactStats stats_;
