@@ -18,14 +18,15 @@ endif()
 
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
 
 file(GLOB_RECURSE DEMMAT_SOURCES CONFIGURE_DEPENDS src/demmat/*.cpp)
 add_library(demmat_engine ${DEMMAT_SOURCES})
 target_include_directories(demmat_engine PUBLIC src)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(demmat_engine PUBLIC fmt::fmt)
+target_link_libraries(demmat_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus)
 
-add_executable(demmat app/main.cpp app/validate_command.cpp)
+add_executable(demmat app/main.cpp app/validate_command.cpp app/run_command.cpp)
 target_include_directories(demmat PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(demmat PRIVATE demmat_engine CLI11::CLI11)
 set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "app/run_command.hpp"
 #include "app/validate_command.hpp"
 
 int main(int argc, char** argv) {
@@ -14,9 +15,26 @@ int main(int argc, char** argv) {
     auto* cmd_validate = app.add_subcommand("validate", "Run the paper's validation Tests 1-3 and print Table 2");
     cmd_validate->add_option("-o,--output", validate.output_dir, "Directory for table2.csv and the Fig 5 trajectories");
 
+    demmat::app::RunOptions run;
+    auto* cmd_run = app.add_subcommand("run", "Run a scenario: outputs (VTK, CSV, run.json) go to OUTDIR");
+    cmd_run->add_option("scenario", run.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
+    cmd_run->add_option("-o,--output", run.output_dir, "Output directory (default: out/<scenario name>)");
+    cmd_run->add_option("--set", run.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
+    cmd_run->add_option("--threads", run.threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+    cmd_run->add_flag("--force", run.force, "Run even when dt cannot resolve the stiffest collision");
+    cmd_run->add_flag("-q,--quiet", run.quiet, "No progress or summary");
+
+    demmat::app::RunOptions check;
+    auto* cmd_check = app.add_subcommand("check", "Validate a scenario and print what it derives, without running it");
+    cmd_check->add_option("scenario", check.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
+    cmd_check->add_option("--set", check.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
+    cmd_check->add_flag("--force", check.force, "Accept a dt that cannot resolve the stiffest collision");
+
     CLI11_PARSE(app, argc, argv);
     try {
         if (*cmd_validate) return demmat::app::run_validate(validate);
+        if (*cmd_run) return demmat::app::run_scenario(run);
+        if (*cmd_check) return demmat::app::check_scenario(check);
     } catch (const std::exception& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());
         return 1;

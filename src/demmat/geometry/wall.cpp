@@ -97,6 +97,15 @@ std::string validate(const WallDef& d) {
             if (dot(cross(b - a, e - b), n) < -1e-12 * size * size)
                 return "polygon must be convex, with its vertices in order around it";
         }
+        // Turning the same way at every vertex is not enough: a star polygon (a pentagram)
+        // does too while winding twice. Convex means every vertex lies inside every edge.
+        for (std::size_t k = 0; k < d.vertices.size(); ++k) {
+            const Vec3& a = d.vertices[k];
+            const Vec3& b = d.vertices[(k + 1) % d.vertices.size()];
+            for (const auto& p : d.vertices)
+                if (dot(cross(b - a, p - a), n) < -1e-12 * size * size)
+                    return "polygon must be convex, with its vertices in order around it";
+        }
     }
     if (!is_finite(d.motion.velocity)) return "wall velocity must be finite";
     if (!(d.motion.start <= d.motion.stop)) return "wall motion must start before it stops";

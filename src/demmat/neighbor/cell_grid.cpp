@@ -11,21 +11,28 @@ void CellGrid::build(const std::vector<Vec3>& position, std::size_t count, doubl
     Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
     for (std::size_t i = 0; i < count; ++i) {
         const Vec3& p = position[i];
+        if (!is_finite(p)) continue;  // a blown-up particle must not blow up the grid; coord() clamps it
         lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
         hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
     }
-    if (count == 0) lo = hi = {};
+    if (!(lo.x <= hi.x)) lo = hi = {};  // no finite position at all
     lo_ = lo;
     cell_ = min_cell_size > 0 ? min_cell_size : 1.0;
     const double max_cells = std::max<double>(64.0, 4.0 * static_cast<double>(count));
-    for (;;) {
+    bool fits = false;
+    for (int attempt = 0; attempt < 64 && !fits; ++attempt) {
         double total = 1;
         for (int a = 0; a < 3; ++a) {
-            dims_[a] = static_cast<int>(std::min(1e9, std::floor((hi[a] - lo[a]) / cell_))) + 1;
+            const double cells = std::floor((hi[a] - lo[a]) / cell_);  // inf when the extent overflows
+            dims_[a] = static_cast<int>(std::min(1e9, std::isfinite(cells) ? cells : 1e9)) + 1;
             total *= dims_[a];
         }
-        if (total <= max_cells) break;
-        cell_ *= std::max(1.01, std::cbrt(total / max_cells));
+        fits = total <= max_cells;
+        if (!fits) cell_ *= std::max(1.01, std::cbrt(total / max_cells));
+    }
+    if (!fits) {  // extents beyond any grid: one cell holds everything (correct, only slower)
+        dims_[0] = dims_[1] = dims_[2] = 1;
+        cell_ = std::numeric_limits<double>::max();
     }
     const std::size_t ncell = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
     start_.assign(ncell + 1, 0);

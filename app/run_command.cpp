@@ -1,0 +1,280 @@
+#include "app/run_command.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fmt/format.h>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "app/progress.hpp"
+#include "demmat/io/atomic_file.hpp"
+#include "demmat/io/run_output.hpp"
+#include "demmat/io/scenario.hpp"
+#include "demmat/sim/stage_runner.hpp"
+#include "demmat/sim/time_step.hpp"
+
+namespace demmat::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void on_signal(int sig) {
+    if (g_stop_signal.exchange(sig) != 0) std::_Exit(128 + sig);  // a second signal stops at once
+}
+
+// What `check` prints and run.json records about the time step and the model.
+struct Derived {
+    TimeStepAdvice advice;
+    double dt = 0;
+    std::uint64_t estimated_steps = 0;
+    double total_mass = 0;
+    std::size_t memory_bytes = 0;
+    std::vector<std::string> warnings;
+    std::vector<std::string> refusals;  // a dt that cannot resolve a collision
+};
+
+Derived derive(World& world, const io::Scenario& s) {
+    Derived d;
+    d.advice = advise_time_step(world, s.impact_speed);
+    d.dt = world.dt();
+    for (double m : world.particles().mass) d.total_mass += m;
+    double max_e = 0;
+    for (int m = 0; m < world.materials().size(); ++m) max_e = std::max(max_e, world.materials()[m].def.youngs_modulus);
+    const auto check = [&](const std::string& where, double dt, double scale) {
+        world.set_stiffness_scale(scale);
+        const auto a = advise_time_step(world, s.impact_speed);
+        world.set_stiffness_scale(1.0);
+        if (dt > a.collision_time / 5.0)
+            d.refusals.push_back(fmt::format(
+                "{}: dt = {:.4g} s is more than T_c/5 = {:.4g} s of the stiffest pair ({}, T_c = {:.4g} s at {:g} m/s): "
+                "fewer than 5 steps per collision cannot resolve contacts and is unstable "
+                "(Cundall-Strack critical step {:.4g} s); use dt <= T_c/30 = {:.4g} s, or --force",
+                where, dt, a.collision_time / 5.0, a.stiffest_pair, a.collision_time, s.impact_speed, a.critical_step,
+                a.recommended()));
+        else if (dt > a.recommended())
+            d.warnings.push_back(fmt::format(
+                "{}: dt = {:.4g} s exceeds T_c/30 = {:.4g} s of the stiffest pair ({}: T_c = {:.4g} s at an impact speed "
+                "of {:g} m/s); the paper finds dt <= T_c/30 needed for accuracy",
+                where, dt, a.recommended(), a.stiffest_pair, a.collision_time, s.impact_speed));
+    };
+    for (const auto& st : s.stages) {
+        const double dt = st.dt.value_or(s.world.dt);
+        const double scale = st.stiffness_cap && !st.stiffness_ramp ? std::min(1.0, *st.stiffness_cap / max_e) : 1.0;
+        check(fmt::format("stage '{}'", st.name), dt, scale);
+        d.estimated_steps += static_cast<std::uint64_t>(std::llround(st.duration / dt));
+    }
+    // per particle: the fields of ParticleStore plus about 8 list entries with their history
+    const std::size_t per_particle = 5 * 8 + 8 + 4 + 4 + 8 + 9 * 24 +
+                                     (world.integrator().kind() == IntegratorKind::gear5 ? 6 * 24 : 0) + 8 * 28 + 24;
+    d.memory_bytes = per_particle * world.particles().size();
+    return d;
+}
+
+void print_derived(const World& world, const io::Scenario& s, const Derived& d) {
+    const auto& p = world.particles();
+    double rmin = 1e300, rmax = 0;
+    for (double r : p.radius) {
+        rmin = std::min(rmin, r);
+        rmax = std::max(rmax, r);
+    }
+    fmt::print("scenario: {}\n", s.file);
+    fmt::print("particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", p.size(), rmin, rmax, d.total_mass);
+    fmt::print("walls: {}\n", world.walls().size());
+    fmt::print("contact law: {} normal, {} tangential; integrator {}\n", to_string(s.world.law.normal),
+               to_string(s.world.law.tangential), to_string(s.world.integrator));
+    fmt::print("materials:\n");
+    for (int m = 0; m < world.materials().size(); ++m) {
+        const auto& mat = world.materials()[m];
+        fmt::print("  {}: E = {:.4g} Pa, nu = {:g}, G = {:.4g} Pa, gamma_n = {:g} 1/s, gamma_t = {:g} 1/s, mu = {:g}, "
+                   "density = {:g} kg/m^3\n",
+                   mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, mat.def.gamma_n,
+                   mat.def.gamma_t, mat.def.friction, mat.def.density);
+    }
+    fmt::print("stiffest pair: {}: T_c = {:.4g} s at {:g} m/s, Cundall-Strack critical step {:.4g} s, "
+               "Rayleigh step {:.4g} s\n",
+               d.advice.stiffest_pair, d.advice.collision_time, s.impact_speed, d.advice.critical_step,
+               d.advice.rayleigh_step);
+    fmt::print("dt = {:.4g} s ({:.1f} steps per T_c; T_c/30 = {:.4g} s)\n", d.dt, d.advice.collision_time / d.dt,
+               d.advice.recommended());
+    fmt::print("stages:\n");
+    for (const auto& st : s.stages)
+        fmt::print("  {}: up to {:g} s at dt = {:.4g} s{}{}{}\n", st.name, st.duration, st.dt.value_or(d.dt),
+                   st.drag > 0 ? fmt::format(", drag {:g} 1/s", st.drag) : "",
+                   st.stiffness_cap ? fmt::format(", stiffness capped at E = {:.3g} Pa", *st.stiffness_cap) : "",
+                   st.stiffness_ramp ? ", stiffness ramped" : "");
+    fmt::print("estimated steps: {} ({:.3g} particle-steps), memory about {:.1f} MB\n", d.estimated_steps,
+               static_cast<double>(d.estimated_steps) * static_cast<double>(p.size()),
+               static_cast<double>(d.memory_bytes) / 1e6);
+}
+
+toml::table derived_table(const World& world, const Derived& d) {
+    return toml::table{{"particles", static_cast<std::int64_t>(world.particles().size())},
+                       {"walls", static_cast<std::int64_t>(world.walls().size())},
+                       {"total_mass_kg", d.total_mass},
+                       {"dt_s", d.dt},
+                       {"stiffest_pair", d.advice.stiffest_pair},
+                       {"collision_time_s", d.advice.collision_time},
+                       {"critical_step_s", d.advice.critical_step},
+                       {"rayleigh_step_s", d.advice.rayleigh_step},
+                       {"recommended_dt_s", d.advice.recommended()},
+                       {"estimated_steps", static_cast<std::int64_t>(d.estimated_steps)}};
+}
+
+void write_run_json(const std::string& dir, const io::Scenario& s, const toml::table& derived, const std::string& status,
+                    const std::string& message, const std::vector<StageRecord>& stages, double wall_seconds,
+                    const World& world) {
+    toml::array stage_list;
+    for (const auto& r : stages)
+        stage_list.push_back(toml::table{{"name", r.name}, {"start_s", r.start}, {"end_s", r.end},
+                                         {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason}});
+    const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
+    toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
+                     {"wall_time_s", wall_seconds},
+                     {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
+                     {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())}};
+    toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
+                     {"message", message},               {"time_s", world.time()},  {"derived", derived},
+                     {"stages", stage_list},             {"performance", perf},     {"scenario", s.resolved}};
+    std::ostringstream out;
+    out << toml::json_formatter{root} << "\n";
+    io::write_text_atomically((fs::path(dir) / "run.json").string(), out.str());
+}
+
+class RunObserver final : public StageObserver {
+public:
+    RunObserver(io::RunOutput& out, Progress& progress, double total) : out_(out), progress_(progress), total_(total) {}
+    void stage_begin(const World& world, std::size_t, const StageSpec& st) override {
+        stage_ = st.name;
+        out_.stage_begin(const_cast<World&>(world), st.name, st.output_interval);
+    }
+    bool after_step(World& world, std::size_t, const StageSpec&) override {
+        out_.after_step(world);
+        if ((world.step_count() & 63) == 0) progress_.update(stage_, world.time(), total_, world.step_count());
+        return g_stop_signal.load() == 0;
+    }
+
+private:
+    io::RunOutput& out_;
+    Progress& progress_;
+    double total_;
+    std::string stage_;
+};
+
+struct Prepared {
+    io::Scenario scenario;
+    std::unique_ptr<World> world;
+    Derived derived;
+};
+
+// Loads, validates and derives; prints the error and returns nullopt on bad input.
+std::optional<Prepared> prepare(const RunOptions& o) {
+    try {
+        Prepared p;
+        p.scenario = io::load_scenario(o.scenario, o.overrides);
+        p.world = io::build_world(p.scenario);
+        if (p.scenario.dt_fraction) {
+            const auto a = advise_time_step(*p.world, p.scenario.impact_speed);
+            p.scenario.world.dt = a.collision_time / *p.scenario.dt_fraction;
+            p.world->set_dt(p.scenario.world.dt);
+        }
+        p.derived = derive(*p.world, p.scenario);
+        return p;
+    } catch (const io::ScenarioError& e) {
+        fmt::print(stderr, "demmat: error: {}\n", e.what());
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "demmat: error: {}: {}\n", o.scenario, e.what());
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
+int check_scenario(const RunOptions& o) {
+    auto p = prepare(o);
+    if (!p) return 2;
+    print_derived(*p->world, p->scenario, p->derived);
+    for (const auto& w : p->derived.warnings) fmt::print("warning: {}\n", w);
+    for (const auto& r : p->derived.refusals) fmt::print("error: {}\n", r);
+    if (!p->derived.refusals.empty() && !o.force) return 2;
+    fmt::print("ok\n");
+    return 0;
+}
+
+int run_scenario(const RunOptions& o) {
+    auto p = prepare(o);
+    if (!p) return 2;
+    auto& world = *p->world;
+    const auto& s = p->scenario;
+    for (const auto& w : p->derived.warnings) fmt::print(stderr, "warning: {}\n", w);
+    if (!p->derived.refusals.empty()) {
+        for (const auto& r : p->derived.refusals) fmt::print(stderr, "{}: {}\n", o.force ? "warning" : "demmat: error", r);
+        if (!o.force) return 2;
+    }
+    const std::string dir = o.output_dir.empty() ? (fs::path("out") / fs::path(o.scenario).stem()).string() : o.output_dir;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        fmt::print(stderr, "demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
+        return 2;
+    }
+    if (!o.quiet)
+        fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, output in {}\n", DEMMAT_VERSION,
+                   world.particles().size(), world.walls().size(), world.dt(), s.stages.size(), dir);
+
+    const toml::table derived = derived_table(world, p->derived);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const auto start = std::chrono::steady_clock::now();
+    const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    std::vector<StageRecord> records;
+    int status = 0;
+    try {
+        write_run_json(dir, s, derived, "running", "", records, 0, world);
+        io::RunOutput out(dir, s, world);
+        Progress progress(o.quiet);
+        StageRunner runner(world, s.stages, s.world.dt);
+        RunObserver observer(out, progress, runner.planned_duration());
+        try {
+            records = runner.run(observer);
+        } catch (const SimulationUnstable& e) {
+            progress.done();
+            // the last complete frame stays; nothing non-finite is written
+            write_run_json(dir, s, derived, "unstable", e.what(), records, seconds(), world);
+            fmt::print(stderr, "demmat: error: {}\n", e.what());
+            return 3;
+        }
+        progress.done();
+        out.finish(world);
+        const int sig = g_stop_signal.load();
+        write_run_json(dir, s, derived, sig ? "stopped" : "completed", sig ? fmt::format("stopped by signal {}", sig) : "",
+                       records, seconds(), world);
+        if (sig) status = 128 + sig;
+        const double wall = seconds();
+        const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
+        if (!o.quiet) {
+            fmt::print("done: {} steps, t = {:.6g} s in {:.2f} s wall time, {:.3g} particle-steps/s ({:.3g} us per "
+                       "particle-step)\n",
+                       world.step_count(), world.time(), wall, psteps / wall, 1e6 * wall / psteps);
+            fmt::print("      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
+                       "{} frames, {} series rows\n",
+                       world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
+                       world.neighbor_search().builds(), out.frames(), out.series_rows());
+            for (const auto& r : records)
+                fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps, ended by {}\n", r.name, r.start, r.end, r.steps,
+                           r.reason);
+        }
+        if (sig) fmt::print(stderr, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there\n", sig,
+                            world.time());
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "demmat: error: {}\n", e.what());
+        return 1;
+    }
+    return status;
+}
+
+}  // namespace demmat::app

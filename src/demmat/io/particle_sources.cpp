@@ -1,0 +1,191 @@
+#include "demmat/io/particle_sources.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace demmat::io {
+
+double Rng::normal() {
+    if (has_spare_) {
+        has_spare_ = false;
+        return spare_;
+    }
+    double u = 0;
+    while (u <= 0) u = uniform();
+    const double v = uniform(), r = std::sqrt(-2.0 * std::log(u));
+    spare_ = r * std::sin(2 * M_PI * v);
+    has_spare_ = true;
+    return r * std::cos(2 * M_PI * v);
+}
+
+double RadiusDistribution::sample(Rng& rng) const {
+    switch (kind) {
+        case Kind::constant: return value;
+        case Kind::uniform: return rng.uniform(min, max);
+        case Kind::normal:
+        case Kind::lognormal:
+            for (int k = 0; k < 100000; ++k) {
+                const double z = mean + std * rng.normal();
+                const double r = kind == Kind::normal ? z : std::exp(z);
+                if (r >= min && r <= max) return r;
+            }
+            throw std::runtime_error("radius distribution: almost no samples fall within [min, max]");
+    }
+    return value;
+}
+
+std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
+                                      int material, Rng& rng, std::size_t max_count, double jitter, int up) {
+    const double rmax = radius.largest();
+    std::size_t n[3];
+    double first[3];
+    for (int a = 0; a < 3; ++a) {
+        const double room = hi[a] - lo[a] - 2 * rmax;
+        if (room < -1e-12 * rmax)
+            throw std::runtime_error(fmt::format("the region is thinner ({:g} m) than the largest diameter ({:g} m) "
+                                                 "along axis {}", hi[a] - lo[a], 2 * rmax, "xyz"[a]));
+        n[a] = static_cast<std::size_t>(std::floor(std::max(0.0, room) / spacing + 1e-9)) + 1;
+        first[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * static_cast<double>(n[a] - 1) * spacing;
+    }
+    // fill along the up axis last, so a count limit leaves complete lower layers
+    const int a0 = (up + 1) % 3, a1 = (up + 2) % 3;
+    std::vector<ParticleDef> out;
+    for (std::size_t k = 0; k < n[up]; ++k)
+        for (std::size_t j = 0; j < n[a1]; ++j)
+            for (std::size_t i = 0; i < n[a0]; ++i) {
+                if (max_count && out.size() >= max_count) return out;
+                double c[3];
+                c[a0] = first[a0] + static_cast<double>(i) * spacing;
+                c[a1] = first[a1] + static_cast<double>(j) * spacing;
+                c[up] = first[up] + static_cast<double>(k) * spacing;
+                ParticleDef d;
+                d.position = {c[0], c[1], c[2]};
+                d.radius = radius.sample(rng);
+                d.material = material;
+                d.velocity = {rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter)};
+                out.push_back(d);
+            }
+    return out;
+}
+
+std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
+                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts) {
+    const double rmax = radius.largest(), cell = 2 * rmax;
+    std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
+    const auto key = [&](long x, long y, long z) { return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L); };
+    const auto coord = [&](double v, int a) { return static_cast<long>(std::floor((v - lo[a]) / cell)); };
+    std::vector<ParticleDef> out;
+    std::size_t tries = 0;
+    const std::size_t limit = attempts * std::max<std::size_t>(count, 1);
+    while (out.size() < count) {
+        if (++tries > limit)
+            throw std::runtime_error(fmt::format("placed only {} of {} particles without overlap after {} attempts: "
+                                                 "the region is too small for them", out.size(), count, limit));
+        const double r = radius.sample(rng);
+        Vec3 x;
+        bool fits = true;
+        for (int a = 0; a < 3 && fits; ++a) fits = hi[a] - lo[a] >= 2 * r;
+        if (!fits) throw std::runtime_error("the region is thinner than a particle diameter");
+        x = {rng.uniform(lo.x + r, hi.x - r), rng.uniform(lo.y + r, hi.y - r), rng.uniform(lo.z + r, hi.z - r)};
+        const long cx = coord(x.x, 0), cy = coord(x.y, 1), cz = coord(x.z, 2);
+        bool free = true;
+        for (long dz = -1; dz <= 1 && free; ++dz)
+            for (long dy = -1; dy <= 1 && free; ++dy)
+                for (long dx = -1; dx <= 1 && free; ++dx) {
+                    const auto it = grid.find(key(cx + dx, cy + dy, cz + dz));
+                    if (it == grid.end()) continue;
+                    for (std::size_t k : it->second) {
+                        const double reach = r + out[k].radius;
+                        if (norm2(out[k].position - x) < reach * reach) {
+                            free = false;
+                            break;
+                        }
+                    }
+                }
+        if (!free) continue;
+        ParticleDef d;
+        d.position = x;
+        d.radius = r;
+        d.material = material;
+        grid[key(cx, cy, cz)].push_back(out.size());
+        out.push_back(d);
+    }
+    return out;
+}
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : line) {
+        if (c == ',') {
+            out.push_back(cur);
+            cur.clear();
+        } else if (c != '\r' && c != ' ' && c != '\t') {
+            cur += c;
+        }
+    }
+    out.push_back(cur);
+    return out;
+}
+
+}  // namespace
+
+std::vector<ParticleDef> read_particle_csv(const std::string& path, int material) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(fmt::format("{}: cannot open the particle file", path));
+    std::string line;
+    int lineno = 0;
+    std::map<std::string, std::size_t> col;
+    while (std::getline(in, line)) {
+        ++lineno;
+        if (line.empty() || line[0] == '#') continue;
+        const auto names = split_csv(line);
+        for (std::size_t k = 0; k < names.size(); ++k) col[names[k]] = k;
+        break;
+    }
+    for (const char* required : {"x", "y", "z", "radius"})
+        if (!col.count(required))
+            throw std::runtime_error(fmt::format("{}:{}: the header must name the column '{}' (x, y, z, radius required; "
+                                                 "vx, vy, vz, wx, wy, wz, id optional)", path, lineno, required));
+    std::vector<ParticleDef> out;
+    while (std::getline(in, line)) {
+        ++lineno;
+        if (line.empty() || line[0] == '#') continue;
+        const auto fields = split_csv(line);
+        const auto value = [&](const std::string& name, double fallback) {
+            const auto it = col.find(name);
+            if (it == col.end()) return fallback;
+            if (it->second >= fields.size())
+                throw std::runtime_error(fmt::format("{}:{}: missing column '{}'", path, lineno, name));
+            const std::string& f = fields[it->second];
+            double v = 0;
+            const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+            if (ec != std::errc{} || ptr != f.data() + f.size() || !std::isfinite(v))
+                throw std::runtime_error(fmt::format("{}:{}: column '{}': expected a finite number, got '{}'", path,
+                                                     lineno, name, f));
+            return v;
+        };
+        ParticleDef d;
+        d.position = {value("x", 0), value("y", 0), value("z", 0)};
+        d.radius = value("radius", 0);
+        if (!(d.radius > 0))
+            throw std::runtime_error(fmt::format("{}:{}: radius must be > 0 m, got {}", path, lineno, d.radius));
+        d.velocity = {value("vx", 0), value("vy", 0), value("vz", 0)};
+        d.angular_velocity = {value("wx", 0), value("wy", 0), value("wz", 0)};
+        d.id = static_cast<ParticleId>(value("id", -1));
+        d.material = material;
+        out.push_back(d);
+    }
+    if (out.empty()) throw std::runtime_error(fmt::format("{}: no particles in the file", path));
+    return out;
+}
+
+}  // namespace demmat::io

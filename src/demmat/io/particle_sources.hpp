@@ -1,0 +1,55 @@
+#pragma once
+// Ways to create particles for a scenario: a lattice filling a region, random insertion
+// without overlap, and a CSV file. Random numbers come from std::mt19937_64 (its sequence is
+// fixed by the C++ standard) turned into uniforms and normals here rather than by the
+// standard distributions, whose algorithms differ between library implementations: the same
+// seed gives the same bed on any platform.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "demmat/core/vec3.hpp"
+#include "demmat/sim/particles.hpp"
+
+namespace demmat::io {
+
+class Rng {
+public:
+    explicit Rng(std::uint64_t seed) : engine_(seed) {}
+    double uniform() { return static_cast<double>(engine_() >> 11) * 0x1p-53; }  // [0, 1)
+    double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+    double normal();  // standard normal (Box-Muller)
+
+private:
+    std::mt19937_64 engine_;
+    bool has_spare_ = false;
+    double spare_ = 0;
+};
+
+struct RadiusDistribution {
+    enum class Kind { constant, uniform, normal, lognormal } kind = Kind::constant;
+    double value = 0;          // constant
+    double min = 0, max = 0;   // uniform bounds; truncation bounds for normal and lognormal
+    double mean = 0, std = 0;  // normal: of R; lognormal: of ln R
+    double sample(Rng& rng) const;  // normal/lognormal: resampled until within [min, max]
+    double largest() const { return kind == Kind::constant ? value : max; }
+};
+
+// Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
+// the region so that every sphere lies inside it; at most max_count particles (0: no limit),
+// filled layer by layer from the lowest z... of the `up` axis (0, 1, 2).
+// Each particle gets a random velocity of components uniform in [-jitter, jitter].
+std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
+                                      int material, Rng& rng, std::size_t max_count, double jitter, int up_axis);
+
+// count spheres at random positions inside the region, none overlapping another; throws
+// std::runtime_error when attempts * count tries do not place them all.
+std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
+                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts);
+
+// CSV with a header naming at least x, y, z, radius (m); optional vx, vy, vz (m/s),
+// wx, wy, wz (rad/s), id. Throws std::runtime_error naming the file and line.
+std::vector<ParticleDef> read_particle_csv(const std::string& path, int material);
+
+}  // namespace demmat::io

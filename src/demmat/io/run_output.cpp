@@ -1,0 +1,174 @@
+#include "demmat/io/run_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace demmat::io {
+
+namespace fs = std::filesystem;
+
+RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world)
+    : dir_(std::move(directory)),
+      scenario_(scenario),
+      particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
+      walls_pvd_((fs::path(dir_) / "walls.pvd").string()),
+      contacts_pvd_((fs::path(dir_) / "contacts.pvd").string()) {
+    for (const auto& w : world.walls()) {
+        const std::string base = w.name().substr(0, w.name().find('#'));
+        auto it = std::find(wall_bases_.begin(), wall_bases_.end(), base);
+        if (it == wall_bases_.end()) {
+            wall_bases_.push_back(base);
+            it = wall_bases_.end() - 1;
+        }
+        wall_base_of_.push_back(static_cast<std::size_t>(it - wall_bases_.begin()));
+    }
+    for (const auto& [group, members] : scenario.output.wall_groups) {
+        std::vector<std::size_t> idx;
+        for (const auto& m : members)
+            idx.push_back(static_cast<std::size_t>(std::find(wall_bases_.begin(), wall_bases_.end(), m) - wall_bases_.begin()));
+        groups_.emplace_back(group, idx);
+    }
+    for (ParticleId id : scenario.output.track) {
+        const auto slot = world.find(id);
+        if (slot < 0) throw std::invalid_argument(fmt::format("output.track: no particle with id {}", id));
+        tracked_.push_back(slot);
+    }
+    const std::string path = (fs::path(dir_) / "series.csv").string();
+    series_ = std::fopen(path.c_str(), "w");
+    if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
+    std::string header = "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale";
+    const auto vector_columns = [&](const std::string& name) {
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
+    };
+    for (const auto& b : wall_bases_) vector_columns(b);
+    for (const auto& g : groups_) vector_columns(g.first);
+    for (ParticleId id : scenario.output.track)
+        for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
+    std::fprintf(series_, "%s\n", header.c_str());
+}
+
+RunOutput::~RunOutput() {
+    if (series_) std::fclose(series_);
+}
+
+void RunOutput::stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval) {
+    stage_ = stage;
+    frame_interval_ = frame_interval.value_or(scenario_.output.vtk_interval);
+    const double t = world.time();
+    if (frames_ == 0) {
+        write_frame(world);
+        write_series_row(world);
+    }
+    next_frame_ = frame_interval_ > 0 ? last_frame_time_ + frame_interval_ : std::numeric_limits<double>::infinity();
+    if (next_frame_ <= t) next_frame_ = t + frame_interval_;
+    next_row_ = scenario_.output.series_interval > 0 ? last_row_time_ + scenario_.output.series_interval : 0;
+}
+
+void RunOutput::after_step(World& world) {
+    const double t = world.time(), half = 0.5 * world.dt();
+    ++steps_since_row_;
+    const double si = scenario_.output.series_interval;
+    if (si > 0 ? t >= next_row_ - half : steps_since_row_ >= 100) {
+        write_series_row(world);
+        if (si > 0) next_row_ += si * std::max(1.0, std::floor((t - next_row_ + half) / si) + 1);
+    }
+    if (t >= next_frame_ - half) {
+        write_frame(world);
+        next_frame_ += frame_interval_ * std::max(1.0, std::floor((t - next_frame_ + half) / frame_interval_) + 1);
+    }
+}
+
+void RunOutput::finish(World& world) {
+    if (world.time() != last_row_time_) write_series_row(world);
+    if (world.time() != last_frame_time_) write_frame(world);
+    if (series_) {
+        std::fflush(series_);
+        std::fclose(series_);
+        series_ = nullptr;
+    }
+}
+
+void RunOutput::write_series_row(const World& world) {
+    const auto& p = world.particles();
+    double ke = 0, re = 0;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+        re += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
+    }
+    const auto& st = world.contact_stats();
+    std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g}", world.time(), world.step_count(),
+                                  stage_, world.dt(), ke, re, st.contacts(), st.sliding, st.max_overlap_ratio,
+                                  world.stiffness_scale());
+    std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
+    for (std::size_t w = 0; w < world.walls().size(); ++w) {
+        force[wall_base_of_[w]] += world.walls()[w].force;
+        torque[wall_base_of_[w]] += world.walls()[w].torque;
+    }
+    const auto put = [&](const Vec3& f, const Vec3& t) {
+        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", f.x, f.y, f.z, t.x, t.y, t.z);
+    };
+    for (std::size_t b = 0; b < wall_bases_.size(); ++b) put(force[b], torque[b]);
+    for (const auto& [name, members] : groups_) {
+        Vec3 f, t;
+        for (std::size_t b : members) {
+            f += force[b];
+            t += torque[b];
+        }
+        put(f, t);
+    }
+    for (auto slot : tracked_) {
+        const auto i = static_cast<std::size_t>(slot);
+        const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
+        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", x.x, x.y, x.z, v.x, v.y,
+                           v.z, w.x, w.y, w.z);
+    }
+    row += '\n';
+    if (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0)
+        throw std::runtime_error(fmt::format("{}: cannot write the series file (disk full?)", dir_));
+    last_row_time_ = world.time();
+    steps_since_row_ = 0;
+    ++rows_;
+}
+
+void RunOutput::write_frame(World& world) {
+    const auto& p = world.particles();
+    const double t = world.time();
+    const std::string n = fmt::format("{:06d}", frames_);
+    const std::string pfile = "particles_" + n + ".vtu", wfile = "walls_" + n + ".vtp";
+    write_particles_vtu((fs::path(dir_) / pfile).string(), p, t);
+    particles_pvd_.add(t, pfile);
+    // planes are drawn across the particles' bounding box
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const Vec3 &x = p.position[i];
+        const double r = p.radius[i];
+        lo = {std::min(lo.x, x.x - r), std::min(lo.y, x.y - r), std::min(lo.z, x.z - r)};
+        hi = {std::max(hi.x, x.x + r), std::max(hi.y, x.y + r), std::max(hi.z, x.z + r)};
+    }
+    if (p.size() == 0) lo = hi = {};
+    write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
+    walls_pvd_.add(t, wfile);
+    if (scenario_.output.contacts) {
+        contacts_buffer_.clear();
+        world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
+            ContactRecord c;
+            c.a = p.position[i];
+            c.b = j >= 0 ? p.position[static_cast<std::size_t>(j)] : p.position[i] + g.arm_i;
+            c.normal_force = dot(f.force, g.kin.normal) * g.kin.normal;
+            c.tangential_force = f.force - c.normal_force;
+            c.id_a = p.id[i];
+            c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
+            contacts_buffer_.push_back(c);
+        });
+        const std::string cfile = "contacts_" + n + ".vtp";
+        write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts_buffer_, t);
+        contacts_pvd_.add(t, cfile);
+    }
+    last_frame_time_ = t;
+    ++frames_;
+}
+
+}  // namespace demmat::io

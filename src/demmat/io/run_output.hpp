@@ -1,0 +1,58 @@
+#pragma once
+// The files a run writes into its output directory:
+//   particles.pvd + particles_NNNNNN.vtu   particles at each frame (ParaView opens the .pvd)
+//   walls.pvd + walls_NNNNNN.vtp           walls at their current position
+//   contacts.pvd + contacts_NNNNNN.vtp     the contact network (when output.contacts = true)
+//   series.csv                             time series: energies, contacts, each wall's and
+//                                          wall group's force and torque, tracked particles
+// Frames are written every output interval of simulated time (the stage's, else the run's; 0
+// writes the first and the last), series rows every series interval (0: every 100 steps).
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "demmat/io/scenario.hpp"
+#include "demmat/io/vtk_writer.hpp"
+#include "demmat/sim/world.hpp"
+
+namespace demmat::io {
+
+class RunOutput {
+public:
+    RunOutput(std::string directory, const Scenario& scenario, const World& world);
+    ~RunOutput();
+    RunOutput(const RunOutput&) = delete;
+    RunOutput& operator=(const RunOutput&) = delete;
+
+    void stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval);
+    void after_step(World& world);
+    // Writes the last frame and series row (if not just written) and closes the series.
+    void finish(World& world);
+
+    std::size_t frames() const { return frames_; }
+    std::size_t series_rows() const { return rows_; }
+
+private:
+    void write_frame(World& world);
+    void write_series_row(const World& world);
+
+    std::string dir_;
+    const Scenario& scenario_;
+    PvdCollection particles_pvd_, walls_pvd_, contacts_pvd_;
+    std::FILE* series_ = nullptr;
+    // series columns: walls grouped by their base name (an STL mesh's facets sum into one)
+    std::vector<std::string> wall_bases_;
+    std::vector<std::size_t> wall_base_of_;  // per wall index
+    std::vector<std::pair<std::string, std::vector<std::size_t>>> groups_;  // group -> base indices
+    std::vector<std::ptrdiff_t> tracked_;    // slots
+    std::string stage_;
+    double frame_interval_ = 0, next_frame_ = 0, next_row_ = 0;
+    double last_frame_time_ = -1, last_row_time_ = -1;
+    std::size_t frames_ = 0, rows_ = 0;
+    std::uint64_t steps_since_row_ = 0;
+    std::vector<ContactRecord> contacts_buffer_;
+};
+
+}  // namespace demmat::io

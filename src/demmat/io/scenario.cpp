@@ -1,0 +1,388 @@
+#include "demmat/io/scenario.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "demmat/io/particle_sources.hpp"
+#include "demmat/io/stl_reader.hpp"
+
+namespace demmat::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string resolve_path(const std::string& scenario_file, const std::string& relative) {
+    const fs::path p(relative);
+    if (p.is_absolute()) return relative;
+    return (fs::path(scenario_file).parent_path() / p).lexically_normal().string();
+}
+
+void read_simulation(TomlReader r, Scenario& s) {
+    s.world.integrator = parse_integrator(r.string("integrator", "gear5", {"gear5", "verlet", "taylor"}));
+    const auto dt = r.optional_number("dt", Range::positive(), "s");
+    const auto fraction = r.optional_number("dt_fraction", Range{1.0, 1e9, false, false}, "collision times per step");
+    if (dt && fraction) r.fail("dt_fraction", "give either dt or dt_fraction, not both");
+    if (!dt && !fraction) r.fail("dt", "is required: expected a time step (s), or dt_fraction = N for dt = T_c/N");
+    if (dt) s.world.dt = *dt;
+    s.dt_fraction = fraction;
+    s.impact_speed = r.number("impact_speed", 1.0, Range::positive(), "m/s");
+    s.world.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
+    s.world.skin = r.number("skin", -1.0, Range::any(), "m; < 0: 0.3 x smallest radius");
+    s.world.max_overlap_ratio = r.number("max_overlap", 1.0, Range::positive(), "fraction of a radius");
+    s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    r.finish();
+}
+
+void read_contact(std::optional<TomlReader> r, Scenario& s) {
+    if (!r) return;
+    s.world.law.normal = parse_normal_model(r->string("normal", "hertz", {"hertz", "hooke"}));
+    s.world.law.tangential =
+        parse_tangential_model(r->string("tangential", "kohring_mindlin", {"kohring_mindlin", "none"}));
+    r->finish();
+}
+
+int material_index(const Scenario& s, TomlReader& r, std::string_view key) {
+    const std::string name = r.string(key, std::nullopt);
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < s.materials.size(); ++k) {
+        if (s.materials[k].name == name) return static_cast<int>(k);
+        names.push_back(s.materials[k].name);
+    }
+    const auto guess = closest_match(name, names);
+    r.fail(key, fmt::format("no material named '{}'{}", name, guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
+}
+
+void read_materials(TomlReader r, Scenario& s) {
+    for (const auto& name : r.keys()) {
+        auto m = r.table(name);
+        MaterialDef d;
+        d.name = name;
+        d.youngs_modulus = m.number("E", std::nullopt, Range::positive(), "Pa");
+        d.poisson_ratio = m.number("nu", 0.3, Range::open(-1.0, 0.5));
+        d.shear_modulus = m.number("G", 0.0, Range::non_negative(), "Pa; 0: E / (2 (1 + nu))");
+        d.gamma_n = m.number("gamma_n", 0.0, Range::non_negative(), "1/s");
+        d.gamma_t = m.number("gamma_t", 0.0, Range::non_negative(), "1/s");
+        d.friction = m.number("mu", 0.0, Range::non_negative());
+        d.density = m.number("density", 0.0, Range::non_negative(), "kg/m^3");
+        m.finish();
+        s.materials.push_back(d);
+    }
+    if (s.materials.empty()) r.fail("", "define at least one material: [materials.NAME] with E, nu, density, ...");
+}
+
+RadiusDistribution read_radius(TomlReader& parent) {
+    RadiusDistribution d;
+    if (!parent.has("radius")) parent.fail("radius", "is required: a number (m) or a table {distribution = ...}");
+    if (!parent.optional_table("radius")) {
+        d.value = parent.number("radius", std::nullopt, Range::positive(), "m");
+        return d;
+    }
+    auto r = parent.table("radius");
+    const auto kind = r.string("distribution", "uniform", {"constant", "uniform", "normal", "lognormal"});
+    if (kind == "constant") {
+        d.value = r.number("value", std::nullopt, Range::positive(), "m");
+    } else {
+        d.kind = kind == "uniform" ? RadiusDistribution::Kind::uniform
+                 : kind == "normal" ? RadiusDistribution::Kind::normal
+                                    : RadiusDistribution::Kind::lognormal;
+        d.min = r.number("min", std::nullopt, Range::positive(), "m");
+        d.max = r.number("max", std::nullopt, Range::positive(), "m");
+        if (d.max < d.min) r.fail("max", fmt::format("must be >= min ({})", d.min));
+        if (d.kind != RadiusDistribution::Kind::uniform) {
+            d.mean = r.number("mean", std::nullopt, Range::any(), kind == "normal" ? "m" : "mean of ln(R / 1 m)");
+            d.std = r.number("std", std::nullopt, Range::positive(), kind == "normal" ? "m" : "of ln R");
+        }
+    }
+    r.finish();
+    return d;
+}
+
+void read_region(TomlReader& r, Vec3& lo, Vec3& hi) {
+    auto g = r.table("region");
+    lo = g.vec3("min", std::nullopt);
+    hi = g.vec3("max", std::nullopt);
+    for (int a = 0; a < 3; ++a)
+        if (!(hi[a] > lo[a])) g.fail("max", fmt::format("must exceed min along {}", "xyz"[a]));
+    g.finish();
+}
+
+void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std::vector<bool>& explicit_source) {
+    for (auto& r : entries) {
+        const auto kind = r.string("kind", std::nullopt, {"list", "csv", "lattice", "random"});
+        const int mat = material_index(s, r, "material");
+        std::vector<ParticleDef> made;
+        if (kind == "list") {
+            const auto pos = r.vec3_list("positions");
+            std::vector<double> radii;
+            if (r.has("radii")) radii = r.number_list("radii", Range::positive());
+            else radii.assign(pos.size(), r.number("radius", std::nullopt, Range::positive(), "m"));
+            if (radii.size() != pos.size())
+                r.fail("radii", fmt::format("has {} entries for {} positions", radii.size(), pos.size()));
+            std::vector<Vec3> vel(pos.size()), spin(pos.size());
+            if (r.has("velocities")) vel = r.vec3_list("velocities");
+            if (r.has("angular_velocities")) spin = r.vec3_list("angular_velocities");
+            if (vel.size() != pos.size()) r.fail("velocities", "needs one entry per position");
+            if (spin.size() != pos.size()) r.fail("angular_velocities", "needs one entry per position");
+            const Vec3 v_all = r.vec3("velocity", Vec3{});
+            for (std::size_t k = 0; k < pos.size(); ++k)
+                made.push_back({pos[k], vel[k] + v_all, spin[k], radii[k], mat, -1, 0.0});
+        } else if (kind == "csv") {
+            const auto path = resolve_path(s.file, r.string("file", std::nullopt));
+            try {
+                made = read_particle_csv(path, mat);
+            } catch (const std::runtime_error& e) {
+                r.fail("file", e.what());
+            }
+        } else {
+            Vec3 lo, hi;
+            read_region(r, lo, hi);
+            const auto radius = read_radius(r);
+            try {
+                if (kind == "lattice") {
+                    const double spacing = r.number("spacing", 2.02 * radius.largest(),
+                                                    Range{2 * radius.largest(), 1e300, false, false}, "m");
+                    const auto count = static_cast<std::size_t>(r.integer("count", 0, 0, 100000000));
+                    const double jitter = r.number("velocity_jitter", 0.0, Range::non_negative(), "m/s");
+                    const int up = static_cast<int>(r.integer("up_axis", 2, 0, 2));
+                    made = lattice_fill(lo, hi, radius, spacing, mat, rng, count, jitter, up);
+                } else {
+                    const auto count = static_cast<std::size_t>(r.integer("count", std::nullopt, 1, 100000000));
+                    const auto attempts = static_cast<std::size_t>(r.integer("attempts", 100, 1, 1000000));
+                    made = random_fill(lo, hi, count, radius, mat, rng, attempts);
+                }
+            } catch (const std::runtime_error& e) {
+                r.fail("region", e.what());
+            }
+            const Vec3 v = r.vec3("velocity", Vec3{});
+            for (auto& d : made) d.velocity += v;
+        }
+        r.finish();
+        explicit_source.insert(explicit_source.end(), made.size(), kind == "list" || kind == "csv");
+        s.particles.insert(s.particles.end(), made.begin(), made.end());
+    }
+}
+
+WallMotion read_motion(std::optional<TomlReader> r) {
+    WallMotion m;
+    if (!r) return m;
+    m.velocity = r->vec3("velocity", Vec3{});
+    m.start = r->number("start", 0.0, Range::non_negative(), "s");
+    m.stop = r->optional_number("stop", Range::non_negative(), "s; absent: never")
+                 .value_or(std::numeric_limits<double>::infinity());
+    if (m.stop < m.start) r->fail("stop", "must not come before start");
+    r->finish();
+    return m;
+}
+
+void read_walls(std::vector<TomlReader> entries, Scenario& s) {
+    std::set<std::string> names;
+    for (auto& r : entries) {
+        const auto name = r.string("name", std::nullopt);
+        if (!names.insert(name).second) r.fail("name", fmt::format("two walls are named '{}'", name));
+        const auto type = r.string("type", std::nullopt, {"plane", "rectangle", "polygon", "stl"});
+        const int mat = material_index(s, r, "material");
+        std::vector<WallDef> made;
+        if (type == "plane") {
+            if (r.has("coefficients")) {
+                const auto c = r.number_list("coefficients");
+                if (c.size() != 4) r.fail("coefficients", "expected [A, B, C, D] of A x + B y + C z + D = 0");
+                made.push_back(WallDef::plane(c[0], c[1], c[2], c[3], mat));
+            } else {
+                made.push_back(WallDef::plane_through(r.vec3("point", std::nullopt), r.vec3("normal", std::nullopt), mat));
+            }
+        } else if (type == "rectangle") {
+            made.push_back(WallDef::rectangle(r.vec3("center", std::nullopt), r.vec3("u", std::nullopt),
+                                              r.vec3("v", std::nullopt), mat));
+        } else if (type == "polygon") {
+            made.push_back(WallDef::polygon(r.vec3_list("vertices"), mat));
+        } else {
+            const auto path = resolve_path(s.file, r.string("file", std::nullopt));
+            const double scale = r.number("scale", 1.0, Range::positive());
+            const Vec3 offset = r.vec3("offset", Vec3{});
+            try {
+                made = mesh_to_walls(read_stl(path), mat, name, scale, offset);
+            } catch (const std::exception& e) {
+                r.fail("file", e.what());
+            }
+        }
+        const WallMotion motion = read_motion(r.optional_table("motion"));
+        for (std::size_t k = 0; k < made.size(); ++k) {
+            auto& w = made[k];
+            if (type != "stl") w.name = name;
+            w.motion = motion;
+            if (auto err = validate(w); !err.empty()) r.fail("type", err);
+        }
+        r.finish();
+        s.walls.insert(s.walls.end(), made.begin(), made.end());
+    }
+}
+
+// Wall names as stages refer to them: an STL mesh's facets answer to the mesh's name.
+bool wall_exists(const Scenario& s, const std::string& name) {
+    for (const auto& w : s.walls)
+        if (w.name == name || w.name.rfind(name + "#", 0) == 0) return true;
+    return false;
+}
+
+void read_stages(std::vector<TomlReader> entries, std::optional<double> default_duration, TomlReader& root,
+                 Scenario& s) {
+    std::vector<std::string> wall_names;
+    for (const auto& w : s.walls) wall_names.push_back(w.name.substr(0, w.name.find('#')));
+    for (auto& r : entries) {
+        StageSpec st;
+        st.name = r.string("name", fmt::format("stage{}", s.stages.size() + 1));
+        st.duration = r.number("duration", 0.0, Range::non_negative(), "s");
+        st.kinetic_energy_below = r.optional_number("stop_kinetic_energy_below", Range::positive(), "J");
+        st.min_duration = r.number("min_duration", 0.0, Range::non_negative(), "s");
+        if (st.duration <= 0 && !st.kinetic_energy_below)
+            r.fail("duration", "a stage needs a duration (s) or stop_kinetic_energy_below (J) with a duration as its limit");
+        if (st.kinetic_energy_below && st.duration <= 0)
+            r.fail("duration", "is required with stop_kinetic_energy_below: it bounds the stage if the energy never drops");
+        st.dt = r.optional_number("dt", Range::positive(), "s");
+        st.drag = r.number("drag", 0.0, Range::non_negative(), "1/s");
+        st.stiffness_cap = r.optional_number("stiffness_cap", Range::positive(), "Pa");
+        st.stiffness_ramp = r.boolean("stiffness_ramp", false);
+        st.output_interval = r.optional_number("output_interval", Range::positive(), "s");
+        if (auto walls = r.optional_table("walls")) {
+            for (const auto& wname : walls->keys()) {
+                if (!wall_exists(s, wname)) {
+                    const auto guess = closest_match(wname, wall_names);
+                    walls->fail(wname, fmt::format("no wall named '{}'{}", wname,
+                                                   guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
+                }
+                auto w = walls->table(wname);
+                st.wall_velocity[wname] = w.vec3("velocity", std::nullopt);
+                w.finish();
+            }
+            walls->finish();
+        }
+        if (auto place = r.optional_table("place_on_bed")) {
+            st.place_on_bed = place->string_list("walls", std::nullopt);
+            for (const auto& wname : st.place_on_bed)
+                if (!wall_exists(s, wname)) place->fail("walls", fmt::format("no wall named '{}'", wname));
+            st.place_gap = place->number("gap", 0.0, Range::non_negative(), "m");
+            place->finish();
+        }
+        r.finish();
+        s.stages.push_back(st);
+    }
+    if (s.stages.empty()) {
+        if (!default_duration)
+            root.fail("stages", "define at least one [[stages]] entry, or simulation.duration for a single stage");
+        StageSpec st;
+        st.name = "run";
+        st.duration = *default_duration;
+        s.stages.push_back(st);
+    }
+}
+
+void read_output(std::optional<TomlReader> r, Scenario& s) {
+    if (!r) return;
+    s.output.vtk_interval = r->number("vtk_interval", 0.0, Range::non_negative(), "s; 0: first and last frame");
+    s.output.series_interval = r->number("series_interval", 0.0, Range::non_negative(), "s; 0: every 100 steps");
+    s.output.contacts = r->boolean("contacts", false);
+    if (r->has("track"))
+        for (double id : r->number_list("track", Range::non_negative())) s.output.track.push_back(static_cast<ParticleId>(id));
+    if (auto groups = r->optional_table("groups")) {
+        for (const auto& g : groups->keys()) {
+            auto members = groups->string_list(g, std::nullopt);
+            for (const auto& m : members)
+                if (!wall_exists(s, m)) groups->fail(g, fmt::format("no wall named '{}'", m));
+            s.output.wall_groups[g] = members;
+        }
+        groups->finish();
+    }
+    r->finish();
+}
+
+Scenario parse_table(toml::table& root, const std::string& name) {
+    Scenario s;
+    s.file = name;
+    auto file = std::make_shared<const std::string>(name);
+    TomlReader r(root, "", file, &s.resolved);
+    auto sim = r.table("simulation");
+    const auto duration = sim.optional_number("duration", Range::positive(), "s");
+    read_simulation(std::move(sim), s);
+    read_contact(r.optional_table("contact"), s);
+    read_materials(r.table("materials"), s);
+    Rng rng(s.seed);
+    std::vector<bool> explicit_source;
+    read_particles(r.table_array("particles"), s, rng, explicit_source);
+    if (s.particles.empty()) r.fail("particles", "define at least one [[particles]] entry");
+    read_walls(r.table_array("walls"), s);
+    read_stages(r.table_array("stages"), duration, r, s);
+    read_output(r.optional_table("output"), s);
+    r.finish();
+
+    // explicitly placed particles must not overlap one another
+    std::vector<std::size_t> placed;
+    for (std::size_t k = 0; k < s.particles.size(); ++k)
+        if (explicit_source[k]) placed.push_back(k);
+    if (placed.size() > 1) {
+        WorldConfig cfg;
+        World probe(cfg);
+        for (const auto& m : s.materials) probe.add_material(m);
+        for (std::size_t k : placed) {
+            auto d = s.particles[k];
+            d.id = static_cast<ParticleId>(k);
+            d.mass = 1.0;
+            probe.add_particle(d);
+        }
+        probe.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce&) {
+            if (j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
+            throw ScenarioError(name, 0, "particles",
+                                fmt::format("particles {} and {} overlap by {:.3g} m: explicitly placed particles must "
+                                            "not overlap", probe.particles().id[i],
+                                            probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap));
+        });
+    }
+    return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides) {
+    toml::table root;
+    try {
+        root = toml::parse(text, name);
+    } catch (const toml::parse_error& e) {
+        throw ScenarioError(name, static_cast<int>(e.source().begin.line), "",
+                            fmt::format("TOML syntax error: {}", e.description()));
+    }
+    for (const auto& o : overrides) apply_override(root, o);
+    return parse_table(root, name);
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ScenarioError(path, 0, "", "cannot open the scenario file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parse_scenario(text.str(), path, overrides);
+}
+
+std::unique_ptr<World> build_world(const Scenario& s) {
+    auto world = std::make_unique<World>(s.world);
+    for (const auto& m : s.materials) world->add_material(m);
+    for (const auto& p : s.particles) world->add_particle(p);
+    for (const auto& w : s.walls) world->add_wall(w);
+    // particles must start inside the walls
+    const auto& p = world->particles();
+    for (const auto& w : world->walls())
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            const double d = w.proximity(p.position[i]).distance;
+            if (d < p.radius[i] * (1 - 1e-9))
+                throw ScenarioError(s.file, 0, "particles",
+                                    fmt::format("particle id {} at ({:.6g}, {:.6g}, {:.6g}) with radius {:.4g} m starts "
+                                                "{} wall '{}' (distance {:.4g} m): particles must start clear of the walls",
+                                                p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.radius[i],
+                                                d < 0 ? "beyond" : "overlapping", w.name(), d));
+        }
+    return world;
+}
+
+}  // namespace demmat::io

@@ -1,0 +1,49 @@
+#pragma once
+// A scenario: everything a run needs, read from a TOML file (docs/scenario.md lists every key
+// with its unit, default and range). Reading validates all of it, so a run that starts has a
+// usable world and never stops half-way on bad input.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "demmat/geometry/wall.hpp"
+#include "demmat/io/toml_reader.hpp"
+#include "demmat/sim/stage.hpp"
+#include "demmat/sim/world.hpp"
+
+namespace demmat::io {
+
+struct OutputSpec {
+    double vtk_interval = 0;      // s; 0 = only the first and last frames
+    double series_interval = 0;   // s; 0 = every 100 steps
+    bool contacts = false;        // write the contact network
+    std::vector<ParticleId> track;
+    std::map<std::string, std::vector<std::string>> wall_groups;  // summed force of several walls
+};
+
+struct Scenario {
+    std::string file;
+    WorldConfig world;
+    double impact_speed = 1.0;           // m/s, for the collision time
+    std::optional<double> dt_fraction;   // dt = T_c / dt_fraction when set
+    std::uint64_t seed = 1;
+    std::vector<MaterialDef> materials;
+    std::vector<ParticleDef> particles;
+    std::vector<WallDef> walls;
+    std::vector<StageSpec> stages;
+    OutputSpec output;
+    toml::table resolved;  // every setting as used, defaults included
+};
+
+// Reads and validates a scenario file, with "key=value" overrides applied first.
+// Throws ScenarioError (file, line, key, what was expected).
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides = {});
+
+// Builds the world a scenario describes (its dt resolved, T_c checks done by the caller).
+std::unique_ptr<World> build_world(const Scenario& s);
+
+}  // namespace demmat::io

@@ -1,0 +1,280 @@
+#include "demmat/io/vtk_writer.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string_view>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "demmat/io/atomic_file.hpp"
+
+namespace demmat::io {
+namespace {
+
+static_assert(std::endian::native == std::endian::little || std::endian::native == std::endian::big,
+              "VTK XML knows only little- and big-endian byte orders");
+constexpr std::string_view byte_order = std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian";
+
+// Arrays of Vec3 go to the file as they lie in memory, as interleaved x y z tuples.
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && std::is_trivially_copyable_v<Vec3> &&
+              std::is_standard_layout_v<Vec3>);
+
+template <class T> struct VtkType;
+template <> struct VtkType<double> { static constexpr std::string_view name = "Float64"; static constexpr int components = 1; };
+template <> struct VtkType<Vec3> { static constexpr std::string_view name = "Float64"; static constexpr int components = 3; };
+template <> struct VtkType<std::int64_t> { static constexpr std::string_view name = "Int64"; static constexpr int components = 1; };
+template <> struct VtkType<std::int32_t> { static constexpr std::string_view name = "Int32"; static constexpr int components = 1; };
+template <> struct VtkType<std::uint8_t> { static constexpr std::string_view name = "UInt8"; static constexpr int components = 1; };
+
+constexpr std::uint8_t vtk_vertex = 1, vtk_line = 3, vtk_polygon = 7;
+
+// Builds the XML header while collecting the arrays, then writes header and data in one pass.
+// An array's offset is the byte position of its block (UInt64 byte count, then the values)
+// after the '_' that opens the appended section.
+class AppendedVtkFile {
+public:
+    AppendedVtkFile(std::string_view dataset_type, double time) : type_(dataset_type) {
+        xml_ = fmt::format(
+            "<?xml version=\"1.0\"?>\n"
+            "<VTKFile type=\"{0}\" version=\"1.0\" byte_order=\"{1}\" header_type=\"UInt64\">\n"
+            "  <{0}>\n"
+            "    <FieldData>\n",
+            type_, byte_order);
+        owned("      ", "TIME", std::vector<double>{time}, true);
+        xml_ += "    </FieldData>\n";
+    }
+
+    void text(std::string_view s) { xml_ += s; }
+
+    // The values must outlive write().
+    template <class T>
+    void view(std::string_view indent, std::string_view name, const T* data, std::size_t count) {
+        declare<T>(indent, name, false);
+        blocks_.push_back({{}, data, count * sizeof(T)});
+        offset_ += sizeof(std::uint64_t) + count * sizeof(T);
+    }
+
+    template <class T>
+    void owned(std::string_view indent, std::string_view name, std::vector<T> values, bool field_data = false) {
+        declare<T>(indent, name, field_data);
+        const std::size_t bytes = values.size() * sizeof(T);
+        std::vector<unsigned char> storage(bytes);
+        if (bytes != 0) std::memcpy(storage.data(), values.data(), bytes);
+        blocks_.push_back({std::move(storage), nullptr, bytes});
+        offset_ += sizeof(std::uint64_t) + bytes;
+    }
+
+    void write(const std::string& path) {
+        xml_ += fmt::format("  </{}>\n  <AppendedData encoding=\"raw\">\n   _", type_);
+        AtomicFile file(path);
+        file.print(xml_);
+        for (const Block& b : blocks_) {
+            const std::uint64_t bytes = b.bytes;
+            file.write(&bytes, sizeof bytes);
+            file.write(b.external != nullptr ? b.external : b.storage.data(), b.bytes);
+        }
+        file.print("\n  </AppendedData>\n</VTKFile>\n");
+        file.commit();
+    }
+
+private:
+    struct Block {
+        std::vector<unsigned char> storage;
+        const void* external;
+        std::size_t bytes;
+    };
+
+    template <class T>
+    void declare(std::string_view indent, std::string_view name, bool field_data) {
+        using Type = VtkType<T>;
+        xml_ += fmt::format("{}<DataArray type=\"{}\" Name=\"{}\"", indent, Type::name, name);
+        if (Type::components != 1) xml_ += fmt::format(" NumberOfComponents=\"{}\"", Type::components);
+        // Field data has no points or cells to take its length from.
+        if (field_data) xml_ += " NumberOfTuples=\"1\"";
+        xml_ += fmt::format(" format=\"appended\" offset=\"{}\"/>\n", offset_);
+    }
+
+    std::string type_;
+    std::string xml_;
+    std::vector<Block> blocks_;
+    std::uint64_t offset_ = 0;
+};
+
+// Connectivity and offsets of equal-sized cells whose points are numbered consecutively, cell
+// after cell, as the particle vertices and contact lines are laid out.
+void cells(AppendedVtkFile& f, std::string_view indent, std::size_t cell_count, std::size_t points_per_cell) {
+    std::vector<std::int64_t> connectivity(cell_count * points_per_cell), offsets(cell_count);
+    for (std::size_t k = 0; k < connectivity.size(); ++k) connectivity[k] = static_cast<std::int64_t>(k);
+    for (std::size_t c = 0; c < cell_count; ++c) offsets[c] = static_cast<std::int64_t>((c + 1) * points_per_cell);
+    f.owned(indent, "connectivity", std::move(connectivity));
+    f.owned(indent, "offsets", std::move(offsets));
+}
+
+std::string xml_escape(std::string_view s) {
+    std::string out;
+    out.reserve(s.size());
+    for (char c : s) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            case '\'': out += "&apos;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+// The square that stands for an infinite plane; counter-clockwise seen from the side the normal
+// points to, so the drawn face normal agrees with the wall's.
+std::vector<Vec3> plane_quad(const Wall& w, const Vec3& lo, const Vec3& hi) {
+    if (!is_finite(lo) || !is_finite(hi))
+        throw std::invalid_argument(fmt::format("write_walls_vtp: plane wall '{}' needs a finite domain box", w.name()));
+    const Vec3& n = w.unit_normal();
+    const Vec3 mid = 0.5 * (lo + hi);
+    const Vec3 centre = mid - dot(mid - w.reference_point(), n) * n;
+    // The axis least aligned with n gives the best-conditioned in-plane direction.
+    const Vec3 ax{std::abs(n.x), std::abs(n.y), std::abs(n.z)};
+    const Vec3 e = (ax.x <= ax.y && ax.x <= ax.z) ? Vec3{1, 0, 0} : (ax.y <= ax.z ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+    const Vec3 u0 = cross(n, e);
+    const Vec3 u = u0 / norm(u0);
+    const Vec3 v = cross(n, u);
+    const double h = 0.5 * norm(hi - lo);
+    return {centre - h * u - h * v, centre + h * u - h * v, centre + h * u + h * v, centre - h * u + h * v};
+}
+
+}  // namespace
+
+void write_particles_vtu(const std::string& path, const ParticleStore& p, double time) {
+    const std::size_t n = p.owned;
+    if (n > p.size())
+        throw std::invalid_argument(fmt::format("write_particles_vtu: owned = {} exceeds the {} stored slots", n, p.size()));
+
+    AppendedVtkFile f("UnstructuredGrid", time);
+    f.text(fmt::format("    <Piece NumberOfPoints=\"{0}\" NumberOfCells=\"{0}\">\n", n));
+    f.text("      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
+    const std::string_view in = "        ";
+    f.view(in, "id", p.id.data(), n);
+    f.view(in, "radius", p.radius.data(), n);
+    f.view(in, "velocity", p.velocity.data(), n);
+    f.view(in, "angular_velocity", p.angular_velocity.data(), n);
+    // Copied: int is not Int32 everywhere.
+    f.owned(in, "material", std::vector<std::int32_t>(p.material.begin(), p.material.begin() + n));
+    f.view(in, "force_sum", p.force_sum.data(), n);
+    f.owned(in, "contacts", std::vector<std::int32_t>(p.contact_count.begin(), p.contact_count.begin() + n));
+    f.view(in, "force", p.force.data(), n);
+    f.text("      </PointData>\n      <Points>\n");
+    f.view(in, "Points", p.position.data(), n);
+    f.text("      </Points>\n      <Cells>\n");
+    cells(f, in, n, 1);
+    f.owned(in, "types", std::vector<std::uint8_t>(n, vtk_vertex));
+    f.text("      </Cells>\n    </Piece>\n");
+    f.write(path);
+}
+
+void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, const Vec3& lo, const Vec3& hi,
+                     double time) {
+    std::vector<Vec3> points;
+    std::vector<std::int64_t> offsets;
+    std::vector<std::int32_t> index;
+    std::vector<Vec3> force, torque;
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+        const Wall& w = walls[k];
+        if (w.shape() == WallShape::plane) {
+            for (const Vec3& x : plane_quad(w, lo, hi)) points.push_back(x);
+        } else {
+            for (std::size_t j = 0; j < w.vertex_count(); ++j) points.push_back(w.vertex(j));
+        }
+        offsets.push_back(static_cast<std::int64_t>(points.size()));
+        index.push_back(static_cast<std::int32_t>(k));
+        force.push_back(w.force);
+        torque.push_back(w.torque);
+    }
+    std::vector<std::int64_t> connectivity(points.size());
+    for (std::size_t k = 0; k < connectivity.size(); ++k) connectivity[k] = static_cast<std::int64_t>(k);
+
+    AppendedVtkFile f("PolyData", time);
+    f.text(fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
+                       "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
+                       points.size(), walls.size()));
+    const std::string_view in = "        ";
+    f.text("      <CellData Scalars=\"wall_index\" Vectors=\"force\">\n");
+    f.owned(in, "wall_index", std::move(index));
+    f.owned(in, "force", std::move(force));
+    f.owned(in, "torque", std::move(torque));
+    f.text("      </CellData>\n      <Points>\n");
+    f.owned(in, "Points", std::move(points));
+    f.text("      </Points>\n      <Polys>\n");
+    f.owned(in, "connectivity", std::move(connectivity));
+    f.owned(in, "offsets", std::move(offsets));
+    f.text("      </Polys>\n    </Piece>\n");
+    f.write(path);
+}
+
+void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time) {
+    const std::size_t n = contacts.size();
+    std::vector<Vec3> points, fn, ft;
+    std::vector<double> magnitude;
+    std::vector<std::int64_t> id_a, id_b;
+    points.reserve(2 * n);
+    for (const ContactRecord& c : contacts) {
+        points.push_back(c.a);
+        points.push_back(c.b);
+        fn.push_back(c.normal_force);
+        ft.push_back(c.tangential_force);
+        magnitude.push_back(norm(c.normal_force));
+        id_a.push_back(c.id_a);
+        id_b.push_back(c.id_b);
+    }
+
+    AppendedVtkFile f("PolyData", time);
+    f.text(fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
+                       "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+                       points.size(), n));
+    const std::string_view in = "        ";
+    f.text("      <CellData Scalars=\"normal_force_magnitude\" Vectors=\"normal_force\">\n");
+    f.owned(in, "normal_force", std::move(fn));
+    f.owned(in, "tangential_force", std::move(ft));
+    f.owned(in, "normal_force_magnitude", std::move(magnitude));
+    f.owned(in, "id_a", std::move(id_a));
+    f.owned(in, "id_b", std::move(id_b));
+    f.text("      </CellData>\n      <Points>\n");
+    f.owned(in, "Points", std::move(points));
+    f.text("      </Points>\n      <Lines>\n");
+    cells(f, in, n, 2);
+    f.text("      </Lines>\n    </Piece>\n");
+    f.write(path);
+}
+
+PvdCollection::PvdCollection(std::string path) : path_(std::move(path)) { rewrite(); }
+
+void PvdCollection::add(double time, const std::string& relative_file) {
+    if (!std::isfinite(time))
+        throw std::invalid_argument(fmt::format("PvdCollection '{}': non-finite time for '{}'", path_, relative_file));
+    entries_.emplace_back(time, relative_file);
+    try {
+        rewrite();
+    } catch (...) {
+        entries_.pop_back();
+        throw;
+    }
+}
+
+void PvdCollection::rewrite() const {
+    std::string xml = fmt::format(
+        "<?xml version=\"1.0\"?>\n"
+        "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"{}\">\n"
+        "  <Collection>\n",
+        byte_order);
+    // Shortest representation that reads back to the same double: times stay exact.
+    for (const auto& [t, file] : entries_)
+        xml += fmt::format("    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, xml_escape(file));
+    xml += "  </Collection>\n</VTKFile>\n";
+    write_text_atomically(path_, xml);
+}
+
+}  // namespace demmat::io

@@ -1,0 +1,54 @@
+#pragma once
+// Runs a sequence of stages on a world: each stage sets its time step, settling aids (drag,
+// stiffness cap or ramp) and wall motions, optionally lowers tools onto the bed, then steps
+// until its duration is reached or its stop condition (kinetic energy below a threshold,
+// checked every 50 steps after min_duration) holds. An observer sees every step, so outputs
+// and progress live outside the engine.
+#include <string>
+#include <vector>
+
+#include "demmat/sim/stage.hpp"
+#include "demmat/sim/world.hpp"
+
+namespace demmat {
+
+struct StageRecord {
+    std::string name;
+    double start = 0, end = 0;
+    std::uint64_t steps = 0;
+    std::string reason;  // "duration", "kinetic energy below ..." or "stopped"
+};
+
+class StageObserver {
+public:
+    virtual ~StageObserver() = default;
+    virtual void stage_begin(const World&, std::size_t /*index*/, const StageSpec&) {}
+    // Returns false to stop the run (a signal, for example).
+    virtual bool after_step(World&, std::size_t /*index*/, const StageSpec&) { return true; }
+    virtual void stage_end(const World&, const StageRecord&) {}
+};
+
+class StageRunner {
+public:
+    // base_dt: the run's time step, for stages that do not set their own.
+    StageRunner(World& world, std::vector<StageSpec> stages, double base_dt);
+
+    // Runs every stage; returns what each did. SimulationUnstable propagates.
+    std::vector<StageRecord> run(StageObserver& observer);
+
+    // The simulated time the remaining stages last at most (for an ETA).
+    double planned_duration() const;
+
+private:
+    void begin(const StageSpec& st);
+    void place_on_bed(const StageSpec& st);
+    double full_stiffness_scale_for(const StageSpec& st) const;
+
+    World& world_;
+    std::vector<StageSpec> stages_;
+    double base_dt_;
+    double max_youngs_modulus_ = 0;
+    double ramp_from_ = 1, ramp_to_ = 1;
+};
+
+}  // namespace demmat
