@@ -21,3 +21,12 @@ gtest_discover_tests(demmat_io_tests DISCOVERY_TIMEOUT 60)
 add_executable(demmat_stl_tests test_stl_reader.cpp)
 target_link_libraries(demmat_stl_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_stl_tests DISCOVERY_TIMEOUT 60)
+
+# Scenario files: parsing, overrides, generators and bad input.
+add_executable(demmat_scenario_tests test_scenario.cpp)
+target_link_libraries(demmat_scenario_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_scenario_tests DISCOVERY_TIMEOUT 60)
+
+# The command line end to end (exit codes, refusals, outputs read back with VTK).
+add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# End-to-end checks of the command line: exit codes, no output directory on bad input, the
+# unstable-dt refusal and --force, a real run whose files are read back with VTK, and the
+# instability diagnostic. Usage: test_cli.sh DEMMAT SOURCE_DIR
+set -u
+demmat=$1
+src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$demmat" --version | grep -q "demmat" || fail "--version"
+"$demmat" --help | grep -q "run" || fail "--help lists run"
+
+# every example passes check
+for f in "$src"/examples/*.toml; do
+  "$demmat" check "$f" > "$work/check.txt" 2>&1 || { cat "$work/check.txt"; fail "check $f"; }
+done
+grep -q "T_c" "$work/check.txt" || fail "check prints T_c"
+
+cat > "$work/drop.toml" <<'TOML'
+[simulation]
+integrator = "verlet"
+dt = 2e-5
+gravity = [0.0, 0.0, -9.81]
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 20.0
+mu = 0.5
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.03, 0.03] }
+radius = { distribution = "uniform", min = 0.002, max = 0.0025 }
+velocity_jitter = 0.01
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, -0.001]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[stages]]
+name = "fall"
+duration = 0.05
+[[stages]]
+name = "rest"
+duration = 0.02
+drag = 5.0
+[output]
+vtk_interval = 0.01
+series_interval = 0.001
+contacts = true
+track = [0]
+TOML
+
+# bad input: exit 2, nothing written
+sed 's/gamma_n = 20.0/gamma_n = -1.0/' "$work/drop.toml" > "$work/bad.toml"
+"$demmat" run "$work/bad.toml" -o "$work/bad_out" 2> "$work/err.txt"; rc=$?
+[ $rc -eq 2 ] || fail "bad input exit $rc"
+[ ! -e "$work/bad_out" ] || fail "bad input left an output directory"
+grep -q "bad.toml:.*materials.grain.gamma_n" "$work/err.txt" || { cat "$work/err.txt"; fail "message names file and key"; }
+
+# a dt that cannot resolve the collisions is refused, and runs with --force
+"$demmat" run "$work/drop.toml" --set simulation.dt=1e-3 -o "$work/coarse" 2> "$work/err.txt"; rc=$?
+[ $rc -eq 2 ] || fail "unresolved dt exit $rc"
+grep -q "T_c/5" "$work/err.txt" || fail "refusal explains T_c"
+[ ! -e "$work/coarse" ] || fail "refused run left an output directory"
+"$demmat" run "$work/drop.toml" --set simulation.dt=1e-3 --set simulation.max_overlap=0.3 --force -q -o "$work/coarse" 2> "$work/err.txt"; rc=$?
+[ $rc -eq 3 ] || { cat "$work/err.txt"; fail "a forced unstable run should stop with exit 3, got $rc"; }
+grep -q "unstable at step" "$work/err.txt" || fail "instability diagnostic"
+grep -q "particle id" "$work/err.txt" || fail "diagnostic names the particle"
+/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['status']=='unstable', d['status']" "$work/coarse/run.json" || fail "run.json status unstable"
+
+# a real run, read back
+"$demmat" run "$work/drop.toml" -o "$work/out" > "$work/log.txt" 2>&1 || { cat "$work/log.txt"; fail "run"; }
+grep -q "particle-steps/s" "$work/log.txt" || fail "summary"
+/usr/bin/python3 "$src/tests/check_run_output.py" "$work/out" || fail "run output read-back"
+echo "PASS"

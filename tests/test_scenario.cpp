@@ -1,0 +1,251 @@
+// Scenario files: what a valid file builds, and that every kind of bad input is refused with a
+// message naming the file, the line and the key, and saying what was expected.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "demmat/io/scenario.hpp"
+
+using namespace demmat;
+using demmat::io::parse_scenario;
+using demmat::io::ScenarioError;
+
+namespace {
+
+// A small valid scenario; tests replace one piece of it.
+const std::string kBase = R"(
+[simulation]
+integrator = "verlet"
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+duration = 0.01
+
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 10.0
+mu = 0.5
+density = 2500.0
+
+[[particles]]
+kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005
+
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+)";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+}
+
+// The error for `text`, checked to name the file, the line and the key.
+std::string error_of(const std::string& text, int line, const std::string& key,
+                     const std::vector<std::string>& overrides = {}) {
+    try {
+        parse_scenario(text, "case.toml", overrides);
+    } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.file(), "case.toml");
+        if (line > 0) {
+            EXPECT_EQ(e.line(), line) << e.what();
+        }
+        EXPECT_EQ(e.key(), key) << e.what();
+        return e.what();
+    }
+    ADD_FAILURE() << "no error for a bad scenario (key " << key << ")";
+    return {};
+}
+
+int line_of(const std::string& text, const std::string& needle) {
+    const auto at = text.find(needle);
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+}  // namespace
+
+TEST(Scenario, ValidFileBuildsTheWorld) {
+    const auto s = parse_scenario(kBase, "case.toml");
+    EXPECT_EQ(s.particles.size(), 2u);
+    EXPECT_EQ(s.walls.size(), 1u);
+    ASSERT_EQ(s.stages.size(), 1u);
+    EXPECT_DOUBLE_EQ(s.stages[0].duration, 0.01);
+    EXPECT_EQ(s.world.integrator, IntegratorKind::velocity_verlet);
+    auto world = io::build_world(s);
+    EXPECT_EQ(world->particles().size(), 2u);
+    EXPECT_NEAR(world->particles().mass[0], 2500.0 * 4.0 / 3.0 * M_PI * 1.25e-7, 1e-15);
+    // defaults are recorded in the resolved table
+    EXPECT_EQ(s.resolved["contact"].as_table(), nullptr);
+    EXPECT_DOUBLE_EQ(*s.resolved["simulation"]["impact_speed"].value<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(*s.resolved["materials"]["grain"]["gamma_t"].value<double>(), 0.0);
+}
+
+TEST(Scenario, OverridesChangeValuesAndPickArrayEntriesByName) {
+    const std::string text = kBase + R"(
+[[stages]]
+name = "settle"
+duration = 0.5
+[[stages]]
+name = "push"
+duration = 0.1
+)";
+    const auto s = parse_scenario(text, "case.toml",
+                                  {"materials.grain.E=2e8", "stages.push.duration=0.25", "simulation.integrator=taylor",
+                                   "particles.0.radius=0.004", "simulation.gravity=[0, -9.81, 0]"});
+    EXPECT_DOUBLE_EQ(s.materials[0].youngs_modulus, 2e8);
+    EXPECT_DOUBLE_EQ(s.stages[1].duration, 0.25);
+    EXPECT_EQ(s.world.integrator, IntegratorKind::taylor);
+    EXPECT_DOUBLE_EQ(s.particles[0].radius, 0.004);
+    EXPECT_DOUBLE_EQ(s.world.gravity.y, -9.81);
+    // a bad override names itself
+    EXPECT_THROW(parse_scenario(text, "case.toml", {"stages.pull.duration=1"}), ScenarioError);
+    EXPECT_THROW(parse_scenario(text, "case.toml", {"no_equals_sign"}), ScenarioError);
+}
+
+TEST(ScenarioErrors, UnknownKeyWithDidYouMean) {
+    const auto text = replace(kBase, "gamma_n = 10.0", "gama_n = 10.0");
+    const auto msg = error_of(text, line_of(text, "gama_n"), "materials.grain.gama_n");
+    EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean 'gamma_n'"), std::string::npos) << msg;
+}
+
+TEST(ScenarioErrors, UnknownSectionAndChoiceWithDidYouMean) {
+    const auto text = kBase + "\n[outptu]\ncontacts = true\n";
+    EXPECT_NE(error_of(text, 0, "outptu").find("did you mean 'output'"), std::string::npos);
+    const auto bad_integrator = replace(kBase, R"(integrator = "verlet")", R"(integrator = "verlett")");
+    const auto msg = error_of(bad_integrator, line_of(bad_integrator, "integrator"), "simulation.integrator");
+    EXPECT_NE(msg.find("did you mean 'verlet'"), std::string::npos) << msg;
+}
+
+TEST(ScenarioErrors, WrongType) {
+    const auto text = replace(kBase, "E = 1e7", R"(E = "soft")");
+    const auto msg = error_of(text, line_of(text, "E = \"soft\""), "materials.grain.E");
+    EXPECT_NE(msg.find("expected a number > 0 (Pa)"), std::string::npos) << msg;
+    const auto vec = replace(kBase, "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -9.81]");
+    EXPECT_NE(error_of(vec, line_of(vec, "gravity"), "simulation.gravity").find("3 finite numbers"), std::string::npos);
+}
+
+TEST(ScenarioErrors, MissingRequiredValues) {
+    const auto text = replace(kBase, "E = 1e7\n", "");
+    EXPECT_NE(error_of(text, 0, "materials.grain.E").find("is required"), std::string::npos);
+    const auto no_dt = replace(kBase, "dt = 1e-5\n", "");
+    EXPECT_NE(error_of(no_dt, 0, "simulation.dt").find("dt_fraction"), std::string::npos);
+    const auto no_material = replace(kBase, "material = \"grain\"\npositions", "positions");
+    error_of(no_material, 0, "particles[0].material");
+}
+
+TEST(ScenarioErrors, NonPhysicalValues) {
+    struct Case { std::string from, to, key, expected; };
+    for (const auto& c : {Case{"radius = 0.005", "radius = -0.005", "particles[0].radius", "> 0"},
+                          Case{"density = 2500.0", "density = -1.0", "materials.grain.density", ">= 0"},
+                          Case{"nu = 0.3", "nu = 0.7", "materials.grain.nu", "(-1, 0.5)"},
+                          Case{"nu = 0.3", "nu = -1.0", "materials.grain.nu", "(-1, 0.5)"},
+                          Case{"mu = 0.5", "mu = -0.1", "materials.grain.mu", ">= 0"},
+                          Case{"dt = 1e-5", "dt = 0.0", "simulation.dt", "> 0"}}) {
+        const auto text = replace(kBase, c.from, c.to);
+        const auto msg = error_of(text, line_of(text, c.to), c.key);
+        EXPECT_NE(msg.find(c.expected), std::string::npos) << msg;
+    }
+}
+
+TEST(ScenarioErrors, UnknownMaterialWithDidYouMean) {
+    const auto text = replace(kBase, "material = \"grain\"\npositions", "material = \"grian\"\npositions");
+    const auto msg = error_of(text, line_of(text, "\"grian\""), "particles[0].material");
+    EXPECT_NE(msg.find("did you mean 'grain'"), std::string::npos) << msg;
+}
+
+TEST(ScenarioErrors, OverlappingExplicitParticles) {
+    const auto text = replace(kBase, "[0.0, 0.0, 0.03]", "[0.0, 0.0, 0.015]");
+    const auto msg = error_of(text, 0, "particles");
+    EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+}
+
+TEST(ScenarioErrors, ParticleStartingOutsideTheWalls) {
+    const auto text = replace(kBase, "[0.0, 0.0, 0.01]", "[0.0, 0.0, -0.01]");
+    const auto s = parse_scenario(text, "case.toml");
+    try {
+        io::build_world(s);
+        FAIL() << "a particle beyond the floor was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("wall 'floor'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("beyond"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ScenarioErrors, UnreadableStl) {
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_stl";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "broken.stl") << "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n";
+    const std::string text = kBase + R"(
+[[walls]]
+name = "tool"
+type = "stl"
+file = "broken.stl"
+material = "grain"
+)";
+    try {
+        parse_scenario(text, (dir / "case.toml").string());
+        FAIL() << "a broken STL was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.key(), "walls[1].file");
+        EXPECT_NE(std::string(e.what()).find("broken.stl"), std::string::npos) << e.what();
+    }
+    const std::string missing = replace(text, "broken.stl", "missing.stl");
+    EXPECT_THROW(parse_scenario(missing, (dir / "case.toml").string()), ScenarioError);
+}
+
+TEST(ScenarioErrors, TomlSyntaxErrorNamesTheLine) {
+    const std::string text = kBase + "\n[output\ncontacts = true\n";
+    try {
+        parse_scenario(text, "case.toml");
+        FAIL();
+    } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.line(), line_of(text, "[output"));
+        EXPECT_NE(std::string(e.what()).find("TOML syntax error"), std::string::npos);
+    }
+}
+
+TEST(ScenarioErrors, StagesReferToExistingWalls) {
+    const std::string text = kBase + R"(
+[[stages]]
+name = "push"
+duration = 0.1
+walls = { flor = { velocity = [0.0, 0.0, -0.1] } }
+)";
+    const auto msg = error_of(text, 0, "stages[0].walls.flor");
+    EXPECT_NE(msg.find("did you mean 'floor'"), std::string::npos) << msg;
+}
+
+TEST(Scenario, GeneratorsAreDeterministicAndNonOverlapping) {
+    const std::string text = replace(kBase, R"(kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005)",
+                                     R"(kind = "random"
+material = "grain"
+region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
+radius = { distribution = "lognormal", mean = -5.7, std = 0.2, min = 0.002, max = 0.005 }
+count = 400)");
+    const auto a = parse_scenario(text, "case.toml"), b = parse_scenario(text, "case.toml");
+    const auto c = parse_scenario(text, "case.toml", {"simulation.seed=2"});
+    ASSERT_EQ(a.particles.size(), 400u);
+    bool differs = false;
+    for (std::size_t i = 0; i < a.particles.size(); ++i) {
+        EXPECT_EQ(a.particles[i].position, b.particles[i].position);
+        differs |= !(a.particles[i].position == c.particles[i].position);
+        EXPECT_GE(a.particles[i].radius, 0.002);
+        EXPECT_LE(a.particles[i].radius, 0.005);
+        for (std::size_t j = 0; j < i; ++j)
+            EXPECT_GE(norm(a.particles[i].position - a.particles[j].position),
+                      a.particles[i].radius + a.particles[j].radius);
+    }
+    EXPECT_TRUE(differs) << "another seed gave the same packing";
+}
