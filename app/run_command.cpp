@@ -131,7 +131,8 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
     toml::array stage_list;
     for (const auto& r : stages)
         stage_list.push_back(toml::table{{"name", r.name}, {"start_s", r.start}, {"end_s", r.end},
-                                         {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason}});
+                                         {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason},
+                                         {"wall_time_s", r.wall_seconds}});
     const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"wall_time_s", wall_seconds},
@@ -265,7 +266,11 @@ int run_scenario(const RunOptions& o) {
                        world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
                        world.neighbor_search().builds(), out.frames(), out.series_rows());
             for (const auto& r : records)
-                fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps, ended by {}\n", r.name, r.start, r.end, r.steps,
+                fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
+                           "ended by {}\n",
+                           r.name, r.start, r.end, r.steps, r.wall_seconds,
+                           1e6 * r.wall_seconds / std::max(1.0, static_cast<double>(r.steps) *
+                                                                    static_cast<double>(world.particles().size())),
                            r.reason);
         }
         if (sig) fmt::print(stderr, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there\n", sig,

@@ -77,7 +77,7 @@ void read_materials(TomlReader r, Scenario& s) {
 RadiusDistribution read_radius(TomlReader& parent) {
     RadiusDistribution d;
     if (!parent.has("radius")) parent.fail("radius", "is required: a number (m) or a table {distribution = ...}");
-    if (!parent.optional_table("radius")) {
+    if (!parent.has_table("radius")) {
         d.value = parent.number("radius", std::nullopt, Range::positive(), "m");
         return d;
     }

@@ -51,6 +51,7 @@ public:
     const std::string& path() const { return path_; }
     const std::string& file() const { return *file_; }
     bool has(std::string_view key) const { return table_->contains(key); }
+    bool has_table(std::string_view key) const { return table_->get_as<toml::table>(key) != nullptr; }
 
     double number(std::string_view key, std::optional<double> fallback, Range range = Range::any(),
                   std::string_view unit = "");

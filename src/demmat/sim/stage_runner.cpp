@@ -1,6 +1,7 @@
 #include "demmat/sim/stage_runner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -27,41 +28,51 @@ double StageRunner::full_stiffness_scale_for(const StageSpec& st) const {
 void StageRunner::place_on_bed(const StageSpec& st) {
     const Vec3 g = world_.config().gravity;
     const Vec3 up = norm2(g) > 0 ? -g / norm(g) : Vec3{0, 0, 1};
-    const auto belongs = [&](const Wall& w) {
-        for (const auto& name : st.place_on_bed)
-            if (w.name() == name || w.name().rfind(name + "#", 0) == 0) return true;
-        return false;
-    };
-    // the tool's lowest point and its horizontal footprint
-    double lowest = std::numeric_limits<double>::infinity();
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (const auto& w : world_.walls()) {
-        if (!belongs(w) || !w.is_bounded()) continue;
-        for (std::size_t k = 0; k < w.vertex_count(); ++k) {
-            const Vec3 v = w.vertex(k);
-            lowest = std::min(lowest, dot(v, up));
-            lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
-            hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
-        }
+    std::vector<std::size_t> tool;
+    for (std::size_t w = 0; w < world_.walls().size(); ++w) {
+        const std::string& name = world_.walls()[w].name();
+        for (const auto& n : st.place_on_bed)
+            if (name == n || name.rfind(n + "#", 0) == 0) tool.push_back(w);
     }
-    if (!std::isfinite(lowest)) return;
-    // the highest particle top under the footprint (ignoring the up direction's extent)
     const auto& p = world_.particles();
-    double top = -std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3 x = p.position[i];
-        const Vec3 horizontal = x - dot(x, up) * up;
-        bool under = true;
-        for (int a = 0; a < 3 && under; ++a) {
-            if (std::abs(up[a]) > 0.5) continue;  // the vertical axis
-            under = horizontal[a] >= lo[a] - p.radius[i] && horizontal[a] <= hi[a] + p.radius[i];
+    if (tool.empty() || p.size() == 0) return;
+    // The smallest gap between the tool and any particle surface if the tool were moved down by
+    // s. It shrinks as s grows, so bisection finds the s at which the tool is `gap` above the
+    // first particle it would touch (the tip of a keel, not the highest grain under its span).
+    const auto clearance = [&](double s) {
+        double c = std::numeric_limits<double>::infinity();
+        for (std::size_t w : tool) {
+            world_.wall(w).translate(-s * up);
+            for (std::size_t i = 0; i < p.size(); ++i)
+                c = std::min(c, world_.walls()[w].proximity(p.position[i]).distance - p.radius[i]);
+            world_.wall(w).translate(s * up);
         }
-        if (under) top = std::max(top, dot(x, up) + p.radius[i]);
+        return c;
+    };
+    double highest_top = -std::numeric_limits<double>::infinity(), lowest_tool = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < p.size(); ++i) highest_top = std::max(highest_top, dot(p.position[i], up) + p.radius[i]);
+    for (std::size_t w : tool)
+        for (std::size_t k = 0; k < world_.walls()[w].vertex_count(); ++k)
+            lowest_tool = std::min(lowest_tool, dot(world_.walls()[w].vertex(k), up));
+    if (!std::isfinite(lowest_tool)) return;  // an unbounded tool cannot be placed
+    // s_lo: clear by more than gap (possibly after moving up); s_hi: touching or beyond
+    double s_lo = std::min(0.0, lowest_tool - highest_top - st.place_gap);
+    double s_hi = std::max(0.0, lowest_tool - highest_top) + 4 * st.place_gap + 1e-9;
+    const double depth = highest_top - [&] {
+        double lowest = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < p.size(); ++i) lowest = std::min(lowest, dot(p.position[i], up) - p.radius[i]);
+        return lowest;
+    }();
+    if (clearance(s_hi + depth) > st.place_gap)
+        throw std::runtime_error(fmt::format("stage '{}': place_on_bed: lowering the walls through the whole bed "
+                                             "never brings them near a particle (is the tool over the bed?)",
+                                             st.name));
+    s_hi += depth;
+    for (int k = 0; k < 80; ++k) {
+        const double mid = 0.5 * (s_lo + s_hi);
+        (clearance(mid) > st.place_gap ? s_lo : s_hi) = mid;
     }
-    if (!std::isfinite(top)) return;
-    const Vec3 shift = (top + st.place_gap - lowest) * up;
-    for (std::size_t w = 0; w < world_.walls().size(); ++w)
-        if (belongs(world_.walls()[w])) world_.wall(w).translate(shift);
+    for (std::size_t w : tool) world_.wall(w).translate(-s_lo * up);
     world_.state_changed();
 }
 
@@ -91,7 +102,8 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
         const auto& st = stages_[k];
         begin(st);
         observer.stage_begin(world_, k, st);
-        StageRecord rec{st.name, world_.time(), world_.time(), 0, "duration"};
+        const auto started = std::chrono::steady_clock::now();
+        StageRecord rec{st.name, world_.time(), world_.time(), 0, 0.0, "duration"};
         const double dt = world_.dt();
         const auto steps = static_cast<std::uint64_t>(std::llround(st.duration / dt));
         const auto min_steps = static_cast<std::uint64_t>(std::llround(st.min_duration / dt));
@@ -119,6 +131,7 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
         }
         if (!stopped && ramp_from_ != ramp_to_) world_.set_stiffness_scale(ramp_to_);
         rec.end = world_.time();
+        rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         records.push_back(rec);
         observer.stage_end(world_, rec);
         if (stopped) break;

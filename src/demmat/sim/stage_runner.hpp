@@ -16,6 +16,7 @@ struct StageRecord {
     std::string name;
     double start = 0, end = 0;
     std::uint64_t steps = 0;
+    double wall_seconds = 0;  // wall-clock time the stage took
     std::string reason;  // "duration", "kinetic energy below ..." or "stopped"
 };
 
