@@ -135,6 +135,7 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                                          {"wall_time_s", r.wall_seconds}});
     const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
+                     {"threads", world.config().threads},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())}};
@@ -177,6 +178,7 @@ std::optional<Prepared> prepare(const RunOptions& o) {
     try {
         Prepared p;
         p.scenario = io::load_scenario(o.scenario, o.overrides);
+        p.scenario.world.threads = o.threads > 0 ? o.threads : 1;
         p.world = io::build_world(p.scenario);
         if (p.scenario.dt_fraction) {
             const auto a = advise_time_step(*p.world, p.scenario.impact_speed);
@@ -224,8 +226,9 @@ int run_scenario(const RunOptions& o) {
         return 2;
     }
     if (!o.quiet)
-        fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, output in {}\n", DEMMAT_VERSION,
-                   world.particles().size(), world.walls().size(), world.dt(), s.stages.size(), dir);
+        fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
+                   DEMMAT_VERSION, world.particles().size(), world.walls().size(), world.dt(), s.stages.size(),
+                   s.world.threads, s.world.threads > 1 ? "s" : "", dir);
 
     const toml::table derived = derived_table(world, p->derived);
     std::signal(SIGINT, on_signal);

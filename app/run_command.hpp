@@ -11,7 +11,7 @@ struct RunOptions {
     std::string scenario;
     std::string output_dir;          // default: out/<scenario name>
     std::vector<std::string> overrides;
-    int threads = 0;                 // 0: as OpenMP decides
+    int threads = 0;                 // 0: one thread
     bool force = false;              // run even with an unresolved time step
     bool quiet = false;
 };

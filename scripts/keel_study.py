@@ -47,7 +47,7 @@ def completed(case, seed):
 def run_one(case, seed):
     e, dt, g, _ = CASES[case]
     out = run_dir(case, seed)
-    cmd = [EXE, "run", SCENARIO, "-q", "-o", out,
+    cmd = [EXE, "run", SCENARIO, "-q", "-o", out, "--threads", "1",
            "--set", f"materials.grain.E={e:g}", "--set", f"simulation.dt={dt:g}",
            "--set", f"materials.grain.G={g:g}", "--set", f"simulation.seed={seed}"]
     start = time.time()

@@ -30,3 +30,12 @@ gtest_discover_tests(demmat_scenario_tests DISCOVERY_TIMEOUT 60)
 # The command line end to end (exit codes, refusals, outputs read back with VTK).
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
+
+# Post-processing scripts (eq 47 filter against analytic results, plot smoke tests).
+add_test(NAME postprocessing COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_postprocessing.py)
+set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)
+
+# Determinism across repeated runs and thread counts.
+add_executable(demmat_determinism_tests test_determinism.cpp)
+target_link_libraries(demmat_determinism_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_determinism_tests DISCOVERY_TIMEOUT 60)

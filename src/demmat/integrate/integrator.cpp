@@ -33,7 +33,8 @@ std::unique_ptr<Integrator> make_integrator(IntegratorKind kind) {
     throw std::invalid_argument("unknown integrator kind");
 }
 
-void update_accelerations(ParticleStore& p) {
+void update_accelerations(ParticleStore& p, int threads) {
+#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         p.acceleration[i] = p.force[i] * p.inv_mass[i];
         p.angular_acceleration[i] = p.torque[i] * p.inv_inertia[i];

@@ -12,6 +12,10 @@ namespace demmat {
 
 enum class IntegratorKind { gear5, velocity_verlet, taylor };
 
+// Below this many particles a loop runs on one thread: the fork and barrier of a parallel
+// region cost more than the loop.
+inline constexpr std::size_t kParallelMinimum = 4096;
+
 IntegratorKind parse_integrator(const std::string& name);  // throws std::invalid_argument
 std::string to_string(IntegratorKind kind);
 
@@ -30,11 +34,18 @@ public:
     virtual bool needs_initial_forces() const = 0;
     // Keeps the carried state consistent when dt changes between stages.
     virtual void change_time_step(ParticleStore&, double /*old_dt*/, double /*new_dt*/) const {}
+
+    // OpenMP threads of the per-particle loops (each particle is independent there).
+    void set_threads(int threads) { threads_ = threads; }
+    int threads() const { return threads_; }
+
+protected:
+    int threads_ = 1;
 };
 
 std::unique_ptr<Integrator> make_integrator(IntegratorKind kind);
 
 // a = F / m and alpha = T / I for the owned particles.
-void update_accelerations(ParticleStore& p);
+void update_accelerations(ParticleStore& p, int threads = 1);
 
 }  // namespace demmat

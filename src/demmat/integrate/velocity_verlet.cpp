@@ -4,6 +4,7 @@ namespace demmat {
 
 void VelocityVerlet::begin_step(ParticleStore& p, double dt) const {
     const double half = 0.5 * dt;
+    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         p.velocity[i] += half * p.acceleration[i];
         p.position[i] += dt * p.velocity[i];
@@ -13,8 +14,9 @@ void VelocityVerlet::begin_step(ParticleStore& p, double dt) const {
 }
 
 void VelocityVerlet::end_step(ParticleStore& p, double dt) const {
-    update_accelerations(p);
+    update_accelerations(p, threads_);
     const double half = 0.5 * dt;
+    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         p.velocity[i] += half * p.acceleration[i];
         p.angular_velocity[i] += half * p.angular_acceleration[i];

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "demmat/geometry/wall.hpp"
+#include "demmat/integrate/integrator.hpp"
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
@@ -70,44 +71,128 @@ inline bool wall_geometry(const ParticleStore& p, std::size_t i, const Wall& wal
     return true;
 }
 
-// history_dt: the time over which the tangential history integrates this evaluation (dt in a
-// step; 0 for the evaluation of the initial state, which must not advance history).
+// Where one thread adds its pair forces: the particle arrays themselves (thread 0) or a
+// scratch copy that is summed into them afterwards (threads 1..T-1). Each thread then owns
+// what it writes, so the loop needs no atomics, and for a given thread count the sums are
+// always made in the same order (bitwise reproducible).
+struct ForceSink {
+    Vec3* force;
+    Vec3* torque;
+    double* force_sum;
+    int* contact_count;
+};
+
+struct ContactScratch {
+    std::vector<Vec3> force, torque;
+    std::vector<double> force_sum;
+    std::vector<int> contact_count;
+    void reset(std::size_t n) {
+        force.assign(n, Vec3{});
+        torque.assign(n, Vec3{});
+        force_sum.assign(n, 0.0);
+        contact_count.assign(n, 0);
+    }
+    ForceSink sink() { return {force.data(), torque.data(), force_sum.data(), contact_count.data()}; }
+};
+
+inline void note_overlap(ContactStats& stats, double ratio, std::size_t i, std::ptrdiff_t partner) {
+    if (ratio <= stats.max_overlap_ratio) return;
+    stats.max_overlap_ratio = ratio;
+    stats.worst_particle = static_cast<std::ptrdiff_t>(i);
+    stats.worst_partner = partner;
+}
+
+// Pair contacts of rows [begin, end) into one sink.
 template <class Law>
-ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
-                                 std::vector<Wall>& walls, double history_dt) {
-    ContactStats stats;
-    const auto note_overlap = [&](double ratio, std::size_t i, std::ptrdiff_t partner) {
-        if (ratio <= stats.max_overlap_ratio) return;
-        stats.max_overlap_ratio = ratio;
-        stats.worst_particle = static_cast<std::ptrdiff_t>(i);
-        stats.worst_partner = partner;
-    };
-    PairList& pairs = search.pairs();
+void accumulate_pair_rows(ParticleStore& p, const MaterialTable& materials, PairList& pairs, std::size_t begin,
+                          std::size_t end, double history_dt, ForceSink out, ContactStats& stats) {
     ContactGeometry g;
-    for (std::size_t i = 0; i < pairs.rows(); ++i) {
+    for (std::size_t i = begin; i < end; ++i) {
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
             const std::uint32_t j = pairs.partner(e);
             if (!pair_geometry(p, i, j, g)) {
-                pairs.history(e) = Vec3{};  // contact over: forget delta_t (eq 16)
+                Vec3& h = pairs.history(e);
+                if (!(h == Vec3{})) h = Vec3{};  // contact over: forget delta_t (eq 16)
                 continue;
             }
             const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), g.kin, pairs.history(e),
                                          history_dt);
-            p.force[i] += f.force;
-            p.force[j] -= f.force;
-            p.torque[i] += cross(g.arm_i, f.force);
-            p.torque[j] -= cross(g.arm_j, f.force);
+            out.force[i] += f.force;
+            out.force[j] -= f.force;
+            out.torque[i] += cross(g.arm_i, f.force);
+            out.torque[j] -= cross(g.arm_j, f.force);
             const double magnitude = norm(f.force);
-            p.force_sum[i] += magnitude;
-            p.force_sum[j] += magnitude;
-            ++p.contact_count[i];
-            ++p.contact_count[j];
+            out.force_sum[i] += magnitude;
+            out.force_sum[j] += magnitude;
+            ++out.contact_count[i];
+            ++out.contact_count[j];
             ++stats.pair_contacts;
             stats.sliding += f.sliding;
-            note_overlap(g.kin.overlap / std::min(p.radius[i], p.radius[j]), i, j);
+            note_overlap(stats, g.kin.overlap / std::min(p.radius[i], p.radius[j]), i, j);
+        }
+    }
+}
+
+// history_dt: the time over which the tangential history integrates this evaluation (dt in a
+// step; 0 for the evaluation of the initial state, which must not advance history).
+// threads > 1 splits the pair rows into that many static blocks, one per OpenMP thread, each
+// with its scratch (resized here only when the particle count changes).
+template <class Law>
+ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
+                                 std::vector<Wall>& walls, double history_dt, int threads = 1,
+                                 std::vector<ContactScratch>* scratch = nullptr) {
+    ContactStats stats;
+    PairList& pairs = search.pairs();
+    const std::size_t rows = pairs.rows();
+    const ForceSink direct{p.force.data(), p.torque.data(), p.force_sum.data(), p.contact_count.data()};
+    if (threads <= 1 || !scratch || rows < kParallelMinimum) {
+        accumulate_pair_rows<Law>(p, materials, pairs, 0, rows, history_dt, direct, stats);
+    } else {
+        scratch->resize(static_cast<std::size_t>(threads));
+        std::vector<ContactStats> part(static_cast<std::size_t>(threads));
+        // blocks of equal list length, not equal row counts: rows differ in length
+        std::vector<std::size_t> bounds(static_cast<std::size_t>(threads) + 1, rows);
+        bounds[0] = 0;
+        for (int t = 1, i = 0; t < threads; ++t) {
+            const double target = static_cast<double>(pairs.size()) * t / threads;
+            while (static_cast<std::size_t>(i) < rows && pairs.row_begin(static_cast<std::size_t>(i)) < target) ++i;
+            bounds[static_cast<std::size_t>(t)] = static_cast<std::size_t>(i);
+        }
+#pragma omp parallel num_threads(threads)
+        {
+#pragma omp for schedule(static, 1)
+            for (int t = 0; t < threads; ++t) {
+                const auto ut = static_cast<std::size_t>(t);
+                ForceSink sink = direct;
+                if (t > 0) {
+                    (*scratch)[ut].reset(p.size());
+                    sink = (*scratch)[ut].sink();
+                }
+                accumulate_pair_rows<Law>(p, materials, pairs, bounds[ut], bounds[ut + 1], history_dt, sink, part[ut]);
+            }
+#pragma omp for schedule(static)
+            for (std::size_t i = 0; i < p.size(); ++i)
+                for (int t = 1; t < threads; ++t) {
+                    const auto& s = (*scratch)[static_cast<std::size_t>(t)];
+                    p.force[i] += s.force[i];
+                    p.torque[i] += s.torque[i];
+                    p.force_sum[i] += s.force_sum[i];
+                    p.contact_count[i] += s.contact_count[i];
+                }
+        }
+        for (const auto& s : part) {
+            stats.pair_contacts += s.pair_contacts;
+            stats.sliding += s.sliding;
+            if (s.max_overlap_ratio > stats.max_overlap_ratio) {
+                stats.max_overlap_ratio = s.max_overlap_ratio;
+                stats.worst_particle = s.worst_particle;
+                stats.worst_partner = s.worst_partner;
+            }
         }
     }
 
+    // walls: serial, since a particle in a corner touches several walls
+    ContactGeometry g;
     WallList& list = search.wall_contacts();
     for (std::size_t w = 0; w < walls.size(); ++w) {
         Wall& wall = walls[w];
@@ -128,7 +213,7 @@ ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& material
             ++p.contact_count[i];
             ++stats.wall_contacts;
             stats.sliding += f.sliding;
-            note_overlap(g.kin.overlap / p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+            note_overlap(stats, g.kin.overlap / p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
         }
     }
     return stats;

@@ -12,12 +12,14 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     if (!(config_.dt > 0) || !std::isfinite(config_.dt))
         throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", config_.dt));
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
+    if (config_.threads < 1) throw std::invalid_argument("threads must be >= 1");
     if (norm2(config_.gravity) > 0) {
         auto g = std::make_unique<Gravity>(config_.gravity);
         gravity_ = g.get();
         body_forces_.push_back(std::move(g));
     }
     integrator_->prepare(particles_);
+    integrator_->set_threads(config_.threads);
 }
 
 ParticleId World::add_particle(const ParticleDef& def) {
@@ -92,7 +94,7 @@ void World::ensure_ready() {
     integrator_->prepare(particles_);
     if (integrator_->needs_initial_forces()) {
         evaluate_forces(time_, 0.0);
-        update_accelerations(particles_);
+        update_accelerations(particles_, config_.threads);
     }
     ready_ = true;
 }
@@ -105,7 +107,8 @@ void World::evaluate_forces(double t, double history_dt) {
     search_.update(particles_, walls_);
     particles_.clear_forces();
     stats_ = with_law(config_.law, [&](auto law) {
-        return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt);
+        return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt, config_.threads,
+                                                  &scratch_);
     });
     for (const auto& f : body_forces_) f->apply(particles_, t);
 }

@@ -28,6 +28,7 @@ struct WorldConfig {
     IntegratorKind integrator = IntegratorKind::gear5;
     double skin = -1.0;               // m; < 0: 0.3 x the smallest radius, fixed at the first step
     double max_overlap_ratio = 1.0;   // an overlap beyond this fraction of a radius stops the run
+    int threads = 1;                  // OpenMP threads of the force loop and the integrators
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -110,6 +111,7 @@ private:
     std::unique_ptr<Integrator> integrator_;
     NeighborSearch search_;
     ContactStats stats_;
+    std::vector<ContactScratch> scratch_;  // per-thread force buffers (threads > 1)
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
     ParticleId next_id_ = 0;

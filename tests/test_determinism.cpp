@@ -1,0 +1,81 @@
+// Determinism: the same scenario, seed and thread count give bitwise identical states; another
+// thread count changes only the order of the force sums, so the states agree to round-off over
+// a short run (chaos amplifies round-off over long ones; docs/architecture.md).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "demmat/io/scenario.hpp"
+
+using namespace demmat;
+
+namespace {
+
+// A dense box of 5832 spheres, above the size at which loops go parallel.
+std::string box(const std::string& integrator) {
+    return R"(
+[simulation]
+integrator = ")" + integrator + R"("
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+skin = 0.0005
+duration = 1.0
+[materials.glass]
+E = 1e7
+nu = 0.3
+gamma_n = 100.0
+gamma_t = 50.0
+mu = 0.5
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = { min = [0.0, 0.0, 0.0], max = [0.0368, 0.0368, 0.0368] }
+radius = { distribution = "uniform", min = 0.0009, max = 0.001 }
+spacing = 0.00201
+velocity_jitter = 0.3
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+[[walls]]
+name = "side"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "glass"
+)";
+}
+
+std::vector<Vec3> run(const std::string& integrator, int threads, int steps) {
+    auto s = io::parse_scenario(box(integrator), "box.toml");
+    s.world.threads = threads;
+    auto world = io::build_world(s);
+    world->run(static_cast<std::uint64_t>(steps));
+    EXPECT_GT(world->contact_stats().contacts(), 1000u);  // the test must exercise contacts
+    auto x = world->particles().position;
+    x.insert(x.end(), world->particles().velocity.begin(), world->particles().velocity.end());
+    return x;
+}
+
+}  // namespace
+
+TEST(Determinism, SameThreadsGiveBitwiseIdenticalStates) {
+    for (const char* integrator : {"verlet", "gear5"})
+        for (int threads : {1, 2}) {
+            const auto a = run(integrator, threads, 60), b = run(integrator, threads, 60);
+            ASSERT_EQ(a.size(), b.size());
+            EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << integrator << " " << threads;
+        }
+}
+
+TEST(Determinism, ThreadCountsAgreeToRoundOff) {
+    const auto a = run("verlet", 1, 60), b = run("verlet", 2, 60);
+    const std::size_t n = a.size() / 2;
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, norm(a[i] - b[i]));
+    // positions of order 1e-2 m: round-off of the force sums after 60 steps stays far below 1e-12 m
+    EXPECT_LT(worst, 1e-12);
+}
