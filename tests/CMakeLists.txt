@@ -39,3 +39,8 @@ set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)
 add_executable(demmat_determinism_tests test_determinism.cpp)
 target_link_libraries(demmat_determinism_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_determinism_tests DISCOVERY_TIMEOUT 60)
+
+# Friction benchmarks with rigid-body closed forms (incline rolling/sliding, oblique impact).
+add_executable(demmat_friction_tests test_friction_benchmarks.cpp)
+target_link_libraries(demmat_friction_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_friction_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
