@@ -23,6 +23,23 @@ int main(int argc, char** argv) {
     cmd_run->add_option("--threads", run.threads, "OpenMP threads (default 1; results differ in round-off between thread counts)")->check(CLI::NonNegativeNumber);
     cmd_run->add_flag("--force", run.force, "Run even when dt cannot resolve the stiffest collision");
     cmd_run->add_flag("-q,--quiet", run.quiet, "No progress or summary");
+    cmd_run->add_option("--restart", run.restart, "Continue from this checkpoint (same scenario and --set values)")
+        ->check(CLI::ExistingFile);
+    cmd_run->add_option("--checkpoint-every", run.checkpoint_every, "Write a checkpoint every N steps (default: off)");
+    cmd_run->add_option("--checkpoint-minutes", run.checkpoint_minutes,
+                        "Write a checkpoint every M minutes of wall time (default 10; 0: off)");
+    cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
+        ->group("");
+
+    demmat::app::RunOptions resume;
+    std::string resume_dir;
+    auto* cmd_resume = app.add_subcommand("resume", "Continue a stopped or killed run from its last checkpoint");
+    cmd_resume->add_option("outdir", resume_dir, "The run's output directory")->required()->check(CLI::ExistingDirectory);
+    cmd_resume->add_option("--threads", resume.threads, "OpenMP threads (default: as the run was started)");
+    cmd_resume->add_option("--checkpoint-every", resume.checkpoint_every, "Write a checkpoint every N steps");
+    cmd_resume->add_option("--checkpoint-minutes", resume.checkpoint_minutes, "Checkpoint interval in minutes");
+    cmd_resume->add_flag("-q,--quiet", resume.quiet, "No progress or summary");
+    cmd_resume->add_flag("--force", resume.force, "Run even when dt cannot resolve the stiffest collision");
 
     demmat::app::RunOptions check;
     auto* cmd_check = app.add_subcommand("check", "Validate a scenario and print what it derives, without running it");
@@ -35,6 +52,7 @@ int main(int argc, char** argv) {
         if (*cmd_validate) return demmat::app::run_validate(validate);
         if (*cmd_run) return demmat::app::run_scenario(run);
         if (*cmd_check) return demmat::app::check_scenario(check);
+        if (*cmd_resume) return demmat::app::resume_run(resume_dir, resume);
     } catch (const std::exception& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());
         return 1;

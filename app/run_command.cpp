@@ -1,6 +1,7 @@
 #include "app/run_command.hpp"
 
 #include <atomic>
+#include <functional>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "app/progress.hpp"
 #include "demmat/io/atomic_file.hpp"
+#include "demmat/io/checkpoint.hpp"
 #include "demmat/io/run_output.hpp"
 #include "demmat/io/scenario.hpp"
 #include "demmat/sim/stage_runner.hpp"
@@ -125,6 +127,13 @@ toml::table derived_table(const World& world, const Derived& d) {
                        {"estimated_steps", static_cast<std::int64_t>(d.estimated_steps)}};
 }
 
+std::uint64_t scenario_hash(const io::Scenario& s) {
+    std::ostringstream text;
+    text << toml::toml_formatter{s.resolved};
+    const std::string t = text.str();
+    return io::fnv1a64(reinterpret_cast<const unsigned char*>(t.data()), t.size());
+}
+
 void write_run_json(const std::string& dir, const io::Scenario& s, const toml::table& derived, const std::string& status,
                     const std::string& message, const std::vector<StageRecord>& stages, double wall_seconds,
                     const World& world) {
@@ -149,14 +158,26 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
 
 class RunObserver final : public StageObserver {
 public:
-    RunObserver(io::RunOutput& out, Progress& progress, double total) : out_(out), progress_(progress), total_(total) {}
+    RunObserver(io::RunOutput& out, Progress& progress, double total, const RunOptions& options,
+                std::function<void()> checkpoint)
+        : out_(out), progress_(progress), total_(total), options_(options), checkpoint_(std::move(checkpoint)) {}
     void stage_begin(const World& world, std::size_t, const StageSpec& st) override {
         stage_ = st.name;
         out_.stage_begin(const_cast<World&>(world), st.name, st.output_interval);
     }
     bool after_step(World& world, std::size_t, const StageSpec&) override {
         out_.after_step(world);
-        if ((world.step_count() & 63) == 0) progress_.update(stage_, world.time(), total_, world.step_count());
+        const std::uint64_t step = world.step_count();
+        if ((step & 63) == 0) progress_.update(stage_, world.time(), total_, step);
+        if (options_.kill_at_step && step == options_.kill_at_step) std::_Exit(137);  // as if SIGKILLed
+        const bool by_steps = options_.checkpoint_every && step % options_.checkpoint_every == 0;
+        const bool by_time = options_.checkpoint_minutes > 0 && (step & 255) == 0 &&
+                             std::chrono::steady_clock::now() - last_ >
+                                 std::chrono::duration<double>(60.0 * options_.checkpoint_minutes);
+        if (by_steps || by_time) {
+            checkpoint_();
+            last_ = std::chrono::steady_clock::now();
+        }
         return g_stop_signal.load() == 0;
     }
 
@@ -164,7 +185,10 @@ private:
     io::RunOutput& out_;
     Progress& progress_;
     double total_;
+    const RunOptions& options_;
+    std::function<void()> checkpoint_;
     std::string stage_;
+    std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
 struct Prepared {
@@ -231,6 +255,8 @@ int run_scenario(const RunOptions& o) {
                    s.world.threads, s.world.threads > 1 ? "s" : "", dir);
 
     const toml::table derived = derived_table(world, p->derived);
+    const std::uint64_t hash = scenario_hash(s);
+    const std::string checkpoint_path = (fs::path(dir) / "checkpoint.bin").string();
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const auto start = std::chrono::steady_clock::now();
@@ -238,26 +264,56 @@ int run_scenario(const RunOptions& o) {
     std::vector<StageRecord> records;
     int status = 0;
     try {
-        write_run_json(dir, s, derived, "running", "", records, 0, world);
-        io::RunOutput out(dir, s, world);
-        Progress progress(o.quiet);
+        // how to continue this run: `demmat resume OUTDIR` reads it
+        toml::array overrides;
+        for (const auto& o2 : o.overrides) overrides.push_back(o2);
+        std::ostringstream resume;
+        resume << toml::table{{"scenario", fs::absolute(o.scenario).string()}, {"overrides", overrides},
+                              {"threads", s.world.threads}}
+               << "\n";
+        io::write_text_atomically((fs::path(dir) / "resume.toml").string(), resume.str());
+
         StageRunner runner(world, s.stages, s.world.dt);
-        RunObserver observer(out, progress, runner.planned_duration());
+        io::RunOutput out(dir, s, world, !o.restart.empty());
+        if (!o.restart.empty()) {
+            const auto payload = io::read_checkpoint(o.restart, hash);
+            BinaryReader in(payload.data(), payload.size());
+            world.load_state(in);
+            runner.restore(in);
+            out.restore(in);
+            if (!in.done()) throw std::runtime_error(o.restart + ": unexpected data after the run state");
+            if (!o.quiet) fmt::print("continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
+        }
+        write_run_json(dir, s, derived, "running", "", records, 0, world);
+        const auto checkpoint = [&] {
+            BinaryWriter w;
+            world.save_state(w);
+            runner.save_state(w);
+            out.save_state(w);
+            io::write_checkpoint(checkpoint_path, hash, w.bytes());
+        };
+        Progress progress(o.quiet);
+        RunObserver observer(out, progress, runner.planned_duration(), o, checkpoint);
         try {
             records = runner.run(observer);
         } catch (const SimulationUnstable& e) {
             progress.done();
-            // the last complete frame stays; nothing non-finite is written
-            write_run_json(dir, s, derived, "unstable", e.what(), records, seconds(), world);
+            // the last complete frame and the last good checkpoint stay; nothing non-finite is written
+            write_run_json(dir, s, derived, "unstable", e.what(), runner.records(), seconds(), world);
             fmt::print(stderr, "demmat: error: {}\n", e.what());
             return 3;
         }
         progress.done();
-        out.finish(world);
         const int sig = g_stop_signal.load();
+        if (sig) checkpoint();  // before the last frame: its outputs are the checkpoint's
+        out.finish(world);
         write_run_json(dir, s, derived, sig ? "stopped" : "completed", sig ? fmt::format("stopped by signal {}", sig) : "",
                        records, seconds(), world);
-        if (sig) status = 128 + sig;
+        if (sig) {
+            status = 128 + sig;
+        } else {
+            fs::remove(checkpoint_path, ec);  // finished: nothing to continue
+        }
         const double wall = seconds();
         const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
         if (!o.quiet) {
@@ -276,13 +332,37 @@ int run_scenario(const RunOptions& o) {
                                                                     static_cast<double>(world.particles().size())),
                            r.reason);
         }
-        if (sig) fmt::print(stderr, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there\n", sig,
-                            world.time());
+        if (sig)
+            fmt::print(stderr, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there. "
+                               "Continue with: demmat resume {}\n", sig, world.time(), dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());
         return 1;
     }
     return status;
+}
+
+int resume_run(const std::string& dir, RunOptions o) {
+    const std::string file = (fs::path(dir) / "resume.toml").string();
+    try {
+        const auto t = toml::parse_file(file);
+        o.scenario = t["scenario"].value_or(std::string());
+        o.overrides.clear();
+        if (const auto* a = t["overrides"].as_array())
+            for (const auto& v : *a) o.overrides.push_back(v.value_or(std::string()));
+        if (o.threads == 0) o.threads = static_cast<int>(t["threads"].value_or(std::int64_t{1}));
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "demmat: error: {}: cannot read how the run was started: {}\n", file, e.what());
+        return 2;
+    }
+    o.output_dir = dir;
+    o.restart = (fs::path(dir) / "checkpoint.bin").string();
+    if (!fs::exists(o.restart)) {
+        fmt::print(stderr, "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
+                   o.restart);
+        return 2;
+    }
+    return run_scenario(o);
 }
 
 }  // namespace demmat::app

@@ -44,3 +44,7 @@ gtest_discover_tests(demmat_determinism_tests DISCOVERY_TIMEOUT 60)
 add_executable(demmat_friction_tests test_friction_benchmarks.cpp)
 target_link_libraries(demmat_friction_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_friction_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
+
+# Checkpoints: bitwise-exact restart for each integrator, graceful SIGINT, corrupt checkpoints.
+add_test(NAME restart_exact COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.sh $<TARGET_FILE:demmat>)
+set_tests_properties(restart_exact PROPERTIES TIMEOUT 300)

@@ -95,6 +95,20 @@ public:
     // Force and torque exerted by the particles, summed over the last force evaluation.
     Vec3 force, torque;
 
+    // Motion state, for checkpoints: the motion now in force and where it started from.
+    struct MotionState {
+        WallMotion motion;
+        double anchor_time;
+        Vec3 anchor_displacement;
+    };
+    MotionState motion_state() const { return {motion_, anchor_time_, anchor_displacement_}; }
+    void restore_motion_state(const MotionState& s, double t_now) {
+        motion_ = s.motion;
+        anchor_time_ = s.anchor_time;
+        anchor_displacement_ = s.anchor_displacement;
+        move_to(t_now);
+    }
+
 private:
     WallDef def_;
     Vec3 unit_normal_;

@@ -10,7 +10,7 @@ namespace demmat::io {
 
 namespace fs = std::filesystem;
 
-RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world)
+RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
     : dir_(std::move(directory)),
       scenario_(scenario),
       particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
@@ -36,6 +36,7 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         if (slot < 0) throw std::invalid_argument(fmt::format("output.track: no particle with id {}", id));
         tracked_.push_back(slot);
     }
+    if (resume) return;  // restore() reopens the series where the checkpoint left it
     const std::string path = (fs::path(dir_) / "series.csv").string();
     series_ = std::fopen(path.c_str(), "w");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
@@ -47,7 +48,10 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     for (const auto& g : groups_) vector_columns(g.first);
     for (ParticleId id : scenario.output.track)
         for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
-    std::fprintf(series_, "%s\n", header.c_str());
+    header += '\n';
+    if (std::fwrite(header.data(), 1, header.size(), series_) != header.size())
+        throw std::runtime_error(fmt::format("{}: cannot write the series file", path));
+    series_bytes_ = header.size();
 }
 
 RunOutput::~RunOutput() {
@@ -56,6 +60,10 @@ RunOutput::~RunOutput() {
 
 void RunOutput::stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval) {
     stage_ = stage;
+    if (resumed_) {  // the same stage, continued: the schedule was restored
+        resumed_ = false;
+        return;
+    }
     frame_interval_ = frame_interval.value_or(scenario_.output.vtk_interval);
     const double t = world.time();
     if (frames_ == 0) {
@@ -128,6 +136,7 @@ void RunOutput::write_series_row(const World& world) {
     row += '\n';
     if (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0)
         throw std::runtime_error(fmt::format("{}: cannot write the series file (disk full?)", dir_));
+    series_bytes_ += row.size();
     last_row_time_ = world.time();
     steps_since_row_ = 0;
     ++rows_;
@@ -169,6 +178,64 @@ void RunOutput::write_frame(World& world) {
     }
     last_frame_time_ = t;
     ++frames_;
+}
+
+namespace {
+
+void put_entries(BinaryWriter& out, const PvdCollection& pvd) {
+    out.put<std::uint64_t>(pvd.entries().size());
+    for (const auto& [t, f] : pvd.entries()) {
+        out.put(t);
+        out.put_string(f);
+    }
+}
+
+void get_entries(BinaryReader& in, PvdCollection& pvd) {
+    std::vector<std::pair<double, std::string>> e(static_cast<std::size_t>(in.get<std::uint64_t>()));
+    for (auto& [t, f] : e) {
+        t = in.get<double>();
+        f = in.get_string();
+    }
+    pvd.restore(std::move(e));
+}
+
+}  // namespace
+
+void RunOutput::save_state(BinaryWriter& out) const {
+    std::fflush(series_);
+    out.put_string(stage_);
+    for (double v : {frame_interval_, next_frame_, next_row_, last_frame_time_, last_row_time_}) out.put(v);
+    out.put<std::uint64_t>(frames_);
+    out.put<std::uint64_t>(rows_);
+    out.put(steps_since_row_);
+    out.put(series_bytes_);
+    put_entries(out, particles_pvd_);
+    put_entries(out, walls_pvd_);
+    put_entries(out, contacts_pvd_);
+}
+
+void RunOutput::restore(BinaryReader& in) {
+    stage_ = in.get_string();
+    for (double* v : {&frame_interval_, &next_frame_, &next_row_, &last_frame_time_, &last_row_time_}) *v = in.get<double>();
+    frames_ = static_cast<std::size_t>(in.get<std::uint64_t>());
+    rows_ = static_cast<std::size_t>(in.get<std::uint64_t>());
+    steps_since_row_ = in.get<std::uint64_t>();
+    series_bytes_ = in.get<std::uint64_t>();
+    get_entries(in, particles_pvd_);
+    get_entries(in, walls_pvd_);
+    get_entries(in, contacts_pvd_);
+    // the series as it was at the checkpoint: rows written after it are dropped
+    const std::string path = (fs::path(dir_) / "series.csv").string();
+    if (series_) std::fclose(series_);
+    series_ = nullptr;
+    std::error_code ec;
+    if (!fs::exists(path) || fs::file_size(path) < series_bytes_)
+        throw std::runtime_error(fmt::format("{}: shorter than at the checkpoint: cannot continue it", path));
+    fs::resize_file(path, series_bytes_, ec);
+    if (ec) throw std::runtime_error(fmt::format("{}: cannot truncate: {}", path, ec.message()));
+    series_ = std::fopen(path.c_str(), "a");
+    if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
+    resumed_ = true;
 }
 
 }  // namespace demmat::io

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "demmat/core/binary_io.hpp"
 #include "demmat/io/scenario.hpp"
 #include "demmat/io/vtk_writer.hpp"
 #include "demmat/sim/world.hpp"
@@ -21,7 +22,8 @@ namespace demmat::io {
 
 class RunOutput {
 public:
-    RunOutput(std::string directory, const Scenario& scenario, const World& world);
+    // resume: continue the files of a run restored from a checkpoint (restore() follows).
+    RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume = false);
     ~RunOutput();
     RunOutput(const RunOutput&) = delete;
     RunOutput& operator=(const RunOutput&) = delete;
@@ -30,6 +32,11 @@ public:
     void after_step(World& world);
     // Writes the last frame and series row (if not just written) and closes the series.
     void finish(World& world);
+
+    // Output counters and the series length, for checkpoints; restore() truncates series.csv
+    // to the saved length, so a continued run has no duplicated or missing rows.
+    void save_state(BinaryWriter& out) const;
+    void restore(BinaryReader& in);
 
     std::size_t frames() const { return frames_; }
     std::size_t series_rows() const { return rows_; }
@@ -51,6 +58,8 @@ private:
     double frame_interval_ = 0, next_frame_ = 0, next_row_ = 0;
     double last_frame_time_ = -1, last_row_time_ = -1;
     std::size_t frames_ = 0, rows_ = 0;
+    std::uint64_t series_bytes_ = 0;
+    bool resumed_ = false;  // the next stage_begin continues a stage, it does not start one
     std::uint64_t steps_since_row_ = 0;
     std::vector<ContactRecord> contacts_buffer_;
 };

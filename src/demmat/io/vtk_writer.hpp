@@ -59,6 +59,12 @@ public:
 
     const std::string& path() const { return path_; }
     std::size_t size() const { return entries_.size(); }
+    const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
+    // Replaces the list (a run continued from a checkpoint) and rewrites the file.
+    void restore(std::vector<std::pair<double, std::string>> entries) {
+        entries_ = std::move(entries);
+        rewrite();
+    }
 
 private:
     void rewrite() const;

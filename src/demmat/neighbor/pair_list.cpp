@@ -46,4 +46,11 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin) 
     }
 }
 
+std::ptrdiff_t PairList::find(std::uint32_t i, std::uint32_t j) const {
+    if (i >= rows()) return -1;
+    const auto first = partner_.begin() + offsets_[i], last = partner_.begin() + offsets_[i + 1];
+    const auto it = std::lower_bound(first, last, j);
+    return (it != last && *it == j) ? it - partner_.begin() : -1;
+}
+
 }  // namespace demmat

@@ -23,6 +23,8 @@ public:
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
     const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
     std::size_t size() const { return partner_.size(); }
+    // The entry of pair (i, j), i < j, or -1 when it is not listed.
+    std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
 
 private:
     std::vector<std::uint32_t> offsets_, partner_;

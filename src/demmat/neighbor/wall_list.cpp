@@ -56,4 +56,11 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     }
 }
 
+std::ptrdiff_t WallList::find(std::size_t wall, std::uint32_t particle) const {
+    if (wall >= walls()) return -1;
+    const auto first = particle_.begin() + offsets_[wall], last = particle_.begin() + offsets_[wall + 1];
+    const auto it = std::lower_bound(first, last, particle);
+    return (it != last && *it == particle) ? it - particle_.begin() : -1;
+}
+
 }  // namespace demmat

@@ -24,6 +24,7 @@ public:
     std::uint32_t particle(std::uint32_t entry) const { return particle_[entry]; }
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
     std::size_t size() const { return particle_.size(); }
+    std::ptrdiff_t find(std::size_t wall, std::uint32_t particle) const;
 
 private:
     std::vector<std::uint32_t> offsets_, particle_;

@@ -150,14 +150,12 @@ ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& material
     } else {
         scratch->resize(static_cast<std::size_t>(threads));
         std::vector<ContactStats> part(static_cast<std::size_t>(threads));
-        // blocks of equal list length, not equal row counts: rows differ in length
-        std::vector<std::size_t> bounds(static_cast<std::size_t>(threads) + 1, rows);
-        bounds[0] = 0;
-        for (int t = 1, i = 0; t < threads; ++t) {
-            const double target = static_cast<double>(pairs.size()) * t / threads;
-            while (static_cast<std::size_t>(i) < rows && pairs.row_begin(static_cast<std::size_t>(i)) < target) ++i;
-            bounds[static_cast<std::size_t>(t)] = static_cast<std::size_t>(i);
-        }
+        // equal row blocks: the partition, and so the order of every sum, depends only on the
+        // particle count and the thread count, never on how long the lists happen to be, so a
+        // run restarted from a checkpoint (with freshly built lists) continues bitwise
+        std::vector<std::size_t> bounds(static_cast<std::size_t>(threads) + 1);
+        for (int t = 0; t <= threads; ++t)
+            bounds[static_cast<std::size_t>(t)] = rows * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
 #pragma omp parallel num_threads(threads)
         {
 #pragma omp for schedule(static, 1)

@@ -97,29 +97,34 @@ void StageRunner::begin(const StageSpec& st) {
 }
 
 std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
-    std::vector<StageRecord> records;
-    for (std::size_t k = 0; k < stages_.size(); ++k) {
-        const auto& st = stages_[k];
-        begin(st);
-        observer.stage_begin(world_, k, st);
+    for (; stage_ < stages_.size(); ++stage_) {
+        const auto& st = stages_[stage_];
+        if (!resumed_) {
+            begin(st);
+            stage_steps_ = 0;
+            stage_wall_before_ = 0;
+        }
+        observer.stage_begin(world_, stage_, st);
+        const double start_time = world_.time() - static_cast<double>(stage_steps_) * world_.dt();
+        resumed_ = false;
         const auto started = std::chrono::steady_clock::now();
-        StageRecord rec{st.name, world_.time(), world_.time(), 0, 0.0, "duration"};
+        StageRecord rec{st.name, start_time, world_.time(), 0, 0.0, "duration"};
         const double dt = world_.dt();
         const auto steps = static_cast<std::uint64_t>(std::llround(st.duration / dt));
         const auto min_steps = static_cast<std::uint64_t>(std::llround(st.min_duration / dt));
         bool stopped = false;
-        for (std::uint64_t s = 0; s < steps; ++s) {
+        while (stage_steps_ < steps) {
             if (ramp_from_ != ramp_to_)
-                world_.set_stiffness_scale(ramp_from_ *
-                                           std::pow(ramp_to_ / ramp_from_, static_cast<double>(s) / static_cast<double>(steps)));
+                world_.set_stiffness_scale(ramp_from_ * std::pow(ramp_to_ / ramp_from_, static_cast<double>(stage_steps_) /
+                                                                                      static_cast<double>(steps)));
             world_.step();
-            ++rec.steps;
-            if (!observer.after_step(world_, k, st)) {
+            ++stage_steps_;
+            if (!observer.after_step(world_, stage_, st)) {
                 rec.reason = "stopped";
                 stopped = true;
                 break;
             }
-            if (st.kinetic_energy_below && rec.steps >= min_steps && rec.steps % 50 == 0) {
+            if (st.kinetic_energy_below && stage_steps_ >= min_steps && stage_steps_ % 50 == 0) {
                 double ke = 0;
                 const auto& p = world_.particles();
                 for (std::size_t i = 0; i < p.owned; ++i) ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
@@ -130,13 +135,54 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
             }
         }
         if (!stopped && ramp_from_ != ramp_to_) world_.set_stiffness_scale(ramp_to_);
+        rec.steps = stage_steps_;
         rec.end = world_.time();
-        rec.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        records.push_back(rec);
+        rec.wall_seconds = stage_wall_before_ +
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (stopped) {
+            observer.stage_end(world_, rec);
+            auto all = records_;
+            all.push_back(rec);
+            return all;
+        }
+        records_.push_back(rec);
         observer.stage_end(world_, rec);
-        if (stopped) break;
     }
-    return records;
+    return records_;
+}
+
+void StageRunner::save_state(BinaryWriter& out) const {
+    out.put<std::uint64_t>(stage_);
+    out.put(stage_steps_);
+    out.put(ramp_from_);
+    out.put(ramp_to_);
+    out.put<std::uint64_t>(records_.size());
+    for (const auto& r : records_) {
+        out.put_string(r.name);
+        out.put(r.start);
+        out.put(r.end);
+        out.put(r.steps);
+        out.put(r.wall_seconds);
+        out.put_string(r.reason);
+    }
+}
+
+void StageRunner::restore(BinaryReader& in) {
+    stage_ = static_cast<std::size_t>(in.get<std::uint64_t>());
+    stage_steps_ = in.get<std::uint64_t>();
+    ramp_from_ = in.get<double>();
+    ramp_to_ = in.get<double>();
+    records_.resize(static_cast<std::size_t>(in.get<std::uint64_t>()));
+    for (auto& r : records_) {
+        r.name = in.get_string();
+        r.start = in.get<double>();
+        r.end = in.get<double>();
+        r.steps = in.get<std::uint64_t>();
+        r.wall_seconds = in.get<double>();
+        r.reason = in.get_string();
+    }
+    if (stage_ >= stages_.size()) throw std::runtime_error("checkpoint: the run had already finished every stage");
+    resumed_ = true;
 }
 
 }  // namespace demmat

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "demmat/core/binary_io.hpp"
 #include "demmat/sim/stage.hpp"
 #include "demmat/sim/world.hpp"
 
@@ -37,6 +38,12 @@ public:
     // Runs every stage; returns what each did. SimulationUnstable propagates.
     std::vector<StageRecord> run(StageObserver& observer);
 
+    // Where the run is, for checkpoints; restore() before run() continues from there (the
+    // world restored from the same checkpoint) without redoing the current stage's set-up.
+    void save_state(BinaryWriter& out) const;
+    void restore(BinaryReader& in);
+    const std::vector<StageRecord>& records() const { return records_; }
+
     // The simulated time the remaining stages last at most (for an ETA).
     double planned_duration() const;
 
@@ -50,6 +57,11 @@ private:
     double base_dt_;
     double max_youngs_modulus_ = 0;
     double ramp_from_ = 1, ramp_to_ = 1;
+    std::size_t stage_ = 0;            // the stage running
+    std::uint64_t stage_steps_ = 0;    // steps done in it
+    double stage_wall_before_ = 0;     // wall time it took before a restart
+    bool resumed_ = false;
+    std::vector<StageRecord> records_;  // finished stages
 };
 
 }  // namespace demmat

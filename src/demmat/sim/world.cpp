@@ -174,4 +174,81 @@ EnergyReport World::energies() {
     return e;
 }
 
+void World::save_state(BinaryWriter& out) const {
+    out.put<std::uint64_t>(particles_.size());
+    out.put<std::uint64_t>(walls_.size());
+    out.put<std::uint8_t>(particles_.has_gear_state());
+    out.put(time_);
+    out.put(steps_);
+    out.put(config_.dt);
+    out.put(config_.skin);
+    out.put(materials_.stiffness_scale());
+    out.put(drag());
+    out.put<std::uint8_t>(ready_);
+    const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
+    for (const auto& w : walls_) out.put(w.motion_state());
+    // contact histories: only the non-zero ones, keyed by slots (the store is not reordered)
+    auto& search = const_cast<NeighborSearch&>(search_);
+    std::vector<std::uint32_t> keys;
+    std::vector<Vec3> values;
+    const PairList& pairs = search.pairs();
+    for (std::size_t i = 0; i < pairs.rows(); ++i)
+        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
+            if (!(pairs.history(e) == Vec3{})) {
+                keys.push_back(static_cast<std::uint32_t>(i));
+                keys.push_back(pairs.partner(e));
+                values.push_back(pairs.history(e));
+            }
+    WallList& list = search.wall_contacts();
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
+            if (!(list.history(e) == Vec3{})) {
+                keys.push_back(static_cast<std::uint32_t>(w) | 0x80000000u);
+                keys.push_back(list.particle(e));
+                values.push_back(list.history(e));
+            }
+    out.put_vector(keys);
+    out.put_vector(values);
+}
+
+void World::load_state(BinaryReader& in) {
+    const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
+    const bool gear = in.get<std::uint8_t>() != 0;
+    if (n != particles_.size() || nw != walls_.size())
+        throw std::runtime_error(fmt::format("checkpoint holds {} particles and {} walls, the scenario builds {} and {}",
+                                             n, nw, particles_.size(), walls_.size()));
+    integrator_->prepare(particles_);
+    if (gear != particles_.has_gear_state())
+        throw std::runtime_error("checkpoint was written with another integrator");
+    time_ = in.get<double>();
+    steps_ = in.get<std::uint64_t>();
+    config_.dt = in.get<double>();
+    config_.skin = in.get<double>();
+    materials_.set_stiffness_scale(in.get<double>());
+    set_drag(in.get<double>());
+    const bool was_ready = in.get<std::uint8_t>() != 0;
+    particles_.for_each_array([&](auto& a) {
+        const std::size_t before = a.size();
+        in.get_vector(a);
+        if (a.size() != before) throw std::runtime_error("checkpoint: a particle array has the wrong length");
+    });
+    for (auto& w : walls_) w.restore_motion_state(in.get<Wall::MotionState>(), time_);
+    std::vector<std::uint32_t> keys;
+    std::vector<Vec3> values;
+    in.get_vector(keys);
+    in.get_vector(values);
+    if (keys.size() != 2 * values.size()) throw std::runtime_error("checkpoint: corrupt contact histories");
+    search_.set_skin(config_.skin);
+    search_.update(particles_, walls_);
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        const std::uint32_t a = keys[2 * k], b = keys[2 * k + 1];
+        const std::ptrdiff_t e = (a & 0x80000000u) ? search_.wall_contacts().find(a & 0x7fffffffu, b)
+                                                     : search_.pairs().find(a, b);
+        if (e < 0) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
+        if (a & 0x80000000u) search_.wall_contacts().history(static_cast<std::uint32_t>(e)) = values[k];
+        else search_.pairs().history(static_cast<std::uint32_t>(e)) = values[k];
+    }
+    ready_ = was_ready;
+}
+
 }  // namespace demmat

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "demmat/core/binary_io.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/law_choice.hpp"
@@ -84,6 +85,13 @@ public:
     double drag() const { return drag_ ? drag_->rate() : 0.0; }
     void set_stiffness_scale(double scale) { materials_.set_stiffness_scale(scale); }
     double stiffness_scale() const { return materials_.stiffness_scale(); }
+
+    // Everything a continued run needs, for checkpoints: time, step, dt, settling aids, every
+    // particle field (Gear's derivatives included), wall motions and contact histories.
+    // load_state expects a world built from the same scenario; it continues bitwise as the
+    // saved one would have (for the same thread count).
+    void save_state(BinaryWriter& out) const;
+    void load_state(BinaryReader& in);
 
     // Calls fn(slot_i, partner, const ContactGeometry&, const ContactForce&) for each current
     // contact; partner is a slot, or -1 - wall index. For output, not for the step.

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# Exact restart: for each integrator, a run killed (as by SIGKILL) after a checkpoint and then
+# resumed must produce outputs bitwise identical to an uninterrupted run: series.csv with no
+# duplicated or missing rows, every VTU/VTP frame and .pvd file. At the checkpoint a wall is
+# moving and contacts slide. Also: SIGINT stops gracefully with a checkpoint and exit 130, and
+# a corrupt checkpoint is refused. Usage: test_restart.sh DEMMAT
+set -u
+demmat=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+cat > "$work/push.toml" <<'TOML'
+[simulation]
+integrator = "verlet"
+dt = 1e-5
+impact_speed = 0.5
+gravity = [0.0, 0.0, -9.81]
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 20.0
+gamma_t = 10.0
+mu = 0.3
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.04, 0.02, 0.02] }
+radius = { distribution = "uniform", min = 0.0018, max = 0.0024 }
+velocity_jitter = 0.02
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[walls]]
+name = "pusher"
+type = "rectangle"
+center = [-0.003, 0.01, 0.01]
+u = [0.0, 0.02, 0.0]
+v = [0.0, 0.0, 0.02]
+material = "grain"
+[[stages]]
+name = "settle"
+duration = 0.02
+[[stages]]
+name = "push"
+duration = 0.03
+walls = { pusher = { velocity = [0.3, 0.0, 0.0] } }
+[output]
+vtk_interval = 0.004
+series_interval = 0.0004
+contacts = true
+track = [3]
+TOML
+
+for integrator in gear5 verlet taylor; do
+  set_args=(--set simulation.integrator=$integrator)
+  "$demmat" run "$work/push.toml" "${set_args[@]}" -q -o "$work/a_$integrator" || fail "$integrator: uninterrupted run"
+  # killed at step 3900 (in the push stage), 300 steps after the checkpoint of step 3600
+  "$demmat" run "$work/push.toml" "${set_args[@]}" -q -o "$work/b_$integrator" --checkpoint-every 3600 --kill-at-step 3900
+  rc=$?
+  [ $rc -eq 137 ] || fail "$integrator: the killed run exited $rc"
+  [ -f "$work/b_$integrator/checkpoint.bin" ] || fail "$integrator: no checkpoint"
+  "$demmat" resume "$work/b_$integrator" -q || fail "$integrator: resume"
+  grep -q '"status" *: *"completed"' "$work/b_$integrator/run.json" || fail "$integrator: resumed run not completed"
+  for f in $(cd "$work/a_$integrator" && ls *.csv *.vtu *.vtp *.pvd); do
+    cmp -s "$work/a_$integrator/$f" "$work/b_$integrator/$f" || fail "$integrator: $f differs after restart"
+  done
+  [ "$(ls "$work/a_$integrator")" = "$(ls "$work/b_$integrator")" ] || {
+    ls "$work/a_$integrator" "$work/b_$integrator"; fail "$integrator: different sets of files"; }
+  sliding=$(awk -F, 'NR > 1 && $1 > 0.0359 && $1 < 0.0361 { print $8 }' "$work/a_$integrator/series.csv")
+  [ "${sliding:-0}" -gt 0 ] || fail "$integrator: no sliding contact near the checkpoint (got '$sliding')"
+done
+
+# SIGINT: finish the step, checkpoint, complete outputs, exit 130; resume completes
+"$demmat" run "$work/push.toml" --set stages.push.duration=2.0 -q -o "$work/int" &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+rc=$?
+[ $rc -eq 130 ] || fail "SIGINT exit $rc"
+[ -f "$work/int/checkpoint.bin" ] || fail "SIGINT left no checkpoint"
+grep -q '"status" *: *"stopped"' "$work/int/run.json" || fail "run.json after SIGINT"
+/usr/bin/python3 -c "
+import csv, sys, xml.etree.ElementTree as ET
+rows = list(csv.DictReader(open(sys.argv[1] + '/series.csv')))
+t = [float(r['time']) for r in rows]
+assert all(b > a for a, b in zip(t, t[1:])), 'series rows out of order'
+for e in ET.parse(sys.argv[1] + '/particles.pvd').getroot().iter('DataSet'):
+    open(sys.argv[1] + '/' + e.get('file')).close()
+" "$work/int" || fail "outputs after SIGINT"
+
+# a corrupt checkpoint is refused with a clear message
+cp -r "$work/int" "$work/bad"
+printf 'XXXX' | dd of="$work/bad/checkpoint.bin" bs=1 seek=100 conv=notrunc 2> /dev/null
+"$demmat" resume "$work/bad" -q 2> "$work/err.txt"
+rc=$?
+[ $rc -ne 0 ] || fail "a corrupt checkpoint was accepted"
+grep -q "checksum mismatch" "$work/err.txt" || { cat "$work/err.txt"; fail "corrupt checkpoint message"; }
+echo PASS
