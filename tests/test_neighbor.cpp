@@ -1,1 +1,338 @@
+// Neighbour search: the Verlet lists against brute force on random polydisperse packings, the
+// rebuild criterion, and contact history across rebuilds.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "demmat/geometry/wall.hpp"
+#include "demmat/neighbor/neighbor_search.hpp"
+#include "demmat/sim/particles.hpp"
+
+using namespace demmat;
+
+namespace {
+
+using PairSet = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+
+constexpr double kR0 = 1e-3;  // smallest radius; radii up to 4 kR0
+
+// n particles in a cube of edge 100 kR0 (solid fraction ~0.3 for n = 3000; overlaps allowed),
+// radii uniform in [kR0, 4 kR0] with a quarter of them exactly kR0 or 4 kR0, plus a far outlier
+// and a far pair of outliers that touch each other.
+ParticleStore random_packing(unsigned seed, std::size_t n) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    ParticleStore p;
+    const double edge = 100 * kR0;
+    for (std::size_t i = 0; i < n; ++i) {
+        double r = kR0 * (1.0 + 3.0 * u(rng));
+        if (i % 8 == 0) r = kR0;
+        if (i % 8 == 1) r = 4 * kR0;
+        p.append(static_cast<ParticleId>(i), r, 1.0, 0, {edge * u(rng), edge * u(rng), edge * u(rng)}, {}, {});
+    }
+    p.append(static_cast<ParticleId>(n), 2 * kR0, 1.0, 0, {37.0, -12.0, 55.0}, {}, {});
+    p.append(static_cast<ParticleId>(n + 1), kR0, 1.0, 0, {-20.0, 40.0, -3.0}, {}, {});
+    p.append(static_cast<ParticleId>(n + 2), 4 * kR0, 1.0, 0, {-20.0, 40.0 + 4.9 * kR0, -3.0}, {}, {});
+    return p;
+}
+
+// All pairs i < j with |x_i - x_j| < R_i + R_j + skin, O(N^2).
+PairSet brute_pairs(const ParticleStore& p, double skin, double extra = 0.0) {
+    PairSet out;
+    for (std::uint32_t i = 0; i < p.size(); ++i)
+        for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+            const double reach = p.radius[i] + skin + p.radius[j] + extra;
+            if (norm2(p.position[i] - p.position[j]) < reach * reach) out.emplace_back(i, j);
+        }
+    return out;
+}
+
+PairSet listed_pairs(const PairList& list) {
+    PairSet out;
+    for (std::uint32_t i = 0; i < list.rows(); ++i)
+        for (std::uint32_t e = list.row_begin(i); e < list.row_end(i); ++e) out.emplace_back(i, list.partner(e));
+    return out;
+}
+
+std::vector<std::uint32_t> listed_wall(WallList& list, std::size_t w) {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) out.push_back(list.particle(e));
+    return out;
+}
+
+// Entry of pair (i, j) in the list, or -1.
+long entry_of(const PairList& list, std::uint32_t i, std::uint32_t j) {
+    for (std::uint32_t e = list.row_begin(i); e < list.row_end(i); ++e)
+        if (list.partner(e) == j) return e;
+    return -1;
+}
+
+// Distance from x to the rectangle centre c +- a u_hat +- b v_hat, independent of Wall:
+// clamp the in-plane coordinates to the rectangle, measure to that point.
+double rectangle_distance(const Vec3& x, const Vec3& c, const Vec3& u, const Vec3& v) {
+    const double a = norm(u), b = norm(v);
+    const Vec3 uh = u / a, vh = v / b, d = x - c;
+    const double s = std::clamp(dot(d, uh), -a, a), t = std::clamp(dot(d, vh), -b, b);
+    return norm(d - s * uh - t * vh);
+}
+
+Vec3 random_unit(std::mt19937_64& rng) {
+    std::normal_distribution<double> g(0.0, 1.0);
+    Vec3 v{g(rng), g(rng), g(rng)};
+    return v / norm(v);
+}
+
+}  // namespace
+
+class PairListVsBruteForce : public ::testing::TestWithParam<std::tuple<unsigned, double>> {};
+
+TEST_P(PairListVsBruteForce, SameSetOfPairs) {
+    const auto [seed, skin_factor] = GetParam();
+    const ParticleStore p = random_packing(seed, 3000);
+    const double skin = skin_factor * kR0;
+    NeighborSearch search(skin);
+    ASSERT_TRUE(search.update(p, {}));
+    const PairSet listed = listed_pairs(search.pairs());
+    const PairSet brute = brute_pairs(p, skin);  // sorted by (i, j) by construction
+    // each row of the list is sorted by partner with no duplicates: the vectors compare equal
+    EXPECT_EQ(listed.size(), brute.size());
+    EXPECT_TRUE(listed == brute) << "pair list differs from brute force";
+    // the far outlier pair is found, the far single outlier has no partner
+    EXPECT_GE(entry_of(search.pairs(), 3001, 3002), 0);
+    EXPECT_EQ(search.pairs().row_end(3000) - search.pairs().row_begin(3000), 0u);
+    // the packing is dense enough for the comparison to mean something
+    EXPECT_GT(brute.size(), 3000u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, PairListVsBruteForce,
+                         ::testing::Combine(::testing::Values(1u, 2u, 3u, 4u), ::testing::Values(0.3, 2.0)));
+
+TEST(NeighborSearch, PlaneWallListEqualsBruteForce) {
+    for (unsigned seed : {5u, 6u}) {
+        const ParticleStore p = random_packing(seed, 3000);
+        const double skin = 0.3 * kR0;
+        // an oblique plane through the middle of the box: the one-sided rule lists every
+        // particle with signed distance < R + skin, so the whole half behind it too
+        const Vec3 n = Vec3{0.3, -0.4, 0.866} / norm(Vec3{0.3, -0.4, 0.866}), point{0.05, 0.05, 0.05};
+        std::vector<Wall> walls{Wall(WallDef::plane_through(point, n))};
+        NeighborSearch search(skin);
+        search.update(p, walls);
+        std::vector<std::uint32_t> brute;
+        for (std::uint32_t i = 0; i < p.size(); ++i)
+            if (dot(p.position[i] - point, n) < p.radius[i] + skin) brute.push_back(i);
+        EXPECT_EQ(listed_wall(search.wall_contacts(), 0), brute) << "seed " << seed;
+        EXPECT_GT(brute.size(), 1000u);
+    }
+}
+
+TEST(NeighborSearch, PolygonWallListsEqualBruteForce) {
+    const ParticleStore p = random_packing(7, 3000);
+    const double skin = 0.3 * kR0;
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    struct Rect { Vec3 c, u, v; };
+    std::vector<Rect> rects;
+    std::vector<Wall> walls;
+    for (int k = 0; k < 60; ++k) {
+        // small rectangles (half edges 2-10 kR0), randomly oriented, some sticking out of the box
+        const Vec3 c{0.11 * u(rng) - 0.005, 0.11 * u(rng) - 0.005, 0.11 * u(rng) - 0.005};
+        const Vec3 a = random_unit(rng);
+        Vec3 b = cross(a, random_unit(rng));
+        b = b / norm(b);
+        const Rect r{c, (2 + 8 * u(rng)) * kR0 * a, (2 + 8 * u(rng)) * kR0 * b};
+        rects.push_back(r);
+        walls.emplace_back(WallDef::rectangle(r.c, r.u, r.v));
+    }
+    // one far from everything, and a triangle (checked against Wall::proximity itself)
+    rects.push_back({{5, 5, 5}, {kR0, 0, 0}, {0, kR0, 0}});
+    walls.emplace_back(WallDef::rectangle(rects.back().c, rects.back().u, rects.back().v));
+    walls.emplace_back(WallDef::polygon({{0.04, 0.04, 0.05}, {0.052, 0.041, 0.05}, {0.045, 0.055, 0.047}}));
+
+    NeighborSearch search(skin);
+    search.update(p, walls);
+    std::size_t total = 0;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        std::vector<std::uint32_t> brute;
+        for (std::uint32_t i = 0; i < p.size(); ++i) {
+            const double d = w < rects.size() ? rectangle_distance(p.position[i], rects[w].c, rects[w].u, rects[w].v)
+                                              : walls[w].proximity(p.position[i]).distance;
+            if (d < p.radius[i] + skin) brute.push_back(i);
+        }
+        EXPECT_EQ(listed_wall(search.wall_contacts(), w), brute) << "wall " << w;
+        total += brute.size();
+    }
+    EXPECT_EQ(listed_wall(search.wall_contacts(), rects.size() - 1).size(), 0u);
+    EXPECT_GT(total, 100u);
+}
+
+// Between rebuilds the lists stay complete: after every move that does not trigger a rebuild,
+// every pair in contact (and every particle touching a wall) is still listed.
+TEST(NeighborSearch, ListsStayCompleteBetweenRebuilds) {
+    ParticleStore p = random_packing(11, 1000);
+    const double skin = 0.5 * kR0;
+    std::vector<Wall> walls{Wall(WallDef::plane_through({0, 0, 0.02}, {0, 0, 1}))};
+    WallDef moving = WallDef::rectangle({0.05, 0.05, 0.05}, {0.01, 0, 0}, {0, 0.01, 0});
+    moving.motion.velocity = {0, 0, 0.01};  // 1 cm/s: crosses the packing, 0.1 skin per 5 ms
+    walls.emplace_back(moving);
+    NeighborSearch search(skin);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g(0.0, 0.05 * skin);
+    std::size_t rebuilds = 0, checks = 0;
+    for (int it = 0; it < 60; ++it) {
+        for (auto& w : walls) w.move_to(0.005 * it);
+        for (std::size_t i = 0; i < p.size(); ++i) p.position[i] += Vec3{g(rng), g(rng), g(rng)};
+        rebuilds += search.update(p, walls);
+        // contacts: overlap > 0 with no skin at all
+        for (const auto& [i, j] : brute_pairs(p, 0.0)) {
+            ASSERT_GE(entry_of(search.pairs(), i, j), 0) << "iteration " << it << ": pair " << i << "-" << j;
+            ++checks;
+        }
+        for (std::size_t w = 0; w < walls.size(); ++w) {
+            const auto listed = listed_wall(search.wall_contacts(), w);
+            for (std::uint32_t i = 0; i < p.size(); ++i) {
+                if (walls[w].proximity(p.position[i]).distance < p.radius[i]) {
+                    ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), i))
+                        << "iteration " << it << ": wall " << w << " particle " << i;
+                }
+            }
+        }
+    }
+    EXPECT_GT(rebuilds, 2u);   // the moves did use up the skin several times
+    EXPECT_LT(rebuilds, 60u);  // and not at every step
+    EXPECT_GT(checks, 1000u);
+}
+
+// The half-skin rule: two particles approach each other by at most 2 d_p, so the list is
+// rebuilt when 2 d_p > skin; a wall by d_p + d_w.
+TEST(NeighborSearch, RebuildCriterion) {
+    ParticleStore p = random_packing(12, 200);
+    const double skin = 0.4 * kR0;
+    std::vector<Wall> walls{Wall(WallDef::plane_through({0, 0, 0}, {0, 0, 1}))};
+    WallDef d = WallDef::plane_through({0, 0, 0.1}, {0, 0, -1});
+    d.motion.velocity = {0, 0, -1};
+    walls.emplace_back(d);
+    NeighborSearch search(skin);
+    EXPECT_TRUE(search.update(p, walls));
+    EXPECT_FALSE(search.update(p, walls));  // nothing moved
+    p.position[7].x += 0.45 * skin;         // 2 * 0.45 skin < skin
+    EXPECT_FALSE(search.update(p, walls));
+    p.position[7].x += 0.1 * skin;          // 2 * 0.55 skin > skin
+    EXPECT_TRUE(search.update(p, walls));
+    walls[1].move_to(0.9 * skin);           // wall 0.9 skin, particles 0
+    EXPECT_FALSE(search.update(p, walls));
+    walls[1].move_to(1.1 * skin);
+    EXPECT_TRUE(search.update(p, walls));
+    search.invalidate();
+    EXPECT_TRUE(search.update(p, walls));
+    EXPECT_EQ(search.builds(), 4u);
+}
+
+// Contact history is carried across a rebuild for pairs still listed, and forgotten for pairs
+// that left the list.
+TEST(NeighborSearch, PairHistoryCarriedAcrossRebuild) {
+    ParticleStore p = random_packing(21, 1500);
+    const double skin = 0.5 * kR0;
+    NeighborSearch search(skin);
+    search.update(p, {});
+    // mark every entry with its own pair: (i, j, 1)
+    PairList& list = search.pairs();
+    std::set<std::pair<std::uint32_t, std::uint32_t>> marked;
+    for (std::uint32_t i = 0; i < list.rows(); ++i)
+        for (std::uint32_t e = list.row_begin(i); e < list.row_end(i); ++e) {
+            list.history(e) = Vec3{double(i), double(list.partner(e)), 1.0};
+            marked.emplace(i, list.partner(e));
+        }
+    ASSERT_GT(marked.size(), 500u);
+
+    // move every particle slightly, and one particle (one with partners in its row) far away,
+    // then force a rebuild
+    std::uint32_t leaver = 0;
+    while (list.row_end(leaver) == list.row_begin(leaver)) ++leaver;
+    std::vector<std::uint32_t> partners;
+    for (std::uint32_t e = list.row_begin(leaver); e < list.row_end(leaver); ++e) partners.push_back(list.partner(e));
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> g(0.0, 0.02 * kR0);
+    for (std::size_t i = 0; i < p.size(); ++i) p.position[i] += Vec3{g(rng), g(rng), g(rng)};
+    const Vec3 home = p.position[leaver];
+    p.position[leaver] = {1.0, 1.0, 1.0};
+    search.invalidate();
+    ASSERT_TRUE(search.update(p, {}));
+
+    std::size_t carried = 0;
+    for (std::uint32_t i = 0; i < list.rows(); ++i)
+        for (std::uint32_t e = list.row_begin(i); e < list.row_end(i); ++e) {
+            const std::uint32_t j = list.partner(e);
+            ASSERT_NE(j, leaver);
+            if (marked.count({i, j})) {
+                ASSERT_EQ(list.history(e), (Vec3{double(i), double(j), 1.0})) << i << "-" << j;
+                ++carried;
+            } else {
+                ASSERT_EQ(list.history(e), Vec3{}) << "new pair " << i << "-" << j;
+            }
+        }
+    EXPECT_GT(carried, marked.size() * 9 / 10);  // almost all pairs survive a small move
+    EXPECT_EQ(list.row_end(leaver) - list.row_begin(leaver), 0u);
+
+    // the particle back home: its pairs are listed again, with no history left
+    p.position[leaver] = home;
+    search.invalidate();
+    ASSERT_TRUE(search.update(p, {}));
+    std::size_t back = 0;
+    for (std::uint32_t j : partners) {
+        const long e = entry_of(list, leaver, j);
+        if (e < 0) continue;
+        ++back;
+        EXPECT_EQ(list.history(static_cast<std::uint32_t>(e)), Vec3{}) << "pair " << leaver << "-" << j;
+    }
+    EXPECT_GT(back, 0u);
+}
+
+TEST(NeighborSearch, WallHistoryCarriedAcrossRebuild) {
+    ParticleStore p = random_packing(22, 1500);
+    const double skin = 0.5 * kR0;
+    std::vector<Wall> walls{Wall(WallDef::plane_through({0, 0, 0.01}, {0, 0, 1})),
+                            Wall(WallDef::rectangle({0.05, 0.05, 0.05}, {0.01, 0, 0}, {0, 0, 0.01}))};
+    NeighborSearch search(skin);
+    search.update(p, walls);
+    WallList& list = search.wall_contacts();
+    std::set<std::pair<std::size_t, std::uint32_t>> marked;
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            list.history(e) = Vec3{double(w), double(list.particle(e)), 2.0};
+            marked.emplace(w, list.particle(e));
+        }
+    ASSERT_GT(marked.size(), 50u);
+    const std::uint32_t leaver = list.particle(list.begin(1));  // a particle near the rectangle
+    const Vec3 home = p.position[leaver];
+    p.position[leaver] = {1, 1, 1};
+    search.invalidate();
+    ASSERT_TRUE(search.update(p, walls));
+    std::size_t carried = 0;
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            const std::uint32_t i = list.particle(e);
+            if (marked.count({w, i})) {
+                EXPECT_EQ(list.history(e), (Vec3{double(w), double(i), 2.0}));
+                ++carried;
+            } else {
+                EXPECT_EQ(list.history(e), Vec3{});
+            }
+            EXPECT_FALSE(w == 1 && i == leaver);
+        }
+    EXPECT_EQ(carried, marked.size() - 1);  // nothing else moved: all but the leaver survive
+    p.position[leaver] = home;
+    search.invalidate();
+    search.update(p, walls);
+    bool found = false;
+    for (std::uint32_t e = list.begin(1); e < list.end(1); ++e)
+        if (list.particle(e) == leaver) {
+            found = true;
+            EXPECT_EQ(list.history(e), Vec3{});  // it left: its history is gone
+        }
+    EXPECT_TRUE(found);
+}

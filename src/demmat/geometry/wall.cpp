@@ -84,8 +84,11 @@ std::string validate(const WallDef& d) {
             return fmt::format("a polygon needs at least 3 vertices, got {}", d.vertices.size());
         for (const auto& p : d.vertices)
             if (!is_finite(p)) return "polygon vertices must be finite";
-        const Vec3 nn = newell_normal(d.vertices);
         const double size = extent(d.vertices);
+        for (std::size_t k = 0; k < d.vertices.size(); ++k)
+            if (!(norm(d.vertices[(k + 1) % d.vertices.size()] - d.vertices[k]) > 1e-12 * size))
+                return "polygon has a repeated vertex (a zero-length edge); do not close the ring by repeating the first vertex";
+        const Vec3 nn = newell_normal(d.vertices);
         if (!(norm(nn) > 1e-12 * size * size)) return "polygon vertices are collinear (zero area)";
         const Vec3 n = nn / norm(nn), c = centroid(d.vertices);
         for (const auto& p : d.vertices)
