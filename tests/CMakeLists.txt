@@ -48,3 +48,8 @@ gtest_discover_tests(demmat_friction_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABEL
 # Checkpoints: bitwise-exact restart for each integrator, graceful SIGINT, corrupt checkpoints.
 add_test(NAME restart_exact COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.sh $<TARGET_FILE:demmat>)
 set_tests_properties(restart_exact PROPERTIES TIMEOUT 300)
+
+# Integrator orders on a smooth damped contact and one Gear step against eqs 33-41.
+add_executable(demmat_integrator_tests test_integrator_orders.cpp)
+target_link_libraries(demmat_integrator_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_integrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)

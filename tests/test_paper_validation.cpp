@@ -88,9 +88,11 @@ TEST(ConvergenceOrder, ElasticTest1MatchesTheory) {
 
 // With damping the force jumps at the end of a contact (-gamma_n m v_n is not zero at h = 0)
 // and that jump falls between grid points, so every scheme is at most first order, and where
-// on the grid the contact ends scatters the five-point fit (measured: Gear 0.58, Verlet 1.18,
-// Taylor 1.11 in Test 2; 1.20, 1.09, 1.14 in Test 3 at the wall). Asserted: each converges at
-// an order of at least 1/2 and none above second order.
+// on the grid the contact ends scatters the five-point fit (measured: Gear 0.58, Verlet 0.52,
+// Taylor 1.11 in Test 2; 1.20, 1.07, 1.13 in Test 3 at the wall: Gear's and Verlet's errors
+// are smaller than Taylor's but stall between T_c/30 and T_c/80, where the end of the contact
+// sits late in its step). Asserted: each converges at an order of at least 1/2 and none above
+// second order.
 TEST(ConvergenceOrder, DampedTestsConverge) {
     for (int test : {2, 3})
         for (auto partner : {Partner::wall, Partner::particle})

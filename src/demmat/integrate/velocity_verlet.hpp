@@ -1,10 +1,14 @@
 #pragma once
-// Velocity Verlet (kick-drift-kick):
-//   v(t+dt/2) = v(t) + a(t) dt/2;  x(t+dt) = x(t) + v(t+dt/2) dt;  a(t+dt) = F(x(t+dt), v(t+dt/2)) / m;
-//   v(t+dt) = v(t+dt/2) + a(t+dt) dt/2
-// Second order for position-dependent forces. Velocity-dependent (damping) forces see the
-// half-step velocity, as in LAMMPS's nve/sphere; that costs nothing in accuracy at the
-// first-order error that damping's jump at contact causes anyway.
+// Velocity Verlet:
+//   x(t+dt) = x(t) + v(t) dt + a(t) dt^2/2
+//   a(t+dt) = F(x(t+dt), v*) / m
+//   v(t+dt) = v(t) + (a(t) + a(t+dt)) dt/2
+// Velocity-dependent forces (the dampers of eqs 21-22 and 27) need a velocity at t+dt before it
+// is known. The common choice, the half-step velocity v(t) + a(t) dt/2 (LAMMPS's nve/sphere),
+// is only first-order accurate there and makes the whole scheme first order on a damped
+// contact. We give the forces the explicit estimate v* = v(t) + a(t) dt, which is second-order
+// accurate, so the scheme stays second order with damping (tests/test_integrator_orders.cpp);
+// for position-only forces it is the textbook scheme exactly.
 #include "demmat/integrate/integrator.hpp"
 
 namespace demmat {
