@@ -10,10 +10,20 @@ endif()
 
 option(DEMMAT_NATIVE "Optimise for the build machine (-march=native); off keeps binaries portable" OFF)
 option(DEMMAT_TESTS "Build the test suite" ON)
+option(DEMMAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DEMMAT_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(DEMMAT_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(DEMMAT_SANITIZE OR DEMMAT_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DEMMAT_FUZZ)
+  # instrument the library for coverage-guided fuzzing; the targets add the fuzzer main
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(fmt REQUIRED)
@@ -35,4 +45,7 @@ set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 if(DEMMAT_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DEMMAT_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

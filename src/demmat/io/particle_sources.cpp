@@ -53,6 +53,10 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
         n[a] = static_cast<std::size_t>(std::floor(std::max(0.0, room) / spacing + 1e-9)) + 1;
         first[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * static_cast<double>(n[a] - 1) * spacing;
     }
+    const double sites = static_cast<double>(n[0]) * static_cast<double>(n[1]) * static_cast<double>(n[2]);
+    if (std::min(sites, max_count ? static_cast<double>(max_count) : sites) > static_cast<double>(kMaxGeneratedParticles))
+        throw std::runtime_error(fmt::format("the lattice would hold {:.3g} particles, more than this build's limit of {}",
+                                             sites, kMaxGeneratedParticles));
     // fill along the up axis last, so a count limit leaves complete lower layers
     const int a0 = (up + 1) % 3, a1 = (up + 2) % 3;
     std::vector<ParticleDef> out;
@@ -77,12 +81,22 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
 std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
                                      const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts) {
     const double rmax = radius.largest(), cell = 2 * rmax;
+    if (count > kMaxGeneratedParticles)
+        throw std::runtime_error(fmt::format("{} particles is more than this build's limit of {}", count,
+                                             kMaxGeneratedParticles));
+    // random sequential insertion jams near a solid fraction of 0.38 (Feder 1980): refuse what cannot fit
+    const double rmin = radius.kind == RadiusDistribution::Kind::constant ? radius.value : radius.min;
+    const double volume = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
+    if (static_cast<double>(count) * 4.0 / 3.0 * M_PI * rmin * rmin * rmin > 0.38 * volume)
+        throw std::runtime_error(fmt::format("{} particles of radius >= {:g} m cannot be placed at random in a region of "
+                                             "{:.4g} m^3 (random insertion jams near a solid fraction of 0.38)",
+                                             count, rmin, volume));
     std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
     const auto key = [&](long x, long y, long z) { return (x * 73856093L) ^ (y * 19349663L) ^ (z * 83492791L); };
     const auto coord = [&](double v, int a) { return static_cast<long>(std::floor((v - lo[a]) / cell)); };
     std::vector<ParticleDef> out;
     std::size_t tries = 0;
-    const std::size_t limit = attempts * std::max<std::size_t>(count, 1);
+    const std::size_t limit = std::min<std::size_t>(attempts * std::max<std::size_t>(count, 1), 50'000'000);
     while (out.size() < count) {
         if (++tries > limit)
             throw std::runtime_error(fmt::format("placed only {} of {} particles without overlap after {} attempts: "

@@ -14,6 +14,10 @@
 
 namespace demmat::io {
 
+// The most particles one generator entry creates (about 2 GB of definitions): a scenario asking
+// for more gets an error rather than exhausting memory.
+inline constexpr std::size_t kMaxGeneratedParticles = 20'000'000;
+
 class Rng {
 public:
     explicit Rng(std::uint64_t seed) : engine_(seed) {}
@@ -38,13 +42,14 @@ struct RadiusDistribution {
 
 // Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
 // the region so that every sphere lies inside it; at most max_count particles (0: no limit),
-// filled layer by layer from the lowest z... of the `up` axis (0, 1, 2).
+// filled layer by layer from the low end of the `up` axis (0, 1, 2 = x, y, z).
 // Each particle gets a random velocity of components uniform in [-jitter, jitter].
 std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
                                       int material, Rng& rng, std::size_t max_count, double jitter, int up_axis);
 
 // count spheres at random positions inside the region, none overlapping another; throws
-// std::runtime_error when attempts * count tries do not place them all.
+// std::runtime_error when attempts * count tries (at most 5e7) do not place them all, or at
+// once when they cannot fit.
 std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
                                      const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts);
 

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (+ ASan/UBSan) in build-fuzz and runs each for
+# SECONDS (default 60) from a seed corpus: examples/*.toml for the scenario parser, the STL
+# files under tests/fuzz/stl_seeds for the STL reader. A crash, hang, leak or sanitizer report
+# fails the script and leaves the input in out/fuzz/. Usage: scripts/fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+packages=(clang-14 libclang-rt-14-dev libomp-14-dev)
+missing=()
+for p in "${packages[@]}"; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p"); done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+      -DDEMMAT_FUZZ=ON -DDEMMAT_TESTS=OFF > /dev/null
+cmake --build build-fuzz -j "$(nproc)" --target fuzz_scenario fuzz_stl
+mkdir -p out/fuzz/corpus_scenario out/fuzz/corpus_stl
+cp examples/*.toml bench/*.toml out/fuzz/corpus_scenario/
+cp tests/fuzz/stl_seeds/* out/fuzz/corpus_stl/
+for target in scenario stl; do
+  echo "fuzzing $target for $seconds s"
+  ./build-fuzz/tests/fuzz/fuzz_$target -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
+      -artifact_prefix=out/fuzz/ -print_final_stats=1 out/fuzz/corpus_$target 2>&1 | tail -4
+done
