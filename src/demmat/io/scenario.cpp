@@ -245,6 +245,8 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
         st.dt = r.optional_number("dt", Range::positive(), "s");
         st.drag = r.number("drag", 0.0, Range::non_negative(), "1/s");
         st.stiffness_cap = r.optional_number("stiffness_cap", Range::positive(), "Pa");
+        st.stiffness_cap_G = r.optional_number("stiffness_cap_G", Range::positive(), "Pa");
+        if (st.stiffness_cap_G && !st.stiffness_cap) r.fail("stiffness_cap_G", "needs stiffness_cap (the cap on E) too");
         st.stiffness_ramp = r.boolean("stiffness_ramp", false);
         st.output_interval = r.optional_number("output_interval", Range::positive(), "s");
         if (auto walls = r.optional_table("walls")) {

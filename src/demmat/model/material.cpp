@@ -47,10 +47,12 @@ int MaterialTable::add(const MaterialDef& def) {
     return size() - 1;
 }
 
-void MaterialTable::set_stiffness_scale(double scale) {
-    if (!(scale > 0) || !std::isfinite(scale))
-        throw std::invalid_argument(fmt::format("stiffness scale must be positive, got {}", scale));
-    stiffness_scale_ = scale;
+void MaterialTable::set_stiffness_scale(double e_scale, double g_scale) {
+    for (double s : {e_scale, g_scale})
+        if (!(s > 0) || !std::isfinite(s))
+            throw std::invalid_argument(fmt::format("stiffness scale must be positive, got {}", s));
+    stiffness_scale_ = e_scale;
+    shear_scale_ = g_scale;
     update_pairs();
 }
 
@@ -61,7 +63,7 @@ void MaterialTable::update_pairs() {
         for (int b = 0; b < n; ++b) {
             PairParams p = mix(materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
             p.e_eff *= stiffness_scale_;
-            p.g_eff *= stiffness_scale_;
+            p.g_eff *= shear_scale_;
             pairs_[static_cast<size_t>(a * n + b)] = p;
         }
 }

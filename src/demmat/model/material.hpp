@@ -55,13 +55,15 @@ public:
 
     // Scales every pair's E* and G* (a settling aid: a bed is poured soft and stiffened
     // gradually). 1 is the materials as defined.
-    void set_stiffness_scale(double scale);
+    void set_stiffness_scale(double scale) { set_stiffness_scale(scale, scale); }
+    void set_stiffness_scale(double e_scale, double g_scale);
     double stiffness_scale() const { return stiffness_scale_; }
+    double shear_stiffness_scale() const { return shear_scale_; }
 
 private:
     void update_pairs();
 
-    double stiffness_scale_ = 1.0;
+    double stiffness_scale_ = 1.0, shear_scale_ = 1.0;
     std::vector<Material> materials_;
     std::vector<PairParams> pairs_;  // size() x size(), symmetric
 };

@@ -20,6 +20,7 @@ struct StageSpec {
     std::optional<double> dt;                   // s; else the run's dt
     double drag = 0;                            // background drag, 1/s
     std::optional<double> stiffness_cap;        // Pa: contacts use at most this E during the stage
+    std::optional<double> stiffness_cap_G;      // Pa: and at most this G (default: G scaled as E)
     bool stiffness_ramp = false;                // stiffness grows log-linearly to the full value over the stage
     std::map<std::string, Vec3> wall_velocity;  // walls moving during the stage (others at rest)
     std::vector<std::string> place_on_bed;      // walls lowered onto the bed at the stage start ...

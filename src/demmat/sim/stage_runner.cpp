@@ -10,8 +10,10 @@ namespace demmat {
 
 StageRunner::StageRunner(World& world, std::vector<StageSpec> stages, double base_dt)
     : world_(world), stages_(std::move(stages)), base_dt_(base_dt) {
-    for (int m = 0; m < world.materials().size(); ++m)
+    for (int m = 0; m < world.materials().size(); ++m) {
         max_youngs_modulus_ = std::max(max_youngs_modulus_, world.materials()[m].def.youngs_modulus);
+        max_shear_modulus_ = std::max(max_shear_modulus_, world.materials()[m].shear_modulus);
+    }
 }
 
 double StageRunner::planned_duration() const {
@@ -20,9 +22,10 @@ double StageRunner::planned_duration() const {
     return total;
 }
 
-double StageRunner::full_stiffness_scale_for(const StageSpec& st) const {
-    if (!st.stiffness_cap) return 1.0;
-    return std::min(1.0, *st.stiffness_cap / max_youngs_modulus_);
+StageRunner::Scale StageRunner::target_scale(const StageSpec& st) const {
+    if (!st.stiffness_cap) return {};
+    const double e = std::min(1.0, *st.stiffness_cap / max_youngs_modulus_);
+    return {e, st.stiffness_cap_G ? std::min(1.0, *st.stiffness_cap_G / max_shear_modulus_) : e};
 }
 
 void StageRunner::place_on_bed(const StageSpec& st) {
@@ -79,10 +82,10 @@ void StageRunner::place_on_bed(const StageSpec& st) {
 void StageRunner::begin(const StageSpec& st) {
     world_.set_dt(st.dt.value_or(base_dt_));
     world_.set_drag(st.drag);
-    const double target = full_stiffness_scale_for(st);
-    ramp_from_ = st.stiffness_ramp ? world_.stiffness_scale() : target;
+    const Scale target = target_scale(st);
+    ramp_from_ = st.stiffness_ramp ? Scale{world_.stiffness_scale(), world_.shear_stiffness_scale()} : target;
     ramp_to_ = target;
-    world_.set_stiffness_scale(ramp_from_);
+    world_.set_stiffness_scale(ramp_from_.e, ramp_from_.g);
     const double t = world_.time();
     for (std::size_t w = 0; w < world_.walls().size(); ++w) {
         Wall& wall = world_.wall(w);
@@ -114,9 +117,11 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
         const auto min_steps = static_cast<std::uint64_t>(std::llround(st.min_duration / dt));
         bool stopped = false;
         while (stage_steps_ < steps) {
-            if (ramp_from_ != ramp_to_)
-                world_.set_stiffness_scale(ramp_from_ * std::pow(ramp_to_ / ramp_from_, static_cast<double>(stage_steps_) /
-                                                                                      static_cast<double>(steps)));
+            if (st.stiffness_ramp) {
+                const double f = static_cast<double>(stage_steps_) / static_cast<double>(steps);
+                world_.set_stiffness_scale(ramp_from_.e * std::pow(ramp_to_.e / ramp_from_.e, f),
+                                           ramp_from_.g * std::pow(ramp_to_.g / ramp_from_.g, f));
+            }
             world_.step();
             ++stage_steps_;
             if (!observer.after_step(world_, stage_, st)) {
@@ -134,7 +139,7 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
                 }
             }
         }
-        if (!stopped && ramp_from_ != ramp_to_) world_.set_stiffness_scale(ramp_to_);
+        if (!stopped && st.stiffness_ramp) world_.set_stiffness_scale(ramp_to_.e, ramp_to_.g);
         rec.steps = stage_steps_;
         rec.end = world_.time();
         rec.wall_seconds = stage_wall_before_ +
@@ -170,8 +175,8 @@ void StageRunner::save_state(BinaryWriter& out) const {
 void StageRunner::restore(BinaryReader& in) {
     stage_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     stage_steps_ = in.get<std::uint64_t>();
-    ramp_from_ = in.get<double>();
-    ramp_to_ = in.get<double>();
+    ramp_from_ = in.get<Scale>();
+    ramp_to_ = in.get<Scale>();
     records_.resize(static_cast<std::size_t>(in.get<std::uint64_t>()));
     for (auto& r : records_) {
         r.name = in.get_string();

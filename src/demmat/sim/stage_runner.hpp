@@ -50,13 +50,16 @@ public:
 private:
     void begin(const StageSpec& st);
     void place_on_bed(const StageSpec& st);
-    double full_stiffness_scale_for(const StageSpec& st) const;
+    struct Scale {
+        double e = 1, g = 1;
+    };
+    Scale target_scale(const StageSpec& st) const;
 
     World& world_;
     std::vector<StageSpec> stages_;
     double base_dt_;
-    double max_youngs_modulus_ = 0;
-    double ramp_from_ = 1, ramp_to_ = 1;
+    double max_youngs_modulus_ = 0, max_shear_modulus_ = 0;
+    Scale ramp_from_, ramp_to_;
     std::size_t stage_ = 0;            // the stage running
     std::uint64_t stage_steps_ = 0;    // steps done in it
     double stage_wall_before_ = 0;     // wall time it took before a restart

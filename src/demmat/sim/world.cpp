@@ -183,6 +183,7 @@ void World::save_state(BinaryWriter& out) const {
     out.put(config_.dt);
     out.put(config_.skin);
     out.put(materials_.stiffness_scale());
+    out.put(materials_.shear_stiffness_scale());
     out.put(drag());
     out.put<std::uint8_t>(ready_);
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
@@ -224,7 +225,8 @@ void World::load_state(BinaryReader& in) {
     steps_ = in.get<std::uint64_t>();
     config_.dt = in.get<double>();
     config_.skin = in.get<double>();
-    materials_.set_stiffness_scale(in.get<double>());
+    const double e_scale = in.get<double>();
+    materials_.set_stiffness_scale(e_scale, in.get<double>());
     set_drag(in.get<double>());
     const bool was_ready = in.get<std::uint8_t>() != 0;
     particles_.for_each_array([&](auto& a) {

@@ -84,7 +84,9 @@ public:
     void set_drag(double rate);
     double drag() const { return drag_ ? drag_->rate() : 0.0; }
     void set_stiffness_scale(double scale) { materials_.set_stiffness_scale(scale); }
+    void set_stiffness_scale(double e_scale, double g_scale) { materials_.set_stiffness_scale(e_scale, g_scale); }
     double stiffness_scale() const { return materials_.stiffness_scale(); }
+    double shear_stiffness_scale() const { return materials_.shear_stiffness_scale(); }
 
     // Everything a continued run needs, for checkpoints: time, step, dt, settling aids, every
     // particle field (Gear's derivatives included), wall motions and contact histories.
