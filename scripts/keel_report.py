@@ -108,13 +108,16 @@ def write_report(root, study, cases):
           "thickness; lowered (by bisection on the clearance) until its first contact is 1 mm away, then driven "
           "down at 0.1 m/s for 0.5 s.",
           "- Bed: poured from a lattice with random velocities (seed = the run's seed); settled with contacts "
-          "capped at E = 1e6 Pa (E* and G* scaled by 1e6/E), dt = 1e-5 s and a background drag of 5 1/s until "
-          "the kinetic energy is below 1e-6 J (at least 0.3 s); then the stiffness ramped to the full E over "
-          "0.02 s at the run's dt, with drag; the penetration runs without any aid.",
+          "capped at the E = 1e6 Pa material (E* scaled to E = 1e6 Pa, G* to G = 0.3e6 Pa), dt = 1e-5 s and a "
+          "background drag of 5 1/s until the kinetic energy is below 1e-6 J (at least 0.3 s), so that one seed "
+          "gives the same settled bed for every E and both G readings; then the stiffness ramped log-linearly to "
+          "the full E and G over 0.05 s at the run's dt under a drag of 1000 1/s, and relaxed at full stiffness "
+          "until the kinetic energy is below 1e-6 J; the penetration runs without any aid. (Without the strong "
+          "drag the E = 1e11 bed bursts while its overlaps relax: contacts fall from about 1800 to a handful and "
+          "the keel then meets a bed in flight.)",
           "- Time steps (Table 3): 1e-5, 1e-6, 2e-7 s for E = 1e6, 1e8, 1e11 Pa.",
           "- G: Table 3 prints G = 0.3e6 Pa for all E ('G fixed'); the reading G = 0.3 E is run too. At E = 1e6 "
-          "both are the same run. With G fixed, the settling stage scales G too, so beds of one seed differ "
-          "slightly between E; with G = 0.3 E they are identical.",
+          "both are the same run.",
           f"- Means are time-weighted over the penetration from first contact ({FIRST_CONTACT} s after the "
           "stage start) to its end; the horizontal force's oscillation is the standard deviation of the filtered "
           "F_kx over the same window.", ""]
