@@ -53,3 +53,7 @@ set_tests_properties(restart_exact PROPERTIES TIMEOUT 300)
 add_executable(demmat_integrator_tests test_integrator_orders.cpp)
 target_link_libraries(demmat_integrator_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_integrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
+
+# Outputs never corrupt: SIGKILL at random moments, every file left behind parses.
+add_test(NAME kill_leaves_valid_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kill.sh $<TARGET_FILE:demmat>)
+set_tests_properties(kill_leaves_valid_outputs PROPERTIES TIMEOUT 300)

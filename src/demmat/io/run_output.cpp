@@ -40,6 +40,9 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     const std::string path = (fs::path(dir_) / "series.csv").string();
     series_ = std::fopen(path.c_str(), "w");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
+    // a buffer larger than any row: each row reaches the file in one write(), so a kill leaves
+    // whole rows only
+    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
     std::string header = "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale";
     const auto vector_columns = [&](const std::string& name) {
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
@@ -235,6 +238,7 @@ void RunOutput::restore(BinaryReader& in) {
     if (ec) throw std::runtime_error(fmt::format("{}: cannot truncate: {}", path, ec.message()));
     series_ = std::fopen(path.c_str(), "a");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
+    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
     resumed_ = true;
 }
 
