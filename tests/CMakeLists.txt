@@ -57,3 +57,8 @@ gtest_discover_tests(demmat_integrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES LAB
 # Outputs never corrupt: SIGKILL at random moments, every file left behind parses.
 add_test(NAME kill_leaves_valid_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kill.sh $<TARGET_FILE:demmat>)
 set_tests_properties(kill_leaves_valid_outputs PROPERTIES TIMEOUT 300)
+
+# Particles leaving the domain.
+add_executable(demmat_domain_tests test_domain.cpp)
+target_link_libraries(demmat_domain_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_domain_tests DISCOVERY_TIMEOUT 60)

@@ -34,7 +34,8 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     for (ParticleId id : scenario.output.track) {
         const auto slot = world.find(id);
         if (slot < 0) throw std::invalid_argument(fmt::format("output.track: no particle with id {}", id));
-        tracked_.push_back(slot);
+        tracked_.push_back(id);
+        tracked_slot_.push_back(slot);
     }
     if (resume) return;  // restore() reopens the series where the checkpoint left it
     const std::string path = (fs::path(dir_) / "series.csv").string();
@@ -43,7 +44,8 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     // a buffer larger than any row: each row reaches the file in one write(), so a kill leaves
     // whole rows only
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
-    std::string header = "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale";
+    std::string header =
+        "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed";
     const auto vector_columns = [&](const std::string& name) {
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
     };
@@ -110,9 +112,9 @@ void RunOutput::write_series_row(const World& world) {
         re += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
     }
     const auto& st = world.contact_stats();
-    std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g}", world.time(), world.step_count(),
-                                  stage_, world.dt(), ke, re, st.contacts(), st.sliding, st.max_overlap_ratio,
-                                  world.stiffness_scale());
+    std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
+                                  world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
+                                  st.max_overlap_ratio, world.stiffness_scale(), world.removed());
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
     for (std::size_t w = 0; w < world.walls().size(); ++w) {
         force[wall_base_of_[w]] += world.walls()[w].force;
@@ -130,7 +132,14 @@ void RunOutput::write_series_row(const World& world) {
         }
         put(f, t);
     }
-    for (auto slot : tracked_) {
+    for (std::size_t k = 0; k < tracked_.size(); ++k) {
+        auto& slot = tracked_slot_[k];
+        if (slot < 0 || static_cast<std::size_t>(slot) >= p.size() || p.id[static_cast<std::size_t>(slot)] != tracked_[k])
+            slot = world.find(tracked_[k]);
+        if (slot < 0) {  // it left the domain
+            row += ",nan,nan,nan,nan,nan,nan,nan,nan,nan";
+            continue;
+        }
         const auto i = static_cast<std::size_t>(slot);
         const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
         row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", x.x, x.y, x.z, v.x, v.y,

@@ -53,7 +53,8 @@ private:
     std::vector<std::string> wall_bases_;
     std::vector<std::size_t> wall_base_of_;  // per wall index
     std::vector<std::pair<std::string, std::vector<std::size_t>>> groups_;  // group -> base indices
-    std::vector<std::ptrdiff_t> tracked_;    // slots
+    std::vector<ParticleId> tracked_;
+    std::vector<std::ptrdiff_t> tracked_slot_;  // where they were last seen (slots move when particles leave)
     std::string stage_;
     double frame_interval_ = 0, next_frame_ = 0, next_row_ = 0;
     double last_frame_time_ = -1, last_row_time_ = -1;

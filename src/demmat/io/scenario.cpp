@@ -34,6 +34,15 @@ void read_simulation(TomlReader r, Scenario& s) {
     s.world.skin = r.number("skin", -1.0, Range::any(), "m; < 0: 0.3 x smallest radius");
     s.world.max_overlap_ratio = r.number("max_overlap", 1.0, Range::positive(), "fraction of a radius");
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    if (auto domain = r.optional_table("domain")) {
+        s.world.domain_min = domain->vec3("min", std::nullopt);
+        s.world.domain_max = domain->vec3("max", std::nullopt);
+        for (int a = 0; a < 3; ++a)
+            if (!(s.world.domain_max[a] > s.world.domain_min[a]))
+                domain->fail("max", fmt::format("must exceed min along {}", "xyz"[a]));
+        s.world.stop_on_leaving = domain->string("on_leaving", "remove", {"remove", "stop"}) == "stop";
+        domain->finish();
+    }
     r.finish();
 }
 

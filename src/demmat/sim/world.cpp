@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <tuple>
+#include <unordered_map>
 
 #include "demmat/sim/time_step.hpp"
 
@@ -123,6 +125,62 @@ void World::step() {
     ++steps_;
     for (auto& w : walls_) w.move_to(time_);
     check_stability();
+    remove_escaped();
+}
+
+void World::remove_escaped() {
+    const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return;
+    std::vector<std::size_t> out;
+    const ParticleStore& p = particles_;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        const Vec3& x = p.position[i];
+        if (x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z) out.push_back(i);
+    }
+    if (out.empty()) return;
+    if (config_.stop_on_leaving) {
+        const auto i = out.front();
+        throw SimulationUnstable(fmt::format(
+            "at step {} (t = {:.6g} s): particle id {} left the domain at ({:.6g}, {:.6g}, {:.6g}) with velocity "
+            "({:.4g}, {:.4g}, {:.4g}) m/s ({} particle(s) left this step)",
+            steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
+            p.velocity[i].y, p.velocity[i].z, out.size()));
+    }
+    removed_ += out.size();
+    remove_slots(std::move(out));
+}
+
+void World::remove_slots(std::vector<std::size_t> slots) {
+    // histories by global ids, which survive the change of slots
+    std::vector<std::tuple<ParticleId, ParticleId, Vec3>> pair_history;
+    std::vector<std::tuple<std::size_t, ParticleId, Vec3>> wall_history;
+    const PairList& pairs = search_.pairs();
+    for (std::size_t i = 0; i < pairs.rows(); ++i)
+        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
+            if (!(pairs.history(e) == Vec3{}))
+                pair_history.emplace_back(particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e));
+    WallList& list = search_.wall_contacts();
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
+            if (!(list.history(e) == Vec3{})) wall_history.emplace_back(w, particles_.id[list.particle(e)], list.history(e));
+    std::sort(slots.begin(), slots.end(), std::greater<>());
+    for (std::size_t i : slots) particles_.swap_remove(i);
+    search_.invalidate();
+    search_.update(particles_, walls_);
+    std::unordered_map<ParticleId, std::uint32_t> slot;
+    for (std::size_t i = 0; i < particles_.size(); ++i) slot[particles_.id[i]] = static_cast<std::uint32_t>(i);
+    for (const auto& [a, b, h] : pair_history) {
+        const auto ia = slot.find(a), ib = slot.find(b);
+        if (ia == slot.end() || ib == slot.end()) continue;  // a removed particle's contacts go with it
+        const auto e = search_.pairs().find(std::min(ia->second, ib->second), std::max(ia->second, ib->second));
+        if (e >= 0) search_.pairs().history(static_cast<std::uint32_t>(e)) = h;
+    }
+    for (const auto& [w, a, h] : wall_history) {
+        const auto ia = slot.find(a);
+        if (ia == slot.end()) continue;
+        const auto e = search_.wall_contacts().find(w, ia->second);
+        if (e >= 0) search_.wall_contacts().history(static_cast<std::uint32_t>(e)) = h;
+    }
 }
 
 void World::run(std::uint64_t steps) {
@@ -187,6 +245,7 @@ void World::save_state(BinaryWriter& out) const {
     out.put(drag());
     out.put<std::uint8_t>(ready_);
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
+    out.put(removed_);
     for (const auto& w : walls_) out.put(w.motion_state());
     // contact histories: only the non-zero ones, keyed by slots (the store is not reordered)
     auto& search = const_cast<NeighborSearch&>(search_);
@@ -215,7 +274,8 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const bool gear = in.get<std::uint8_t>() != 0;
-    if (n != particles_.size() || nw != walls_.size())
+    // fewer particles than the scenario builds is fine: some left the domain
+    if (n > particles_.size() || nw != walls_.size())
         throw std::runtime_error(fmt::format("checkpoint holds {} particles and {} walls, the scenario builds {} and {}",
                                              n, nw, particles_.size(), walls_.size()));
     integrator_->prepare(particles_);
@@ -230,10 +290,11 @@ void World::load_state(BinaryReader& in) {
     set_drag(in.get<double>());
     const bool was_ready = in.get<std::uint8_t>() != 0;
     particles_.for_each_array([&](auto& a) {
-        const std::size_t before = a.size();
         in.get_vector(a);
-        if (a.size() != before) throw std::runtime_error("checkpoint: a particle array has the wrong length");
+        if (a.size() != n) throw std::runtime_error("checkpoint: a particle array has the wrong length");
     });
+    particles_.owned = static_cast<std::size_t>(n);
+    removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(in.get<Wall::MotionState>(), time_);
     std::vector<std::uint32_t> keys;
     std::vector<Vec3> values;

@@ -30,6 +30,10 @@ struct WorldConfig {
     double skin = -1.0;               // m; < 0: 0.3 x the smallest radius, fixed at the first step
     double max_overlap_ratio = 1.0;   // an overlap beyond this fraction of a radius stops the run
     int threads = 1;                  // OpenMP threads of the force loop and the integrators
+    // Particles whose centre leaves [domain_min, domain_max] are removed (or stop the run);
+    // no domain when domain_min > domain_max on any axis.
+    Vec3 domain_min{1, 1, 1}, domain_max{-1, -1, -1};
+    bool stop_on_leaving = false;
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -70,6 +74,8 @@ public:
     const NeighborSearch& neighbor_search() const { return search_; }
     const Integrator& integrator() const { return *integrator_; }
     const Gravity* gravity() const { return gravity_; }
+    // Particles removed so far for leaving the domain.
+    std::uint64_t removed() const { return removed_; }
 
     // Slot of a particle id, or -1.
     std::ptrdiff_t find(ParticleId id) const;
@@ -110,6 +116,9 @@ private:
     void ensure_ready();
     void evaluate_forces(double t, double history_dt);
     void check_stability() const;
+    void remove_escaped();
+    // Removes the given slots, keeping every other contact's history.
+    void remove_slots(std::vector<std::size_t> slots);
 
     WorldConfig config_;
     MaterialTable materials_;
@@ -124,6 +133,7 @@ private:
     std::vector<ContactScratch> scratch_;  // per-thread force buffers (threads > 1)
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
+    std::uint64_t removed_ = 0;
     ParticleId next_id_ = 0;
     bool ready_ = false;
 };
