@@ -35,7 +35,7 @@ World make(bool bullet, bool stop) {
             for (int k = 0; k < 3; ++k)
                 w.add_particle({{0.0041 * i, 0.0041 * j + 0.0003 * k, 0.002 + 0.0041 * k}, {0.01 * (k - 1), 0, 0}, {}, 0.002,
                                 mat, -1, 0});
-    if (bullet) w.add_particle({{0.03, 0.0, 0.02}, {5.0, 0.0, 0.0}, {}, 0.002, mat, 1000, 0});
+    if (bullet) w.add_particle({{0.03, 0.0, 0.02}, {1.0, 0.0, 0.0}, {}, 0.002, mat, 1000, 0});
     return w;
 }
 
@@ -49,7 +49,7 @@ TEST(Domain, LeaversAreRemovedAndTheRestIsUntouched) {
         b.step();
         if (a.removed() == 1 && contacts_at_removal == 0) contacts_at_removal = a.contact_stats().contacts() + 1;
     }
-    EXPECT_EQ(a.removed(), 1u);  // the bullet crossed x = 0.05 after about 0.004 s
+    EXPECT_EQ(a.removed(), 1u);  // the bullet crossed x = 0.05 after about 0.02 s
     EXPECT_EQ(a.find(1000), -1);
     ASSERT_EQ(a.particles().size(), b.particles().size());
     EXPECT_GT(contacts_at_removal, 20u) << "the pile should be in contact, with histories, when the bullet leaves";
