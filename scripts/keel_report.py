@@ -85,6 +85,33 @@ def figures(root, runs, cases):
     return made
 
 
+def small_figures(root):
+    """Figs 6-7: the 3D box and the elasticity test, run here (a few seconds) and plotted."""
+    exe = os.environ.get("DEMMAT_EXE", os.path.join(root, "build", "demmat"))
+    out = os.path.join(root, "out", "figures")
+    img = os.path.join(root, "docs", "img")
+    py, plot = sys.executable, os.path.join(HERE, "post", "plot_trajectories.py")
+    made = []
+    for v in "bcd":
+        d = os.path.join(out, f"box_fig6{v}")
+        subprocess.run([exe, "run", os.path.join(root, "examples", f"box_fig6{v}.toml"), "-q", "-o", d], check=True)
+        png = os.path.join(img, f"fig6{v}.png")
+        subprocess.run([py, plot, d, "--particle", "0", "--axes", "x,y,z", "--labels", f"Fig 6{v}", "-o", png],
+                       check=True, capture_output=True)
+        made.append((f"Fig 6{v}", os.path.relpath(png, os.path.join(root, "docs"))))
+    dirs = []
+    for e in ("1e6", "1e8", "1e11"):
+        d = os.path.join(out, f"elasticity_E{e}")
+        subprocess.run([exe, "run", os.path.join(root, "examples", "elasticity_fig7.toml"), "-q", "-o", d,
+                        "--set", f"materials.grain.E={e}"], check=True)
+        dirs.append(d)
+    png = os.path.join(img, "fig7.png")
+    subprocess.run([py, plot, *dirs, "--particle", "0", "--axes", "x,y", "--mm",
+                    "--labels", "E = 1e6 Pa", "E = 1e8 Pa", "E = 1e11 Pa", "-o", png], check=True, capture_output=True)
+    made.append(("Fig 7", os.path.relpath(png, os.path.join(root, "docs"))))
+    return made
+
+
 def write_report(root, study, cases):
     runs = collect(study, cases)
     if not runs:
@@ -156,6 +183,13 @@ def write_report(root, study, cases):
             L.append("")
             L.append(f"![absolute]({made[reading][0]}) ![relative]({made[reading][1]})")
             L.append("")
+    L += ["## Figs 6-7: the box and the elasticity test", "",
+          "examples/box_fig6{b,c,d}.toml (Table 1's sphere, density 1000 kg/m^3, mu = 0.5, in a 0.5 m x 0.5 m box, "
+          "dropped from 0.3 m with v0x = 0.5 m/s, and v0y = 0.5 m/s in d) and examples/elasticity_fig7.toml "
+          "(a grain of R = 4 mm hitting the floor at 0.5 m/s, E = 1e6, 1e8, 1e11 Pa): trajectory of the sphere's "
+          "centre. Stiffer grains rebound with a smaller overlap and a shorter contact, as in the paper's Fig 7.", ""]
+    for title, path in small_figures(root):
+        L += [f"{title}:", "", f"![{title}]({path})", ""]
     L += ["## Run times", "",
           "On this 2-core machine, two runs at a time (each on one core, sharing the machine):", "",
           "| case | runs | steps per run | wall time per run (s) | us per particle-step |", "|---|---|---|---|---|"]
