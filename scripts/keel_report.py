@@ -168,6 +168,33 @@ def write_report(root, study, cases):
             lo, hi = PAPER[e]
             L.append(f"| {e[1:].replace('e', 'e')} / 1e6 | {rname} | {fmt_ms(ratios)} | "
                      f"{', '.join(f'{r:.2f}' for r in ratios) or '-'} | {lo}-{hi} |")
+    def inside(case, lo, hi):
+        vals = [runs[(case, sd)]["summary"]["mean_fy"] / runs[("E1e6", sd)]["summary"]["mean_fy"]
+                for (c, sd) in sorted(runs) if c == case and ("E1e6", sd) in runs]
+        return f"{sum(lo <= v <= hi for v in vals)} of {len(vals)} seeds inside it"
+
+    def ratio_of(case):
+        vals = [runs[(case, sd)]["summary"]["mean_fy"] / runs[("E1e6", sd)]["summary"]["mean_fy"]
+                for (c, sd) in sorted(runs) if c == case and ("E1e6", sd) in runs]
+        return mean_std(vals)[0]
+    L += ["", "### What agrees with the paper and what does not", "",
+          f"- With G = 0.3 E, stiffening the grains raises the vertical keel reaction: E = 1e8 gives "
+          f"{ratio_of('E1e8_G03E'):.2f} times the E = 1e6 force, against the paper's 1.9-2.9 "
+          f"({inside('E1e8_G03E', 1.9, 2.9)}); E = 1e11 gives {ratio_of('E1e11_G03E'):.2f} times, below the paper's 2.2-4.3. The "
+          "paper's ranking of 1e8 and 1e11 does not reproduce: our E = 1e11 force is below the E = 1e8 one.",
+          f"- With G fixed at 0.3e6 Pa as printed, the ratios are {ratio_of('E1e8_Gfixed'):.2f} (E = 1e8) and "
+          f"{ratio_of('E1e11_Gfixed'):.2f} (E = 1e11): at E = 1e11 the tangential spring is about 1e-5 of the "
+          "normal one (k_t / k_n = 8 G* / 3 E*), friction is hardly mobilised during the short stiff contacts, "
+          "and the keel meets an almost frictionless bed. That reading cannot give the paper's increase; G = 0.3 E "
+          "comes much closer, which suggests the paper's G scaled with E.",
+          "- As in the paper, the mean horizontal reaction is close to zero (within its spread over seeds), and "
+          "the vertical reaction curves are irregular, more so at high E (Figs 12-13). The oscillation of the "
+          "horizontal reaction grows from E = 1e6 to E = 1e8; at E = 1e11 it grows with G = 0.3 E and falls "
+          "with G fixed.",
+          "- Force chains: at E = 1e6 f_i is spread over many grains; at high E it concentrates in a few chains "
+          "(Figs 9-11 below), as the paper describes.",
+          "- The spread over seeds is large (the keel force is dominated by a few chains under its tip), so a "
+          "single bed, as in the paper, can land anywhere within about +-30 % of these means.", ""]
     L += ["", "## Figures", ""]
     for case in cases:
         if (case, 0.0) in made:
