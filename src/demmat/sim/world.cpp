@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <tuple>
 #include <unordered_map>
 
 #include "demmat/sim/time_step.hpp"
@@ -150,37 +149,50 @@ void World::remove_escaped() {
     remove_slots(std::move(out));
 }
 
-void World::remove_slots(std::vector<std::size_t> slots) {
-    // histories by global ids, which survive the change of slots
-    std::vector<std::tuple<ParticleId, ParticleId, Vec3>> pair_history;
-    std::vector<std::tuple<std::size_t, ParticleId, Vec3>> wall_history;
+std::vector<World::KeyedHistory> World::collect_histories() const {
+    std::vector<KeyedHistory> out;
     const PairList& pairs = search_.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
             if (!(pairs.history(e) == Vec3{}))
-                pair_history.emplace_back(particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e));
-    WallList& list = search_.wall_contacts();
+                out.push_back({particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e)});
+    WallList& list = const_cast<NeighborSearch&>(search_).wall_contacts();
     for (std::size_t w = 0; w < list.walls(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
-            if (!(list.history(e) == Vec3{})) wall_history.emplace_back(w, particles_.id[list.particle(e)], list.history(e));
-    std::sort(slots.begin(), slots.end(), std::greater<>());
-    for (std::size_t i : slots) particles_.swap_remove(i);
-    search_.invalidate();
+            if (!(list.history(e) == Vec3{}))
+                out.push_back({particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.history(e)});
+    return out;
+}
+
+void World::restore_histories(const std::vector<KeyedHistory>& histories, bool require_all) {
     search_.update(particles_, walls_);
     std::unordered_map<ParticleId, std::uint32_t> slot;
     for (std::size_t i = 0; i < particles_.size(); ++i) slot[particles_.id[i]] = static_cast<std::uint32_t>(i);
-    for (const auto& [a, b, h] : pair_history) {
-        const auto ia = slot.find(a), ib = slot.find(b);
-        if (ia == slot.end() || ib == slot.end()) continue;  // a removed particle's contacts go with it
-        const auto e = search_.pairs().find(std::min(ia->second, ib->second), std::max(ia->second, ib->second));
-        if (e >= 0) search_.pairs().history(static_cast<std::uint32_t>(e)) = h;
+    for (const auto& k : histories) {
+        const auto ia = slot.find(k.particle);
+        const auto ib = k.partner >= 0 ? slot.find(k.partner) : slot.end();
+        std::ptrdiff_t e = -1;
+        if (ia != slot.end() && k.partner < 0)
+            e = search_.wall_contacts().find(static_cast<std::size_t>(-1 - k.partner), ia->second);
+        else if (ia != slot.end() && ib != slot.end())
+            e = search_.pairs().find(std::min(ia->second, ib->second), std::max(ia->second, ib->second));
+        if (e < 0) {
+            // a removed particle's contacts go with it; a checkpoint's must all be found
+            if (require_all) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
+            continue;
+        }
+        Vec3& h = k.partner < 0 ? search_.wall_contacts().history(static_cast<std::uint32_t>(e))
+                                : search_.pairs().history(static_cast<std::uint32_t>(e));
+        h = k.history;
     }
-    for (const auto& [w, a, h] : wall_history) {
-        const auto ia = slot.find(a);
-        if (ia == slot.end()) continue;
-        const auto e = search_.wall_contacts().find(w, ia->second);
-        if (e >= 0) search_.wall_contacts().history(static_cast<std::uint32_t>(e)) = h;
-    }
+}
+
+void World::remove_slots(std::vector<std::size_t> slots) {
+    const auto histories = collect_histories();  // by global ids, which survive the change of slots
+    std::sort(slots.begin(), slots.end(), std::greater<>());
+    for (std::size_t i : slots) particles_.swap_remove(i);
+    search_.invalidate();
+    restore_histories(histories, false);
 }
 
 void World::run(std::uint64_t steps) {
@@ -247,28 +259,7 @@ void World::save_state(BinaryWriter& out) const {
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
     for (const auto& w : walls_) out.put(w.motion_state());
-    // contact histories: only the non-zero ones, keyed by slots (the store is not reordered)
-    auto& search = const_cast<NeighborSearch&>(search_);
-    std::vector<std::uint32_t> keys;
-    std::vector<Vec3> values;
-    const PairList& pairs = search.pairs();
-    for (std::size_t i = 0; i < pairs.rows(); ++i)
-        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
-            if (!(pairs.history(e) == Vec3{})) {
-                keys.push_back(static_cast<std::uint32_t>(i));
-                keys.push_back(pairs.partner(e));
-                values.push_back(pairs.history(e));
-            }
-    WallList& list = search.wall_contacts();
-    for (std::size_t w = 0; w < list.walls(); ++w)
-        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
-            if (!(list.history(e) == Vec3{})) {
-                keys.push_back(static_cast<std::uint32_t>(w) | 0x80000000u);
-                keys.push_back(list.particle(e));
-                values.push_back(list.history(e));
-            }
-    out.put_vector(keys);
-    out.put_vector(values);
+    out.put_vector(collect_histories());
 }
 
 void World::load_state(BinaryReader& in) {
@@ -296,21 +287,10 @@ void World::load_state(BinaryReader& in) {
     particles_.owned = static_cast<std::size_t>(n);
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(in.get<Wall::MotionState>(), time_);
-    std::vector<std::uint32_t> keys;
-    std::vector<Vec3> values;
-    in.get_vector(keys);
-    in.get_vector(values);
-    if (keys.size() != 2 * values.size()) throw std::runtime_error("checkpoint: corrupt contact histories");
+    std::vector<KeyedHistory> histories;
+    in.get_vector(histories);
     search_.set_skin(config_.skin);
-    search_.update(particles_, walls_);
-    for (std::size_t k = 0; k < values.size(); ++k) {
-        const std::uint32_t a = keys[2 * k], b = keys[2 * k + 1];
-        const std::ptrdiff_t e = (a & 0x80000000u) ? search_.wall_contacts().find(a & 0x7fffffffu, b)
-                                                     : search_.pairs().find(a, b);
-        if (e < 0) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
-        if (a & 0x80000000u) search_.wall_contacts().history(static_cast<std::uint32_t>(e)) = values[k];
-        else search_.pairs().history(static_cast<std::uint32_t>(e)) = values[k];
-    }
+    restore_histories(histories, true);
     ready_ = was_ready;
 }
 

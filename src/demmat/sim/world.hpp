@@ -120,6 +120,16 @@ private:
     // Removes the given slots, keeping every other contact's history.
     void remove_slots(std::vector<std::size_t> slots);
 
+    // Non-zero contact histories keyed by global ids (partner < 0: wall -1 - partner), the form
+    // in which they survive a change of slots (removal) or a rebuild from a checkpoint.
+    struct KeyedHistory {
+        ParticleId particle, partner;
+        Vec3 history;
+    };
+    std::vector<KeyedHistory> collect_histories() const;
+    // Rebuilds the lists and puts the histories back; require_all throws if one is not listed.
+    void restore_histories(const std::vector<KeyedHistory>& histories, bool require_all);
+
     WorldConfig config_;
     MaterialTable materials_;
     ParticleStore particles_;
