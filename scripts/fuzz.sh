@@ -21,6 +21,17 @@ cp examples/*.toml bench/*.toml out/fuzz/corpus_scenario/
 cp tests/fuzz/stl_seeds/* out/fuzz/corpus_stl/
 for target in scenario stl; do
   echo "fuzzing $target for $seconds s"
+  status=0
   ./build-fuzz/tests/fuzz/fuzz_$target -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
-      -artifact_prefix=out/fuzz/ -print_final_stats=1 out/fuzz/corpus_$target 2>&1 | tail -4
+      -artifact_prefix=out/fuzz/ -print_final_stats=1 out/fuzz/corpus_$target > out/fuzz/$target.log 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    # libFuzzer exits 70 on a timeout, 71 on running out of memory, 1 or 77 on a crash
+    echo "fuzz_$target failed (exit $status); the input that did it is in out/fuzz/ (crash-*, timeout-*, oom-*):"
+    tail -60 out/fuzz/$target.log
+    for f in out/fuzz/crash-* out/fuzz/timeout-* out/fuzz/oom-* out/fuzz/leak-*; do
+      [ -f "$f" ] && { echo "--- $f"; head -c 4000 "$f"; echo; }
+    done
+    exit "$status"
+  fi
+  tail -4 out/fuzz/$target.log
 done

@@ -249,3 +249,68 @@ count = 400)");
     }
     EXPECT_TRUE(differs) << "another seed gave the same packing";
 }
+
+// Regressions from fuzzing (CI timed out on an input that kept the generators busy): inputs
+// that would make generation spin or read for ever are refused at once, naming the key.
+TEST(ScenarioErrors, RadiusWindowInTheFarTailIsRefused) {
+    const std::string text = replace(kBase, R"(kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005)",
+                                     R"(kind = "random"
+material = "grain"
+region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
+radius = { distribution = "normal", mean = 0.001, std = 1e-5, min = 0.002, max = 0.005 }
+count = 10)");
+    const auto msg = error_of(text, 0, "particles[0].radius.min");
+    EXPECT_NE(msg.find("at least 1%"), std::string::npos) << msg;
+}
+
+TEST(ScenarioErrors, GenerationBeyondTheLimitsIsRefused) {
+    const std::string lattice = replace(kBase, R"(kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005)",
+                                        R"(kind = "lattice"
+material = "grain"
+region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
+radius = 0.001)");
+    // about 1.2e5 sites: fine by default, refused under a limit of 1000
+    EXPECT_GT(parse_scenario(lattice, "case.toml").particles.size(), 100000u);
+    try {
+        parse_scenario(lattice, "case.toml", {}, io::GenerationLimits{1000, 100000});
+        FAIL() << "a lattice beyond the particle limit was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.key(), "particles[0].region");
+        EXPECT_NE(std::string(e.what()).find("limit of 1000"), std::string::npos) << e.what();
+    }
+    // two entries that each fit but together do not
+    const std::string both = lattice + R"(
+[[particles]]
+kind = "list"
+material = "grain"
+positions = [[0.2, 0.2, 0.2], [0.3, 0.3, 0.3]]
+radius = 0.001
+)";
+    const auto n = parse_scenario(lattice, "case.toml").particles.size();
+    EXPECT_THROW(parse_scenario(both, "case.toml", {}, io::GenerationLimits{n + 1, 100000}), ScenarioError);
+}
+
+TEST(ScenarioErrors, DevicesAreNotReadAsParticleOrMeshFiles) {
+    const std::string csv = replace(kBase, R"(kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005)",
+                                    R"(kind = "csv"
+material = "grain"
+file = "/dev/zero")");
+    EXPECT_NE(error_of(csv, 0, "particles[0].file").find("not a regular file"), std::string::npos);
+    const std::string stl = kBase + R"(
+[[walls]]
+name = "tool"
+type = "stl"
+file = "/dev/zero"
+material = "grain"
+)";
+    EXPECT_NE(error_of(stl, 0, "walls[1].file").find("not a regular file"), std::string::npos);
+}

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
@@ -40,8 +41,16 @@ double RadiusDistribution::sample(Rng& rng) const {
     return value;
 }
 
+double RadiusDistribution::acceptance() const {
+    const auto cdf = [&](double x) { return 0.5 * std::erfc(-(x - mean) / (std * M_SQRT2)); };
+    if (kind == Kind::normal) return cdf(max) - cdf(min);
+    if (kind == Kind::lognormal) return cdf(std::log(max)) - cdf(std::log(min));
+    return 1.0;
+}
+
 std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
-                                      int material, Rng& rng, std::size_t max_count, double jitter, int up) {
+                                      int material, Rng& rng, std::size_t max_count, double jitter, int up,
+                                      std::size_t limit) {
     const double rmax = radius.largest();
     std::size_t n[3];
     double first[3];
@@ -54,9 +63,9 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
         first[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * static_cast<double>(n[a] - 1) * spacing;
     }
     const double sites = static_cast<double>(n[0]) * static_cast<double>(n[1]) * static_cast<double>(n[2]);
-    if (std::min(sites, max_count ? static_cast<double>(max_count) : sites) > static_cast<double>(kMaxGeneratedParticles))
-        throw std::runtime_error(fmt::format("the lattice would hold {:.3g} particles, more than this build's limit of {}",
-                                             sites, kMaxGeneratedParticles));
+    if (std::min(sites, max_count ? static_cast<double>(max_count) : sites) > static_cast<double>(limit))
+        throw std::runtime_error(fmt::format("the lattice would hold {:.3g} particles, more than the limit of {}",
+                                             sites, limit));
     // fill along the up axis last, so a count limit leaves complete lower layers
     const int a0 = (up + 1) % 3, a1 = (up + 2) % 3;
     std::vector<ParticleDef> out;
@@ -79,11 +88,11 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
 }
 
 std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
-                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts) {
+                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts,
+                                     const GenerationLimits& limits) {
     const double rmax = radius.largest(), cell = 2 * rmax;
-    if (count > kMaxGeneratedParticles)
-        throw std::runtime_error(fmt::format("{} particles is more than this build's limit of {}", count,
-                                             kMaxGeneratedParticles));
+    if (count > limits.max_particles)
+        throw std::runtime_error(fmt::format("{} particles is more than the limit of {}", count, limits.max_particles));
     // random sequential insertion jams near a solid fraction of 0.38 (Feder 1980): refuse what cannot fit
     const double rmin = radius.kind == RadiusDistribution::Kind::constant ? radius.value : radius.min;
     const double volume = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
@@ -96,7 +105,7 @@ std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t
     const auto coord = [&](double v, int a) { return static_cast<long>(std::floor((v - lo[a]) / cell)); };
     std::vector<ParticleDef> out;
     std::size_t tries = 0;
-    const std::size_t limit = std::min<std::size_t>(attempts * std::max<std::size_t>(count, 1), 50'000'000);
+    const std::size_t limit = std::min<std::size_t>(attempts * std::max<std::size_t>(count, 1), limits.max_insertion_tries);
     while (out.size() < count) {
         if (++tries > limit)
             throw std::runtime_error(fmt::format("placed only {} of {} particles without overlap after {} attempts: "
@@ -153,6 +162,10 @@ std::vector<std::string> split_csv(const std::string& line) {
 }  // namespace
 
 std::vector<ParticleDef> read_particle_csv(const std::string& path, int material) {
+    // a device or a pipe (/dev/zero, say) would be read for ever: only regular files hold particles
+    std::error_code status_error;
+    if (std::filesystem::exists(path, status_error) && !std::filesystem::is_regular_file(path, status_error))
+        throw std::runtime_error(fmt::format("{}: not a regular file", path));
     std::ifstream in(path);
     if (!in) throw std::runtime_error(fmt::format("{}: cannot open the particle file", path));
     std::string line;

@@ -14,9 +14,15 @@
 
 namespace demmat::io {
 
-// The most particles one generator entry creates (about 2 GB of definitions): a scenario asking
-// for more gets an error rather than exhausting memory.
-inline constexpr std::size_t kMaxGeneratedParticles = 20'000'000;
+// Bounds on what the generators of one scenario may create, so that no input can exhaust
+// memory or keep the parser busy for hours: a scenario asking for more gets an error. The
+// defaults suit real runs (20 million particles are about 2 GB of definitions); the fuzzer
+// sets small ones, since it explores the parser's logic, not the generators' throughput.
+struct GenerationLimits {
+    std::size_t max_particles = 20'000'000;        // all generator entries together
+    std::size_t max_insertion_tries = 50'000'000;  // per random-insertion entry
+};
+inline constexpr std::size_t kMaxGeneratedParticles = GenerationLimits{}.max_particles;
 
 class Rng {
 public:
@@ -38,20 +44,25 @@ struct RadiusDistribution {
     double mean = 0, std = 0;  // normal: of R; lognormal: of ln R
     double sample(Rng& rng) const;  // normal/lognormal: resampled until within [min, max]
     double largest() const { return kind == Kind::constant ? value : max; }
+    // normal/lognormal: the probability that an untruncated sample falls within [min, max]
+    double acceptance() const;
 };
 
 // Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
-// the region so that every sphere lies inside it; at most max_count particles (0: no limit),
+// the region so that every sphere lies inside it; at most max_count particles (0: no limit;
+// more than `limit` sites throws std::runtime_error),
 // filled layer by layer from the low end of the `up` axis (0, 1, 2 = x, y, z).
 // Each particle gets a random velocity of components uniform in [-jitter, jitter].
 std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
-                                      int material, Rng& rng, std::size_t max_count, double jitter, int up_axis);
+                                      int material, Rng& rng, std::size_t max_count, double jitter, int up_axis,
+                                      std::size_t limit = kMaxGeneratedParticles);
 
 // count spheres at random positions inside the region, none overlapping another; throws
-// std::runtime_error when attempts * count tries (at most 5e7) do not place them all, or at
-// once when they cannot fit.
+// std::runtime_error when attempts * count tries (at most limits.max_insertion_tries) do not
+// place them all, or at once when they cannot fit or count exceeds limits.max_particles.
 std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
-                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts);
+                                     const RadiusDistribution& radius, int material, Rng& rng, std::size_t attempts,
+                                     const GenerationLimits& limits = {});
 
 // CSV with a header naming at least x, y, z, radius (m); optional vx, vy, vz (m/s),
 // wx, wy, wz (rad/s), id. Throws std::runtime_error naming the file and line.

@@ -104,6 +104,11 @@ RadiusDistribution read_radius(TomlReader& parent) {
         if (d.kind != RadiusDistribution::Kind::uniform) {
             d.mean = r.number("mean", std::nullopt, Range::any(), kind == "normal" ? "m" : "mean of ln(R / 1 m)");
             d.std = r.number("std", std::nullopt, Range::positive(), kind == "normal" ? "m" : "of ln R");
+            // radii are drawn by rejection: a window holding a sliver of the distribution would
+            // make that loop spin for ever, so refuse it (1%: at most ~100 draws per radius)
+            if (const double p = d.acceptance(); !(p >= 0.01))
+                r.fail("min", fmt::format("[min, max] = [{:g}, {:g}] holds only {:.3g}% of this {} distribution: "
+                                          "expected a window holding at least 1%", d.min, d.max, 100 * p, kind));
         }
     }
     r.finish();
@@ -119,11 +124,13 @@ void read_region(TomlReader& r, Vec3& lo, Vec3& hi) {
     g.finish();
 }
 
-void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std::vector<bool>& explicit_source) {
+void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std::vector<bool>& explicit_source,
+                    const GenerationLimits& limits) {
     for (auto& r : entries) {
         const auto kind = r.string("kind", std::nullopt, {"list", "csv", "lattice", "random"});
         const int mat = material_index(s, r, "material");
         std::vector<ParticleDef> made;
+        const std::size_t room = limits.max_particles - std::min(limits.max_particles, s.particles.size());
         if (kind == "list") {
             const auto pos = r.vec3_list("positions");
             std::vector<double> radii;
@@ -157,11 +164,12 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std:
                     const auto count = static_cast<std::size_t>(r.integer("count", 0, 0, 100000000));
                     const double jitter = r.number("velocity_jitter", 0.0, Range::non_negative(), "m/s");
                     const int up = static_cast<int>(r.integer("up_axis", 2, 0, 2));
-                    made = lattice_fill(lo, hi, radius, spacing, mat, rng, count, jitter, up);
+                    made = lattice_fill(lo, hi, radius, spacing, mat, rng, count, jitter, up, room);
                 } else {
                     const auto count = static_cast<std::size_t>(r.integer("count", std::nullopt, 1, 100000000));
                     const auto attempts = static_cast<std::size_t>(r.integer("attempts", 100, 1, 1000000));
-                    made = random_fill(lo, hi, count, radius, mat, rng, attempts);
+                    made = random_fill(lo, hi, count, radius, mat, rng, attempts,
+                                       {room, limits.max_insertion_tries});
                 }
             } catch (const std::runtime_error& e) {
                 r.fail("region", e.what());
@@ -169,6 +177,9 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std:
             const Vec3 v = r.vec3("velocity", Vec3{});
             for (auto& d : made) d.velocity += v;
         }
+        if (made.size() > room)
+            r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}",
+                                       s.particles.size() + made.size(), limits.max_particles));
         r.finish();
         explicit_source.insert(explicit_source.end(), made.size(), kind == "list" || kind == "csv");
         s.particles.insert(s.particles.end(), made.begin(), made.end());
@@ -310,7 +321,7 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     r->finish();
 }
 
-Scenario parse_table(toml::table& root, const std::string& name) {
+Scenario parse_table(toml::table& root, const std::string& name, const GenerationLimits& limits) {
     Scenario s;
     s.file = name;
     auto file = std::make_shared<const std::string>(name);
@@ -322,7 +333,7 @@ Scenario parse_table(toml::table& root, const std::string& name) {
     read_materials(r.table("materials"), s);
     Rng rng(s.seed);
     std::vector<bool> explicit_source;
-    read_particles(r.table_array("particles"), s, rng, explicit_source);
+    read_particles(r.table_array("particles"), s, rng, explicit_source, limits);
     if (s.particles.empty()) r.fail("particles", "define at least one [[particles]] entry");
     read_walls(r.table_array("walls"), s);
     read_stages(r.table_array("stages"), duration, r, s);
@@ -356,7 +367,8 @@ Scenario parse_table(toml::table& root, const std::string& name) {
 
 }  // namespace
 
-Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides) {
+Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides,
+                        const GenerationLimits& limits) {
     toml::table root;
     try {
         root = toml::parse(text, name);
@@ -365,7 +377,7 @@ Scenario parse_scenario(std::string_view text, const std::string& name, const st
                             fmt::format("TOML syntax error: {}", e.description()));
     }
     for (const auto& o : overrides) apply_override(root, o);
-    return parse_table(root, name);
+    return parse_table(root, name, limits);
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {

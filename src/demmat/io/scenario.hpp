@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "demmat/geometry/wall.hpp"
+#include "demmat/io/particle_sources.hpp"
 #include "demmat/io/toml_reader.hpp"
 #include "demmat/sim/stage.hpp"
 #include "demmat/sim/world.hpp"
@@ -41,7 +42,8 @@ struct Scenario {
 // Reads and validates a scenario file, with "key=value" overrides applied first.
 // Throws ScenarioError (file, line, key, what was expected).
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
-Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides = {});
+Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides = {},
+                        const GenerationLimits& limits = {});
 
 // Builds the world a scenario describes (its dt resolved, T_c checks done by the caller).
 std::unique_ptr<World> build_world(const Scenario& s);

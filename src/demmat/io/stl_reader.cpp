@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
@@ -355,6 +356,10 @@ StlMesh read_stl(const std::string& path) {
     struct Closer {
         void operator()(std::FILE* f) const { std::fclose(f); }
     };
+    // a device or a pipe (/dev/zero, say) would be read for ever: only regular files are meshes
+    std::error_code status_error;
+    if (std::filesystem::exists(path, status_error) && !std::filesystem::is_regular_file(path, status_error))
+        throw StlError(fmt::format("{}: not a regular file", path));
     errno = 0;
     std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
     if (!file) {
