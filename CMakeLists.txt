@@ -14,6 +14,9 @@ option(DEMMAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(DEMMAT_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
+# (the code never reads errno after a math call)
+add_compile_options(-fno-math-errno)
 if(DEMMAT_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -42,6 +42,7 @@ ContactKinematics contact(const Vec3& velocity) {
     c.r_eff = 0.01;
     c.m_eff = 0.02;
     c.velocity = velocity;
+    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
     return c;
 }
 

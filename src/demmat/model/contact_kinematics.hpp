@@ -11,6 +11,10 @@ struct ContactKinematics {
     double overlap;       // h_ij > 0 (eq 2)
     double r_eff;         // R_ij = R_i R_j / (R_i + R_j) (eq 19); R_i for a wall
     double m_eff;         // m_ij = m_i m_j / (m_i + m_j) (eq 22); m_i for a wall
+    // a = sqrt(R_ij h_ij), the Hertz contact radius: both Hertz's normal force and Mindlin's
+    // tangential stiffness scale with it, so the geometry takes the root once per contact
+    // (laws that do not read it let the compiler drop it)
+    double contact_radius;
     Vec3 velocity;        // v_ij = v_cij - v_cji at the contact point, rotation included (eqs 6-8)
 };
 

@@ -26,7 +26,7 @@ struct ContactLaw {
         const Vec3& n = c.normal;
         const double vn = dot(c.velocity, n);                   // eq 12-14
         const Vec3 vt = c.velocity - vn * n;                     // eq 15
-        const double fn = Normal::force(p, c.r_eff, c.overlap)   // eqs 19-20
+        const double fn = Normal::force(p, c)                    // eqs 19-20
                           + Damping::force(p, c.m_eff, vn);      // eqs 21-22
         ContactForce out;
         out.normal = fn;

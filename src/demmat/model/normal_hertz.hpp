@@ -3,6 +3,7 @@
 //   F = 4/3 E* R_ij^(1/2) h^(3/2) n_ij
 #include <cmath>
 
+#include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 
 namespace demmat {
@@ -13,6 +14,10 @@ struct HertzNormal {
 
     static double force(const PairParams& p, double r_eff, double h) {
         return (4.0 / 3.0) * p.e_eff * std::sqrt(r_eff) * h * std::sqrt(h);
+    }
+    // the same, from the contact's kinematics: R^(1/2) h^(3/2) = a h with a = sqrt(R h)
+    static double force(const PairParams& p, const ContactKinematics& c) {
+        return (4.0 / 3.0) * p.e_eff * c.contact_radius * c.overlap;
     }
     // dF/dh, used by the time-step helpers.
     static double stiffness(const PairParams& p, double r_eff, double h) {

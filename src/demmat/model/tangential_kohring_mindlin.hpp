@@ -39,14 +39,14 @@ struct KohringMindlinTangential {
         const Vec3& n = c.normal;
         const double off_plane = dot(delta_t, n);
         if (off_plane != 0.0) {
-            const double length = norm(delta_t);
+            const double length2 = norm2(delta_t);
             delta_t -= off_plane * n;
-            const double in_plane = norm(delta_t);
-            if (in_plane > 0.0) delta_t *= length / in_plane;
+            const double in_plane2 = norm2(delta_t);
+            if (in_plane2 > 0.0) delta_t *= std::sqrt(length2 / in_plane2);
         }
         delta_t += vt * dt;
 
-        const double kt = stiffness(p, c.r_eff, c.overlap);
+        const double kt = (16.0 / 3.0) * p.g_eff * c.contact_radius;  // stiffness(), a = sqrt(R h) given
         const Vec3 f_static = -kt * delta_t - p.gamma_t * c.m_eff * vt;
         const double f_dynamic = p.friction * fn_abs;
         if (norm2(f_static) <= f_dynamic * f_dynamic) {

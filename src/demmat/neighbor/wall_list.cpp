@@ -56,6 +56,13 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     }
 }
 
+std::uint32_t WallList::lower_bound(std::size_t wall, std::size_t slot) const {
+    const auto first = particle_.begin() + offsets_[wall], last = particle_.begin() + offsets_[wall + 1];
+    if (first == last || slot <= *first) return offsets_[wall];
+    if (slot > last[-1]) return offsets_[wall + 1];
+    return static_cast<std::uint32_t>(std::lower_bound(first, last, slot) - particle_.begin());
+}
+
 std::ptrdiff_t WallList::find(std::size_t wall, std::uint32_t particle) const {
     if (wall >= walls()) return -1;
     const auto first = particle_.begin() + offsets_[wall], last = particle_.begin() + offsets_[wall + 1];

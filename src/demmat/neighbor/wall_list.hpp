@@ -25,6 +25,8 @@ public:
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
     std::size_t size() const { return particle_.size(); }
     std::ptrdiff_t find(std::size_t wall, std::uint32_t particle) const;
+    // The first entry of `wall` whose particle slot is >= slot (entries are sorted by slot).
+    std::uint32_t lower_bound(std::size_t wall, std::size_t slot) const;
 
 private:
     std::vector<std::uint32_t> offsets_, particle_;

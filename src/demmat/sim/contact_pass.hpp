@@ -36,27 +36,43 @@ struct ContactGeometry {
     Vec3 arm_i, arm_j;  // d_cij, d_cji (eq 5); arm_j unused for walls
 };
 
+// The particle arrays the geometry reads, as raw pointers taken once per pass: the force loop
+// stores into other arrays of doubles, and through a ParticleStore& the compiler would have to
+// reload every vector's data pointer after each store.
+struct ParticleView {
+    const Vec3 *position, *velocity, *angular_velocity;
+    const double *radius, *mass;
+    const int* material;
+    explicit ParticleView(const ParticleStore& p)
+        : position(p.position.data()), velocity(p.velocity.data()), angular_velocity(p.angular_velocity.data()),
+          radius(p.radius.data()), mass(p.mass.data()), material(p.material.data()) {}
+};
+
 // Sphere-sphere (eqs 1-8). False when the spheres do not overlap.
-inline bool pair_geometry(const ParticleStore& p, std::size_t i, std::size_t j, ContactGeometry& g) {
+inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, ContactGeometry& g) {
     const Vec3 xij = p.position[i] - p.position[j];  // eq 1
     const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
     const double d2 = norm2(xij);
     if (!(d2 < reach * reach) || d2 == 0.0) return false;
     const double dist = std::sqrt(d2);
     ContactKinematics& c = g.kin;
-    c.normal = xij / dist;     // eq 3
-    c.overlap = reach - dist;  // eq 2
+    c.normal = xij * (1.0 / dist);  // eq 3
+    c.overlap = reach - dist;       // eq 2
     g.arm_i = -(ri - 0.5 * c.overlap) * c.normal;  // eq 5
     g.arm_j = (rj - 0.5 * c.overlap) * c.normal;
     c.velocity = (p.velocity[i] + cross(p.angular_velocity[i], g.arm_i)) -
                  (p.velocity[j] + cross(p.angular_velocity[j], g.arm_j));  // eqs 6-8
-    c.r_eff = ri * rj / reach;
-    c.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    // R_ij = Ri Rj / (Ri + Rj) and m_ij = mi mj / (mi + mj) from one division
+    const double mi = p.mass[i], mj = p.mass[j], msum = mi + mj;
+    const double inv = 1.0 / (reach * msum);
+    c.r_eff = ri * rj * msum * inv;
+    c.m_eff = mi * mj * reach * inv;
+    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
     return true;
 }
 
 // Sphere-wall: the wall is partner j with infinite radius and mass and a prescribed velocity.
-inline bool wall_geometry(const ParticleStore& p, std::size_t i, const Wall& wall, ContactGeometry& g) {
+inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g) {
     const double ri = p.radius[i];
     const WallProximity near = wall.proximity(p.position[i]);
     const double h = ri - near.distance;
@@ -68,134 +84,126 @@ inline bool wall_geometry(const ParticleStore& p, std::size_t i, const Wall& wal
     c.velocity = p.velocity[i] + cross(p.angular_velocity[i], g.arm_i) - wall.velocity();
     c.r_eff = ri;
     c.m_eff = p.mass[i];
+    c.contact_radius = std::sqrt(ri * h);
     return true;
 }
 
-// Where one thread adds its pair forces: the particle arrays themselves (thread 0) or a
-// scratch copy that is summed into them afterwards (threads 1..T-1). Each thread then owns
-// what it writes, so the loop needs no atomics, and for a given thread count the sums are
-// always made in the same order (bitwise reproducible).
-struct ForceSink {
+// Where the force loop adds forces, torques, f_i (eq 44) and contact counts.
+struct ForceArrays {
     Vec3* force;
     Vec3* torque;
     double* force_sum;
     int* contact_count;
+    void add(std::size_t k, const Vec3& f, const Vec3& t, double magnitude) const {
+        force[k] += f;
+        torque[k] += t;
+        force_sum[k] += magnitude;
+        ++contact_count[k];
+    }
+};
+
+// One thread's sink. The half list has j > i, so a thread given rows [begin, split) writes
+// slots below `split` only for its own rows: those go straight into the particle arrays. Its
+// partners at or beyond `split` belong to later threads' rows and go into a scratch band,
+// indexed from `split`, that is added in afterwards. Each thread owns what it writes, so the
+// loop needs no atomics, and the order of every sum depends only on the particle count and the
+// thread count (bitwise reproducible, and across restarts).
+struct ForceSink {
+    ForceArrays own;
+    ForceArrays band;
+    std::size_t split;
 };
 
 struct ContactScratch {
     std::vector<Vec3> force, torque;
     std::vector<double> force_sum;
     std::vector<int> contact_count;
-    void reset(std::size_t n) {
-        force.assign(n, Vec3{});
-        torque.assign(n, Vec3{});
-        force_sum.assign(n, 0.0);
-        contact_count.assign(n, 0);
+    std::size_t split = 0;  // slot of band entry 0
+    void reset(std::size_t from, std::size_t count) {
+        split = from;
+        force.assign(count, Vec3{});
+        torque.assign(count, Vec3{});
+        force_sum.assign(count, 0.0);
+        contact_count.assign(count, 0);
     }
-    ForceSink sink() { return {force.data(), torque.data(), force_sum.data(), contact_count.data()}; }
+    std::size_t size() const { return force.size(); }
+    ForceArrays arrays() { return {force.data(), torque.data(), force_sum.data(), contact_count.data()}; }
 };
 
-inline void note_overlap(ContactStats& stats, double ratio, std::size_t i, std::ptrdiff_t partner) {
-    if (ratio <= stats.max_overlap_ratio) return;
-    stats.max_overlap_ratio = ratio;
-    stats.worst_particle = static_cast<std::ptrdiff_t>(i);
-    stats.worst_partner = partner;
+// Counters kept in registers through a pass and merged at its end (a ContactStats& updated
+// per contact would be stored to memory at every contact, since the force arrays could alias it).
+struct OverlapWatch {
+    double ratio = 0;
+    std::ptrdiff_t particle = -1, partner = -1;
+    // overlap / radius compared by a product: the division is done only for a new maximum
+    void note(double overlap, double radius, std::size_t i, std::ptrdiff_t j) {
+        if (!(overlap > ratio * radius)) return;
+        ratio = overlap / radius;
+        particle = static_cast<std::ptrdiff_t>(i);
+        partner = j;
+    }
+};
+
+inline void merge_into(ContactStats& stats, std::size_t pairs, std::size_t walls, std::size_t sliding,
+                       const OverlapWatch& watch) {
+    stats.pair_contacts += pairs;
+    stats.wall_contacts += walls;
+    stats.sliding += sliding;
+    if (watch.ratio > stats.max_overlap_ratio) {
+        stats.max_overlap_ratio = watch.ratio;
+        stats.worst_particle = watch.particle;
+        stats.worst_partner = watch.partner;
+    }
 }
 
 // Pair contacts of rows [begin, end) into one sink.
 template <class Law>
-void accumulate_pair_rows(ParticleStore& p, const MaterialTable& materials, PairList& pairs, std::size_t begin,
-                          std::size_t end, double history_dt, ForceSink out, ContactStats& stats) {
+void accumulate_pair_rows(const ParticleView& p, const MaterialTable& materials, PairList& pairs, std::size_t begin,
+                          std::size_t end, double history_dt, const ForceSink& out, ContactStats& stats) {
     ContactGeometry g;
+    std::size_t contacts = 0, sliding = 0;
+    OverlapWatch watch;
+    const ForceArrays own = out.own, band = out.band;
+    const std::size_t split = out.split;
     for (std::size_t i = begin; i < end; ++i) {
-        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
+        const int material_i = p.material[i];
+        const std::uint32_t row_end = pairs.row_end(i);
+        for (std::uint32_t e = pairs.row_begin(i); e < row_end; ++e) {
             const std::uint32_t j = pairs.partner(e);
+            Vec3& history = pairs.history(e);
             if (!pair_geometry(p, i, j, g)) {
-                Vec3& h = pairs.history(e);
-                if (!(h == Vec3{})) h = Vec3{};  // contact over: forget delta_t (eq 16)
+                if (!(history == Vec3{})) history = Vec3{};  // contact over: forget delta_t (eq 16)
                 continue;
             }
-            const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), g.kin, pairs.history(e),
-                                         history_dt);
-            out.force[i] += f.force;
-            out.force[j] -= f.force;
-            out.torque[i] += cross(g.arm_i, f.force);
-            out.torque[j] -= cross(g.arm_j, f.force);
+            const auto f = Law::evaluate(materials.pair(material_i, p.material[j]), g.kin, history, history_dt);
             const double magnitude = norm(f.force);
-            out.force_sum[i] += magnitude;
-            out.force_sum[j] += magnitude;
-            ++out.contact_count[i];
-            ++out.contact_count[j];
-            ++stats.pair_contacts;
-            stats.sliding += f.sliding;
-            note_overlap(stats, g.kin.overlap / std::min(p.radius[i], p.radius[j]), i, j);
+            own.add(i, f.force, cross(g.arm_i, f.force), magnitude);
+            if (j < split) own.add(j, -f.force, -cross(g.arm_j, f.force), magnitude);
+            else band.add(j - split, -f.force, -cross(g.arm_j, f.force), magnitude);
+            ++contacts;
+            sliding += f.sliding;
+            watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
+    merge_into(stats, contacts, 0, sliding, watch);
 }
 
-// history_dt: the time over which the tangential history integrates this evaluation (dt in a
-// step; 0 for the evaluation of the initial state, which must not advance history).
-// threads > 1 splits the pair rows into that many static blocks, one per OpenMP thread, each
-// with its scratch (resized here only when the particle count changes).
+// Wall contacts of the particles in slots [begin, end) (each wall's list is sorted by
+// particle), adding the reaction into wall_force/wall_torque[w]. Within one wall a particle
+// appears once, so threads given disjoint slot ranges never write the same particle.
 template <class Law>
-ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
-                                 std::vector<Wall>& walls, double history_dt, int threads = 1,
-                                 std::vector<ContactScratch>* scratch = nullptr) {
-    ContactStats stats;
-    PairList& pairs = search.pairs();
-    const std::size_t rows = pairs.rows();
-    const ForceSink direct{p.force.data(), p.torque.data(), p.force_sum.data(), p.contact_count.data()};
-    if (threads <= 1 || !scratch || rows < kParallelMinimum) {
-        accumulate_pair_rows<Law>(p, materials, pairs, 0, rows, history_dt, direct, stats);
-    } else {
-        scratch->resize(static_cast<std::size_t>(threads));
-        std::vector<ContactStats> part(static_cast<std::size_t>(threads));
-        // equal row blocks: the partition, and so the order of every sum, depends only on the
-        // particle count and the thread count, never on how long the lists happen to be, so a
-        // run restarted from a checkpoint (with freshly built lists) continues bitwise
-        std::vector<std::size_t> bounds(static_cast<std::size_t>(threads) + 1);
-        for (int t = 0; t <= threads; ++t)
-            bounds[static_cast<std::size_t>(t)] = rows * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
-#pragma omp parallel num_threads(threads)
-        {
-#pragma omp for schedule(static, 1)
-            for (int t = 0; t < threads; ++t) {
-                const auto ut = static_cast<std::size_t>(t);
-                ForceSink sink = direct;
-                if (t > 0) {
-                    (*scratch)[ut].reset(p.size());
-                    sink = (*scratch)[ut].sink();
-                }
-                accumulate_pair_rows<Law>(p, materials, pairs, bounds[ut], bounds[ut + 1], history_dt, sink, part[ut]);
-            }
-#pragma omp for schedule(static)
-            for (std::size_t i = 0; i < p.size(); ++i)
-                for (int t = 1; t < threads; ++t) {
-                    const auto& s = (*scratch)[static_cast<std::size_t>(t)];
-                    p.force[i] += s.force[i];
-                    p.torque[i] += s.torque[i];
-                    p.force_sum[i] += s.force_sum[i];
-                    p.contact_count[i] += s.contact_count[i];
-                }
-        }
-        for (const auto& s : part) {
-            stats.pair_contacts += s.pair_contacts;
-            stats.sliding += s.sliding;
-            if (s.max_overlap_ratio > stats.max_overlap_ratio) {
-                stats.max_overlap_ratio = s.max_overlap_ratio;
-                stats.worst_particle = s.worst_particle;
-                stats.worst_partner = s.worst_partner;
-            }
-        }
-    }
-
-    // walls: serial, since a particle in a corner touches several walls
+void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
+                          const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
+                          const ForceArrays& own, Vec3* wall_force, Vec3* wall_torque, ContactStats& stats) {
     ContactGeometry g;
-    WallList& list = search.wall_contacts();
+    std::size_t contacts = 0, sliding = 0;
+    OverlapWatch watch;
     for (std::size_t w = 0; w < walls.size(); ++w) {
-        Wall& wall = walls[w];
+        const Wall& wall = walls[w];
         const Vec3 wall_point = wall.reference_point();
-        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+        const std::uint32_t first = list.lower_bound(w, begin), last = list.lower_bound(w, end);
+        Vec3 force_on_wall, torque_on_wall;
+        for (std::uint32_t e = first; e < last; ++e) {
             const std::uint32_t i = list.particle(e);
             if (!wall_geometry(p, i, wall, g)) {
                 list.history(e) = Vec3{};
@@ -203,15 +211,97 @@ ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& material
             }
             const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, list.history(e),
                                          history_dt);
-            p.force[i] += f.force;
-            p.torque[i] += cross(g.arm_i, f.force);
-            wall.force -= f.force;
-            wall.torque -= cross(p.position[i] + g.arm_i - wall_point, f.force);
-            p.force_sum[i] += norm(f.force);
-            ++p.contact_count[i];
-            ++stats.wall_contacts;
-            stats.sliding += f.sliding;
-            note_overlap(stats, g.kin.overlap / p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+            own.add(i, f.force, cross(g.arm_i, f.force), norm(f.force));
+            force_on_wall -= f.force;
+            torque_on_wall -= cross(p.position[i] + g.arm_i - wall_point, f.force);
+            ++contacts;
+            sliding += f.sliding;
+            watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+        }
+        wall_force[w] += force_on_wall;
+        wall_torque[w] += torque_on_wall;
+    }
+    merge_into(stats, 0, contacts, sliding, watch);
+}
+
+// Per-thread state of the force pass, kept by the world so that no step allocates.
+struct ContactPassScratch {
+    std::vector<ContactScratch> bands;
+    std::vector<ContactStats> stats;
+    std::vector<Vec3> wall_force, wall_torque;  // [thread][wall]
+};
+
+// history_dt: the time over which the tangential history integrates this evaluation (dt in a
+// step; 0 for the evaluation of the initial state, which must not advance history).
+// threads > 1 splits the particle slots into that many equal blocks, one per OpenMP thread:
+// thread t takes the pair rows and the wall contacts of its block. Equal blocks of slots make
+// the partition, and so the order of every sum, depend only on the particle count and the
+// thread count, never on how long the lists happen to be, so a run restarted from a
+// checkpoint (with freshly built lists) continues bitwise.
+template <class Law>
+ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
+                                 std::vector<Wall>& walls, double history_dt, int threads,
+                                 ContactPassScratch& scratch) {
+    ContactStats stats;
+    const ParticleView p(store);
+    PairList& pairs = search.pairs();
+    WallList& wall_list = search.wall_contacts();
+    const std::size_t n = store.size(), nw = walls.size();
+    const ForceArrays direct{store.force.data(), store.torque.data(), store.force_sum.data(),
+                             store.contact_count.data()};
+    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimum ? 1 : threads);
+    scratch.wall_force.assign(T * nw, Vec3{});
+    scratch.wall_torque.assign(T * nw, Vec3{});
+    if (T == 1) {
+        accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, {direct, direct, n}, stats);
+        accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, direct, scratch.wall_force.data(),
+                                  scratch.wall_torque.data(), stats);
+        for (std::size_t w = 0; w < nw; ++w) {
+            walls[w].force += scratch.wall_force[w];
+            walls[w].torque += scratch.wall_torque[w];
+        }
+        return stats;
+    }
+    scratch.bands.resize(T);
+    scratch.stats.assign(T, ContactStats{});
+    const auto bound = [&](std::size_t t) { return n * t / T; };
+#pragma omp parallel num_threads(static_cast<int>(T))
+    {
+#pragma omp for schedule(static, 1)
+        for (std::size_t t = 0; t < T; ++t) {
+            const std::size_t begin = bound(t), end = bound(t + 1);
+            // the band reaches the largest partner of the block's rows (rows are sorted by partner)
+            std::size_t reach = end;
+            for (std::size_t i = begin; i < end; ++i)
+                if (pairs.row_end(i) > pairs.row_begin(i))
+                    reach = std::max<std::size_t>(reach, pairs.partner(pairs.row_end(i) - 1) + 1);
+            ContactScratch& band = scratch.bands[t];
+            band.reset(end, reach - end);
+            accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, {direct, band.arrays(), end},
+                                      scratch.stats[t]);
+            accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, direct,
+                                      &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t]);
+        }
+        // add the bands in, thread by thread in a fixed order for every slot
+#pragma omp for schedule(static)
+        for (std::size_t k = bound(1); k < n; ++k)
+            for (std::size_t t = 0; t < T; ++t) {
+                const ContactScratch& band = scratch.bands[t];
+                if (k < band.split || k - band.split >= band.size()) continue;
+                const std::size_t b = k - band.split;
+                store.force[k] += band.force[b];
+                store.torque[k] += band.torque[b];
+                store.force_sum[k] += band.force_sum[b];
+                store.contact_count[k] += band.contact_count[b];
+            }
+    }
+    for (std::size_t t = 0; t < T; ++t) {
+        const ContactStats& s = scratch.stats[t];
+        OverlapWatch watch{s.max_overlap_ratio, s.worst_particle, s.worst_partner};
+        merge_into(stats, s.pair_contacts, s.wall_contacts, s.sliding, watch);
+        for (std::size_t w = 0; w < nw; ++w) {
+            walls[w].force += scratch.wall_force[t * nw + w];
+            walls[w].torque += scratch.wall_torque[t * nw + w];
         }
     }
     return stats;
@@ -221,8 +311,9 @@ ContactStats accumulate_contacts(ParticleStore& p, const MaterialTable& material
 // slot of j or -1 - wall index, with the force the law gives now (history read, not advanced).
 // For output; not on the step path.
 template <class Law, class Fn>
-void visit_contacts(const ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
+void visit_contacts(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                     const std::vector<Wall>& walls, Fn&& fn) {
+    const ParticleView p(store);
     ContactGeometry g;
     const PairList& pairs = search.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
@@ -247,9 +338,10 @@ void visit_contacts(const ParticleStore& p, const MaterialTable& materials, Neig
 // Elastic energy stored in the normal springs of all current contacts (tangential springs
 // are not included: Mindlin's spring with a varying stiffness has no simple potential).
 template <class Law>
-double normal_elastic_energy(const ParticleStore& p, const MaterialTable& materials, NeighborSearch& search,
+double normal_elastic_energy(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                              const std::vector<Wall>& walls) {
     using Normal = typename Law::normal_model;
+    const ParticleView p(store);
     double energy = 0;
     ContactGeometry g;
     const PairList& pairs = search.pairs();

@@ -109,7 +109,7 @@ void World::evaluate_forces(double t, double history_dt) {
     particles_.clear_forces();
     stats_ = with_law(config_.law, [&](auto law) {
         return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt, config_.threads,
-                                                  &scratch_);
+                                                  scratch_);
     });
     for (const auto& f : body_forces_) f->apply(particles_, t);
 }

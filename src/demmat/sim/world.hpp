@@ -140,7 +140,7 @@ private:
     std::unique_ptr<Integrator> integrator_;
     NeighborSearch search_;
     ContactStats stats_;
-    std::vector<ContactScratch> scratch_;  // per-thread force buffers (threads > 1)
+    ContactPassScratch scratch_;  // per-thread force bands and wall sums of the force pass
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
     std::uint64_t removed_ = 0;
