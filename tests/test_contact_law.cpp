@@ -218,7 +218,7 @@ const double kKt = 2909.7335224445583;
 class SidewaysPush final : public BodyForce {
 public:
     SidewaysPush(double f, bool at_contact) : f_(f), at_contact_(at_contact) {}
-    void apply(ParticleStore& p, double) const override {
+    void apply(ParticleStore& p, double, int) const override {
         for (std::size_t i = 0; i < p.owned; ++i) {
             const Vec3 f{f_, 0.0, 0.0};
             p.force[i] += f;

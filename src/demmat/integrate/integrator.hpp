@@ -6,15 +6,13 @@
 #include <memory>
 #include <string>
 
+#include "demmat/core/parallel.hpp"
 #include "demmat/sim/particles.hpp"
 
 namespace demmat {
 
 enum class IntegratorKind { gear5, velocity_verlet, taylor };
 
-// Below this many particles a loop runs on one thread: the fork and barrier of a parallel
-// region cost more than the loop.
-inline constexpr std::size_t kParallelMinimum = 4096;
 
 IntegratorKind parse_integrator(const std::string& name);  // throws std::invalid_argument
 std::string to_string(IntegratorKind kind);

@@ -1,5 +1,7 @@
 #include "demmat/neighbor/neighbor_search.hpp"
 
+#include "demmat/core/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -9,7 +11,17 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
     if (!valid_ || position_at_build_.size() != p.size() || wall_displacement_at_build_.size() != walls.size())
         return true;
     double dp2 = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) dp2 = std::max(dp2, norm2(p.position[i] - position_at_build_[i]));
+    const std::size_t n = p.size();
+    const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
+    bool finite = true;
+#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= kParallelMinimum) schedule(static) \
+    reduction(max : dp2) reduction(&& : finite)
+    for (std::size_t i = 0; i < n; ++i) {
+        const double d2 = norm2(x[i] - x0[i]);
+        dp2 = std::max(dp2, d2);
+        finite = finite && d2 == d2;  // std::max drops a NaN: keep it rebuilding
+    }
+    if (!finite) return true;
     double dw2 = 0;
     for (std::size_t w = 0; w < walls.size(); ++w)
         dw2 = std::max(dw2, norm2(walls[w].displacement() - wall_displacement_at_build_[w]));
@@ -22,7 +34,7 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     double max_radius = 0;
     for (double r : p.radius) max_radius = std::max(max_radius, r);
     grid_.build(p.position, p.size(), 2.0 * max_radius + skin_);
-    pairs_.build(p, grid_, skin_);
+    pairs_.build(p, grid_, skin_, threads_);
     walls_.build(p, grid_, walls, skin_, max_radius);
     position_at_build_.assign(p.position.begin(), p.position.end());
     wall_displacement_at_build_.clear();

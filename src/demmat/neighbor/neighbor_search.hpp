@@ -20,6 +20,9 @@ public:
 
     double skin() const { return skin_; }
     void set_skin(double skin) { skin_ = skin; invalidate(); }
+    // OpenMP threads for the displacement check and the pair list build (the lists built are
+    // the same for any thread count)
+    void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
     // Forces a rebuild at the next update (particles added or removed, walls changed).
     void invalidate() { valid_ = false; }
 
@@ -35,6 +38,7 @@ private:
     bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
 
     double skin_;
+    int threads_ = 1;
     bool valid_ = false;
     std::size_t builds_ = 0;
     CellGrid grid_;

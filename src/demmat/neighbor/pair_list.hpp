@@ -14,7 +14,8 @@ namespace demmat {
 
 class PairList {
 public:
-    void build(const ParticleStore& particles, const CellGrid& grid, double skin);
+    // threads: OpenMP threads for the build; the list is the same for any count
+    void build(const ParticleStore& particles, const CellGrid& grid, double skin, int threads = 1);
 
     std::size_t rows() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
     std::uint32_t row_begin(std::size_t i) const { return offsets_[i]; }
@@ -31,6 +32,11 @@ private:
     std::vector<Vec3> history_;
     std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory
     std::vector<Vec3> old_history_;
+    std::vector<std::vector<std::uint32_t>> block_partner_;  // per-thread rows of a parallel build
+    std::vector<std::vector<Vec3>> block_history_;
+
+    void build_rows(const ParticleStore& p, const CellGrid& grid, double skin, bool carry, std::size_t begin,
+                    std::size_t end, std::vector<std::uint32_t>& partner, std::vector<Vec3>& history);
 };
 
 }  // namespace demmat

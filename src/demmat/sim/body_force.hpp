@@ -12,7 +12,8 @@ namespace demmat {
 class BodyForce {
 public:
     virtual ~BodyForce() = default;
-    virtual void apply(ParticleStore& p, double t) const = 0;
+    // threads: how many OpenMP threads the loop over particles may use
+    virtual void apply(ParticleStore& p, double t, int threads) const = 0;
     // Potential energy of the field, where it has one (for energy balances); 0 otherwise.
     virtual double potential_energy(const ParticleStore&) const { return 0.0; }
 };
@@ -21,7 +22,7 @@ public:
 class Gravity final : public BodyForce {
 public:
     explicit Gravity(const Vec3& g) : g_(g) {}
-    void apply(ParticleStore& p, double t) const override;
+    void apply(ParticleStore& p, double t, int threads) const override;
     double potential_energy(const ParticleStore& p) const override;
     const Vec3& acceleration() const { return g_; }
 
@@ -35,7 +36,7 @@ private:
 class BackgroundDrag final : public BodyForce {
 public:
     explicit BackgroundDrag(double rate) : rate_(rate) {}  // 1/s
-    void apply(ParticleStore& p, double t) const override;
+    void apply(ParticleStore& p, double t, int threads) const override;
     void set_rate(double rate) { rate_ = rate; }
     double rate() const { return rate_; }
 

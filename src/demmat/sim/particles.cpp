@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "demmat/core/parallel.hpp"
+
 namespace demmat {
 
 void ParticleStore::enable_gear_state() {
@@ -43,11 +45,14 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
     });
 }
 
-void ParticleStore::clear_forces() {
-    std::fill(force.begin(), force.end(), Vec3{});
-    std::fill(torque.begin(), torque.end(), Vec3{});
-    std::fill(force_sum.begin(), force_sum.end(), 0.0);
-    std::fill(contact_count.begin(), contact_count.end(), 0);
+void ParticleStore::clear_forces(int threads) {
+    const std::size_t n = size();
+#pragma omp parallel for num_threads(threads) if (threads > 1 && n >= kParallelMinimum) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        force[i] = torque[i] = Vec3{};
+        force_sum[i] = 0.0;
+        contact_count[i] = 0;
+    }
 }
 
 }  // namespace demmat

@@ -66,7 +66,7 @@ struct ParticleStore {
     // Reorders so that new slot k holds old slot order[k].
     void permute(const std::vector<std::size_t>& order);
 
-    void clear_forces();
+    void clear_forces(int threads = 1);
 
 private:
     bool gear_enabled_ = false;

@@ -21,6 +21,7 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     }
     integrator_->prepare(particles_);
     integrator_->set_threads(config_.threads);
+    search_.set_threads(config_.threads);
 }
 
 ParticleId World::add_particle(const ParticleDef& def) {
@@ -106,12 +107,12 @@ void World::evaluate_forces(double t, double history_dt) {
         w.force = w.torque = Vec3{};
     }
     search_.update(particles_, walls_);
-    particles_.clear_forces();
+    particles_.clear_forces(config_.threads);
     stats_ = with_law(config_.law, [&](auto law) {
         return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt, config_.threads,
                                                   scratch_);
     });
-    for (const auto& f : body_forces_) f->apply(particles_, t);
+    for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
 }
 
 void World::step() {
@@ -206,7 +207,14 @@ void World::check_stability() const {
                            a.collision_time / 30.0);
     };
     const ParticleStore& p = particles_;
-    for (std::size_t i = 0; i < p.owned; ++i) {
+    // a parallel scan for the common case (all finite); the serial one below names the particle
+    bool finite = true;
+    const int threads = config_.threads;
+#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
+    reduction(&& : finite)
+    for (std::size_t i = 0; i < p.owned; ++i)
+        finite = finite && is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
+    for (std::size_t i = 0; i < p.owned && !finite; ++i) {
         if (is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i])) continue;
         throw SimulationUnstable(fmt::format(
             "unstable at step {} (t = {:.6g} s): particle id {} has a non-finite state (x = ({}, {}, {}), "
