@@ -79,3 +79,40 @@ TEST(Determinism, ThreadCountsAgreeToRoundOff) {
     // positions of order 1e-2 m: round-off of the force sums after 60 steps stays far below 1e-12 m
     EXPECT_LT(worst, 1e-12);
 }
+
+// Reordering the particles in memory (cell order, every sort_interval steps) must carry every
+// per-particle field and every contact history with its particle: the same run sorted every
+// 7 steps and never sorted agree, particle by particle (by id), to round-off.
+TEST(Determinism, SpatialSortingChangesOnlyTheOrderOfSums) {
+    for (const char* integrator : {"verlet", "gear5"}) {
+        std::vector<std::vector<Vec3>> by_id;
+        bool reordered = false;
+        std::size_t sliding = 0;
+        for (const char* interval : {"7", "0"}) {
+            auto s = io::parse_scenario(box(integrator), "box.toml", {std::string("simulation.sort_interval=") + interval});
+            auto world = io::build_world(s);
+            world->run(60);
+            sliding += world->contact_stats().sliding;
+            const auto& p = world->particles();
+            std::vector<Vec3> state(2 * p.size());
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                const auto id = static_cast<std::size_t>(p.id[i]);
+                reordered |= id != i;
+                state[2 * id] = p.position[i];
+                state[2 * id + 1] = p.angular_velocity[i];
+            }
+            by_id.push_back(state);
+        }
+        EXPECT_TRUE(reordered) << "sorting left every particle in its slot: the test exercises nothing";
+        EXPECT_GT(sliding, 0u) << "no sliding contact: histories are not exercised";
+        double worst_x = 0, worst_w = 0;
+        for (std::size_t k = 0; k < by_id[0].size(); k += 2) {
+            worst_x = std::max(worst_x, norm(by_id[0][k] - by_id[1][k]));
+            worst_w = std::max(worst_w, norm(by_id[0][k + 1] - by_id[1][k + 1]));
+        }
+        // as between thread counts: positions ~1e-2 m agree far below 1e-12 m; spins of order
+        // 100 rad/s far below 1e-6 rad/s (a lost history would change them at once by far more)
+        EXPECT_LT(worst_x, 1e-12) << integrator;
+        EXPECT_LT(worst_w, 1e-6) << integrator;
+    }
+}

@@ -32,6 +32,7 @@ void read_simulation(TomlReader r, Scenario& s) {
     s.impact_speed = r.number("impact_speed", 1.0, Range::positive(), "m/s");
     s.world.gravity = r.vec3("gravity", Vec3{0, 0, -9.81});
     s.world.skin = r.number("skin", -1.0, Range::any(), "m; < 0: 0.3 x smallest radius");
+    s.world.sort_interval = static_cast<std::uint64_t>(r.integer("sort_interval", 1000, 0, std::numeric_limits<std::int64_t>::max()));
     s.world.max_overlap_ratio = r.number("max_overlap", 1.0, Range::positive(), "fraction of a radius");
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     if (auto domain = r.optional_table("domain")) {

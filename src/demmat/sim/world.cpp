@@ -117,6 +117,7 @@ void World::evaluate_forces(double t, double history_dt) {
 
 void World::step() {
     ensure_ready();
+    if (config_.sort_interval > 0 && steps_ % config_.sort_interval == 0) sort_spatially();
     const double dt = config_.dt;
     integrator_->begin_step(particles_, dt);
     evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
@@ -194,6 +195,26 @@ void World::remove_slots(std::vector<std::size_t> slots) {
     for (std::size_t i : slots) particles_.swap_remove(i);
     search_.invalidate();
     restore_histories(histories, false);
+}
+
+// Cell order makes a particle's list partners, which sit in the 27 cells around it, close in
+// memory, and keeps the force threads' scratch bands narrow. The order depends only on the
+// current state (positions, radii, skin), never on when the lists were last built, so a run
+// restarted from a checkpoint sorts exactly as the uninterrupted run did.
+void World::sort_spatially() {
+    const std::size_t n = particles_.size();
+    if (n < 2) return;
+    double max_radius = 0;
+    for (double r : particles_.radius) max_radius = std::max(max_radius, r);
+    sort_grid_.build(particles_.position, n, 2.0 * max_radius + config_.skin);
+    const auto& cell_order = sort_grid_.sorted();
+    bool sorted = true;
+    for (std::size_t k = 0; k < n && sorted; ++k) sorted = cell_order[k] == k;
+    if (sorted) return;
+    const auto histories = collect_histories();
+    particles_.permute(std::vector<std::size_t>(cell_order.begin(), cell_order.end()));
+    search_.invalidate();
+    restore_histories(histories, true);
 }
 
 void World::run(std::uint64_t steps) {

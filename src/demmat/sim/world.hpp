@@ -34,6 +34,9 @@ struct WorldConfig {
     // no domain when domain_min > domain_max on any axis.
     Vec3 domain_min{1, 1, 1}, domain_max{-1, -1, -1};
     bool stop_on_leaving = false;
+    // Every this many steps the particles are reordered into cell order (0: never), so that
+    // neighbours sit close in memory as the packing rearranges (see World::sort_spatially).
+    std::uint64_t sort_interval = 1000;
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -119,6 +122,9 @@ private:
     void remove_escaped();
     // Removes the given slots, keeping every other contact's history.
     void remove_slots(std::vector<std::size_t> slots);
+    // Reorders the particle slots into the cell order of a grid built on the current
+    // positions, keeping every contact's history.
+    void sort_spatially();
 
     // Non-zero contact histories keyed by global ids (partner < 0: wall -1 - partner), the form
     // in which they survive a change of slots (removal) or a rebuild from a checkpoint.
@@ -141,6 +147,7 @@ private:
     NeighborSearch search_;
     ContactStats stats_;
     ContactPassScratch scratch_;  // per-thread force bands and wall sums of the force pass
+    CellGrid sort_grid_;          // kept to reuse its memory
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
     std::uint64_t removed_ = 0;
