@@ -81,14 +81,15 @@ TEST(Determinism, ThreadCountsAgreeToRoundOff) {
 }
 
 // Reordering the particles in memory (cell order, every sort_interval steps) must carry every
-// per-particle field and every contact history with its particle: the same run sorted every
-// 7 steps and never sorted agree, particle by particle (by id), to round-off.
+// per-particle field and every contact history with its particle: the same run sorted at step
+// 30 (the lattice's order is not the grid's cell order, and contacts then carry histories) and
+// never sorted agree, particle by particle (by id), to round-off.
 TEST(Determinism, SpatialSortingChangesOnlyTheOrderOfSums) {
     for (const char* integrator : {"verlet", "gear5"}) {
         std::vector<std::vector<Vec3>> by_id;
         bool reordered = false;
         std::size_t sliding = 0;
-        for (const char* interval : {"7", "0"}) {
+        for (const char* interval : {"30", "0"}) {
             auto s = io::parse_scenario(box(integrator), "box.toml", {std::string("simulation.sort_interval=") + interval});
             auto world = io::build_world(s);
             world->run(60);

@@ -117,7 +117,7 @@ void World::evaluate_forces(double t, double history_dt) {
 
 void World::step() {
     ensure_ready();
-    if (config_.sort_interval > 0 && steps_ % config_.sort_interval == 0) sort_spatially();
+    if (config_.sort_interval > 0 && steps_ > 0 && steps_ % config_.sort_interval == 0) sort_spatially();
     const double dt = config_.dt;
     integrator_->begin_step(particles_, dt);
     evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
