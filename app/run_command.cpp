@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
+#include <sys/resource.h>
 #include <toml++/toml.h>
 
 #include "app/progress.hpp"
@@ -127,6 +128,14 @@ toml::table derived_table(const World& world, const Derived& d) {
                        {"estimated_steps", static_cast<std::int64_t>(d.estimated_steps)}};
 }
 
+// The process's peak resident memory so far (bytes): everything the run held at its largest,
+// the scenario's particle definitions and the output buffers included.
+double peak_memory_bytes() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return 1024.0 * static_cast<double>(usage.ru_maxrss);  // Linux reports kilobytes
+}
+
 std::uint64_t scenario_hash(const io::Scenario& s) {
     std::ostringstream text;
     text << toml::toml_formatter{s.resolved};
@@ -147,7 +156,10 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                      {"threads", world.config().threads},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
-                     {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())}};
+                     {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
+                     {"peak_memory_bytes", peak_memory_bytes()},
+                     {"peak_memory_per_particle_bytes",
+                      peak_memory_bytes() / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"scenario", s.resolved}};
@@ -321,9 +333,9 @@ int run_scenario(const RunOptions& o) {
                        "particle-step)\n",
                        world.step_count(), world.time(), wall, psteps / wall, 1e6 * wall / psteps);
             fmt::print("      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
-                       "{} frames, {} series rows\n",
+                       "{} frames, {} series rows, peak memory {:.1f} MB\n",
                        world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
-                       world.neighbor_search().builds(), out.frames(), out.series_rows());
+                       world.neighbor_search().builds(), out.frames(), out.series_rows(), peak_memory_bytes() / 1e6);
             for (const auto& r : records)
                 fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
                            "ended by {}\n",
