@@ -222,6 +222,8 @@ std::optional<Prepared> prepare(const RunOptions& o) {
             p.world->set_dt(p.scenario.world.dt);
         }
         p.derived = derive(*p.world, p.scenario);
+        // the world holds the particles now: drop the scenario's definitions (88 bytes each)
+        std::vector<ParticleDef>().swap(p.scenario.particles);
         return p;
     } catch (const io::ScenarioError& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());

@@ -95,13 +95,19 @@ TEST_P(PairListVsBruteForce, SameSetOfPairs) {
     const auto [seed, skin_factor] = GetParam();
     const ParticleStore p = random_packing(seed, 3000);
     const double skin = skin_factor * kR0;
+    const PairSet brute = brute_pairs(p, skin);  // sorted by (i, j) by construction
+    // one thread, and two (the parallel count-then-fill build): the same list
+    for (int threads : {2, 1}) {
+        NeighborSearch search(skin);
+        search.set_threads(threads);
+        ASSERT_TRUE(search.update(p, {}));
+        const PairSet listed = listed_pairs(search.pairs());
+        // each row of the list is sorted by partner with no duplicates: the vectors compare equal
+        EXPECT_EQ(listed.size(), brute.size()) << threads << " threads";
+        EXPECT_TRUE(listed == brute) << "pair list differs from brute force with " << threads << " threads";
+    }
     NeighborSearch search(skin);
     ASSERT_TRUE(search.update(p, {}));
-    const PairSet listed = listed_pairs(search.pairs());
-    const PairSet brute = brute_pairs(p, skin);  // sorted by (i, j) by construction
-    // each row of the list is sorted by partner with no duplicates: the vectors compare equal
-    EXPECT_EQ(listed.size(), brute.size());
-    EXPECT_TRUE(listed == brute) << "pair list differs from brute force";
     // the far outlier pair is found, the far single outlier has no partner
     EXPECT_GE(entry_of(search.pairs(), 3001, 3002), 0);
     EXPECT_EQ(search.pairs().row_end(3000) - search.pairs().row_begin(3000), 0u);
@@ -234,10 +240,13 @@ TEST(NeighborSearch, RebuildCriterion) {
 
 // Contact history is carried across a rebuild for pairs still listed, and forgotten for pairs
 // that left the list.
-TEST(NeighborSearch, PairHistoryCarriedAcrossRebuild) {
+class PairHistory : public ::testing::TestWithParam<int> {};  // thread count of the builds
+
+TEST_P(PairHistory, CarriedAcrossRebuild) {
     ParticleStore p = random_packing(21, 1500);
     const double skin = 0.5 * kR0;
     NeighborSearch search(skin);
+    search.set_threads(GetParam());
     search.update(p, {});
     // mark every entry with its own pair: (i, j, 1)
     PairList& list = search.pairs();
@@ -291,6 +300,8 @@ TEST(NeighborSearch, PairHistoryCarriedAcrossRebuild) {
     }
     EXPECT_GT(back, 0u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Threads, PairHistory, ::testing::Values(1, 2));
 
 TEST(NeighborSearch, WallHistoryCarriedAcrossRebuild) {
     ParticleStore p = random_packing(22, 1500);

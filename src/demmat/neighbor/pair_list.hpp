@@ -32,11 +32,8 @@ private:
     std::vector<Vec3> history_;
     std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory
     std::vector<Vec3> old_history_;
-    std::vector<std::vector<std::uint32_t>> block_partner_;  // per-thread rows of a parallel build
-    std::vector<std::vector<Vec3>> block_history_;
 
-    void build_rows(const ParticleStore& p, const CellGrid& grid, double skin, bool carry, std::size_t begin,
-                    std::size_t end, std::vector<std::uint32_t>& partner, std::vector<Vec3>& history);
+    void carry_history(std::size_t row);
 };
 
 }  // namespace demmat

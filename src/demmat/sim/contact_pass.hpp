@@ -249,7 +249,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const std::size_t n = store.size(), nw = walls.size();
     const ForceArrays direct{store.force.data(), store.torque.data(), store.force_sum.data(),
                              store.contact_count.data()};
-    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimum ? 1 : threads);
+    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimumHeavy ? 1 : threads);
     scratch.wall_force.assign(T * nw, Vec3{});
     scratch.wall_torque.assign(T * nw, Vec3{});
     if (T == 1) {
