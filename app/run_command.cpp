@@ -224,6 +224,7 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         p.derived = derive(*p.world, p.scenario);
         // the world holds the particles now: drop the scenario's definitions (88 bytes each)
         std::vector<ParticleDef>().swap(p.scenario.particles);
+        std::vector<bool>().swap(p.scenario.overlap_allowed);
         return p;
     } catch (const io::ScenarioError& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Prints the table of bench/run.sh from what it left in WORK: LAMMPS logs (lammps_tT.log,
 lammps_tT.rss from GNU time, in kB) and demmat run directories (demmat_INTEGRATOR_tT), for the
-thread counts given. Usage: report.py WORK "1 2"
+thread counts given. Usage: report.py WORK "1 2" [PHASES], PHASES naming LAMMPS's runs in order
+(default "settle,dense"; demmat's stages carry the same names).
 
 Columns: microseconds per particle-step of each timed phase; demmat/LAMMPS, the ratio to the
 LAMMPS run with as many MPI ranks as demmat has threads, measured in the same bench run; the
@@ -17,6 +18,7 @@ import re
 import sys
 
 work, threads = sys.argv[1], [int(t) for t in sys.argv[2].split()]
+phases = (sys.argv[3] if len(sys.argv) > 3 else "settle,dense").split(",")
 rows = []  # (code, threads, phase, us, bytes per particle)
 
 
@@ -33,10 +35,10 @@ def lammps(t):
 
 for t in threads:
     got = lammps(t)
-    if got and len(got[1]) >= 2:
+    if got and len(got[1]) >= len(phases):
         _, loops, kb = got
         n = int(loops[0][3])
-        for phase, (sec, _, steps, atoms) in zip(("settle", "dense"), loops[:2]):
+        for phase, (sec, _, steps, atoms) in zip(phases, loops):
             rows.append(("LAMMPS verlet", t, phase, 1e6 * float(sec) / (int(steps) * int(atoms)), 1024 * kb / n))
     for integ in ("verlet", "gear5"):
         path = f"{work}/demmat_{integ}_t{t}/run.json"
@@ -73,7 +75,7 @@ if got and os.path.exists(series_path):
             print(f"{step:6d} {thermo[step]:14.4g} {demmat_ke[step]:14.4g} {ratio:14.3f}")
     bed = re.findall(r"^\s*\d+\s+([0-9.e+-]+)\s+([0-9.e+-]+)\s*$", log.split("BED")[-1], re.M) if "BED" in log else []
     frames = sorted(glob.glob(f"{work}/demmat_verlet_t{t}/particles_*.vtu"))
-    if frames:
+    if frames and "settle" in phases:
         try:
             import vtk
             from vtk.util import numpy_support

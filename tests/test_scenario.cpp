@@ -166,6 +166,16 @@ TEST(ScenarioErrors, OverlappingExplicitParticles) {
     const auto text = replace(kBase, "[0.0, 0.0, 0.03]", "[0.0, 0.0, 0.015]");
     const auto msg = error_of(text, 0, "particles");
     EXPECT_NE(msg.find("overlap"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("allow_overlap"), std::string::npos) << msg;
+    // a saved bed overlaps at its contacts: accepted when the entry says so
+    const auto bed = replace(text, "radius = 0.005", "radius = 0.005\nallow_overlap = true");
+    EXPECT_EQ(parse_scenario(bed, "case.toml").particles.size(), 2u);
+    // ... and at its wall contacts, as long as the centres are inside the walls
+    const auto on_floor = replace(bed, "[0.0, 0.0, 0.01]", "[0.0, 0.0, 0.004]");
+    EXPECT_NO_THROW(io::build_world(parse_scenario(on_floor, "case.toml")));
+    EXPECT_THROW(io::build_world(parse_scenario(replace(on_floor, "allow_overlap = true", ""), "case.toml")), ScenarioError);
+    const auto beyond = replace(bed, "[0.0, 0.0, 0.01]", "[0.0, 0.0, -0.001]");
+    EXPECT_THROW(io::build_world(parse_scenario(beyond, "case.toml")), ScenarioError);
 }
 
 TEST(ScenarioErrors, ParticleStartingOutsideTheWalls) {

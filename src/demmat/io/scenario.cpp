@@ -181,8 +181,11 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std:
         if (made.size() > room)
             r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}",
                                        s.particles.size() + made.size(), limits.max_particles));
+        // a bed saved from an earlier run overlaps where its contacts are: allow_overlap says so
+        const bool allowed = (kind == "list" || kind == "csv") && r.boolean("allow_overlap", false);
         r.finish();
-        explicit_source.insert(explicit_source.end(), made.size(), kind == "list" || kind == "csv");
+        explicit_source.insert(explicit_source.end(), made.size(), (kind == "list" || kind == "csv") && !allowed);
+        s.overlap_allowed.insert(s.overlap_allowed.end(), made.size(), allowed);
         s.particles.insert(s.particles.end(), made.begin(), made.end());
     }
 }
@@ -359,7 +362,8 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
             if (j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
             throw ScenarioError(name, 0, "particles",
                                 fmt::format("particles {} and {} overlap by {:.3g} m: explicitly placed particles must "
-                                            "not overlap", probe.particles().id[i],
+                                            "not overlap (a bed saved from a run: set allow_overlap = true on "
+                                            "its [[particles]] entry)", probe.particles().id[i],
                                             probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap));
         });
     }
@@ -394,12 +398,14 @@ std::unique_ptr<World> build_world(const Scenario& s) {
     for (const auto& m : s.materials) world->add_material(m);
     for (const auto& p : s.particles) world->add_particle(p);
     for (const auto& w : s.walls) world->add_wall(w);
-    // particles must start inside the walls
+    // particles must start inside the walls: clear of them, or, from a saved bed
+    // (allow_overlap), at least with their centres inside
     const auto& p = world->particles();
     for (const auto& w : world->walls())
         for (std::size_t i = 0; i < p.size(); ++i) {
             const double d = w.proximity(p.position[i]).distance;
-            if (d < p.radius[i] * (1 - 1e-9))
+            const bool allowed = i < s.overlap_allowed.size() && s.overlap_allowed[i];
+            if (allowed ? !(d > 0) : d < p.radius[i] * (1 - 1e-9))
                 throw ScenarioError(s.file, 0, "particles",
                                     fmt::format("particle id {} at ({:.6g}, {:.6g}, {:.6g}) with radius {:.4g} m starts "
                                                 "{} wall '{}' (distance {:.4g} m): particles must start clear of the walls",

@@ -33,6 +33,7 @@ struct Scenario {
     std::uint64_t seed = 1;
     std::vector<MaterialDef> materials;
     std::vector<ParticleDef> particles;
+    std::vector<bool> overlap_allowed;  // per particle: from an entry with allow_overlap = true
     std::vector<WallDef> walls;
     std::vector<StageSpec> stages;
     OutputSpec output;
