@@ -4,11 +4,11 @@
 # each thread count (LAMMPS: as many MPI ranks). Prints microseconds per particle-step per phase,
 # the ratio demmat/LAMMPS measured pair by pair in this run, the peak memory per particle, and
 # the kinetic energy and bed height of both codes (same physics?).
-# Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps]]
-#   defaults: 22 22 21 12000 3000 "1 2" lammps   (10,648 spheres)
+# Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps] ["INTEGRATORS..."]]
+#   defaults: 22 22 21 12000 3000 "1 2" lammps "verlet gear5"   (10,648 spheres)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-nx=${1:-22}; ny=${2:-22}; nz=${3:-21}; nsettle=${4:-12000}; ndense=${5:-3000}; thread_list=${6:-"1 2"}; peer=${7:-lammps}
+nx=${1:-22}; ny=${2:-22}; nz=${3:-21}; nsettle=${4:-12000}; ndense=${5:-3000}; thread_list=${6:-"1 2"}; peer=${7:-lammps}; integrators=${8:-"verlet gear5"}
 if [ "$peer" = lammps ] && ! command -v lmp > /dev/null; then
   sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin > /dev/null
@@ -31,7 +31,7 @@ for threads in $thread_list; do
        -var nx "$nx" -var ny "$ny" -var nz "$nz" -var nsettle "$nsettle" -var ndense "$ndense" \
        -log "lammps_t$threads.log" -screen none) || echo "LAMMPS failed (see $work/lammps_t$threads.log)"
   fi
-  for integrator in verlet gear5; do
+  for integrator in $integrators; do
     echo "== demmat ($integrator, $threads thread(s))"
     ./build/demmat run "$work/box.toml" "${sets[@]}" --set simulation.integrator=$integrator --threads "$threads" \
       -q --force -o "$work/demmat_${integrator}_t$threads"
