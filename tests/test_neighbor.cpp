@@ -119,20 +119,26 @@ INSTANTIATE_TEST_SUITE_P(Seeds, PairListVsBruteForce,
                          ::testing::Combine(::testing::Values(1u, 2u, 3u, 4u), ::testing::Values(0.3, 2.0)));
 
 TEST(NeighborSearch, PlaneWallListEqualsBruteForce) {
+    // seed 6 with 5000 particles and 2 threads: the walls' lists are built in parallel
     for (unsigned seed : {5u, 6u}) {
-        const ParticleStore p = random_packing(seed, 3000);
+        const ParticleStore p = random_packing(seed, seed == 5u ? 3000 : 5000);
         const double skin = 0.3 * kR0;
         // an oblique plane through the middle of the box: the one-sided rule lists every
-        // particle with signed distance < R + skin, so the whole half behind it too
+        // particle with signed distance < R + skin, so the whole half behind it too; and its
+        // opposite, listing the other half
         const Vec3 n = Vec3{0.3, -0.4, 0.866} / norm(Vec3{0.3, -0.4, 0.866}), point{0.05, 0.05, 0.05};
-        std::vector<Wall> walls{Wall(WallDef::plane_through(point, n))};
+        std::vector<Wall> walls{Wall(WallDef::plane_through(point, n)), Wall(WallDef::plane_through(point, -n))};
         NeighborSearch search(skin);
+        search.set_threads(seed == 5u ? 1 : 2);
         search.update(p, walls);
-        std::vector<std::uint32_t> brute;
-        for (std::uint32_t i = 0; i < p.size(); ++i)
-            if (dot(p.position[i] - point, n) < p.radius[i] + skin) brute.push_back(i);
-        EXPECT_EQ(listed_wall(search.wall_contacts(), 0), brute) << "seed " << seed;
-        EXPECT_GT(brute.size(), 1000u);
+        for (std::size_t w = 0; w < 2; ++w) {
+            const Vec3 normal = w == 0 ? n : -n;
+            std::vector<std::uint32_t> brute;
+            for (std::uint32_t i = 0; i < p.size(); ++i)
+                if (dot(p.position[i] - point, normal) < p.radius[i] + skin) brute.push_back(i);
+            EXPECT_EQ(listed_wall(search.wall_contacts(), w), brute) << "seed " << seed << " wall " << w;
+            EXPECT_GT(brute.size(), 1000u);
+        }
     }
 }
 

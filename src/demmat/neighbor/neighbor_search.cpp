@@ -35,7 +35,7 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     for (double r : p.radius) max_radius = std::max(max_radius, r);
     grid_.build(p.position, p.size(), 2.0 * max_radius + skin_);
     pairs_.build(p, grid_, skin_, threads_);
-    walls_.build(p, grid_, walls, skin_, max_radius);
+    walls_.build(p, grid_, walls, skin_, max_radius, threads_);
     position_at_build_.assign(p.position.begin(), p.position.end());
     wall_displacement_at_build_.clear();
     for (const auto& w : walls) wall_displacement_at_build_.push_back(w.displacement());

@@ -2,27 +2,35 @@
 
 #include <algorithm>
 
+#include "demmat/core/parallel.hpp"
+
 namespace demmat {
 
 void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::vector<Wall>& walls, double skin,
-                     double max_radius) {
+                     double max_radius, int threads) {
     std::swap(offsets_, old_offsets_);
     std::swap(particle_, old_particle_);
     std::swap(history_, old_history_);
     const bool carry = old_offsets_.size() == walls.size() + 1 && old_particle_count_ == p.size();
     old_particle_count_ = p.size();
 
-    offsets_.assign(walls.size() + 1, 0);
-    particle_.clear();
+    // each wall's candidates in a list of its own, walls shared among the threads (an infinite
+    // plane scans every particle), then laid end to end
+    per_wall_.resize(walls.size());
     const auto near = [&](const Wall& wall, std::uint32_t i) {
         return wall.proximity(p.position[i]).distance < p.radius[i] + skin;
     };
-    for (std::size_t w = 0; w < walls.size(); ++w) {
+    const auto nw = static_cast<std::ptrdiff_t>(walls.size());
+    const bool parallel = threads > 1 && nw > 1 && p.size() >= kParallelMinimum;
+#pragma omp parallel for num_threads(threads) if (parallel) schedule(dynamic, 1)
+    for (std::ptrdiff_t sw = 0; sw < nw; ++sw) {
+        const auto w = static_cast<std::size_t>(sw);
         const Wall& wall = walls[w];
-        const std::size_t first = particle_.size();
+        std::vector<std::uint32_t>& mine = per_wall_[w];
+        mine.clear();
         if (!wall.is_bounded()) {
             for (std::uint32_t i = 0; i < p.size(); ++i)
-                if (near(wall, i)) particle_.push_back(i);
+                if (near(wall, i)) mine.push_back(i);
         } else {
             Vec3 lo, hi;
             wall.bounds(lo, hi);
@@ -38,10 +46,15 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
                     for (int x = c0[0]; x <= c1[0]; ++x) {
                         const std::size_t c = grid.cell_index(x, y, z);
                         for (std::uint32_t k = grid.begin(c); k < grid.end(c); ++k)
-                            if (near(wall, sorted[k])) particle_.push_back(sorted[k]);
+                            if (near(wall, sorted[k])) mine.push_back(sorted[k]);
                     }
-            std::sort(particle_.begin() + static_cast<std::ptrdiff_t>(first), particle_.end());
+            std::sort(mine.begin(), mine.end());
         }
+    }
+    offsets_.assign(walls.size() + 1, 0);
+    particle_.clear();
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        particle_.insert(particle_.end(), per_wall_[w].begin(), per_wall_[w].end());
         offsets_[w + 1] = static_cast<std::uint32_t>(particle_.size());
     }
 

@@ -16,7 +16,7 @@ namespace demmat {
 class WallList {
 public:
     void build(const ParticleStore& particles, const CellGrid& grid, const std::vector<Wall>& walls,
-               double skin, double max_radius);
+               double skin, double max_radius, int threads = 1);
 
     std::size_t walls() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
     std::uint32_t begin(std::size_t w) const { return offsets_[w]; }
@@ -34,6 +34,7 @@ private:
     std::vector<std::uint32_t> old_offsets_, old_particle_;
     std::vector<Vec3> old_history_;
     std::size_t old_particle_count_ = 0;
+    std::vector<std::vector<std::uint32_t>> per_wall_;  // candidates of each wall, while building
 };
 
 }  // namespace demmat
