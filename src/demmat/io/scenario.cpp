@@ -186,7 +186,8 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std:
         r.finish();
         explicit_source.insert(explicit_source.end(), made.size(), (kind == "list" || kind == "csv") && !allowed);
         s.overlap_allowed.insert(s.overlap_allowed.end(), made.size(), allowed);
-        s.particles.insert(s.particles.end(), made.begin(), made.end());
+        if (s.particles.empty()) s.particles = std::move(made);  // no second copy of a large bed
+        else s.particles.insert(s.particles.end(), made.begin(), made.end());
     }
 }
 
@@ -396,6 +397,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 std::unique_ptr<World> build_world(const Scenario& s) {
     auto world = std::make_unique<World>(s.world);
     for (const auto& m : s.materials) world->add_material(m);
+    world->reserve_particles(s.particles.size());
     for (const auto& p : s.particles) world->add_particle(p);
     for (const auto& w : s.walls) world->add_wall(w);
     // particles must start inside the walls: clear of them, or, from a saved bed

@@ -38,6 +38,10 @@ void ParticleStore::swap_remove(std::size_t i) {
     owned = size();
 }
 
+void ParticleStore::reserve(std::size_t n) {
+    for_each_array([&](auto& a) { a.reserve(n); });
+}
+
 void ParticleStore::permute(const std::vector<std::size_t>& order) {
     for_each_array([&](auto& a) {
         auto copy = a;

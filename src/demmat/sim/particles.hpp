@@ -61,6 +61,9 @@ struct ParticleStore {
 
     // Appends a particle with all fields zero but those given; returns its slot.
     std::size_t append(ParticleId pid, double r, double m, int mat, const Vec3& x, const Vec3& v, const Vec3& w);
+    // Room for n particles in every array, so that appending them one by one leaves no slack
+    // (growth by doubling could otherwise leave arrays up to twice as large as needed).
+    void reserve(std::size_t n);
     // Removes slot i by moving the last particle into it (O(1); changes one slot).
     void swap_remove(std::size_t i);
     // Reorders so that new slot k holds old slot order[k].

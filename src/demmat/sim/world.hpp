@@ -57,6 +57,7 @@ public:
 
     int add_material(const MaterialDef& def) { return materials_.add(def); }
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
+    void reserve_particles(std::size_t n) { particles_.reserve(n); }
     std::size_t add_wall(const WallDef& def);         // throws std::invalid_argument
     void add_body_force(std::unique_ptr<BodyForce> force);
 
