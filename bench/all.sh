@@ -2,8 +2,8 @@
 # The whole benchmark of docs/performance.md in one command: problem (a), the keel slab
 # (bench/keel.sh), and problem (b), the box of shared/bench/lammps-settle.in at 10,648 spheres
 # (bench/run.sh), each with 1 and 2 threads / MPI ranks, against LAMMPS. About 15 minutes.
-# `bench/all.sh full` adds (b) at 104,742 spheres against LAMMPS (about 25 minutes more) and
-# at 1,045,528 spheres for demmat alone, velocity Verlet on 2 threads (about 25 minutes more).
+# `bench/all.sh full` adds (b) at 104,742 spheres against LAMMPS (about 30 minutes more) and
+# at 1,045,528 spheres for demmat alone, velocity Verlet on 2 threads (about 32 minutes more).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash bench/keel.sh 500000 "1 2"
