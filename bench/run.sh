@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Benchmark problem (b): demmat against LAMMPS on shared/bench/lammps-settle.in, same initial
+# Benchmark problem (b): demmat against LAMMPS on shared/bench/lammps-settle.in (copied
+# unchanged to bench/lammps-settle.in, so a checkout runs it on its own), same initial
 # state, dt, step counts and skin, velocity Verlet in both (Gear in demmat as an extra row), for
 # each thread count (LAMMPS: as many MPI ranks). Prints microseconds per particle-step per phase,
 # the ratio demmat/LAMMPS measured pair by pair in this run, the peak memory per particle, and
@@ -27,7 +28,7 @@ for threads in $thread_list; do
   if [ "$peer" = lammps ]; then
     echo "== LAMMPS ($threads MPI rank(s))"
     launcher=(); [ "$threads" -gt 1 ] && launcher=(mpirun --allow-run-as-root --oversubscribe -np "$threads")
-    (cd "$work" && /usr/bin/time -f %M -o "lammps_t$threads.rss" "${launcher[@]}" lmp -in "$root/bench/lammps_bed.in" -var input "$root/../shared/bench/lammps-settle.in" \
+    (cd "$work" && /usr/bin/time -f %M -o "lammps_t$threads.rss" "${launcher[@]}" lmp -in "$root/bench/lammps_bed.in" -var input "$root/bench/lammps-settle.in" \
        -var nx "$nx" -var ny "$ny" -var nz "$nz" -var nsettle "$nsettle" -var ndense "$ndense" \
        -log "lammps_t$threads.log" -screen none) || echo "LAMMPS failed (see $work/lammps_t$threads.log)"
   fi
