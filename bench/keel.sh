@@ -9,9 +9,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nsteps=${1:-500000}; thread_list=${2:-"1 2"}
-if ! command -v lmp > /dev/null; then
+if ! command -v lmp > /dev/null || [ ! -x /usr/bin/time ]; then
   sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin > /dev/null
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null
 fi
 [ -x build/demmat ] || bash scripts/setup.sh > /dev/null
 root=$PWD

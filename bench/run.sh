@@ -10,9 +10,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nx=${1:-22}; ny=${2:-22}; nz=${3:-21}; nsettle=${4:-12000}; ndense=${5:-3000}; thread_list=${6:-"1 2"}; peer=${7:-lammps}; integrators=${8:-"verlet gear5"}
-if [ "$peer" = lammps ] && ! command -v lmp > /dev/null; then
+if [ "$peer" = lammps ] && { ! command -v lmp > /dev/null || [ ! -x /usr/bin/time ]; }; then
   sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin > /dev/null
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null
 fi
 [ -x build/demmat ] || bash scripts/setup.sh > /dev/null
 root=$PWD
