@@ -152,14 +152,15 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                                          {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason},
                                          {"wall_time_s", r.wall_seconds}});
     const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
+    const double peak = peak_memory_bytes();
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"threads", world.config().threads},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
-                     {"peak_memory_bytes", peak_memory_bytes()},
+                     {"peak_memory_bytes", peak},
                      {"peak_memory_per_particle_bytes",
-                      peak_memory_bytes() / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
+                      peak / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"scenario", s.resolved}};

@@ -65,6 +65,15 @@ std::string error_of(const std::string& text, int line, const std::string& key,
     return {};
 }
 
+// kBase with its [[particles]] entry (kind, material and the keys after them) replaced by `entry`.
+std::string with_particles(const std::string& entry) {
+    return replace(kBase, R"(kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
+radius = 0.005)",
+                   entry);
+}
+
 int line_of(const std::string& text, const std::string& needle) {
     const auto at = text.find(needle);
     return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
@@ -235,11 +244,7 @@ walls = { flor = { velocity = [0.0, 0.0, -0.1] } }
 }
 
 TEST(Scenario, GeneratorsAreDeterministicAndNonOverlapping) {
-    const std::string text = replace(kBase, R"(kind = "list"
-material = "grain"
-positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
-radius = 0.005)",
-                                     R"(kind = "random"
+    const std::string text = with_particles(R"(kind = "random"
 material = "grain"
 region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
 radius = { distribution = "lognormal", mean = -5.7, std = 0.2, min = 0.002, max = 0.005 }
@@ -263,11 +268,7 @@ count = 400)");
 // Regressions from fuzzing (CI timed out on an input that kept the generators busy): inputs
 // that would make generation spin or read for ever are refused at once, naming the key.
 TEST(ScenarioErrors, RadiusWindowInTheFarTailIsRefused) {
-    const std::string text = replace(kBase, R"(kind = "list"
-material = "grain"
-positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
-radius = 0.005)",
-                                     R"(kind = "random"
+    const std::string text = with_particles(R"(kind = "random"
 material = "grain"
 region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
 radius = { distribution = "normal", mean = 0.001, std = 1e-5, min = 0.002, max = 0.005 }
@@ -277,11 +278,7 @@ count = 10)");
 }
 
 TEST(ScenarioErrors, GenerationBeyondTheLimitsIsRefused) {
-    const std::string lattice = replace(kBase, R"(kind = "list"
-material = "grain"
-positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
-radius = 0.005)",
-                                        R"(kind = "lattice"
+    const std::string lattice = with_particles(R"(kind = "lattice"
 material = "grain"
 region = { min = [-0.05, -0.05, 0.0], max = [0.05, 0.05, 0.1] }
 radius = 0.001)");
@@ -307,11 +304,7 @@ radius = 0.001
 }
 
 TEST(ScenarioErrors, DevicesAreNotReadAsParticleOrMeshFiles) {
-    const std::string csv = replace(kBase, R"(kind = "list"
-material = "grain"
-positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]
-radius = 0.005)",
-                                    R"(kind = "csv"
+    const std::string csv = with_particles(R"(kind = "csv"
 material = "grain"
 file = "/dev/zero")");
     EXPECT_NE(error_of(csv, 0, "particles[0].file").find("not a regular file"), std::string::npos);

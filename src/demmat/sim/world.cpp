@@ -229,14 +229,16 @@ void World::check_stability() const {
     };
     const ParticleStore& p = particles_;
     // a parallel scan for the common case (all finite); the serial one below names the particle
+    const auto state_is_finite = [&](std::size_t i) {
+        return is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
+    };
     bool finite = true;
     const int threads = config_.threads;
 #pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
     reduction(&& : finite)
-    for (std::size_t i = 0; i < p.owned; ++i)
-        finite = finite && is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
+    for (std::size_t i = 0; i < p.owned; ++i) finite = finite && state_is_finite(i);
     for (std::size_t i = 0; i < p.owned && !finite; ++i) {
-        if (is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i])) continue;
+        if (state_is_finite(i)) continue;
         throw SimulationUnstable(fmt::format(
             "unstable at step {} (t = {:.6g} s): particle id {} has a non-finite state (x = ({}, {}, {}), "
             "v = ({}, {}, {})); {}",
