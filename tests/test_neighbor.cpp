@@ -11,6 +11,7 @@
 
 #include "demmat/geometry/wall.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
+#include "demmat/neighbor/spatial_order.hpp"
 #include "demmat/sim/particles.hpp"
 
 using namespace demmat;
@@ -352,4 +353,53 @@ TEST(NeighborSearch, WallHistoryCarriedAcrossRebuild) {
             EXPECT_EQ(list.history(e), Vec3{});  // it left: its history is gone
         }
     EXPECT_TRUE(found);
+}
+
+// The spatial order (neighbor/spatial_order.hpp) on a lattice of one particle per cell, two
+// tiles wide and longer along y than x: a permutation that keeps same-cell particles in their
+// slot order, and whose neighbours along the shortest axis (z) are one tile layer apart,
+// W x W slots, however long the other axes, where cell order puts them a whole layer apart.
+TEST(SpatialOrder, ColumnsKeepNeighboursAlongTheShortAxisOneTileLayerApart) {
+    const int W = kSpatialTileCells, nx = 2 * W, ny = 3 * W, nz = 5;
+    std::vector<Vec3> position;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) position.push_back({i + 0.5, j + 0.5, k + 0.5});
+    position.push_back(position[0] + Vec3{0.1, 0.1, 0.1});  // a second particle in cell (0, 0, 0)
+    const std::size_t n = position.size();
+    CellGrid grid;
+    grid.build(position, n, 1.0);
+    ASSERT_EQ(grid.dim(0), nx);
+    ASSERT_EQ(grid.dim(1), ny);
+    ASSERT_EQ(grid.dim(2), nz);
+    const std::vector<std::size_t> order = spatial_order(grid, n);
+    ASSERT_EQ(order.size(), n);
+    std::vector<std::size_t> slot_of(n, n);
+    for (std::size_t k = 0; k < n; ++k) {
+        ASSERT_LT(order[k], n);
+        ASSERT_EQ(slot_of[order[k]], n) << "slot " << order[k] << " taken twice";
+        slot_of[order[k]] = k;
+    }
+    EXPECT_EQ(order[0], 0u);  // cell (0,0,0) comes first, its two particles in slot order
+    EXPECT_EQ(order[1], n - 1);
+    const auto lattice = [&](int i, int j, int k) { return static_cast<std::size_t>((k * ny + j) * nx + i); };
+    // the longest axis (y, three tiles) runs fastest within a tile row, then x, then z
+    const auto distance = [&](std::size_t u, std::size_t v) {
+        const std::size_t a = slot_of[u], b = slot_of[v];
+        return a > b ? a - b : b - a;
+    };
+    std::size_t farthest_z = 0, farthest_y = 0, farthest_x = 0;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const std::size_t here = lattice(i, j, k);
+                if (k + 1 < nz) farthest_z = std::max(farthest_z, distance(here, lattice(i, j, k + 1)));
+                if ((j + 1) % W != 0) farthest_y = std::max(farthest_y, distance(here, lattice(i, j + 1, k)));
+                if ((i + 1) % W != 0) farthest_x = std::max(farthest_x, distance(here, lattice(i + 1, j, k)));
+            }
+    // +1: the extra particle in cell (0,0,0) shifts the slots after it by one
+    EXPECT_LE(farthest_z, static_cast<std::size_t>(W * W) + 1);
+    EXPECT_LE(farthest_y, 2u);
+    EXPECT_LE(farthest_x, static_cast<std::size_t>(W) + 1);
+    EXPECT_EQ(slot_of[lattice(0, 1, 0)], 2u);
 }

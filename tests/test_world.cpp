@@ -341,3 +341,26 @@ TEST(World, FreeFlightUnderGravity) {
         EXPECT_NEAR(world.particles().velocity[0].z, 2.0 - 9.81 * t, 1e-12) << to_string(scheme);
     }
 }
+
+// Ids above every id so far are taken without a search (files number their particles in order);
+// a repeated id must still be refused wherever it appears, and automatic ids continue above.
+TEST(World, RepeatedParticleIdsAreRefusedInAnyOrder) {
+    World world(WorldConfig{});
+    world.add_material(material("grain", 1e7, 0.3, 2000, 50, 20, 0.5));
+    const auto particle = [](ParticleId id, double x) {
+        ParticleDef d;
+        d.id = id;
+        d.radius = 0.01;
+        d.material = 0;
+        d.position = {x, 0.0, 0.0};
+        return d;
+    };
+    EXPECT_EQ(world.add_particle(particle(7, 0.0)), 7);
+    EXPECT_EQ(world.add_particle(particle(3, 0.1)), 3);
+    EXPECT_EQ(world.add_particle(particle(9, 0.2)), 9);
+    EXPECT_THROW(world.add_particle(particle(3, 0.3)), std::invalid_argument);
+    EXPECT_THROW(world.add_particle(particle(9, 0.3)), std::invalid_argument);
+    EXPECT_THROW(world.add_particle(particle(7, 0.3)), std::invalid_argument);
+    EXPECT_EQ(world.add_particle(particle(-1, 0.4)), 10);  // automatic: above the highest
+    EXPECT_EQ(world.particles().size(), 4u);
+}

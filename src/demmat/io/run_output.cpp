@@ -177,7 +177,7 @@ void RunOutput::write_frame(World& world) {
         world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
             ContactRecord c;
             c.a = p.position[i];
-            c.b = j >= 0 ? p.position[static_cast<std::size_t>(j)] : p.position[i] + g.arm_i;
+            c.b = j >= 0 ? p.position[static_cast<std::size_t>(j)] : p.position[i] + g.arm_i();
             c.normal_force = dot(f.force, g.kin.normal) * g.kin.normal;
             c.tangential_force = f.force - c.normal_force;
             c.id_a = p.id[i];

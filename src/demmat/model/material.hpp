@@ -51,6 +51,16 @@ public:
     int size() const { return static_cast<int>(materials_.size()); }
     const Material& operator[](int i) const { return materials_[static_cast<size_t>(i)]; }
     const PairParams& pair(int a, int b) const { return pairs_[static_cast<size_t>(a * size() + b)]; }
+
+    // The pair table as a pointer and its row length, for the force loop (see PairList::View).
+    struct PairView {
+        const PairParams* pairs;
+        std::size_t count;
+        const PairParams& operator()(int a, int b) const {
+            return pairs[static_cast<std::size_t>(a) * count + static_cast<std::size_t>(b)];
+        }
+    };
+    PairView pair_view() const { return {pairs_.data(), materials_.size()}; }
     int find(const std::string& name) const;  // -1 when absent
 
     // Scales every pair's E* and G* (a settling aid: a bed is poured soft and stiffened

@@ -24,6 +24,15 @@ public:
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
     const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
     std::size_t size() const { return partner_.size(); }
+
+    // The arrays as raw pointers, for the force loop: held in locals, they need not be reloaded
+    // after each store of a force (which the compiler must assume could change a vector).
+    struct View {
+        const std::uint32_t* offsets;
+        const std::uint32_t* partner;
+        Vec3* history;
+    };
+    View view() { return {offsets_.data(), partner_.data(), history_.data()}; }
     // The entry of pair (i, j), i < j, or -1 when it is not listed.
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
 

@@ -5,7 +5,11 @@
 //
 // Each pair's force is computed once and added to i and subtracted from j, so Newton's third
 // law holds to the last bit. Torques: T_i = d_cij x F_ij with d_cij = -(R_i - h/2) n_ij (eq 5),
-// and T_j = d_cji x F_ji with d_cji = +(R_j - h/2) n_ij.
+// and T_j = d_cji x F_ji with d_cji = +(R_j - h/2) n_ij. Both arms lie along n_ij, so both
+// torques are multiples of the one product n_ij x F_ij: T_i = -(R_i - h/2) n x F and
+// T_j = -(R_j - h/2) n x F; likewise the rotational parts of eqs 6-8 combine into one product,
+// w_i x d_cij - w_j x d_cji = -((R_i - h/2) w_i + (R_j - h/2) w_j) x n. Two cross products per
+// contact instead of four.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -33,7 +37,9 @@ struct ContactStats {
 // Geometry of one contact: kinematics for the law and the lever arms of the torques.
 struct ContactGeometry {
     ContactKinematics kin;
-    Vec3 arm_i, arm_j;  // d_cij, d_cji (eq 5); arm_j unused for walls
+    double lever_i, lever_j;  // |d_cij| = R_i - h/2 and |d_cji| = R_j - h/2 (eq 5); lever_j unused for walls
+    Vec3 arm_i() const { return -lever_i * kin.normal; }  // d_cij
+    Vec3 arm_j() const { return lever_j * kin.normal; }   // d_cji
 };
 
 // The particle arrays the geometry reads, as raw pointers taken once per pass: the force loop
@@ -58,10 +64,10 @@ inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, C
     ContactKinematics& c = g.kin;
     c.normal = xij * (1.0 / dist);  // eq 3
     c.overlap = reach - dist;       // eq 2
-    g.arm_i = -(ri - 0.5 * c.overlap) * c.normal;  // eq 5
-    g.arm_j = (rj - 0.5 * c.overlap) * c.normal;
-    c.velocity = (p.velocity[i] + cross(p.angular_velocity[i], g.arm_i)) -
-                 (p.velocity[j] + cross(p.angular_velocity[j], g.arm_j));  // eqs 6-8
+    g.lever_i = ri - 0.5 * c.overlap;  // eq 5
+    g.lever_j = rj - 0.5 * c.overlap;
+    c.velocity = (p.velocity[i] - p.velocity[j]) -
+                 cross(g.lever_i * p.angular_velocity[i] + g.lever_j * p.angular_velocity[j], c.normal);  // eqs 6-8
     // R_ij = Ri Rj / (Ri + Rj) and m_ij = mi mj / (mi + mj) from one division
     const double mi = p.mass[i], mj = p.mass[j], msum = mi + mj;
     const double inv = 1.0 / (reach * msum);
@@ -80,8 +86,8 @@ inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall
     ContactKinematics& c = g.kin;
     c.normal = near.normal;
     c.overlap = h;
-    g.arm_i = -(ri - 0.5 * h) * c.normal;
-    c.velocity = p.velocity[i] + cross(p.angular_velocity[i], g.arm_i) - wall.velocity();
+    g.lever_i = ri - 0.5 * h;
+    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
     c.r_eff = ri;
     c.m_eff = p.mass[i];
     c.contact_radius = std::sqrt(ri * h);
@@ -158,8 +164,13 @@ inline void merge_into(ContactStats& stats, std::size_t pairs, std::size_t walls
 
 // Pair contacts of rows [begin, end) into one sink.
 template <class Law>
-void accumulate_pair_rows(const ParticleView& p, const MaterialTable& materials, PairList& pairs, std::size_t begin,
-                          std::size_t end, double history_dt, const ForceSink& out, ContactStats& stats) {
+void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
+                          std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
+                          ContactStats& stats) {
+    // every pointer the loop reads in a local, which no store into the force arrays can change
+    const ParticleView p = view;
+    const PairList::View list = pairs.view();
+    const MaterialTable::PairView pair_params = materials.pair_view();
     ContactGeometry g;
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
@@ -167,19 +178,20 @@ void accumulate_pair_rows(const ParticleView& p, const MaterialTable& materials,
     const std::size_t split = out.split;
     for (std::size_t i = begin; i < end; ++i) {
         const int material_i = p.material[i];
-        const std::uint32_t row_end = pairs.row_end(i);
-        for (std::uint32_t e = pairs.row_begin(i); e < row_end; ++e) {
-            const std::uint32_t j = pairs.partner(e);
-            Vec3& history = pairs.history(e);
+        const std::uint32_t row_end = list.offsets[i + 1];
+        for (std::uint32_t e = list.offsets[i]; e < row_end; ++e) {
+            const std::uint32_t j = list.partner[e];
+            Vec3& history = list.history[e];
             if (!pair_geometry(p, i, j, g)) {
                 if (!(history == Vec3{})) history = Vec3{};  // contact over: forget delta_t (eq 16)
                 continue;
             }
-            const auto f = Law::evaluate(materials.pair(material_i, p.material[j]), g.kin, history, history_dt);
+            const auto f = Law::evaluate(pair_params(material_i, p.material[j]), g.kin, history, history_dt);
             const double magnitude = norm(f.force);
-            own.add(i, f.force, cross(g.arm_i, f.force), magnitude);
-            if (j < split) own.add(j, -f.force, -cross(g.arm_j, f.force), magnitude);
-            else band.add(j - split, -f.force, -cross(g.arm_j, f.force), magnitude);
+            const Vec3 turn = cross(g.kin.normal, f.force);
+            own.add(i, f.force, -g.lever_i * turn, magnitude);
+            if (j < split) own.add(j, -f.force, -g.lever_j * turn, magnitude);
+            else band.add(j - split, -f.force, -g.lever_j * turn, magnitude);
             ++contacts;
             sliding += f.sliding;
             watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
@@ -211,9 +223,9 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
             }
             const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, list.history(e),
                                          history_dt);
-            own.add(i, f.force, cross(g.arm_i, f.force), norm(f.force));
+            own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
             force_on_wall -= f.force;
-            torque_on_wall -= cross(p.position[i] + g.arm_i - wall_point, f.force);
+            torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
             ++contacts;
             sliding += f.sliding;
             watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));

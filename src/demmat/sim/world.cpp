@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <unordered_map>
 
+#include "demmat/neighbor/spatial_order.hpp"
 #include "demmat/sim/time_step.hpp"
 
 namespace demmat {
@@ -40,7 +41,9 @@ ParticleId World::add_particle(const ParticleDef& def) {
         mass = rho * 4.0 / 3.0 * M_PI * def.radius * def.radius * def.radius;
     }
     const ParticleId pid = def.id >= 0 ? def.id : next_id_;
-    if (find(pid) >= 0) throw std::invalid_argument(fmt::format("particle: id {} is already used", pid));
+    // ids at or above next_id_ are unused: files that number their particles in order are read in
+    // linear time, and only an id below the highest so far is searched for
+    if (pid < next_id_ && find(pid) >= 0) throw std::invalid_argument(fmt::format("particle: id {} is already used", pid));
     next_id_ = std::max(next_id_, pid + 1);
     particles_.append(pid, def.radius, mass, def.material, def.position, def.velocity, def.angular_velocity);
     state_changed();
@@ -207,12 +210,12 @@ void World::sort_spatially() {
     double max_radius = 0;
     for (double r : particles_.radius) max_radius = std::max(max_radius, r);
     sort_grid_.build(particles_.position, n, 2.0 * max_radius + config_.skin);
-    const auto& cell_order = sort_grid_.sorted();
+    std::vector<std::size_t> order = spatial_order(sort_grid_, n);
     bool sorted = true;
-    for (std::size_t k = 0; k < n && sorted; ++k) sorted = cell_order[k] == k;
+    for (std::size_t k = 0; k < n && sorted; ++k) sorted = order[k] == k;
     if (sorted) return;
     const auto histories = collect_histories();
-    particles_.permute(std::vector<std::size_t>(cell_order.begin(), cell_order.end()));
+    particles_.permute(order);
     search_.invalidate();
     restore_histories(histories, true);
 }

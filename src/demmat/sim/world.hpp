@@ -123,7 +123,7 @@ private:
     void remove_escaped();
     // Removes the given slots, keeping every other contact's history.
     void remove_slots(std::vector<std::size_t> slots);
-    // Reorders the particle slots into the cell order of a grid built on the current
+    // Reorders the particle slots into the spatial order (neighbor/spatial_order.hpp) of the current
     // positions, keeping every contact's history.
     void sort_spatially();
 
