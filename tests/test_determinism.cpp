@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <map>
+#include <utility>
 
 #include "demmat/io/scenario.hpp"
 
@@ -116,4 +118,47 @@ TEST(Determinism, SpatialSortingChangesOnlyTheOrderOfSums) {
         EXPECT_LT(worst_x, 1e-12) << integrator;
         EXPECT_LT(worst_w, 1e-6) << integrator;
     }
+}
+
+// Across a sort, each contact keeps its own tangential history and no pair gains one: a sorted
+// and an unsorted run agree bitwise up to the sort (at the start of step 31) and to round-off
+// in the one step after it, so their nonzero histories, keyed by particle ids, must be the same
+// set with the same values to round-off. (The rebuild after a sort once carried histories from
+// the previous list by slot number, which after the permutation named other particles.)
+TEST(Determinism, SortingKeepsEveryContactsOwnHistory) {
+    using Key = std::pair<ParticleId, ParticleId>;
+    std::vector<std::map<Key, Vec3>> histories;
+    // longer in y than in x: the sort runs y fastest, the lattice was generated x fastest, so
+    // the sort moves nearly every particle
+    std::string scenario = box("verlet");
+    const std::string cube = "max = [0.0368, 0.0368, 0.0368]";
+    scenario.replace(scenario.find(cube), cube.size(), "max = [0.0184, 0.0736, 0.0368]");
+    std::size_t moved = 0;
+    for (const char* interval : {"30", "0"}) {
+        auto s = io::parse_scenario(scenario, "box.toml", {std::string("simulation.sort_interval=") + interval});
+        auto world = io::build_world(s);
+        world->run(31);
+        const auto& p = world->particles();
+        for (std::size_t i = 0; i < p.size(); ++i) moved += p.id[i] != static_cast<ParticleId>(i);
+        const PairList& pairs = world->neighbor_search().pairs();
+        std::map<Key, Vec3> by_id;
+        for (std::size_t i = 0; i < pairs.rows(); ++i)
+            for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
+                if (pairs.history(e) == Vec3{}) continue;
+                const ParticleId a = p.id[i], b = p.id[pairs.partner(e)];
+                by_id[{std::min(a, b), std::max(a, b)}] = pairs.history(e);
+            }
+        histories.push_back(by_id);
+    }
+    ASSERT_GT(moved, 1000u) << "the sort left the particles in place: the test exercises nothing";
+    ASSERT_GT(histories[1].size(), 500u) << "too few contacts with history: the test exercises nothing";
+    EXPECT_EQ(histories[0].size(), histories[1].size());
+    std::size_t differing = 0;
+    for (const auto& [key, h] : histories[1]) {
+        const auto it = histories[0].find(key);
+        // histories of order 1e-7 m; another order of the force sums in one step changes them by
+        // round-off only, while a history handed to the wrong pair is off by its whole size
+        differing += it == histories[0].end() || norm(it->second - h) > 1e-9 * norm(h);
+    }
+    EXPECT_EQ(differing, 0u);
 }

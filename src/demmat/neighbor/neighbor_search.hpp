@@ -25,6 +25,14 @@ public:
     void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
     // Forces a rebuild at the next update (particles added or removed, walls changed).
     void invalidate() { valid_ = false; }
+    // Forces a rebuild and drops the lists with their histories, for when the slots have been
+    // permuted: a rebuild carries history from the previous list by slot, which would then
+    // hand one pair's history to another. Frees their memory too, before the rebuild.
+    void discard() {
+        valid_ = false;
+        pairs_.release();
+        walls_.release();
+    }
 
     // Rebuilds the lists if needed; returns true when it did.
     bool update(const ParticleStore& particles, const std::vector<Wall>& walls);

@@ -35,6 +35,8 @@ public:
     View view() { return {offsets_.data(), partner_.data(), history_.data()}; }
     // The entry of pair (i, j), i < j, or -1 when it is not listed.
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
+    // Empties the list and the previous one (nothing is carried into the next build) and frees them.
+    void release() { *this = PairList{}; }
 
 private:
     std::vector<std::uint32_t> offsets_, partner_;

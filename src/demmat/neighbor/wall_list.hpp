@@ -28,6 +28,9 @@ public:
     // The first entry of `wall` whose particle slot is >= slot (entries are sorted by slot).
     std::uint32_t lower_bound(std::size_t wall, std::size_t slot) const;
 
+    // Empties the lists (nothing is carried into the next build) and frees them.
+    void release() { *this = WallList{}; }
+
 private:
     std::vector<std::uint32_t> offsets_, particle_;
     std::vector<Vec3> history_;

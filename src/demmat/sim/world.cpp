@@ -216,7 +216,7 @@ void World::sort_spatially() {
     if (sorted) return;
     const auto histories = collect_histories();
     particles_.permute(order);
-    search_.invalidate();
+    search_.discard();
     restore_histories(histories, true);
 }
 

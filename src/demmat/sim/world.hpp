@@ -34,7 +34,7 @@ struct WorldConfig {
     // no domain when domain_min > domain_max on any axis.
     Vec3 domain_min{1, 1, 1}, domain_max{-1, -1, -1};
     bool stop_on_leaving = false;
-    // Every this many steps the particles are reordered into cell order (0: never), so that
+    // Every this many steps the particles are reordered into spatial order (0: never), so that
     // neighbours sit close in memory as the packing rearranges (see World::sort_spatially).
     std::uint64_t sort_interval = 1000;
 };
