@@ -38,8 +38,7 @@ struct ContactStats {
 struct ContactGeometry {
     ContactKinematics kin;
     double lever_i, lever_j;  // |d_cij| = R_i - h/2 and |d_cji| = R_j - h/2 (eq 5); lever_j unused for walls
-    Vec3 arm_i() const { return -lever_i * kin.normal; }  // d_cij
-    Vec3 arm_j() const { return lever_j * kin.normal; }   // d_cji
+    Vec3 arm_i() const { return -lever_i * kin.normal; }  // d_cij, where the contact point lies from i
 };
 
 // The particle arrays the geometry reads, as raw pointers taken once per pass: the force loop
