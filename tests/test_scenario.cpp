@@ -317,3 +317,17 @@ material = "grain"
 )";
     EXPECT_NE(error_of(stl, 0, "walls[1].file").find("not a regular file"), std::string::npos);
 }
+
+// Found by fuzz_scenario: a material without density, used by particles that give no mass, was
+// refused by World::add_particle with a bare std::invalid_argument; build_world now reports it
+// as an error of the scenario file, naming the material.
+TEST(ScenarioErrors, MaterialWithoutDensityForParticlesWithoutMass) {
+    const auto s = parse_scenario(replace(kBase, "density = 2500.0\n", ""), "case.toml");
+    try {
+        (void)demmat::io::build_world(s);
+        FAIL() << "a particle without mass or density was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("case.toml"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("grain"), std::string::npos) << e.what();
+    }
+}

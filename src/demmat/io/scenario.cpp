@@ -398,8 +398,18 @@ std::unique_ptr<World> build_world(const Scenario& s) {
     auto world = std::make_unique<World>(s.world);
     for (const auto& m : s.materials) world->add_material(m);
     world->reserve_particles(s.particles.size());
-    for (const auto& p : s.particles) world->add_particle(p);
-    for (const auto& w : s.walls) world->add_wall(w);
+    // what the world refuses (a material without density for a particle without mass, a
+    // repeated id) is an error in this scenario file
+    try {
+        for (const auto& p : s.particles) world->add_particle(p);
+    } catch (const std::invalid_argument& e) {
+        throw ScenarioError(s.file, 0, "particles", e.what());
+    }
+    try {
+        for (const auto& w : s.walls) world->add_wall(w);
+    } catch (const std::invalid_argument& e) {
+        throw ScenarioError(s.file, 0, "walls", e.what());
+    }
     // particles must start inside the walls: clear of them, or, from a saved bed
     // (allow_overlap), at least with their centres inside
     const auto& p = world->particles();
