@@ -2,11 +2,29 @@
 //   demmat validate [-o DIR]   runs the paper's Tests 1-3 (Table 2, Fig 5) and writes CSV files
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "app/run_command.hpp"
 #include "app/validate_command.hpp"
 
+// glibc serves a large block from the heap of the thread that asks once a block of that size
+// has been freed (its mmap threshold rises to the largest size freed, up to 32 MiB). The step
+// frees and reallocates the big per-particle arrays only when it rebuilds or reorders them, and
+// then from whichever OpenMP thread runs that part: the freed blocks stay in that thread's heap,
+// where the other threads cannot reuse them. On the dense 10^5 bed the peak memory on 2 threads
+// measured 880-998 B per particle against 860 on one; with a fixed threshold, which keeps every
+// large array in a mapping of its own that is returned to the system when freed, 786 (1 thread)
+// and 802 (2 threads). Small allocations are unchanged.
+void keep_large_blocks_mapped() {
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+#endif
+}
+
 int main(int argc, char** argv) {
+    keep_large_blocks_mapped();
     CLI::App app{"demmat: discrete element simulations of visco-elastic granular media"};
     app.set_version_flag("--version", std::string("demmat ") + DEMMAT_VERSION);
     app.require_subcommand(0, 1);

@@ -364,3 +364,30 @@ TEST(World, RepeatedParticleIdsAreRefusedInAnyOrder) {
     EXPECT_EQ(world.add_particle(particle(-1, 0.4)), 10);  // automatic: above the highest
     EXPECT_EQ(world.particles().size(), 4u);
 }
+
+// A whole bed at once: ids in any order, automatic ids given as one by one would give them, and
+// a repeated id (among the new ones, or with one already in the world) refuses the whole batch.
+TEST(World, BedsAreAddedWholeOrNotAtAll) {
+    World world(WorldConfig{});
+    world.add_material(material("grain", 1e7, 0.3, 2000, 50, 20, 0.5));
+    const auto particle = [](ParticleId id, double x) {
+        ParticleDef d;
+        d.id = id;
+        d.radius = 0.01;
+        d.material = 0;
+        d.position = {x, 0.0, 0.0};
+        return d;
+    };
+    world.add_particles({particle(5, 0.0), particle(2, 0.1), particle(-1, 0.2), particle(9, 0.3), particle(-1, 0.4)});
+    const std::vector<ParticleId> expected{5, 2, 6, 9, 10};
+    EXPECT_EQ(world.particles().id, expected);
+    EXPECT_NEAR(world.particles().mass[0], 2000 * 4.0 / 3.0 * M_PI * 1e-6, 1e-15);
+
+    EXPECT_THROW(world.add_particles({particle(20, 1.0), particle(21, 1.1), particle(20, 1.2)}), std::invalid_argument);
+    EXPECT_THROW(world.add_particles({particle(30, 1.0), particle(2, 1.1)}), std::invalid_argument);  // 2 is here
+    ParticleDef bad = particle(40, 1.0);
+    bad.radius = -1;
+    EXPECT_THROW(world.add_particles({particle(41, 1.1), bad}), std::invalid_argument);
+    EXPECT_EQ(world.particles().size(), 5u);  // nothing of the refused batches was added
+    EXPECT_EQ(world.add_particle(particle(-1, 2.0)), 11);  // refused ids were not taken
+}

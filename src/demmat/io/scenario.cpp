@@ -397,11 +397,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 std::unique_ptr<World> build_world(const Scenario& s) {
     auto world = std::make_unique<World>(s.world);
     for (const auto& m : s.materials) world->add_material(m);
-    world->reserve_particles(s.particles.size());
     // what the world refuses (a material without density for a particle without mass, a
     // repeated id) is an error in this scenario file
     try {
-        for (const auto& p : s.particles) world->add_particle(p);
+        world->add_particles(s.particles);
     } catch (const std::invalid_argument& e) {
         throw ScenarioError(s.file, 0, "particles", e.what());
     }

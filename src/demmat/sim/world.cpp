@@ -25,21 +25,23 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     search_.set_threads(config_.threads);
 }
 
-ParticleId World::add_particle(const ParticleDef& def) {
+double World::checked_mass(const ParticleDef& def) const {
     if (def.material < 0 || def.material >= materials_.size())
         throw std::invalid_argument(fmt::format("particle: material index {} is not defined", def.material));
     if (!(def.radius > 0) || !std::isfinite(def.radius))
         throw std::invalid_argument(fmt::format("particle: radius must be a positive number of m, got {}", def.radius));
     if (!is_finite(def.position) || !is_finite(def.velocity) || !is_finite(def.angular_velocity))
         throw std::invalid_argument("particle: position and velocities must be finite");
-    double mass = def.mass;
-    if (!(mass > 0)) {
-        const double rho = materials_[def.material].def.density;
-        if (!(rho > 0))
-            throw std::invalid_argument(fmt::format(
-                "particle: material '{}' has no density and the particle no mass", materials_[def.material].def.name));
-        mass = rho * 4.0 / 3.0 * M_PI * def.radius * def.radius * def.radius;
-    }
+    if (def.mass > 0) return def.mass;
+    const double rho = materials_[def.material].def.density;
+    if (!(rho > 0))
+        throw std::invalid_argument(fmt::format("particle: material '{}' has no density and the particle no mass",
+                                                materials_[def.material].def.name));
+    return rho * 4.0 / 3.0 * M_PI * def.radius * def.radius * def.radius;
+}
+
+ParticleId World::add_particle(const ParticleDef& def) {
+    const double mass = checked_mass(def);
     const ParticleId pid = def.id >= 0 ? def.id : next_id_;
     // ids at or above next_id_ are unused: files that number their particles in order are read in
     // linear time, and only an id below the highest so far is searched for
@@ -48,6 +50,31 @@ ParticleId World::add_particle(const ParticleDef& def) {
     particles_.append(pid, def.radius, mass, def.material, def.position, def.velocity, def.angular_velocity);
     state_changed();
     return pid;
+}
+
+void World::add_particles(const std::vector<ParticleDef>& defs) {
+    std::vector<double> mass(defs.size());
+    std::vector<ParticleId> ids(defs.size());
+    ParticleId next = next_id_;
+    for (std::size_t k = 0; k < defs.size(); ++k) {
+        mass[k] = checked_mass(defs[k]);
+        ids[k] = defs[k].id >= 0 ? defs[k].id : next;
+        next = std::max(next, ids[k] + 1);
+    }
+    // a repeated id, among the new ones or with one already here: sorted, equal ids are adjacent
+    std::vector<ParticleId> all(particles_.id.begin(), particles_.id.end());
+    all.insert(all.end(), ids.begin(), ids.end());
+    std::sort(all.begin(), all.end());
+    if (const auto twin = std::adjacent_find(all.begin(), all.end()); twin != all.end())
+        throw std::invalid_argument(fmt::format("particle: id {} is used more than once", *twin));
+    all = {};
+    particles_.reserve(particles_.size() + defs.size());
+    for (std::size_t k = 0; k < defs.size(); ++k) {
+        const ParticleDef& d = defs[k];
+        particles_.append(ids[k], d.radius, mass[k], d.material, d.position, d.velocity, d.angular_velocity);
+    }
+    next_id_ = next;
+    state_changed();
 }
 
 std::size_t World::add_wall(const WallDef& def) {

@@ -57,7 +57,9 @@ public:
 
     int add_material(const MaterialDef& def) { return materials_.add(def); }
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
-    void reserve_particles(std::size_t n) { particles_.reserve(n); }
+    // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
+    // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.
+    void add_particles(const std::vector<ParticleDef>& defs);
     std::size_t add_wall(const WallDef& def);         // throws std::invalid_argument
     void add_body_force(std::unique_ptr<BodyForce> force);
 
@@ -117,6 +119,7 @@ public:
     }
 
 private:
+    double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument
     void ensure_ready();
     void evaluate_forces(double t, double history_dt);
     void check_stability() const;
