@@ -17,6 +17,7 @@ fi
 root=$PWD
 work=out/bench/keel
 mkdir -p "$work"
+rm -rf "$work"/demmat_*  # a report reads only this invocation's runs
 echo "== demmat: settling the E = 1e8 bed and placing the keel"
 ./build/demmat run examples/keel.toml --set materials.grain.E=1e8 --set materials.grain.G=4.1666666666666664e7 \
   --set simulation.dt=1e-6 --set stages.penetrate.duration=1e-6 --set output.contacts=false -q --force -o "$work/bed_run"

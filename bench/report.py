@@ -7,7 +7,9 @@ thread counts given. Usage: report.py WORK "1 2" [PHASES], PHASES naming LAMMPS'
 Columns: microseconds per particle-step of each timed phase; demmat/LAMMPS, the ratio to the
 LAMMPS run with as many MPI ranks as demmat has threads, measured in the same bench run; the
 speed-up over the same code on one thread; peak resident memory per particle (the whole
-process: LAMMPS per rank, from GNU time; demmat from getrusage). Then the physics check: the
+process: LAMMPS per rank, from GNU time; demmat from getrusage). Repeated demmat runs
+(directories demmat_INTEGRATOR_tT.rN) give the median of each phase, the largest memory and
+the range of the runs. Then the physics check: the
 kinetic energy of both codes every 500 steps, and the settled bed (mean and top of the centres)
 at the end."""
 import csv
@@ -15,11 +17,12 @@ import glob
 import json
 import os
 import re
+import statistics
 import sys
 
 work, threads = sys.argv[1], [int(t) for t in sys.argv[2].split()]
 phases = (sys.argv[3] if len(sys.argv) > 3 else "settle,dense").split(",")
-rows = []  # (code, threads, phase, us, bytes per particle)
+rows = []  # (code, threads, phase, us, bytes per particle, runs, (lowest, highest))
 
 
 def lammps(t):
@@ -39,25 +42,28 @@ for t in threads:
         _, loops, kb = got
         n = int(loops[0][3])
         for phase, (sec, _, steps, atoms) in zip(phases, loops):
-            rows.append(("LAMMPS verlet", t, phase, 1e6 * float(sec) / (int(steps) * int(atoms)), 1024 * kb / n))
+            us = 1e6 * float(sec) / (int(steps) * int(atoms))
+            rows.append(("LAMMPS verlet", t, phase, us, 1024 * kb / n, 1, (us, us)))
     for integ in ("verlet", "gear5"):
-        path = f"{work}/demmat_{integ}_t{t}/run.json"
-        if not os.path.exists(path):
+        paths = sorted(glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json"))
+        if not paths:
             continue
-        run = json.load(open(path))
-        n = run["derived"]["particles"]
-        mem = run["performance"].get("peak_memory_per_particle_bytes", float("nan"))
-        for st in run["stages"]:
-            rows.append((f"demmat {integ}", t, st["name"], 1e6 * st["wall_time_s"] / (st["steps"] * n), mem))
+        runs = [json.load(open(path)) for path in paths]
+        mem = max(r["performance"].get("peak_memory_per_particle_bytes", float("nan")) for r in runs)
+        for k, st in enumerate(runs[0]["stages"]):
+            us = [1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
+                  for r in runs]
+            rows.append((f"demmat {integ}", t, st["name"], statistics.median(us), mem, len(us), (min(us), max(us))))
 
-ref = {(t, ph): us for code, t, ph, us, _ in rows if code.startswith("LAMMPS")}
-one = {(code, ph): us for code, t, ph, us, _ in rows if t == 1}
+ref = {(t, ph): us for code, t, ph, us, *_ in rows if code.startswith("LAMMPS")}
+one = {(code, ph): us for code, t, ph, us, *_ in rows if t == 1}
 print(f"\n{'code':15} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'speed-up':>9} "
-      f"{'B/particle':>11}")
-for code, t, ph, us, mem in rows:
+      f"{'B/particle':>11} {'runs':>5} {'range':>15}")
+for code, t, ph, us, mem, count, (low, high) in rows:
     ratio = f"{us / ref[(t, ph)]:.2f}" if (t, ph) in ref and not code.startswith("LAMMPS") else ""
     speedup = f"{one[(code, ph)] / us:.2f}" if (code, ph) in one and t > 1 else ""
-    print(f"{code:15} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {speedup:>9} {mem:11.0f}")
+    spread = f"{low:.4f}-{high:.4f}" if count > 1 else ""
+    print(f"{code:15} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
 
 # physics: kinetic energy every 500 steps (LAMMPS's thermo interval) and the settled bed
 t = threads[0]

@@ -5,11 +5,14 @@
 # each thread count (LAMMPS: as many MPI ranks). Prints microseconds per particle-step per phase,
 # the ratio demmat/LAMMPS measured pair by pair in this run, the peak memory per particle, and
 # the kinetic energy and bed height of both codes (same physics?).
-# Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps] ["INTEGRATORS..."]]
-#   defaults: 22 22 21 12000 3000 "1 2" lammps "verlet gear5"   (10,648 spheres)
+# Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps] ["INTEGRATORS..."] [REPEATS]]
+#   defaults: 22 22 21 12000 3000 "1 2" lammps "verlet gear5" 1   (10,648 spheres)
+# REPEATS > 1 runs demmat that many times, the thread counts taking turns, and reports the
+# median of each phase (LAMMPS runs once per rank count).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nx=${1:-22}; ny=${2:-22}; nz=${3:-21}; nsettle=${4:-12000}; ndense=${5:-3000}; thread_list=${6:-"1 2"}; peer=${7:-lammps}; integrators=${8:-"verlet gear5"}
+repeats=${9:-1}
 if [ "$peer" = lammps ] && { ! command -v lmp > /dev/null || [ ! -x /usr/bin/time ]; }; then
   sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends lammps openmpi-bin time > /dev/null
@@ -24,18 +27,26 @@ read -r lx ly lz ts td < <(/usr/bin/python3 -c "sp=0.00204; print($nx*sp, $ny*sp
 sets=(--set "walls.x_high.point=[$lx, 0.0, 0.0]" --set "walls.y_high.point=[0.0, $ly, 0.0]"
       --set "walls.lid.point=[0.0, 0.0, $lz]" --set "stages.settle.duration=$ts" --set "stages.dense.duration=$td")
 # walls are an array of tables: --set walls.NAME.key picks the entry by name
-for threads in $thread_list; do
-  if [ "$peer" = lammps ]; then
+rm -rf "$work"/demmat_*  # a report reads only this invocation's runs
+if [ "$peer" = lammps ]; then
+  for threads in $thread_list; do
     echo "== LAMMPS ($threads MPI rank(s))"
     launcher=(); [ "$threads" -gt 1 ] && launcher=(mpirun --allow-run-as-root --oversubscribe -np "$threads")
     (cd "$work" && /usr/bin/time -f %M -o "lammps_t$threads.rss" "${launcher[@]}" lmp -in "$root/bench/lammps_bed.in" -var input "$root/bench/lammps-settle.in" \
        -var nx "$nx" -var ny "$ny" -var nz "$nz" -var nsettle "$nsettle" -var ndense "$ndense" \
        -log "lammps_t$threads.log" -screen none) || echo "LAMMPS failed (see $work/lammps_t$threads.log)"
-  fi
-  for integrator in $integrators; do
-    echo "== demmat ($integrator, $threads thread(s))"
-    ./build/demmat run "$work/box.toml" "${sets[@]}" --set simulation.integrator=$integrator --threads "$threads" \
-      -q --force -o "$work/demmat_${integrator}_t$threads"
+  done
+else
+  rm -f "$work"/lammps_t*
+fi
+for repeat in $(seq "$repeats"); do
+  suffix=""; [ "$repeat" -gt 1 ] && suffix=".r$repeat"
+  for threads in $thread_list; do
+    for integrator in $integrators; do
+      echo "== demmat ($integrator, $threads thread(s), run $repeat of $repeats)"
+      ./build/demmat run "$work/box.toml" "${sets[@]}" --set simulation.integrator=$integrator --threads "$threads" \
+        -q --force -o "$work/demmat_${integrator}_t$threads$suffix"
+    done
   done
 done
 /usr/bin/python3 bench/report.py "$work" "$thread_list"
