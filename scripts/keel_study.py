@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The keel penetration study of the paper (section 5), regenerated end to end.
 
-    /usr/bin/python3 scripts/keel_study.py run [--jobs 2] [--seeds 5] [--e11-seeds 5]
+    /usr/bin/python3 scripts/keel_study.py run [--jobs 2] [--seeds 5] [--e11-seeds 10]
     /usr/bin/python3 scripts/keel_study.py report
 
 `run` executes examples/keel.toml for every case below and seed (skipping runs already
@@ -59,8 +59,11 @@ def cmd_run(args):
     if not os.path.exists(EXE):
         sys.exit("build/demmat not found: run scripts/setup.sh first")
     todo = []
+    # E = 1e6 is what the ratios divide by, seed by seed: it runs for every seed of every case
+    for seed in range(1, max(args.seeds, args.e11_seeds) + 1):
+        todo.append(("E1e6", seed))
     for seed in range(1, args.seeds + 1):
-        for case in ("E1e6", "E1e8_Gfixed", "E1e8_G03E"):
+        for case in ("E1e8_Gfixed", "E1e8_G03E"):
             todo.append((case, seed))
     for seed in range(1, args.e11_seeds + 1):
         for case in ("E1e11_Gfixed", "E1e11_G03E"):
@@ -80,7 +83,7 @@ def main():
     r = sub.add_parser("run")
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--seeds", type=int, default=5)
-    r.add_argument("--e11-seeds", type=int, default=5)
+    r.add_argument("--e11-seeds", type=int, default=10)
     sub.add_parser("report")
     args = ap.parse_args()
     if args.cmd == "run":

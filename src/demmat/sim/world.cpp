@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <unordered_map>
 
 #include "demmat/neighbor/spatial_order.hpp"
 #include "demmat/sim/time_step.hpp"
@@ -182,13 +181,19 @@ void World::remove_escaped() {
 }
 
 std::vector<World::KeyedHistory> World::collect_histories() const {
-    std::vector<KeyedHistory> out;
     const PairList& pairs = search_.pairs();
+    WallList& list = const_cast<NeighborSearch&>(search_).wall_contacts();
+    // counted first: this is the peak of a sort, and growth by doubling could triple it
+    std::size_t count = 0;
+    for (std::uint32_t e = 0; e < pairs.size(); ++e) count += !(pairs.history(e) == Vec3{});
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) count += !(list.history(e) == Vec3{});
+    std::vector<KeyedHistory> out;
+    out.reserve(count);
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
             if (!(pairs.history(e) == Vec3{}))
                 out.push_back({particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e)});
-    WallList& list = const_cast<NeighborSearch&>(search_).wall_contacts();
     for (std::size_t w = 0; w < list.walls(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
             if (!(list.history(e) == Vec3{}))
@@ -198,16 +203,22 @@ std::vector<World::KeyedHistory> World::collect_histories() const {
 
 void World::restore_histories(const std::vector<KeyedHistory>& histories, bool require_all) {
     search_.update(particles_, walls_);
-    std::unordered_map<ParticleId, std::uint32_t> slot;
-    for (std::size_t i = 0; i < particles_.size(); ++i) slot[particles_.id[i]] = static_cast<std::uint32_t>(i);
+    // slot of an id: (id, slot) sorted by id and searched, 16 bytes a particle where a hash
+    // map's nodes and buckets took about 50
+    std::vector<std::pair<ParticleId, std::uint32_t>> by_id(particles_.size());
+    for (std::size_t i = 0; i < particles_.size(); ++i) by_id[i] = {particles_.id[i], static_cast<std::uint32_t>(i)};
+    std::sort(by_id.begin(), by_id.end());
+    const auto slot_of = [&](ParticleId id) -> std::ptrdiff_t {
+        const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, std::uint32_t>{id, 0});
+        return it != by_id.end() && it->first == id ? static_cast<std::ptrdiff_t>(it->second) : -1;
+    };
     for (const auto& k : histories) {
-        const auto ia = slot.find(k.particle);
-        const auto ib = k.partner >= 0 ? slot.find(k.partner) : slot.end();
+        const std::ptrdiff_t a = slot_of(k.particle), b = k.partner >= 0 ? slot_of(k.partner) : -1;
         std::ptrdiff_t e = -1;
-        if (ia != slot.end() && k.partner < 0)
-            e = search_.wall_contacts().find(static_cast<std::size_t>(-1 - k.partner), ia->second);
-        else if (ia != slot.end() && ib != slot.end())
-            e = search_.pairs().find(std::min(ia->second, ib->second), std::max(ia->second, ib->second));
+        if (a >= 0 && k.partner < 0)
+            e = search_.wall_contacts().find(static_cast<std::size_t>(-1 - k.partner), static_cast<std::uint32_t>(a));
+        else if (a >= 0 && b >= 0)
+            e = search_.pairs().find(static_cast<std::uint32_t>(std::min(a, b)), static_cast<std::uint32_t>(std::max(a, b)));
         if (e < 0) {
             // a removed particle's contacts go with it; a checkpoint's must all be found
             if (require_all) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
