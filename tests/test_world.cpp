@@ -342,19 +342,25 @@ TEST(World, FreeFlightUnderGravity) {
     }
 }
 
+namespace {
+
+// A sphere of 1 cm radius of material 0 on the x axis, with the given id (-1: automatic).
+ParticleDef particle(ParticleId id, double x) {
+    ParticleDef d;
+    d.id = id;
+    d.radius = 0.01;
+    d.material = 0;
+    d.position = {x, 0.0, 0.0};
+    return d;
+}
+
+}  // namespace
+
 // Ids above every id so far are taken without a search (files number their particles in order);
 // a repeated id must still be refused wherever it appears, and automatic ids continue above.
 TEST(World, RepeatedParticleIdsAreRefusedInAnyOrder) {
     World world(WorldConfig{});
     world.add_material(material("grain", 1e7, 0.3, 2000, 50, 20, 0.5));
-    const auto particle = [](ParticleId id, double x) {
-        ParticleDef d;
-        d.id = id;
-        d.radius = 0.01;
-        d.material = 0;
-        d.position = {x, 0.0, 0.0};
-        return d;
-    };
     EXPECT_EQ(world.add_particle(particle(7, 0.0)), 7);
     EXPECT_EQ(world.add_particle(particle(3, 0.1)), 3);
     EXPECT_EQ(world.add_particle(particle(9, 0.2)), 9);
@@ -370,14 +376,6 @@ TEST(World, RepeatedParticleIdsAreRefusedInAnyOrder) {
 TEST(World, BedsAreAddedWholeOrNotAtAll) {
     World world(WorldConfig{});
     world.add_material(material("grain", 1e7, 0.3, 2000, 50, 20, 0.5));
-    const auto particle = [](ParticleId id, double x) {
-        ParticleDef d;
-        d.id = id;
-        d.radius = 0.01;
-        d.material = 0;
-        d.position = {x, 0.0, 0.0};
-        return d;
-    };
     world.add_particles({particle(5, 0.0), particle(2, 0.1), particle(-1, 0.2), particle(9, 0.3), particle(-1, 0.4)});
     const std::vector<ParticleId> expected{5, 2, 6, 9, 10};
     EXPECT_EQ(world.particles().id, expected);
