@@ -292,21 +292,20 @@ int run_scenario(const RunOptions& o) {
         StageRunner runner(world, s.stages, s.world.dt);
         io::RunOutput out(dir, s, world, !o.restart.empty());
         if (!o.restart.empty()) {
-            const auto payload = io::read_checkpoint(o.restart, hash);
-            BinaryReader in(payload.data(), payload.size());
-            world.load_state(in);
-            runner.restore(in);
-            out.restore(in);
-            if (!in.done()) throw std::runtime_error(o.restart + ": unexpected data after the run state");
+            io::read_checkpoint(o.restart, hash, [&](BinaryReader& in) {
+                world.load_state(in);
+                runner.restore(in);
+                out.restore(in);
+            });
             if (!o.quiet) fmt::print("continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
         }
         write_run_json(dir, s, derived, "running", "", records, 0, world);
         const auto checkpoint = [&] {
-            BinaryWriter w;
-            world.save_state(w);
-            runner.save_state(w);
-            out.save_state(w);
-            io::write_checkpoint(checkpoint_path, hash, w.bytes());
+            io::write_checkpoint(checkpoint_path, hash, [&](BinaryWriter& w) {
+                world.save_state(w);
+                runner.save_state(w);
+                out.save_state(w);
+            });
         };
         Progress progress(o.quiet);
         RunObserver observer(out, progress, runner.planned_duration(), o, checkpoint);

@@ -11,8 +11,9 @@ add_executable(demmat_validation_tests test_paper_validation.cpp test_linear_sol
 target_link_libraries(demmat_validation_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
-# ParaView output, read back through VTK (tests/check_vtk_output.py, needs python3-vtk9).
-add_executable(demmat_io_tests test_vtk_output.cpp)
+# ParaView output, read back through VTK (tests/check_vtk_output.py, needs python3-vtk9), and
+# checkpoint files.
+add_executable(demmat_io_tests test_vtk_output.cpp test_checkpoint.cpp)
 target_link_libraries(demmat_io_tests PRIVATE demmat_engine GTest::gtest_main)
 target_compile_definitions(demmat_io_tests PRIVATE DEMMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(demmat_io_tests DISCOVERY_TIMEOUT 60)

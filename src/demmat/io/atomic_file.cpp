@@ -41,6 +41,13 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
     if (std::fwrite(data, 1, bytes, file_) != bytes) fail("fwrite");
 }
 
+void AtomicFile::overwrite(std::size_t offset, const void* data, std::size_t bytes) {
+    if (file_ == nullptr) throw std::logic_error(fmt::format("AtomicFile '{}': write after commit or a failed write", path_));
+    if (std::fseek(file_, static_cast<long>(offset), SEEK_SET) != 0) fail("fseek");
+    if (std::fwrite(data, 1, bytes, file_) != bytes) fail("fwrite");
+    if (std::fseek(file_, 0, SEEK_END) != 0) fail("fseek");
+}
+
 void AtomicFile::commit() {
     if (file_ == nullptr) throw std::logic_error(fmt::format("AtomicFile '{}': commit after commit or a failed write", path_));
     if (std::fflush(file_) != 0) fail("fflush");

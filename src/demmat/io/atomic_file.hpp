@@ -28,6 +28,9 @@ public:
 
     void write(const void* data, std::size_t bytes);
     void print(std::string_view text) { write(text.data(), text.size()); }
+    // Replaces bytes already written at `offset` (a header field known only at the end); later
+    // writes go on at the end.
+    void overwrite(std::size_t offset, const void* data, std::size_t bytes);
 
     // After a failure the temporary file is removed and the destination left as it was.
     void commit();

@@ -11,18 +11,30 @@
 //   payload   world state (World::save_state), stage runner state, output state
 // The file is written to a temporary name, flushed to disk and renamed over the previous
 // checkpoint, so a crash while writing leaves the last good checkpoint intact.
+//
+// Both directions stream: the payload goes to the file as it is serialised (its length and
+// checksum are filled into the header afterwards), and is read from the file as it is restored,
+// so a checkpoint costs no memory beside the state it holds (at 10^6 particles the payload is
+// about 340 bytes a particle: buffered whole, it was the peak of the run).
 #include <cstdint>
+#include <functional>
 #include <string>
-#include <vector>
+
+#include "demmat/core/binary_io.hpp"
 
 namespace demmat::io {
 
 std::uint64_t fnv1a64(const unsigned char* data, std::size_t size);
 
-void write_checkpoint(const std::string& path, std::uint64_t scenario_hash, const std::vector<unsigned char>& payload);
+// write_payload serialises the state into the writer it is given.
+void write_checkpoint(const std::string& path, std::uint64_t scenario_hash,
+                      const std::function<void(BinaryWriter&)>& write_payload);
 
-// Throws std::runtime_error naming the file and what is wrong (not a checkpoint, another
-// version, another scenario, truncated, checksum mismatch).
-std::vector<unsigned char> read_checkpoint(const std::string& path, std::uint64_t scenario_hash);
+// Checks the whole file first (header, length, checksum), then calls read_payload with a reader
+// of its payload, which must read all of it. Throws std::runtime_error naming the file and what
+// is wrong (not a checkpoint, another version, another scenario, truncated, checksum mismatch,
+// data left over).
+void read_checkpoint(const std::string& path, std::uint64_t scenario_hash,
+                     const std::function<void(BinaryReader&)>& read_payload);
 
 }  // namespace demmat::io

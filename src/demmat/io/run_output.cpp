@@ -173,7 +173,12 @@ void RunOutput::write_frame(World& world) {
     write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
     walls_pvd_.add(t, wfile);
     if (scenario_.output.contacts) {
-        contacts_buffer_.clear();
+        // counted first and freed after the frame: at 10^6 particles the records (112 bytes a
+        // contact) are a third of the run's memory, held only while a frame is written
+        std::size_t count = 0;
+        world.for_each_contact([&](std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce&) { ++count; });
+        std::vector<ContactRecord> contacts;
+        contacts.reserve(count);
         world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
             ContactRecord c;
             c.a = p.position[i];
@@ -182,10 +187,10 @@ void RunOutput::write_frame(World& world) {
             c.tangential_force = f.force - c.normal_force;
             c.id_a = p.id[i];
             c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
-            contacts_buffer_.push_back(c);
+            contacts.push_back(c);
         });
         const std::string cfile = "contacts_" + n + ".vtp";
-        write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts_buffer_, t);
+        write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts, t);
         contacts_pvd_.add(t, cfile);
     }
     last_frame_time_ = t;

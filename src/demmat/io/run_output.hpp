@@ -62,7 +62,6 @@ private:
     std::uint64_t series_bytes_ = 0;
     bool resumed_ = false;  // the next stage_begin continues a stage, it does not start one
     std::uint64_t steps_since_row_ = 0;
-    std::vector<ContactRecord> contacts_buffer_;
 };
 
 }  // namespace demmat::io

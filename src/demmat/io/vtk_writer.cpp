@@ -3,6 +3,8 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string_view>
 #include <type_traits>
@@ -33,7 +35,9 @@ constexpr std::uint8_t vtk_vertex = 1, vtk_line = 3, vtk_polygon = 7;
 
 // Builds the XML header while collecting the arrays, then writes header and data in one pass.
 // An array's offset is the byte position of its block (UInt64 byte count, then the values)
-// after the '_' that opens the appended section.
+// after the '_' that opens the appended section. Arrays that are not stored as they are written
+// (connectivity, Int32 copies, the contact fields) are generated value by value as the file is
+// written, so a frame of a million particles holds no copy of its data.
 class AppendedVtkFile {
 public:
     AppendedVtkFile(std::string_view dataset_type, double time) : type_(dataset_type) {
@@ -52,19 +56,30 @@ public:
     // The values must outlive write().
     template <class T>
     void view(std::string_view indent, std::string_view name, const T* data, std::size_t count) {
-        declare<T>(indent, name, false);
-        blocks_.push_back({{}, data, count * sizeof(T)});
-        offset_ += sizeof(std::uint64_t) + count * sizeof(T);
+        add_block<T>(indent, name, false, count * sizeof(T),
+                     [data, count](AtomicFile& file) { file.write(data, count * sizeof(T)); });
     }
 
     template <class T>
     void owned(std::string_view indent, std::string_view name, std::vector<T> values, bool field_data = false) {
-        declare<T>(indent, name, field_data);
-        const std::size_t bytes = values.size() * sizeof(T);
-        std::vector<unsigned char> storage(bytes);
-        if (bytes != 0) std::memcpy(storage.data(), values.data(), bytes);
-        blocks_.push_back({std::move(storage), nullptr, bytes});
-        offset_ += sizeof(std::uint64_t) + bytes;
+        const auto kept = std::make_shared<const std::vector<T>>(std::move(values));
+        add_block<T>(indent, name, field_data, kept->size() * sizeof(T),
+                     [kept](AtomicFile& file) { file.write(kept->data(), kept->size() * sizeof(T)); });
+    }
+
+    // count values, the k-th being value(k), computed while the file is written; value and what
+    // it reads must outlive write().
+    template <class T, class Value>
+    void generated(std::string_view indent, std::string_view name, std::size_t count, Value value) {
+        add_block<T>(indent, name, false, count * sizeof(T), [count, value](AtomicFile& file) {
+            std::vector<T> chunk;
+            chunk.reserve(std::min<std::size_t>(count, 4096));
+            for (std::size_t k = 0; k < count; k += chunk.size()) {
+                chunk.clear();
+                for (std::size_t c = k; c < count && chunk.size() < 4096; ++c) chunk.push_back(static_cast<T>(value(c)));
+                file.write(chunk.data(), chunk.size() * sizeof(T));
+            }
+        });
     }
 
     void write(const std::string& path) {
@@ -74,7 +89,7 @@ public:
         for (const Block& b : blocks_) {
             const std::uint64_t bytes = b.bytes;
             file.write(&bytes, sizeof bytes);
-            file.write(b.external != nullptr ? b.external : b.storage.data(), b.bytes);
+            b.emit(file);
         }
         file.print("\n  </AppendedData>\n</VTKFile>\n");
         file.commit();
@@ -82,19 +97,21 @@ public:
 
 private:
     struct Block {
-        std::vector<unsigned char> storage;
-        const void* external;
         std::size_t bytes;
+        std::function<void(AtomicFile&)> emit;  // writes exactly `bytes`
     };
 
     template <class T>
-    void declare(std::string_view indent, std::string_view name, bool field_data) {
+    void add_block(std::string_view indent, std::string_view name, bool field_data, std::size_t bytes,
+                   std::function<void(AtomicFile&)> emit) {
         using Type = VtkType<T>;
         xml_ += fmt::format("{}<DataArray type=\"{}\" Name=\"{}\"", indent, Type::name, name);
         if (Type::components != 1) xml_ += fmt::format(" NumberOfComponents=\"{}\"", Type::components);
         // Field data has no points or cells to take its length from.
         if (field_data) xml_ += " NumberOfTuples=\"1\"";
         xml_ += fmt::format(" format=\"appended\" offset=\"{}\"/>\n", offset_);
+        blocks_.push_back({bytes, std::move(emit)});
+        offset_ += sizeof(std::uint64_t) + bytes;
     }
 
     std::string type_;
@@ -106,11 +123,9 @@ private:
 // Connectivity and offsets of equal-sized cells whose points are numbered consecutively, cell
 // after cell, as the particle vertices and contact lines are laid out.
 void cells(AppendedVtkFile& f, std::string_view indent, std::size_t cell_count, std::size_t points_per_cell) {
-    std::vector<std::int64_t> connectivity(cell_count * points_per_cell), offsets(cell_count);
-    for (std::size_t k = 0; k < connectivity.size(); ++k) connectivity[k] = static_cast<std::int64_t>(k);
-    for (std::size_t c = 0; c < cell_count; ++c) offsets[c] = static_cast<std::int64_t>((c + 1) * points_per_cell);
-    f.owned(indent, "connectivity", std::move(connectivity));
-    f.owned(indent, "offsets", std::move(offsets));
+    f.generated<std::int64_t>(indent, "connectivity", cell_count * points_per_cell, [](std::size_t k) { return k; });
+    f.generated<std::int64_t>(indent, "offsets", cell_count,
+                              [points_per_cell](std::size_t c) { return (c + 1) * points_per_cell; });
 }
 
 std::string xml_escape(std::string_view s) {
@@ -162,16 +177,16 @@ void write_particles_vtu(const std::string& path, const ParticleStore& p, double
     f.view(in, "radius", p.radius.data(), n);
     f.view(in, "velocity", p.velocity.data(), n);
     f.view(in, "angular_velocity", p.angular_velocity.data(), n);
-    // Copied: int is not Int32 everywhere.
-    f.owned(in, "material", std::vector<std::int32_t>(p.material.begin(), p.material.begin() + n));
+    // Converted as written: int is not Int32 everywhere.
+    f.generated<std::int32_t>(in, "material", n, [&p](std::size_t i) { return p.material[i]; });
     f.view(in, "force_sum", p.force_sum.data(), n);
-    f.owned(in, "contacts", std::vector<std::int32_t>(p.contact_count.begin(), p.contact_count.begin() + n));
+    f.generated<std::int32_t>(in, "contacts", n, [&p](std::size_t i) { return p.contact_count[i]; });
     f.view(in, "force", p.force.data(), n);
     f.text("      </PointData>\n      <Points>\n");
     f.view(in, "Points", p.position.data(), n);
     f.text("      </Points>\n      <Cells>\n");
     cells(f, in, n, 1);
-    f.owned(in, "types", std::vector<std::uint8_t>(n, vtk_vertex));
+    f.generated<std::uint8_t>(in, "types", n, [](std::size_t) { return vtk_vertex; });
     f.text("      </Cells>\n    </Piece>\n");
     f.write(path);
 }
@@ -217,33 +232,21 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
 
 void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time) {
     const std::size_t n = contacts.size();
-    std::vector<Vec3> points, fn, ft;
-    std::vector<double> magnitude;
-    std::vector<std::int64_t> id_a, id_b;
-    points.reserve(2 * n);
-    for (const ContactRecord& c : contacts) {
-        points.push_back(c.a);
-        points.push_back(c.b);
-        fn.push_back(c.normal_force);
-        ft.push_back(c.tangential_force);
-        magnitude.push_back(norm(c.normal_force));
-        id_a.push_back(c.id_a);
-        id_b.push_back(c.id_b);
-    }
-
+    const ContactRecord* c = contacts.data();
     AppendedVtkFile f("PolyData", time);
     f.text(fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
                        "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
-                       points.size(), n));
+                       2 * n, n));
     const std::string_view in = "        ";
     f.text("      <CellData Scalars=\"normal_force_magnitude\" Vectors=\"normal_force\">\n");
-    f.owned(in, "normal_force", std::move(fn));
-    f.owned(in, "tangential_force", std::move(ft));
-    f.owned(in, "normal_force_magnitude", std::move(magnitude));
-    f.owned(in, "id_a", std::move(id_a));
-    f.owned(in, "id_b", std::move(id_b));
+    f.generated<Vec3>(in, "normal_force", n, [c](std::size_t k) { return c[k].normal_force; });
+    f.generated<Vec3>(in, "tangential_force", n, [c](std::size_t k) { return c[k].tangential_force; });
+    f.generated<double>(in, "normal_force_magnitude", n, [c](std::size_t k) { return norm(c[k].normal_force); });
+    f.generated<std::int64_t>(in, "id_a", n, [c](std::size_t k) { return c[k].id_a; });
+    f.generated<std::int64_t>(in, "id_b", n, [c](std::size_t k) { return c[k].id_b; });
     f.text("      </CellData>\n      <Points>\n");
-    f.owned(in, "Points", std::move(points));
+    // each contact a line from a to b
+    f.generated<Vec3>(in, "Points", 2 * n, [c](std::size_t k) { return k % 2 == 0 ? c[k / 2].a : c[k / 2].b; });
     f.text("      </Points>\n      <Lines>\n");
     cells(f, in, n, 2);
     f.text("      </Lines>\n    </Piece>\n");

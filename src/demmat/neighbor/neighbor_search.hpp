@@ -40,6 +40,7 @@ public:
     PairList& pairs() { return pairs_; }
     const PairList& pairs() const { return pairs_; }
     WallList& wall_contacts() { return walls_; }
+    const WallList& wall_contacts() const { return walls_; }
     std::size_t builds() const { return builds_; }
 
 private:

@@ -28,6 +28,16 @@ void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double ski
             }
 }
 
+// Sizes v to count elements equal to value. The vectors refilled here hold the list from two
+// builds ago, which nothing reads: one too small is freed before the larger one is allocated, so
+// a list that grows never holds its old buffer and the new one at once (a copy of the whole list
+// at the peak of a rebuild).
+template <class T>
+void refill_discarding(std::vector<T>& v, std::size_t count, const T& value) {
+    if (v.capacity() < count) v = std::vector<T>();
+    v.assign(count, value);
+}
+
 }  // namespace
 
 void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, int threads) {
@@ -45,7 +55,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, 
             offsets_[i + 1] = static_cast<std::uint32_t>(partner_.size());
             std::sort(partner_.begin() + static_cast<std::ptrdiff_t>(row_start), partner_.end());
         }
-        history_.assign(partner_.size(), Vec3{});
+        refill_discarding(history_, partner_.size(), Vec3{});
         if (carry)
             for (std::size_t i = 0; i < n; ++i) carry_history(i);
         return;
@@ -63,8 +73,8 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, 
 #pragma omp single
         {
             for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-            partner_.resize(offsets_[n]);
-            history_.assign(offsets_[n], Vec3{});
+            refill_discarding(partner_, offsets_[n], std::uint32_t{0});
+            refill_discarding(history_, offsets_[n], Vec3{});
         }
 #pragma omp for schedule(static)
         for (std::size_t i = 0; i < n; ++i) {

@@ -23,6 +23,7 @@ public:
     std::uint32_t end(std::size_t w) const { return offsets_[w + 1]; }
     std::uint32_t particle(std::uint32_t entry) const { return particle_[entry]; }
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
+    const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
     std::size_t size() const { return particle_.size(); }
     std::ptrdiff_t find(std::size_t wall, std::uint32_t particle) const;
     // The first entry of `wall` whose particle slot is >= slot (entries are sorted by slot).

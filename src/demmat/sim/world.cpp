@@ -180,24 +180,27 @@ void World::remove_escaped() {
     remove_slots(std::move(out));
 }
 
-std::vector<World::KeyedHistory> World::collect_histories() const {
+template <class Fn>
+void World::for_each_history(Fn&& fn) const {
     const PairList& pairs = search_.pairs();
-    WallList& list = const_cast<NeighborSearch&>(search_).wall_contacts();
-    // counted first: this is the peak of a sort, and growth by doubling could triple it
-    std::size_t count = 0;
-    for (std::uint32_t e = 0; e < pairs.size(); ++e) count += !(pairs.history(e) == Vec3{});
-    for (std::size_t w = 0; w < list.walls(); ++w)
-        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) count += !(list.history(e) == Vec3{});
-    std::vector<KeyedHistory> out;
-    out.reserve(count);
+    const WallList& list = search_.wall_contacts();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
             if (!(pairs.history(e) == Vec3{}))
-                out.push_back({particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e)});
+                fn(KeyedHistory{particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e)});
     for (std::size_t w = 0; w < list.walls(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
             if (!(list.history(e) == Vec3{}))
-                out.push_back({particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.history(e)});
+                fn(KeyedHistory{particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.history(e)});
+}
+
+std::vector<World::KeyedHistory> World::collect_histories() const {
+    // counted first: this is the peak of a sort, and growth by doubling could triple it
+    std::size_t count = 0;
+    for_each_history([&](const KeyedHistory&) { ++count; });
+    std::vector<KeyedHistory> out;
+    out.reserve(count);
+    for_each_history([&](const KeyedHistory& k) { out.push_back(k); });
     return out;
 }
 
@@ -331,7 +334,11 @@ void World::save_state(BinaryWriter& out) const {
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
     for (const auto& w : walls_) out.put(w.motion_state());
-    out.put_vector(collect_histories());
+    // the layout of put_vector(collect_histories()), streamed without collecting them
+    std::uint64_t count = 0;
+    for_each_history([&](const KeyedHistory&) { ++count; });
+    out.put(count);
+    for_each_history([&](const KeyedHistory& k) { out.put(k); });
 }
 
 void World::load_state(BinaryReader& in) {

@@ -136,6 +136,8 @@ private:
         ParticleId particle, partner;
         Vec3 history;
     };
+    template <class Fn>
+    void for_each_history(Fn&& fn) const;  // fn(const KeyedHistory&) for each, in list order
     std::vector<KeyedHistory> collect_histories() const;
     // Rebuilds the lists and puts the histories back; require_all throws if one is not listed.
     void restore_histories(const std::vector<KeyedHistory>& histories, bool require_all);
