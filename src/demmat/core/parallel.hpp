@@ -4,13 +4,20 @@
 
 namespace demmat {
 
-// Below these particle counts a loop runs on one thread, since forking and joining a parallel
-// region (a few microseconds) would cost more than the loop saves. Loops that do little per
-// particle (clearing, scanning, Verlet's updates, body forces: ~1-5 ns) go parallel only for
-// large systems; the force pass and the pair list build (~100 ns per particle) and Gear's
-// predictor-corrector (~20 ns) already pay off for a few hundred particles, such as the
-// paper's keel slab.
-inline constexpr std::size_t kParallelMinimum = 4096;
-inline constexpr std::size_t kParallelMinimumHeavy = 256;
+// Below this particle count a step runs on one thread, whatever the thread count asked for; at
+// or above it every loop over particles runs on all threads (the force pass, the list builds,
+// the integrators, clearing, body forces, the scans).
+//
+// One count for all loops, because each thread should keep touching the same particles: with
+// the light loops (Verlet's updates, clearing: ~1-5 ns a particle) left on one thread below
+// 4096 particles, as an earlier build did, the force pass's second thread had to fetch the
+// positions and velocities of its block from the first core's cache every step, and the first
+// fetched them back for the integrator. Making every loop parallel from 256 particles was
+// 13-25 % faster on two threads at 1,000-4,000 particles (dense crops of the 10^4 bench bed).
+// Below about 1,000 particles two threads gain nothing even so: a parallel region costs about
+// 4 us on the 2-core VM we measure on, and a step of 600 particles (the paper's keel slab)
+// takes about 50 us: 0.084 us per particle-step on one thread against 0.108 on two (a dense
+// 590-particle crop); at 1,000 particles the two are even, at 2,000 two threads are 1.3 x faster.
+inline constexpr std::size_t kParallelMinimum = 1024;
 
 }  // namespace demmat

@@ -32,7 +32,7 @@ void Gear5::prepare(ParticleStore& p) const {
 }
 
 void Gear5::begin_step(ParticleStore& p, double dt) const {
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimumHeavy) schedule(static)
+    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         predict(p.position[i], p.velocity[i], p.acceleration[i], p.b3[i], p.b4[i], p.b5[i], dt);
         predict(p.rotation[i], p.angular_velocity[i], p.angular_acceleration[i], p.rot_b3[i], p.rot_b4[i],
@@ -41,7 +41,7 @@ void Gear5::begin_step(ParticleStore& p, double dt) const {
 }
 
 void Gear5::end_step(ParticleStore& p, double dt) const {
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimumHeavy) schedule(static)
+    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         correct(p.position[i], p.velocity[i], p.acceleration[i], p.b3[i], p.b4[i], p.b5[i],
                 p.force[i] * p.inv_mass[i], dt);
@@ -52,7 +52,7 @@ void Gear5::end_step(ParticleStore& p, double dt) const {
 
 void Gear5::change_time_step(ParticleStore& p, double old_dt, double new_dt) const {
     const double s = new_dt / old_dt, s3 = s * s * s, s4 = s3 * s, s5 = s4 * s;
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimumHeavy) schedule(static)
+    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
     for (std::size_t i = 0; i < p.owned; ++i) {
         p.b3[i] *= s3; p.b4[i] *= s4; p.b5[i] *= s5;
         p.rot_b3[i] *= s3; p.rot_b4[i] *= s4; p.rot_b5[i] *= s5;

@@ -47,7 +47,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, 
     const std::size_t n = p.size();
     const bool carry = old_offsets_.size() == n + 1;  // same storage: slots still name the same particles
     offsets_.assign(n + 1, 0);
-    if (threads <= 1 || n < kParallelMinimumHeavy) {
+    if (threads <= 1 || n < kParallelMinimum) {
         partner_.clear();
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t row_start = partner_.size();

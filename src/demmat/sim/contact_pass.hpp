@@ -260,7 +260,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const std::size_t n = store.size(), nw = walls.size();
     const ForceArrays direct{store.force.data(), store.torque.data(), store.force_sum.data(),
                              store.contact_count.data()};
-    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimumHeavy ? 1 : threads);
+    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimum ? 1 : threads);
     scratch.wall_force.assign(T * nw, Vec3{});
     scratch.wall_torque.assign(T * nw, Vec3{});
     if (T == 1) {
@@ -293,17 +293,21 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, direct,
                                       &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t]);
         }
-        // add the bands in, thread by thread in a fixed order for every slot
-#pragma omp for schedule(static)
-        for (std::size_t k = bound(1); k < n; ++k)
-            for (std::size_t t = 0; t < T; ++t) {
-                const ContactScratch& band = scratch.bands[t];
-                if (k < band.split || k - band.split >= band.size()) continue;
-                const std::size_t b = k - band.split;
-                store.force[k] += band.force[b];
-                store.torque[k] += band.torque[b];
-                store.force_sum[k] += band.force_sum[b];
-                store.contact_count[k] += band.contact_count[b];
+        // add the bands in: each thread adds into its own block, whose data its cache holds, the
+        // bands of the threads before it, in thread order for every slot
+#pragma omp for schedule(static, 1)
+        for (std::size_t t = 0; t < T; ++t)
+            for (std::size_t s = 0; s < t; ++s) {
+                // band s starts at bound(s + 1) <= bound(t): only its overlap with block t is visited
+                const ContactScratch& band = scratch.bands[s];
+                const std::size_t last = std::min(bound(t + 1), band.split + band.size());
+                for (std::size_t k = bound(t); k < last; ++k) {
+                    const std::size_t b = k - band.split;
+                    store.force[k] += band.force[b];
+                    store.torque[k] += band.torque[b];
+                    store.force_sum[k] += band.force_sum[b];
+                    store.contact_count[k] += band.contact_count[b];
+                }
             }
     }
     for (std::size_t t = 0; t < T; ++t) {

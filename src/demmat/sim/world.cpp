@@ -161,13 +161,21 @@ void World::step() {
 void World::remove_escaped() {
     const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
     if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return;
-    std::vector<std::size_t> out;
     const ParticleStore& p = particles_;
-    for (std::size_t i = 0; i < p.owned; ++i) {
+    const auto outside = [&](std::size_t i) {
         const Vec3& x = p.position[i];
-        if (x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z) out.push_back(i);
-    }
-    if (out.empty()) return;
+        return x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z;
+    };
+    // every step: scanned by all threads, each over its own block; collected only when one left
+    bool any = false;
+    const int threads = config_.threads;
+#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
+    reduction(|| : any)
+    for (std::size_t i = 0; i < p.owned; ++i) any = any || outside(i);
+    if (!any) return;
+    std::vector<std::size_t> out;
+    for (std::size_t i = 0; i < p.owned; ++i)
+        if (outside(i)) out.push_back(i);
     if (config_.stop_on_leaving) {
         const auto i = out.front();
         throw SimulationUnstable(fmt::format(
