@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
     cmd_run->add_option("scenario", run.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
     cmd_run->add_option("-o,--output", run.output_dir, "Output directory (default: out/<scenario name>)");
     cmd_run->add_option("--set", run.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
-    cmd_run->add_option("--threads", run.threads, "OpenMP threads (default 1; results differ in round-off between thread counts)")->check(CLI::NonNegativeNumber);
+    cmd_run->add_option("--threads", run.threads, "OpenMP threads (default 1; results differ in round-off between thread counts; one below 1024 particles)")->check(CLI::NonNegativeNumber);
     cmd_run->add_flag("--force", run.force, "Run even when dt cannot resolve the stiffest collision");
     cmd_run->add_flag("-q,--quiet", run.quiet, "No progress or summary");
     cmd_run->add_option("--restart", run.restart, "Continue from this checkpoint (same scenario and --set values)")

@@ -12,6 +12,7 @@
 
 #include "app/progress.hpp"
 #include "demmat/io/atomic_file.hpp"
+#include "demmat/core/parallel.hpp"
 #include "demmat/io/checkpoint.hpp"
 #include "demmat/io/run_output.hpp"
 #include "demmat/io/scenario.hpp"
@@ -269,6 +270,9 @@ int run_scenario(const RunOptions& o) {
         fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
                    DEMMAT_VERSION, world.particles().size(), world.walls().size(), world.dt(), s.stages.size(),
                    s.world.threads, s.world.threads > 1 ? "s" : "", dir);
+    if (!o.quiet && s.world.threads > 1 && world.particles().size() < kParallelMinimum)
+        fmt::print("note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
+                   kParallelMinimum);
 
     const toml::table derived = derived_table(world, p->derived);
     const std::uint64_t hash = scenario_hash(s);

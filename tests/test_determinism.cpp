@@ -7,14 +7,15 @@
 #include <map>
 #include <utility>
 
+#include "demmat/core/parallel.hpp"
 #include "demmat/io/scenario.hpp"
 
 using namespace demmat;
 
 namespace {
 
-// A dense box of 5832 spheres, above the size at which loops go parallel.
-std::string box(const std::string& integrator) {
+// A dense box of 5832 spheres (extent 0.0368 m), above the size at which loops go parallel.
+std::string box(const std::string& integrator, const std::string& extent = "0.0368") {
     return R"(
 [simulation]
 integrator = ")" + integrator + R"("
@@ -32,7 +33,7 @@ density = 2500.0
 [[particles]]
 kind = "lattice"
 material = "glass"
-region = { min = [0.0, 0.0, 0.0], max = [0.0368, 0.0368, 0.0368] }
+region = { min = [0.0, 0.0, 0.0], max = [)" + extent + ", " + extent + ", " + extent + R"(] }
 radius = { distribution = "uniform", min = 0.0009, max = 0.001 }
 spacing = 0.00201
 velocity_jitter = 0.3
@@ -71,6 +72,24 @@ TEST(Determinism, SameThreadsGiveBitwiseIdenticalStates) {
             ASSERT_EQ(a.size(), b.size());
             EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << integrator << " " << threads;
         }
+}
+
+// Below kParallelMinimum particles a step runs on one thread whatever the count asked for
+// (README, --threads): two threads then give the bits of one.
+TEST(Determinism, SmallSystemsRunOnOneThread) {
+    const auto small = [](int threads) {
+        auto s = io::parse_scenario(box("verlet", "0.0161"), "box.toml");
+        s.world.threads = threads;
+        auto world = io::build_world(s);
+        EXPECT_LT(world->particles().size(), kParallelMinimum);
+        EXPECT_GT(world->particles().size(), 256u);
+        world->run(300);
+        EXPECT_GT(world->contact_stats().pair_contacts, 50u);  // sums of pair forces, whose order threads change
+        return world->particles().position;
+    };
+    const auto a = small(1), b = small(2);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0);
 }
 
 TEST(Determinism, ThreadCountsAgreeToRoundOff) {
