@@ -114,6 +114,9 @@ TEST(Checkpoint, BadFilesAreRefusedWithTheirName) {
     EXPECT_NE(error_of(text, 7).find("not a demmat checkpoint"), std::string::npos);
 
     EXPECT_NE(error_of(temp_path("missing.bin"), 7).find("cannot open"), std::string::npos);
+    const std::string dir = temp_path("a_directory");
+    fs::create_directories(dir);
+    EXPECT_NE(error_of(dir, 7).find("not a regular file"), std::string::npos);
 }
 
 TEST(Checkpoint, PayloadLeftUnreadIsAnError) {

@@ -16,7 +16,7 @@ namespace demmat {
 // 13-25 % faster on two threads at 1,000-4,000 particles (dense crops of the 10^4 bench bed).
 // Below about 1,000 particles two threads gain nothing even so: a parallel region costs about
 // 4 us on the 2-core VM we measure on, and a step of 600 particles (the paper's keel slab)
-// takes about 50 us: 0.084 us per particle-step on one thread against 0.108 on two (a dense
+// takes about 50 us: 0.084 us per particle-step on one thread against 0.107 on two (a dense
 // 590-particle crop); at 1,000 particles the two are even, at 2,000 two threads are 1.3 x faster.
 inline constexpr std::size_t kParallelMinimum = 1024;
 

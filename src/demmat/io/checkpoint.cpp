@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <stdexcept>
@@ -50,6 +51,10 @@ void write_checkpoint(const std::string& path, std::uint64_t scenario_hash,
 
 void read_checkpoint(const std::string& path, std::uint64_t scenario_hash,
                      const std::function<void(BinaryReader&)>& read_payload) {
+    // a pipe or a device would be read for ever, a directory gives no error until it is read
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+        throw std::runtime_error(fmt::format("{}: not a regular file, so not a checkpoint", path));
     const File file(std::fopen(path.c_str(), "rb"));
     if (!file) throw std::runtime_error(fmt::format("{}: cannot open the checkpoint: {}", path, std::strerror(errno)));
     std::FILE* in = file.get();
