@@ -3,13 +3,13 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
 #include "demmat/io/atomic_file.hpp"
+#include "demmat/io/input_file.hpp"
 
 namespace demmat::io {
 
@@ -18,11 +18,6 @@ constexpr char kMagic[8] = {'D', 'E', 'M', 'M', 'A', 'T', 'C', 'K'};
 constexpr std::uint32_t kVersion = 1, kByteOrder = 0x01020304;
 constexpr std::size_t kHeader = 8 + 4 + 4 + 8 + 8 + 8;
 constexpr std::size_t kLengthAt = 8 + 4 + 4 + 8;  // the payload's length, then its checksum
-
-struct CloseFile {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-};
-using File = std::unique_ptr<std::FILE, CloseFile>;
 }  // namespace
 
 std::uint64_t fnv1a64(const unsigned char* data, std::size_t size) {
@@ -51,11 +46,9 @@ void write_checkpoint(const std::string& path, std::uint64_t scenario_hash,
 
 void read_checkpoint(const std::string& path, std::uint64_t scenario_hash,
                      const std::function<void(BinaryReader&)>& read_payload) {
-    // a pipe or a device would be read for ever, a directory gives no error until it is read
-    std::error_code ec;
-    if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    if (exists_but_not_regular(path))
         throw std::runtime_error(fmt::format("{}: not a regular file, so not a checkpoint", path));
-    const File file(std::fopen(path.c_str(), "rb"));
+    const FileHandle file(std::fopen(path.c_str(), "rb"));
     if (!file) throw std::runtime_error(fmt::format("{}: cannot open the checkpoint: {}", path, std::strerror(errno)));
     std::FILE* in = file.get();
     unsigned char header[kHeader];

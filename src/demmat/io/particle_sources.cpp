@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <stdexcept>
 #include <unordered_map>
+
+#include "demmat/io/input_file.hpp"
 
 namespace demmat::io {
 
@@ -162,9 +163,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 }  // namespace
 
 std::vector<ParticleDef> read_particle_csv(const std::string& path, int material) {
-    // a device or a pipe (/dev/zero, say) would be read for ever: only regular files hold particles
-    std::error_code status_error;
-    if (std::filesystem::exists(path, status_error) && !std::filesystem::is_regular_file(path, status_error))
+    if (exists_but_not_regular(path))
         throw std::runtime_error(fmt::format("{}: not a regular file", path));
     std::ifstream in(path);
     if (!in) throw std::runtime_error(fmt::format("{}: cannot open the particle file", path));

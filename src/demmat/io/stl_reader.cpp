@@ -10,11 +10,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <optional>
 #include <system_error>
+
+#include "demmat/io/input_file.hpp"
 
 namespace demmat::io {
 
@@ -353,15 +354,10 @@ StlMesh parse_stl(std::string_view bytes, const std::string& name) {
 }
 
 StlMesh read_stl(const std::string& path) {
-    struct Closer {
-        void operator()(std::FILE* f) const { std::fclose(f); }
-    };
-    // a device or a pipe (/dev/zero, say) would be read for ever: only regular files are meshes
-    std::error_code status_error;
-    if (std::filesystem::exists(path, status_error) && !std::filesystem::is_regular_file(path, status_error))
+    if (exists_but_not_regular(path))
         throw StlError(fmt::format("{}: not a regular file", path));
     errno = 0;
-    std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
+    const FileHandle file(std::fopen(path.c_str(), "rb"));
     if (!file) {
         const int err = errno;
         throw StlError(fmt::format("{}: cannot open: {}", path,
