@@ -40,7 +40,8 @@ target_include_directories(demmat_engine PUBLIC src)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(demmat_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
 
-add_executable(demmat app/main.cpp app/validate_command.cpp app/run_command.cpp)
+add_executable(demmat app/main.cpp app/validate_command.cpp app/run_command.cpp app/output_dir.cpp
+               app/resume_file.cpp)
 target_include_directories(demmat PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(demmat PRIVATE demmat_engine CLI11::CLI11)
 set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

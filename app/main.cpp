@@ -2,6 +2,8 @@
 //   demmat validate [-o DIR]   runs the paper's Tests 1-3 (Table 2, Fig 5) and writes CSV files
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <algorithm>
+#include <thread>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -23,6 +25,30 @@ void keep_large_blocks_mapped() {
 #endif
 }
 
+// --threads: more than a few per hardware thread only oversubscribes the cores, and a count
+// in the thousands exhausts the OpenMP runtime (100000 crashed, 20000 hung).
+CLI::Validator thread_count() {
+    const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    const long most = 4L * hardware;
+    return CLI::Validator(
+        [most, hardware](std::string& value) -> std::string {
+            long n = 0;
+            std::size_t used = 0;
+            try {
+                n = std::stol(value, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != value.size() || n < 0)
+                return fmt::format("expected a thread count, a whole number from 0 to {}, got '{}'", most, value);
+            if (n > most)
+                return fmt::format("{} threads is more than 4 x the {} hardware threads of this machine ({} at most)",
+                                   n, hardware, most);
+            return {};
+        },
+        "THREADS");
+}
+
 int main(int argc, char** argv) {
     keep_large_blocks_mapped();
     CLI::App app{"demmat: discrete element simulations of visco-elastic granular media"};
@@ -38,14 +64,18 @@ int main(int argc, char** argv) {
     cmd_run->add_option("scenario", run.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
     cmd_run->add_option("-o,--output", run.output_dir, "Output directory (default: out/<scenario name>)");
     cmd_run->add_option("--set", run.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
-    cmd_run->add_option("--threads", run.threads, "OpenMP threads (default 1; results differ in round-off between thread counts; one below 1024 particles)")->check(CLI::NonNegativeNumber);
+    cmd_run->add_option("--threads", run.threads, "OpenMP threads (default 1; results differ in round-off between thread counts; one below 1024 particles)")->check(thread_count());
     cmd_run->add_flag("--force", run.force, "Run even when dt cannot resolve the stiffest collision");
+    cmd_run->add_flag("--overwrite", run.overwrite,
+                      "Replace an unfinished run (one with a checkpoint) in the output directory");
     cmd_run->add_flag("-q,--quiet", run.quiet, "No progress or summary");
     cmd_run->add_option("--restart", run.restart, "Continue from this checkpoint (same scenario and --set values)")
         ->check(CLI::ExistingFile);
-    cmd_run->add_option("--checkpoint-every", run.checkpoint_every, "Write a checkpoint every N steps (default: off)");
+    cmd_run->add_option("--checkpoint-every", run.checkpoint_every, "Write a checkpoint every N steps (default: off)")
+        ->check(CLI::NonNegativeNumber);
     cmd_run->add_option("--checkpoint-minutes", run.checkpoint_minutes,
-                        "Write a checkpoint every M minutes of wall time (default 10; 0: off)");
+                        "Write a checkpoint every M minutes of wall time (default 10; 0: off)")
+        ->check(CLI::NonNegativeNumber);
     cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
         ->group("");
 
@@ -53,9 +83,14 @@ int main(int argc, char** argv) {
     std::string resume_dir;
     auto* cmd_resume = app.add_subcommand("resume", "Continue a stopped or killed run from its last checkpoint");
     cmd_resume->add_option("outdir", resume_dir, "The run's output directory")->required()->check(CLI::ExistingDirectory);
-    cmd_resume->add_option("--threads", resume.threads, "OpenMP threads (default: as the run was started)");
-    cmd_resume->add_option("--checkpoint-every", resume.checkpoint_every, "Write a checkpoint every N steps");
-    cmd_resume->add_option("--checkpoint-minutes", resume.checkpoint_minutes, "Checkpoint interval in minutes");
+    cmd_resume->add_option("--threads", resume.threads,
+                           "OpenMP threads (default: as the run was started; another count is no longer bitwise "
+                           "the same as an uninterrupted run)")
+        ->check(thread_count());
+    cmd_resume->add_option("--checkpoint-every", resume.checkpoint_every, "Write a checkpoint every N steps")
+        ->check(CLI::NonNegativeNumber);
+    cmd_resume->add_option("--checkpoint-minutes", resume.checkpoint_minutes, "Checkpoint interval in minutes")
+        ->check(CLI::NonNegativeNumber);
     cmd_resume->add_flag("-q,--quiet", resume.quiet, "No progress or summary");
     cmd_resume->add_flag("--force", resume.force, "Run even when dt cannot resolve the stiffest collision");
 
@@ -65,7 +100,13 @@ int main(int argc, char** argv) {
     cmd_check->add_option("--set", check.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
     cmd_check->add_flag("--force", check.force, "Accept a dt that cannot resolve the stiffest collision");
 
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help and --version come through here with exit code 0; every real error is bad
+        // input and exits 2, as documented (CLI11's own codes start at 100)
+        return app.exit(e) == 0 ? 0 : 2;
+    }
     try {
         if (*cmd_validate) return demmat::app::run_validate(validate);
         if (*cmd_run) return demmat::app::run_scenario(run);

@@ -1,6 +1,7 @@
 #pragma once
 // Progress on the terminal: a bar redrawn in place when stderr is a terminal, otherwise one
 // line every few seconds (for logs and batch jobs).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -8,32 +9,37 @@
 
 #include <fmt/format.h>
 
+#include "demmat/sim/stage_runner.hpp"
+
 namespace demmat::app {
 
 class Progress {
 public:
-    explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(fileno(stderr)) != 0) {}
+    // first_step: where the run starts (a resumed run counts its rate from there).
+    Progress(bool quiet, std::uint64_t first_step)
+        : quiet_(quiet), tty_(isatty(fileno(stderr)) != 0), last_steps_(first_step) {}
 
-    void update(const std::string& stage, double t, double t_total, std::uint64_t steps) {
+    // remaining: the steps left in the run (an upper bound when a stage may end by its condition).
+    void update(const std::string& stage, double t, std::uint64_t steps, StageRunner::Remaining remaining) {
         if (quiet_) return;
         const auto now = std::chrono::steady_clock::now();
         const double since = std::chrono::duration<double>(now - last_).count();
         if (since < (tty_ ? 0.25 : 5.0)) return;
         const double rate = static_cast<double>(steps - last_steps_) / since;
-        const double sim_rate = (t - last_t_) / since;
         last_ = now;
         last_steps_ = steps;
-        last_t_ = t;
-        const double eta = sim_rate > 0 ? (t_total - t) / sim_rate : 0;
-        const double frac = t_total > 0 ? std::min(1.0, t / t_total) : 0;
+        const double left = static_cast<double>(remaining.steps);
+        const std::string eta = fmt::format("{}{}", remaining.at_most ? "at most " : "",
+                                            format_duration(rate > 0 ? left / rate : -1.0));
+        const double frac = static_cast<double>(steps) / std::max(1.0, static_cast<double>(steps) + left);
         if (tty_) {
             const int width = 30, filled = static_cast<int>(frac * width);
             fmt::print(stderr, "\r[{}{}] {:5.1f}% {} t = {:.4g} s, {:.0f} steps/s, ETA {}   ",
                        std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
-                       100 * frac, stage, t, rate, format_duration(eta));
+                       100 * frac, stage, t, rate, eta);
         } else {
-            fmt::print(stderr, "progress: stage {} t = {:.6g} s of at most {:.6g} s, step {}, {:.0f} steps/s, ETA {}\n", stage,
-                       t, t_total, steps, rate, format_duration(eta));
+            fmt::print(stderr, "progress: stage {} t = {:.6g} s, step {} ({} more{}), {:.0f} steps/s, ETA {}\n", stage,
+                       t, steps, remaining.steps, remaining.at_most ? " at most" : "", rate, eta);
         }
     }
     void done() {
@@ -50,8 +56,7 @@ public:
 private:
     bool quiet_, tty_;
     std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-    std::uint64_t last_steps_ = 0;
-    double last_t_ = 0;
+    std::uint64_t last_steps_;
 };
 
 }  // namespace demmat::app

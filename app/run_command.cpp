@@ -10,7 +10,9 @@
 #include <sys/resource.h>
 #include <toml++/toml.h>
 
+#include "app/output_dir.hpp"
 #include "app/progress.hpp"
+#include "app/resume_file.hpp"
 #include "demmat/io/atomic_file.hpp"
 #include "demmat/core/parallel.hpp"
 #include "demmat/io/checkpoint.hpp"
@@ -146,7 +148,16 @@ std::uint64_t scenario_hash(const io::Scenario& s) {
 
 void write_run_json(const std::string& dir, const io::Scenario& s, const toml::table& derived, const std::string& status,
                     const std::string& message, const std::vector<StageRecord>& stages, double wall_seconds,
-                    const World& world) {
+                    const World& world, const std::vector<Attempt>& attempts) {
+    toml::array attempt_list;
+    for (const auto& a : attempts)
+        attempt_list.push_back(toml::table{{"command", a.command},
+                                           {"pid", static_cast<std::int64_t>(a.pid)},
+                                           {"host", a.host},
+                                           {"from_step", static_cast<std::int64_t>(a.from_step)},
+                                           {"threads", a.threads},
+                                           {"status", a.status},
+                                           {"message", a.message}});
     toml::array stage_list;
     for (const auto& r : stages)
         stage_list.push_back(toml::table{{"name", r.name}, {"start_s", r.start}, {"end_s", r.end},
@@ -164,7 +175,8 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                       peak / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
-                     {"stages", stage_list},             {"performance", perf},     {"scenario", s.resolved}};
+                     {"stages", stage_list},             {"performance", perf},     {"attempts", attempt_list},
+                     {"scenario", s.resolved}};
     std::ostringstream out;
     out << toml::json_formatter{root} << "\n";
     io::write_text_atomically((fs::path(dir) / "run.json").string(), out.str());
@@ -172,9 +184,9 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
 
 class RunObserver final : public StageObserver {
 public:
-    RunObserver(io::RunOutput& out, Progress& progress, double total, const RunOptions& options,
+    RunObserver(io::RunOutput& out, Progress& progress, const StageRunner& runner, const RunOptions& options,
                 std::function<void()> checkpoint)
-        : out_(out), progress_(progress), total_(total), options_(options), checkpoint_(std::move(checkpoint)) {}
+        : out_(out), progress_(progress), runner_(runner), options_(options), checkpoint_(std::move(checkpoint)) {}
     void stage_begin(const World& world, std::size_t, const StageSpec& st) override {
         stage_ = st.name;
         out_.stage_begin(const_cast<World&>(world), st.name, st.output_interval);
@@ -182,7 +194,7 @@ public:
     bool after_step(World& world, std::size_t, const StageSpec&) override {
         out_.after_step(world);
         const std::uint64_t step = world.step_count();
-        if ((step & 63) == 0) progress_.update(stage_, world.time(), total_, step);
+        if ((step & 63) == 0) progress_.update(stage_, world.time(), step, runner_.remaining());
         if (options_.kill_at_step && step == options_.kill_at_step) std::_Exit(137);  // as if SIGKILLed
         const bool by_steps = options_.checkpoint_every && step % options_.checkpoint_every == 0;
         const bool by_time = options_.checkpoint_minutes > 0 && (step & 255) == 0 &&
@@ -198,7 +210,7 @@ public:
 private:
     io::RunOutput& out_;
     Progress& progress_;
-    double total_;
+    const StageRunner& runner_;
     const RunOptions& options_;
     std::function<void()> checkpoint_;
     std::string stage_;
@@ -249,7 +261,13 @@ int check_scenario(const RunOptions& o) {
     return 0;
 }
 
-int run_scenario(const RunOptions& o) {
+namespace {
+
+// The files of the run in OUTDIR, taken or continued. Before anything is written: the directory
+// is locked, an unfinished run in it is refused (unless --overwrite), a finished one removed
+// whole, and a checkpoint to continue from is read and checked completely. A refusal at any of
+// these steps leaves OUTDIR as it was.
+int execute(const RunOptions& o, const std::string& command, std::vector<Attempt> earlier_attempts) {
     auto p = prepare(o);
     if (!p) return 2;
     auto& world = *p->world;
@@ -260,12 +278,68 @@ int run_scenario(const RunOptions& o) {
         if (!o.force) return 2;
     }
     const std::string dir = o.output_dir.empty() ? (fs::path("out") / fs::path(o.scenario).stem()).string() : o.output_dir;
+    const bool restart = !o.restart.empty();
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) {
         fmt::print(stderr, "demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
         return 2;
     }
+    std::string holder, lock_error;
+    std::optional<OutputDirLock> lock = [&]() -> std::optional<OutputDirLock> {
+        try {
+            return OutputDirLock::acquire(dir, holder);
+        } catch (const std::exception& e) {
+            lock_error = e.what();
+            return std::nullopt;
+        }
+    }();
+    if (!lock) {
+        if (!lock_error.empty())
+            fmt::print(stderr, "demmat: error: {}\n", lock_error);
+        else
+            fmt::print(stderr, "demmat: error: the output directory {} is in use by {}; wait for that run to end, "
+                               "or stop it, or choose another directory with -o\n", dir, holder);
+        return 2;
+    }
+
+    const toml::table derived = derived_table(world, p->derived);
+    const std::uint64_t hash = scenario_hash(s);
+    const std::string checkpoint_path = (fs::path(dir) / "checkpoint.bin").string();
+    StageRunner runner(world, s.stages, s.world.dt);
+    std::optional<io::RunOutput> out;
+    if (restart) {
+        try {
+            out.emplace(dir, s, world, true);
+            io::read_checkpoint(o.restart, hash, [&](BinaryReader& in) {
+                world.load_state(in);
+                runner.restore(in);
+                out->restore(in);
+            });
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "demmat: error: cannot continue from {}: {}; {} is unchanged\n", o.restart, e.what(), dir);
+            return 2;
+        }
+    } else {
+        const PreviousRun previous = previous_run(dir);
+        if (previous == PreviousRun::unfinished && !o.overwrite) {
+            fmt::print(stderr, "demmat: error: {} holds an unfinished run (it has a checkpoint): continue it with "
+                               "`demmat resume {}`, or pass --overwrite to replace it\n", dir, dir);
+            return 2;
+        }
+        if (previous != PreviousRun::none) {
+            try {
+                const std::size_t n = remove_run_files(dir);
+                if (!o.quiet)
+                    fmt::print("note: replacing the {} run in {} ({} files removed)\n",
+                               previous == PreviousRun::unfinished ? "unfinished" : "earlier", dir, n);
+            } catch (const std::exception& e) {
+                fmt::print(stderr, "demmat: error: {}\n", e.what());
+                return 2;
+            }
+        }
+    }
+
     if (!o.quiet)
         fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
                    DEMMAT_VERSION, world.particles().size(), world.walls().size(), world.dt(), s.stages.size(),
@@ -274,65 +348,71 @@ int run_scenario(const RunOptions& o) {
         fmt::print("note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
                    kParallelMinimum);
 
-    const toml::table derived = derived_table(world, p->derived);
-    const std::uint64_t hash = scenario_hash(s);
-    const std::string checkpoint_path = (fs::path(dir) / "checkpoint.bin").string();
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const auto start = std::chrono::steady_clock::now();
     const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     std::vector<StageRecord> records;
+    ResumeInfo resume{o.scenario, o.overrides, s.world.threads, std::move(earlier_attempts)};
+    for (auto& a : resume.attempts)
+        if (a.status == "running") {
+            a.status = "died";
+            a.message = "the process ended without a word (SIGKILL, a crash or a power cut); continued from its "
+                        "last checkpoint";
+        }
+    resume.attempts.push_back(this_process(command, world.step_count(), s.world.threads));
+    // what the process records on its way out, whatever the way
+    const auto record_end = [&](const std::string& status, const std::string& message) {
+        resume.attempts.back().status = status;
+        resume.attempts.back().message = message;
+        try {
+            write_resume_file(dir, resume);
+            write_run_json(dir, s, derived, status, message, records.empty() ? runner.records() : records, seconds(),
+                           world, resume.attempts);
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "demmat: error: could not record the run's end in {}: {}\n", dir, e.what());
+        }
+    };
     int status = 0;
     try {
-        // how to continue this run: `demmat resume OUTDIR` reads it
-        toml::array overrides;
-        for (const auto& o2 : o.overrides) overrides.push_back(o2);
-        std::ostringstream resume;
-        resume << toml::table{{"scenario", fs::absolute(o.scenario).string()}, {"overrides", overrides},
-                              {"threads", s.world.threads}}
-               << "\n";
-        io::write_text_atomically((fs::path(dir) / "resume.toml").string(), resume.str());
-
-        StageRunner runner(world, s.stages, s.world.dt);
-        io::RunOutput out(dir, s, world, !o.restart.empty());
-        if (!o.restart.empty()) {
-            io::read_checkpoint(o.restart, hash, [&](BinaryReader& in) {
-                world.load_state(in);
-                runner.restore(in);
-                out.restore(in);
-            });
+        lock->record_holder(fmt::format("demmat {} {}", command, o.scenario));
+        remove_temporaries(dir);
+        if (restart) {
+            out->continue_files();
             if (!o.quiet) fmt::print("continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
+        } else {
+            out.emplace(dir, s, world, false);
         }
-        write_run_json(dir, s, derived, "running", "", records, 0, world);
+        write_resume_file(dir, resume);
+        write_run_json(dir, s, derived, "running", "", records, 0, world, resume.attempts);
         const auto checkpoint = [&] {
             io::write_checkpoint(checkpoint_path, hash, [&](BinaryWriter& w) {
                 world.save_state(w);
                 runner.save_state(w);
-                out.save_state(w);
+                out->save_state(w);
             });
         };
-        Progress progress(o.quiet);
-        RunObserver observer(out, progress, runner.planned_duration(), o, checkpoint);
+        Progress progress(o.quiet, world.step_count());
+        RunObserver observer(*out, progress, runner, o, checkpoint);
         try {
             records = runner.run(observer);
         } catch (const SimulationUnstable& e) {
             progress.done();
             // the last complete frame and the last good checkpoint stay; nothing non-finite is written
-            write_run_json(dir, s, derived, "unstable", e.what(), runner.records(), seconds(), world);
+            record_end("unstable", e.what());
             fmt::print(stderr, "demmat: error: {}\n", e.what());
             return 3;
         }
         progress.done();
         const int sig = g_stop_signal.load();
         if (sig) checkpoint();  // before the last frame: its outputs are the checkpoint's
-        out.finish(world);
-        write_run_json(dir, s, derived, sig ? "stopped" : "completed", sig ? fmt::format("stopped by signal {}", sig) : "",
-                       records, seconds(), world);
+        out->finish(world);
         if (sig) {
             status = 128 + sig;
         } else {
             fs::remove(checkpoint_path, ec);  // finished: nothing to continue
         }
+        record_end(sig ? "stopped" : "completed", sig ? fmt::format("stopped by signal {}", sig) : "");
         const double wall = seconds();
         const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
         if (!o.quiet) {
@@ -342,7 +422,7 @@ int run_scenario(const RunOptions& o) {
             fmt::print("      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
                        "{} frames, {} series rows, peak memory {:.1f} MB\n",
                        world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
-                       world.neighbor_search().builds(), out.frames(), out.series_rows(), peak_memory_bytes() / 1e6);
+                       world.neighbor_search().builds(), out->frames(), out->series_rows(), peak_memory_bytes() / 1e6);
             for (const auto& r : records)
                 fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
                            "ended by {}\n",
@@ -356,23 +436,42 @@ int run_scenario(const RunOptions& o) {
                                "Continue with: demmat resume {}\n", sig, world.time(), dir);
     } catch (const std::exception& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());
+        record_end("failed", e.what());
         return 1;
     }
     return status;
 }
 
+}  // namespace
+
+int run_scenario(const RunOptions& o) {
+    std::vector<Attempt> earlier;
+    if (!o.restart.empty() && !o.output_dir.empty()) {
+        try {
+            earlier = read_resume_file(o.output_dir).attempts;
+        } catch (const std::exception&) {
+            // a checkpoint copied into a fresh directory: no history to carry
+        }
+    }
+    return execute(o, o.restart.empty() ? "run" : "run --restart", std::move(earlier));
+}
+
 int resume_run(const std::string& dir, RunOptions o) {
-    const std::string file = (fs::path(dir) / "resume.toml").string();
+    ResumeInfo info;
     try {
-        const auto t = toml::parse_file(file);
-        o.scenario = t["scenario"].value_or(std::string());
-        o.overrides.clear();
-        if (const auto* a = t["overrides"].as_array())
-            for (const auto& v : *a) o.overrides.push_back(v.value_or(std::string()));
-        if (o.threads == 0) o.threads = static_cast<int>(t["threads"].value_or(std::int64_t{1}));
+        info = read_resume_file(dir);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "demmat: error: {}: cannot read how the run was started: {}\n", file, e.what());
+        fmt::print(stderr, "demmat: error: cannot read how the run in {} was started: {}\n", dir, e.what());
         return 2;
+    }
+    o.scenario = info.scenario;
+    o.overrides = info.overrides;
+    if (o.threads == 0) {
+        o.threads = info.threads;
+    } else if (o.threads != info.threads) {
+        fmt::print(stderr, "warning: the run was started with {} thread{} and continues with {}: the result is "
+                           "correct but no longer bitwise the same as an uninterrupted run's (the force sums are "
+                           "made in another order)\n", info.threads, info.threads > 1 ? "s" : "", o.threads);
     }
     o.output_dir = dir;
     o.restart = (fs::path(dir) / "checkpoint.bin").string();
@@ -381,7 +480,7 @@ int resume_run(const std::string& dir, RunOptions o) {
                    o.restart);
         return 2;
     }
-    return run_scenario(o);
+    return execute(o, "resume", std::move(info.attempts));
 }
 
 }  // namespace demmat::app

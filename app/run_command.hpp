@@ -14,6 +14,7 @@ struct RunOptions {
     std::vector<std::string> overrides;
     int threads = 0;                 // 0: one thread
     bool force = false;              // run even with an unresolved time step
+    bool overwrite = false;          // replace an unfinished run in the output directory
     bool quiet = false;
     std::string restart;             // checkpoint to continue from
     std::uint64_t checkpoint_every = 0;   // steps; 0: by wall time only

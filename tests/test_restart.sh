@@ -2,7 +2,8 @@
 # Exact restart: for each integrator, a run killed (as by SIGKILL) after a checkpoint and then
 # resumed must produce outputs bitwise identical to an uninterrupted run: series.csv with no
 # duplicated or missing rows, every VTU/VTP frame and .pvd file. At the checkpoint a wall is
-# moving and contacts slide. Also: SIGINT stops gracefully with a checkpoint and exit 130, and
+# moving and contacts slide. The same with the checkpoint on the last step of each kind of
+# stage. Also: SIGINT stops gracefully with a checkpoint and exit 130, and
 # a corrupt checkpoint is refused. Usage: test_restart.sh DEMMAT
 set -u
 demmat=$1
@@ -75,10 +76,136 @@ for integrator in gear5 verlet taylor; do
   [ "${sliding:-0}" -gt 0 ] || fail "$integrator: no sliding contact near the checkpoint (got '$sliding')"
 done
 
-# SIGINT: finish the step, checkpoint, complete outputs, exit 130; resume completes
+# A checkpoint on the very last step of a stage: the resumed run must end that stage on the same
+# step (it once ran a stage ended by its kinetic energy on for another 50 steps or more). One
+# stage of each kind: ended by its kinetic energy after min_duration under a stiffness cap, a
+# stiffness ramp ended by its duration, then a stage that places a blade on the bed and drives
+# it down.
+cat > "$work/stages.toml" <<'TOML'
+[simulation]
+integrator = "gear5"
+dt = 1e-5
+impact_speed = 0.5
+gravity = [0.0, 0.0, -9.81]
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 50.0
+gamma_t = 10.0
+mu = 0.3
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.015, 0.015] }
+radius = { distribution = "uniform", min = 0.0018, max = 0.0024 }
+velocity_jitter = 0.02
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[walls]]
+name = "plate"
+type = "rectangle"
+center = [0.015, 0.0075, 0.06]
+u = [0.0, 0.0, 0.02]
+v = [0.0, 0.006, 0.0]
+material = "grain"
+[[walls]]
+name = "left"
+type = "plane"
+point = [0.0, 0, 0]
+normal = [1.0, 0, 0]
+material = "grain"
+[[walls]]
+name = "right"
+type = "plane"
+point = [0.03, 0, 0]
+normal = [-1.0, 0, 0]
+material = "grain"
+[[walls]]
+name = "front"
+type = "plane"
+point = [0.0, 0, 0]
+normal = [0.0, 1, 0]
+material = "grain"
+[[walls]]
+name = "back"
+type = "plane"
+point = [0.0, 0.015, 0]
+normal = [0.0, -1, 0]
+material = "grain"
+[[stages]]
+name = "settle"
+duration = 0.5
+stop_kinetic_energy_below = 1e-7
+min_duration = 0.01
+drag = 20.0
+stiffness_cap = 1e6
+[[stages]]
+name = "stiffen"
+duration = 0.003
+drag = 20.0
+stiffness_ramp = true
+[[stages]]
+name = "press"
+duration = 0.004
+place_on_bed = { walls = ["plate"], gap = 0.0005 }
+walls = { plate = { velocity = [0.0, 0.0, -0.5] } }
+[output]
+vtk_interval = 0.002
+series_interval = 0.0002
+contacts = true
+track = [3]
+TOML
+same_outputs() {  # DIR_A DIR_B WHAT
+  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd); do
+    cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs after restart"
+  done
+  [ "$(ls "$1")" = "$(ls "$2")" ] || { ls "$1" "$2"; fail "$3: different sets of files"; }
+  /usr/bin/python3 -c "
+import json, sys
+a, b = (json.load(open(d + '/run.json'))['stages'] for d in sys.argv[1:3])
+key = lambda s: [(r['name'], r['start_s'], r['end_s'], r['steps'], r['ended_by']) for r in s]
+assert key(a) == key(b), (key(a), key(b))
+" "$1" "$2" || fail "$3: run.json stages differ after restart"
+}
+for integrator in gear5 verlet taylor; do
+  set_args=(--set simulation.integrator=$integrator)
+  "$demmat" run "$work/stages.toml" "${set_args[@]}" -q -o "$work/s_$integrator" || fail "$integrator: stages run"
+  ends=$(/usr/bin/python3 -c "
+import json, sys
+stages = json.load(open(sys.argv[1] + '/run.json'))['stages']
+assert [s['name'] for s in stages] == ['settle', 'stiffen', 'press'], stages
+assert stages[0]['ended_by'].startswith('kinetic energy'), stages[0]
+assert stages[1]['ended_by'] == 'duration', stages[1]
+total = 0
+for s in stages[:-1]:
+    total += s['steps']
+    print(total)
+" "$work/s_$integrator") || fail "$integrator: the stages did not end as planned"
+  for end in $ends; do
+    out="$work/s_${integrator}_$end"
+    "$demmat" run "$work/stages.toml" "${set_args[@]}" -q -o "$out" --checkpoint-every "$end" --kill-at-step $((end + 1))
+    [ $? -eq 137 ] || fail "$integrator: the run killed after step $end did not exit 137"
+    "$demmat" resume "$out" -q || fail "$integrator: resume from the last step of a stage ($end)"
+    same_outputs "$work/s_$integrator" "$out" "$integrator, checkpoint at the end of a stage (step $end)"
+  done
+done
+
+# SIGINT: finish the step, checkpoint, complete outputs, exit 130; resume completes. The signal
+# is sent once the run has written 20 series rows (not after a fixed sleep, which a loaded
+# machine can outrun).
 "$demmat" run "$work/push.toml" --set stages.push.duration=2.0 -q -o "$work/int" &
 pid=$!
-sleep 3
+for _ in $(seq 600); do
+  rows=$(wc -l < "$work/int/series.csv" 2> /dev/null || echo 0)
+  [ "$rows" -gt 20 ] && break
+  sleep 0.1
+done
+[ "$rows" -gt 20 ] || { kill -9 $pid; fail "the run wrote no progress in 60 s"; }
 kill -INT $pid
 wait $pid
 rc=$?

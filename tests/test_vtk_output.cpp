@@ -246,7 +246,7 @@ TEST(VtkOutput, FilesReadBackThroughVtkWithEveryValue) {
     fs::create_directories(dir / "frames");
     PvdCollection series((dir / "particles.pvd").string());
     EXPECT_EQ(series.size(), 0u);
-    EXPECT_TRUE(fs::exists(series.path()));  // an empty, valid collection from the start
+    EXPECT_FALSE(fs::exists(series.path()));  // nothing written before the first frame (a refused run writes nothing)
     const std::vector<std::pair<double, std::string>> frames = {
         {0.0, "frames/particles_0000.vtu"}, {0.1, "frames/particles_0001.vtu"}, {0.25, "frames/particles&co_0002.vtu"}};
     std::string frames_json = "[";
@@ -259,6 +259,7 @@ TEST(VtkOutput, FilesReadBackThroughVtkWithEveryValue) {
     frames_json += "]";
     EXPECT_EQ(series.size(), frames.size());
     PvdCollection empty_series((dir / "empty.pvd").string());
+    empty_series.rewrite();  // an empty collection must still be a valid file
 
     const std::string expected = fmt::format(
         "{{\n\"particles\": {},\n\"walls\": {},\n\"contacts\": {},\n"

@@ -1,9 +1,9 @@
 #pragma once
 // Checkpoint files: everything a run needs to continue bitwise as if never stopped.
 //
-// Layout (version 1), all integers little-endian on the machines we build for:
+// Layout (version 2; version 1 lacked the time origin and the stage's start and wall time), all integers little-endian on the machines we build for:
 //   8 bytes   magic "DEMMATCK"
-//   u32       format version (1)
+//   u32       format version (2)
 //   u32       byte-order mark 0x01020304 (a file from a machine of the other order is refused)
 //   u64       hash of the resolved scenario (a checkpoint continues only the run it came from)
 //   u64       payload length

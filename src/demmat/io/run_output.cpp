@@ -241,19 +241,24 @@ void RunOutput::restore(BinaryReader& in) {
     get_entries(in, particles_pvd_);
     get_entries(in, walls_pvd_);
     get_entries(in, contacts_pvd_);
-    // the series as it was at the checkpoint: rows written after it are dropped
+    resumed_ = true;
+}
+
+void RunOutput::continue_files() {
+    // the series as it was at the checkpoint: rows written after it are dropped. Checked before
+    // anything is changed, so a refused continuation leaves the directory as it was.
     const std::string path = (fs::path(dir_) / "series.csv").string();
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) < series_bytes_)
+        throw std::runtime_error(fmt::format("{}: missing or shorter than at the checkpoint: cannot continue it", path));
     if (series_) std::fclose(series_);
     series_ = nullptr;
-    std::error_code ec;
-    if (!fs::exists(path) || fs::file_size(path) < series_bytes_)
-        throw std::runtime_error(fmt::format("{}: shorter than at the checkpoint: cannot continue it", path));
     fs::resize_file(path, series_bytes_, ec);
     if (ec) throw std::runtime_error(fmt::format("{}: cannot truncate: {}", path, ec.message()));
     series_ = std::fopen(path.c_str(), "a");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
-    resumed_ = true;
+    for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_}) pvd->rewrite();
 }
 
 }  // namespace demmat::io

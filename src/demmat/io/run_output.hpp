@@ -22,7 +22,9 @@ namespace demmat::io {
 
 class RunOutput {
 public:
-    // resume: continue the files of a run restored from a checkpoint (restore() follows).
+    // resume: continue the files of a run restored from a checkpoint (restore() and
+    // continue_files() follow); else series.csv is created with its header. Either way nothing
+    // else is written until the first frame.
     RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume = false);
     ~RunOutput();
     RunOutput(const RunOutput&) = delete;
@@ -33,10 +35,13 @@ public:
     // Writes the last frame and series row (if not just written) and closes the series.
     void finish(World& world);
 
-    // Output counters and the series length, for checkpoints; restore() truncates series.csv
-    // to the saved length, so a continued run has no duplicated or missing rows.
+    // Output counters and the series length, for checkpoints. restore() only reads them;
+    // continue_files(), once the whole checkpoint has been accepted, truncates series.csv to
+    // the saved length (a continued run has no duplicated or missing rows) and rewrites the
+    // .pvd lists. Until then nothing in the directory has changed.
     void save_state(BinaryWriter& out) const;
     void restore(BinaryReader& in);
+    void continue_files();
 
     std::size_t frames() const { return frames_; }
     std::size_t series_rows() const { return rows_; }

@@ -253,7 +253,7 @@ void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord
     f.write(path);
 }
 
-PvdCollection::PvdCollection(std::string path) : path_(std::move(path)) { rewrite(); }
+PvdCollection::PvdCollection(std::string path) : path_(std::move(path)) {}
 
 void PvdCollection::add(double time, const std::string& relative_file) {
     if (!std::isfinite(time))

@@ -51,6 +51,8 @@ void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord
 // already completed, and a viewer that reloads it never sees a truncated list.
 class PvdCollection {
 public:
+    // Writes nothing until the first add() or rewrite(): a collection made for a run that is
+    // then refused leaves the file on disk as it was.
     explicit PvdCollection(std::string path);
 
     // relative_file is relative to the directory of the .pvd. Throws std::invalid_argument for
@@ -60,14 +62,12 @@ public:
     const std::string& path() const { return path_; }
     std::size_t size() const { return entries_.size(); }
     const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
-    // Replaces the list (a run continued from a checkpoint) and rewrites the file.
-    void restore(std::vector<std::pair<double, std::string>> entries) {
-        entries_ = std::move(entries);
-        rewrite();
-    }
+    // Replaces the list (a run continued from a checkpoint) without writing it; rewrite()
+    // writes the file.
+    void restore(std::vector<std::pair<double, std::string>> entries) { entries_ = std::move(entries); }
+    void rewrite() const;
 
 private:
-    void rewrite() const;
 
     std::string path_;
     std::vector<std::pair<double, std::string>> entries_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <optional>
 
 namespace demmat {
 
@@ -16,10 +17,17 @@ StageRunner::StageRunner(World& world, std::vector<StageSpec> stages, double bas
     }
 }
 
-double StageRunner::planned_duration() const {
-    double total = 0;
-    for (const auto& st : stages_) total += st.duration;
-    return total;
+StageRunner::Remaining StageRunner::remaining() const {
+    Remaining r;
+    for (std::size_t k = stage_; k < stages_.size(); ++k) {
+        const auto& st = stages_[k];
+        const double dt = k == stage_ ? world_.dt() : st.dt.value_or(base_dt_);
+        auto steps = static_cast<std::uint64_t>(std::llround(st.duration / dt));
+        if (k == stage_) steps -= std::min(steps, stage_steps_);
+        r.steps += steps;
+        r.at_most = r.at_most || st.kinetic_energy_below.has_value();
+    }
+    return r;
 }
 
 StageRunner::Scale StageRunner::target_scale(const StageSpec& st) const {
@@ -99,6 +107,22 @@ void StageRunner::begin(const StageSpec& st) {
     world_.state_changed();
 }
 
+// Why the current stage ends now, or nothing. A pure function of the stage's step count and the
+// world's state, checked before every step rather than after one: a run restored from a
+// checkpoint written on a stage's last step sees the same state and ends the stage there too.
+std::optional<std::string> StageRunner::end_reason(const StageSpec& st, std::uint64_t steps,
+                                                   std::uint64_t min_steps) const {
+    if (st.kinetic_energy_below && stage_steps_ > 0 && stage_steps_ >= min_steps && stage_steps_ % 50 == 0) {
+        double ke = 0;
+        const auto& p = world_.particles();
+        for (std::size_t i = 0; i < p.owned; ++i) ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+        if (ke < *st.kinetic_energy_below)
+            return fmt::format("kinetic energy {:.3g} J below {:.3g} J", ke, *st.kinetic_energy_below);
+    }
+    if (stage_steps_ >= steps) return std::string("duration");
+    return std::nullopt;
+}
+
 std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
     for (; stage_ < stages_.size(); ++stage_) {
         const auto& st = stages_[stage_];
@@ -106,17 +130,21 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
             begin(st);
             stage_steps_ = 0;
             stage_wall_before_ = 0;
+            stage_start_ = world_.time();
         }
         observer.stage_begin(world_, stage_, st);
-        const double start_time = world_.time() - static_cast<double>(stage_steps_) * world_.dt();
         resumed_ = false;
-        const auto started = std::chrono::steady_clock::now();
-        StageRecord rec{st.name, start_time, world_.time(), 0, 0.0, "duration"};
+        stage_started_ = std::chrono::steady_clock::now();
+        StageRecord rec{st.name, stage_start_, world_.time(), 0, 0.0, "duration"};
         const double dt = world_.dt();
         const auto steps = static_cast<std::uint64_t>(std::llround(st.duration / dt));
         const auto min_steps = static_cast<std::uint64_t>(std::llround(st.min_duration / dt));
         bool stopped = false;
-        while (stage_steps_ < steps) {
+        for (;;) {
+            if (auto reason = end_reason(st, steps, min_steps)) {
+                rec.reason = std::move(*reason);
+                break;
+            }
             if (st.stiffness_ramp) {
                 const double f = static_cast<double>(stage_steps_) / static_cast<double>(steps);
                 world_.set_stiffness_scale(ramp_from_.e * std::pow(ramp_to_.e / ramp_from_.e, f),
@@ -129,21 +157,11 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
                 stopped = true;
                 break;
             }
-            if (st.kinetic_energy_below && stage_steps_ >= min_steps && stage_steps_ % 50 == 0) {
-                double ke = 0;
-                const auto& p = world_.particles();
-                for (std::size_t i = 0; i < p.owned; ++i) ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-                if (ke < *st.kinetic_energy_below) {
-                    rec.reason = fmt::format("kinetic energy {:.3g} J below {:.3g} J", ke, *st.kinetic_energy_below);
-                    break;
-                }
-            }
         }
         if (!stopped && st.stiffness_ramp) world_.set_stiffness_scale(ramp_to_.e, ramp_to_.g);
         rec.steps = stage_steps_;
         rec.end = world_.time();
-        rec.wall_seconds = stage_wall_before_ +
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        rec.wall_seconds = stage_wall_before_ + current_stage_wall_seconds();
         if (stopped) {
             observer.stage_end(world_, rec);
             auto all = records_;
@@ -156,9 +174,15 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
     return records_;
 }
 
+double StageRunner::current_stage_wall_seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_started_).count();
+}
+
 void StageRunner::save_state(BinaryWriter& out) const {
     out.put<std::uint64_t>(stage_);
     out.put(stage_steps_);
+    out.put(stage_start_);
+    out.put(stage_wall_before_ + current_stage_wall_seconds());
     out.put(ramp_from_);
     out.put(ramp_to_);
     out.put<std::uint64_t>(records_.size());
@@ -175,6 +199,8 @@ void StageRunner::save_state(BinaryWriter& out) const {
 void StageRunner::restore(BinaryReader& in) {
     stage_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     stage_steps_ = in.get<std::uint64_t>();
+    stage_start_ = in.get<double>();
+    stage_wall_before_ = in.get<double>();
     ramp_from_ = in.get<Scale>();
     ramp_to_ = in.get<Scale>();
     records_.resize(static_cast<std::size_t>(in.get<std::uint64_t>()));

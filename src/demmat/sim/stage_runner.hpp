@@ -4,6 +4,13 @@
 // until its duration is reached or its stop condition (kinetic energy below a threshold,
 // checked every 50 steps after min_duration) holds. An observer sees every step, so outputs
 // and progress live outside the engine.
+//
+// Restarts: whether a stage ends is decided before each step from the stage's step count and
+// the world's state alone, never from something remembered between steps. A checkpoint written
+// after any step (the last step of a stage included) therefore holds everything the decision
+// needs, and a resumed run ends the stage on the same step as an uninterrupted one.
+#include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,8 +51,14 @@ public:
     void restore(BinaryReader& in);
     const std::vector<StageRecord>& records() const { return records_; }
 
-    // The simulated time the remaining stages last at most (for an ETA).
-    double planned_duration() const;
+    // What is left of the run, for an ETA: the steps of the current stage (from its step count)
+    // and of the stages after it, each at its own dt. at_most: one of them may end earlier by its
+    // stop condition, so the count is an upper bound.
+    struct Remaining {
+        std::uint64_t steps = 0;
+        bool at_most = false;
+    };
+    Remaining remaining() const;
 
 private:
     void begin(const StageSpec& st);
@@ -54,6 +67,8 @@ private:
         double e = 1, g = 1;
     };
     Scale target_scale(const StageSpec& st) const;
+    std::optional<std::string> end_reason(const StageSpec& st, std::uint64_t steps, std::uint64_t min_steps) const;
+    double current_stage_wall_seconds() const;
 
     World& world_;
     std::vector<StageSpec> stages_;
@@ -62,7 +77,9 @@ private:
     Scale ramp_from_, ramp_to_;
     std::size_t stage_ = 0;            // the stage running
     std::uint64_t stage_steps_ = 0;    // steps done in it
+    double stage_start_ = 0;           // simulated time at which it began
     double stage_wall_before_ = 0;     // wall time it took before a restart
+    std::chrono::steady_clock::time_point stage_started_;  // wall clock when this process took it up
     bool resumed_ = false;
     std::vector<StageRecord> records_;  // finished stages
 };

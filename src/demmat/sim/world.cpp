@@ -111,8 +111,11 @@ void World::state_changed() {
 void World::set_dt(double dt) {
     if (!(dt > 0) || !std::isfinite(dt))
         throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", dt));
+    if (dt == config_.dt) return;
     if (ready_) integrator_->change_time_step(particles_, config_.dt, dt);
     config_.dt = dt;
+    time_origin_ = time_;
+    origin_step_ = steps_;
 }
 
 void World::ensure_ready() {
@@ -151,8 +154,10 @@ void World::step() {
     integrator_->begin_step(particles_, dt);
     evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
     integrator_->end_step(particles_, dt);
-    time_ += dt;
     ++steps_;
+    // from the step count, not summed step by step: t = 0.4 is 0.4 after 40000 steps of 1e-5 s
+    // (a running sum drifts to 0.40000000000025926 and more over a long run)
+    time_ = time_origin_ + static_cast<double>(steps_ - origin_step_) * dt;
     for (auto& w : walls_) w.move_to(time_);
     check_stability();
     remove_escaped();
@@ -333,6 +338,8 @@ void World::save_state(BinaryWriter& out) const {
     out.put<std::uint8_t>(particles_.has_gear_state());
     out.put(time_);
     out.put(steps_);
+    out.put(time_origin_);
+    out.put(origin_step_);
     out.put(config_.dt);
     out.put(config_.skin);
     out.put(materials_.stiffness_scale());
@@ -361,6 +368,8 @@ void World::load_state(BinaryReader& in) {
         throw std::runtime_error("checkpoint was written with another integrator");
     time_ = in.get<double>();
     steps_ = in.get<std::uint64_t>();
+    time_origin_ = in.get<double>();
+    origin_step_ = in.get<std::uint64_t>();
     config_.dt = in.get<double>();
     config_.skin = in.get<double>();
     const double e_scale = in.get<double>();

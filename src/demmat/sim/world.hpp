@@ -156,6 +156,9 @@ private:
     CellGrid sort_grid_;          // kept to reuse its memory
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
+    // time_ = time_origin_ + (steps_ - origin_step_) dt: the time and step at the last change of dt
+    double time_origin_ = 0.0;
+    std::uint64_t origin_step_ = 0;
     std::uint64_t removed_ = 0;
     ParticleId next_id_ = 0;
     bool ready_ = false;
