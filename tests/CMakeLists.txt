@@ -32,6 +32,11 @@ gtest_discover_tests(demmat_scenario_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 300)
 
+# Bad input at the command line: FIFO, device and oversized scenarios, references to what the
+# scenario does not define, huge CSV fields; exit 2 and nothing written.
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_input.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
+set_tests_properties(bad_input PROPERTIES TIMEOUT 120)
+
 # Post-processing scripts (eq 47 filter against analytic results, plot smoke tests).
 add_test(NAME postprocessing COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_postprocessing.py)
 set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sys/stat.h>
 
+#include "demmat/io/input_file.hpp"
 #include "demmat/io/scenario.hpp"
 
 using namespace demmat;
@@ -316,6 +318,146 @@ file = "/dev/zero"
 material = "grain"
 )";
     EXPECT_NE(error_of(stl, 0, "walls[1].file").find("not a regular file"), std::string::npos);
+}
+
+// A scenario file that is a pipe or a device is refused before it is opened (opening a FIFO
+// with no writer blocks; /dev/zero would be read for ever), and one above the size cap is
+// refused naming the cap.
+TEST(ScenarioErrors, ScenarioFileMustBeARegularFileOfBoundedSize) {
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_special";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const auto fifo = (dir / "fifo.toml").string();
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    for (const std::string& path : {fifo, std::string("/dev/zero"), dir.string()}) {
+        try {
+            io::load_scenario(path);
+            ADD_FAILURE() << path << " was read as a scenario";
+        } catch (const ScenarioError& e) {
+            EXPECT_EQ(e.file(), path);
+            EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+        }
+    }
+    // one byte above the cap (sparse: no disk used) is refused, the cap itself is read
+    const auto big = (dir / "big.toml").string();
+    std::ofstream(big) << kBase;
+    std::filesystem::resize_file(big, io::kMaxScenarioBytes + 1);
+    try {
+        io::load_scenario(big);
+        ADD_FAILURE() << "a scenario above the size cap was read";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("64 MiB"), std::string::npos) << e.what();
+    }
+    // the reusable reader: the cap is inclusive, and a file at the cap reads whole
+    const auto small = (dir / "small.txt").string();
+    std::ofstream(small) << "0123456789";
+    EXPECT_EQ(io::read_regular_file(small, 10), "0123456789");
+    EXPECT_THROW(io::read_regular_file(small, 9), io::InputFileError);
+    EXPECT_THROW(io::read_regular_file((dir / "missing.txt").string(), 10), io::InputFileError);
+    std::filesystem::remove_all(dir);
+}
+
+// kBase with `extra` appended, for the reference checks below.
+static std::string with(const std::string& extra) { return kBase + extra; }
+
+// Every name or id a scenario refers to must exist, so that `check` refuses the file and `run`
+// stops before it writes anything; each error names the key and suggests a close match.
+TEST(ScenarioErrors, TrackedParticlesMustExist) {
+    const auto text = with("\n[output]\ntrack = [1, 99999]\n");
+    const auto msg = error_of(text, line_of(text, "track ="), "output.track");
+    EXPECT_NE(msg.find("99999"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("0 to 1"), std::string::npos) << msg;  // the ids there are
+    // ids from a CSV and ids the world assigns after them count as existing
+    const auto ok = with("\n[output]\ntrack = [0, 1]\n");
+    EXPECT_EQ(parse_scenario(ok, "case.toml").output.track.size(), 2u);
+    // an id given twice, or one that is not an integer, is refused too
+    EXPECT_NE(error_of(with("\n[output]\ntrack = [1, 1]\n"), 0, "output.track").find("twice"), std::string::npos);
+    EXPECT_NE(error_of(with("\n[output]\ntrack = [0.5]\n"), 0, "output.track").find("integer"), std::string::npos);
+}
+
+TEST(ScenarioErrors, TrackedIdsFollowTheIdsGivenInFiles) {
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_ids";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "bed.csv") << "x,y,z,radius,id\n0.1,0,0.01,0.005,7\n0.2,0,0.01,0.005,3\n";
+    const std::string text = kBase + R"(
+[[particles]]
+kind = "csv"
+material = "grain"
+file = "bed.csv"
+[output]
+track = [7, 3, 8]
+)";
+    const auto name = (dir / "case.toml").string();
+    // the list's particles get 0 and 1; the file's 7 and 3; nothing has 8
+    EXPECT_NO_THROW(parse_scenario(replace(text, ", 8]", "]"), name));
+    try {
+        parse_scenario(text, name);
+        ADD_FAILURE() << "a tracked id that no particle has was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.key(), "output.track");
+        EXPECT_NE(std::string(e.what()).find("id 8"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(ScenarioErrors, WallReferencesMustExistWithDidYouMean) {
+    struct Case { std::string extra, key; };
+    for (const auto& c : {Case{"\n[[stages]]\nduration = 0.1\nplace_on_bed = { walls = [\"flor\"] }\n",
+                               "stages[0].place_on_bed.walls"},
+                          Case{"\n[output]\ngroups = { both = [\"floor\", \"flor\"] }\n", "output.groups.both"},
+                          Case{"\n[[stages]]\nduration = 0.1\nwalls = { flor = { velocity = [0.0, 0.0, 1.0] } }\n",
+                               "stages[0].walls.flor"}}) {
+        const auto msg = error_of(with(c.extra), 0, c.key);
+        EXPECT_NE(msg.find("no wall named 'flor'"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("did you mean 'floor'"), std::string::npos) << msg;
+    }
+    // a group that would count a wall twice, that is empty, or whose columns would clash with a
+    // wall's, is refused
+    EXPECT_NE(error_of(with("\n[output]\ngroups = { g = [\"floor\", \"floor\"] }\n"), 0, "output.groups.g")
+                  .find("twice"), std::string::npos);
+    EXPECT_NE(error_of(with("\n[output]\ngroups = { g = [] }\n"), 0, "output.groups.g").find("at least one"),
+              std::string::npos);
+    EXPECT_NE(error_of(with("\n[output]\ngroups = { floor = [\"floor\"] }\n"), 0, "output.groups.floor")
+                  .find("wall"), std::string::npos);
+}
+
+TEST(ScenarioErrors, WallMaterialMustExistWithDidYouMean) {
+    const auto text = replace(kBase, "normal = [0.0, 0.0, 1.0]\nmaterial = \"grain\"", "normal = [0.0, 0.0, 1.0]\nmaterial = \"grian\"");
+    const auto msg = error_of(text, line_of(text, "\"grian\""), "walls[0].material");
+    EXPECT_NE(msg.find("did you mean 'grain'"), std::string::npos) << msg;
+}
+
+// Input echoed in an error is cut: a 50 MB CSV field or TOML string would otherwise be printed
+// whole. The cut keeps the start and says how long the whole was.
+TEST(ScenarioErrors, HugeInputIsNotEchoedWhole) {
+    const std::string huge(5'000'000, 'q');
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_huge";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "big.csv") << "x,y,z,radius\n0,0,0.01," << huge << "\n";
+    const std::string csv = with_particles("kind = \"csv\"\nmaterial = \"grain\"\nfile = \"big.csv\"");
+    const auto name = (dir / "case.toml").string();
+    std::vector<std::string> messages;
+    try {
+        parse_scenario(csv, name);
+    } catch (const ScenarioError& e) {
+        messages.push_back(e.what());
+        EXPECT_NE(messages.back().find("big.csv:2"), std::string::npos) << messages.back().substr(0, 300);
+    }
+    std::filesystem::remove_all(dir);
+    // a huge string value, a huge unknown key, a huge material name, a huge choice
+    for (const auto& [text, key] : std::vector<std::pair<std::string, std::string>>{
+             {replace(kBase, "E = 1e7", "E = \"" + huge + "\""), "materials.grain.E"},
+             {replace(kBase, "mu = 0.5", huge + " = 0.5"), "materials.grain." + huge},
+             {replace(kBase, "material = \"grain\"\npositions", "material = \"" + huge + "\"\npositions"),
+              "particles[0].material"},
+             {replace(kBase, "integrator = \"verlet\"", "integrator = \"" + huge + "\""), "simulation.integrator"}}) {
+        messages.push_back(error_of(text, 0, key));
+    }
+    ASSERT_EQ(messages.size(), 5u);
+    for (const auto& m : messages) {
+        EXPECT_LT(m.size(), 600u) << m.substr(0, 600);
+        EXPECT_NE(m.find("qqq... (5000"), std::string::npos) << m.substr(0, 600);  // the whole's length
+    }
 }
 
 // Found by fuzz_scenario: a material without density, used by particles that give no mass, was

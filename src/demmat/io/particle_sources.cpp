@@ -196,7 +196,7 @@ std::vector<ParticleDef> read_particle_csv(const std::string& path, int material
             const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
             if (ec != std::errc{} || ptr != f.data() + f.size() || !std::isfinite(v))
                 throw std::runtime_error(fmt::format("{}:{}: column '{}': expected a finite number, got '{}'", path,
-                                                     lineno, name, f));
+                                                     lineno, name, clipped(f)));
             return v;
         };
         ParticleDef d;

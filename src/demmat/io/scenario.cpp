@@ -1,11 +1,12 @@
 #include "demmat/io/scenario.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
 #include <set>
-#include <sstream>
 
+#include "demmat/io/input_file.hpp"
 #include "demmat/io/particle_sources.hpp"
 #include "demmat/io/stl_reader.hpp"
 
@@ -63,7 +64,8 @@ int material_index(const Scenario& s, TomlReader& r, std::string_view key) {
         names.push_back(s.materials[k].name);
     }
     const auto guess = closest_match(name, names);
-    r.fail(key, fmt::format("no material named '{}'{}", name, guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
+    r.fail(key, fmt::format("no material named '{}'{}", clipped(name),
+                            guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
 }
 
 void read_materials(TomlReader r, Scenario& s) {
@@ -253,10 +255,26 @@ bool wall_exists(const Scenario& s, const std::string& name) {
     return false;
 }
 
+// The names a scenario's walls answer to (an STL mesh's facets NAME#k answer to NAME), once each.
+std::vector<std::string> wall_names(const Scenario& s) {
+    std::vector<std::string> names;
+    for (const auto& w : s.walls) {
+        auto base = w.name.substr(0, w.name.find('#'));
+        if (std::find(names.begin(), names.end(), base) == names.end()) names.push_back(std::move(base));
+    }
+    return names;
+}
+
+// Refuses, at `key` of r, a reference to a wall the scenario does not define.
+void require_wall(const TomlReader& r, std::string_view key, const std::string& name, const Scenario& s) {
+    if (wall_exists(s, name)) return;
+    const auto guess = closest_match(name, wall_names(s));
+    r.fail(key, fmt::format("no wall named '{}'{}", clipped(name),
+                            guess.empty() ? " (define it in a [[walls]] entry)" : fmt::format(" (did you mean '{}'?)", guess)));
+}
+
 void read_stages(std::vector<TomlReader> entries, std::optional<double> default_duration, TomlReader& root,
                  Scenario& s) {
-    std::vector<std::string> wall_names;
-    for (const auto& w : s.walls) wall_names.push_back(w.name.substr(0, w.name.find('#')));
     for (auto& r : entries) {
         StageSpec st;
         st.name = r.string("name", fmt::format("stage{}", s.stages.size() + 1));
@@ -276,11 +294,7 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
         st.output_interval = r.optional_number("output_interval", Range::positive(), "s");
         if (auto walls = r.optional_table("walls")) {
             for (const auto& wname : walls->keys()) {
-                if (!wall_exists(s, wname)) {
-                    const auto guess = closest_match(wname, wall_names);
-                    walls->fail(wname, fmt::format("no wall named '{}'{}", wname,
-                                                   guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
-                }
+                require_wall(*walls, wname, wname, s);
                 auto w = walls->table(wname);
                 st.wall_velocity[wname] = w.vec3("velocity", std::nullopt);
                 w.finish();
@@ -289,8 +303,7 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
         }
         if (auto place = r.optional_table("place_on_bed")) {
             st.place_on_bed = place->string_list("walls", std::nullopt);
-            for (const auto& wname : st.place_on_bed)
-                if (!wall_exists(s, wname)) place->fail("walls", fmt::format("no wall named '{}'", wname));
+            for (const auto& wname : st.place_on_bed) require_wall(*place, "walls", wname, s);
             st.place_gap = place->number("gap", 0.0, Range::non_negative(), "m");
             place->finish();
         }
@@ -307,18 +320,65 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
     }
 }
 
+// output.track: integer ids, each once, each the id of a particle. The ids are those the world
+// will give the particles (World::add_particles: a particle's own id, else the next one above
+// every id so far), found in one pass over the definitions with the tracked ids sorted, so a
+// bed of millions costs no second copy.
+void read_track(TomlReader& r, Scenario& s) {
+    if (!r.has("track")) return;
+    const auto values = r.number_list("track", Range::non_negative());
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        if (!(std::floor(values[k]) == values[k] && values[k] < 9e18))
+            r.fail("track", fmt::format("entry {}: expected an integer particle id >= 0, got {}", k, values[k]));
+        s.output.track.push_back(static_cast<ParticleId>(values[k]));
+    }
+    std::vector<ParticleId> sorted = s.output.track;
+    std::sort(sorted.begin(), sorted.end());
+    if (const auto twin = std::adjacent_find(sorted.begin(), sorted.end()); twin != sorted.end())
+        r.fail("track", fmt::format("particle id {} is given twice", *twin));
+    std::vector<bool> found(sorted.size(), false);
+    ParticleId next = 0, lo = std::numeric_limits<ParticleId>::max(), hi = -1;
+    for (const auto& d : s.particles) {
+        const ParticleId id = d.id >= 0 ? d.id : next;
+        next = std::max(next, id + 1);
+        lo = std::min(lo, id);
+        hi = std::max(hi, id);
+        if (const auto it = std::lower_bound(sorted.begin(), sorted.end(), id); it != sorted.end() && *it == id)
+            found[static_cast<std::size_t>(it - sorted.begin())] = true;
+    }
+    for (std::size_t k = 0; k < s.output.track.size(); ++k) {
+        const ParticleId id = s.output.track[k];
+        const auto at = static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), id) - sorted.begin());
+        if (found[at]) continue;
+        const bool dense = hi - lo + 1 == static_cast<ParticleId>(s.particles.size());
+        const auto ids = dense ? fmt::format("{} to {}", lo, hi) : fmt::format("between {} and {}, with gaps", lo, hi);
+        r.fail("track", fmt::format("entry {}: no particle has id {} (the scenario's {} particle{} ids {})", k, id,
+                                    s.particles.size(), s.particles.size() == 1 ? " has" : "s have", ids));
+    }
+}
+
 void read_output(std::optional<TomlReader> r, Scenario& s) {
     if (!r) return;
     s.output.vtk_interval = r->number("vtk_interval", 0.0, Range::non_negative(), "s; 0: first and last frame");
     s.output.series_interval = r->number("series_interval", 0.0, Range::non_negative(), "s; 0: every 100 steps");
     s.output.contacts = r->boolean("contacts", false);
-    if (r->has("track"))
-        for (double id : r->number_list("track", Range::non_negative())) s.output.track.push_back(static_cast<ParticleId>(id));
+    read_track(*r, s);
     if (auto groups = r->optional_table("groups")) {
+        const auto walls = wall_names(s);
         for (const auto& g : groups->keys()) {
+            // a group's series columns are NAME_fx ..: a wall's name would give two columns alike
+            if (std::find(walls.begin(), walls.end(), g) != walls.end())
+                groups->fail(g, fmt::format("a wall is named '{}' too: a group needs a name of its own (its "
+                                            "force columns are {}_fx ... like a wall's)", clipped(g), clipped(g)));
             auto members = groups->string_list(g, std::nullopt);
-            for (const auto& m : members)
-                if (!wall_exists(s, m)) groups->fail(g, fmt::format("no wall named '{}'", m));
+            if (members.empty()) groups->fail(g, "expected at least one wall name");
+            for (std::size_t k = 0; k < members.size(); ++k) {
+                require_wall(*groups, g, members[k], s);
+                for (std::size_t j = 0; j < k; ++j)
+                    if (members[j] == members[k])
+                        groups->fail(g, fmt::format("names wall '{}' twice: its force would be counted twice",
+                                                    clipped(members[k])));
+            }
             s.output.wall_groups[g] = members;
         }
         groups->finish();
@@ -380,18 +440,21 @@ Scenario parse_scenario(std::string_view text, const std::string& name, const st
         root = toml::parse(text, name);
     } catch (const toml::parse_error& e) {
         throw ScenarioError(name, static_cast<int>(e.source().begin.line), "",
-                            fmt::format("TOML syntax error: {}", e.description()));
+                            fmt::format("TOML syntax error: {}", clipped(e.description(), 300)));
     }
     for (const auto& o : overrides) apply_override(root, o);
     return parse_table(root, name, limits);
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ScenarioError(path, 0, "", "cannot open the scenario file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return parse_scenario(text.str(), path, overrides);
+    std::string text;
+    try {
+        text = read_regular_file(path, kMaxScenarioBytes);
+    } catch (const InputFileError& e) {
+        throw ScenarioError(path, 0, "", fmt::format("{} (a scenario must be a regular TOML file of at most {})",
+                                                     e.reason(), describe_size(kMaxScenarioBytes)));
+    }
+    return parse_scenario(text, path, overrides);
 }
 
 std::unique_ptr<World> build_world(const Scenario& s) {
@@ -421,7 +484,7 @@ std::unique_ptr<World> build_world(const Scenario& s) {
                                     fmt::format("particle id {} at ({:.6g}, {:.6g}, {:.6g}) with radius {:.4g} m starts "
                                                 "{} wall '{}' (distance {:.4g} m): particles must start clear of the walls",
                                                 p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.radius[i],
-                                                d < 0 ? "beyond" : "overlapping", w.name(), d));
+                                                d < 0 ? "beyond" : "overlapping", clipped(w.name()), d));
         }
     return world;
 }

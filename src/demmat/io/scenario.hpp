@@ -40,7 +40,12 @@ struct Scenario {
     toml::table resolved;  // every setting as used, defaults included
 };
 
-// Reads and validates a scenario file, with "key=value" overrides applied first.
+// The largest scenario file read (64 MiB): a scenario is settings and a few lists; beds of
+// particles come from CSV files. Bounds what a wrong file name (a log, a data dump) can cost.
+inline constexpr std::uintmax_t kMaxScenarioBytes = std::uintmax_t{64} << 20;
+
+// Reads and validates a scenario file, with "key=value" overrides applied first. The file must
+// be a regular file of at most kMaxScenarioBytes (a FIFO or device is refused unopened).
 // Throws ScenarioError (file, line, key, what was expected).
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
 Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides = {},

@@ -6,11 +6,14 @@
 #include <fmt/format.h>
 #include <sstream>
 
+#include "demmat/io/input_file.hpp"
+
 namespace demmat::io {
 
 ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key, const std::string& message)
     : std::runtime_error(fmt::format("{}{}{}{}", file, line > 0 ? fmt::format(":{}", line) : std::string(),
-                                     key.empty() ? std::string(": ") : fmt::format(": {}: ", key), message)),
+                                     key.empty() ? std::string(": ") : fmt::format(": {}: ", clipped(key, 200)),
+                                     message)),
       file_(file),
       key_(key),
       line_(line) {}
@@ -34,7 +37,7 @@ namespace {
 
 std::string describe_node(const toml::node& n) {
     std::ostringstream s;
-    if (n.is_string()) s << '"' << *n.value<std::string>() << '"';
+    if (n.is_string()) s << '"' << clipped(*n.value<std::string>()) << '"';
     else if (n.is_table()) s << "a table";
     else if (n.is_array()) s << "an array";
     else n.visit([&](auto&& v) { s << v; });
@@ -165,7 +168,7 @@ std::string TomlReader::string(std::string_view key, std::optional<std::string> 
     std::string v = *n->value<std::string>();
     if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
         const auto guess = closest_match(v, allowed);
-        fail(key, fmt::format("expected {}, got '{}'{}", expected, v,
+        fail(key, fmt::format("expected {}, got '{}'{}", expected, clipped(v),
                               guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
     }
     if (resolved_) resolved_->insert_or_assign(key, v);
@@ -363,7 +366,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
                 found = arr->get(index)->as_table();
             if (!found)
                 throw ScenarioError("--set", 0, path,
-                                    fmt::format("'{}' has no entry named (or numbered) '{}'", parts[k], sel));
+                                    fmt::format("'{}' has no entry named (or numbered) '{}'", clipped(parts[k]), clipped(sel)));
             t = found;
             ++k;
             if (k + 1 >= parts.size())
@@ -371,7 +374,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
             continue;
         }
         t = n->as_table();
-        if (!t) throw ScenarioError("--set", 0, path, fmt::format("'{}' is not a table", parts[k]));
+        if (!t) throw ScenarioError("--set", 0, path, fmt::format("'{}' is not a table", clipped(parts[k])));
     }
     parsed.get("v")->visit([&](auto&& v) { t->insert_or_assign(parts.back(), v); });
 }
