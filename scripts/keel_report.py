@@ -76,12 +76,13 @@ def figures(root, runs, cases):
         have = [c for c in group if (c, 1) in runs]
         if len(have) < 2:
             continue
-        prefix = os.path.join(img, f"keel_force_{reading}")
+        absolute = os.path.join(img, f"keel_force_{reading}_absolute.png")
+        relative = os.path.join(img, f"keel_force_{reading}_relative.png")
         subprocess.run([py, os.path.join(HERE, "post", "plot_keel.py"), *[runs[(c, 1)]["dir"] for c in have],
                         "--labels", *[cases[c][3] for c in have], "--tau", "0.01", "--stage", "penetrate",
-                        "-o", prefix], check=True, capture_output=True)
-        made[reading] = (os.path.relpath(prefix + "_absolute.png", os.path.join(root, "docs")),
-                         os.path.relpath(prefix + "_relative.png", os.path.join(root, "docs")))
+                        "-o", absolute, "--relative", relative], check=True, capture_output=True)
+        made[reading] = (os.path.relpath(absolute, os.path.join(root, "docs")),
+                         os.path.relpath(relative, os.path.join(root, "docs")))
     return made
 
 

@@ -465,19 +465,39 @@ def test_cli(tmp, d1, d2):
     check(rc != 0 and "p99_x" in se and str(PID) in se,
           f"plot_trajectories.py: untracked particle -> clear error: '{se.strip()}'")
 
-    # plot_keel.py
-    prefix = os.path.join(tmp, "keel")
+    # plot_keel.py: -o is the file written (Fig 12), --relative the file for Fig 13; a directory
+    # (existing, or a name ending in '/') receives GROUP_absolute.png and GROUP_relative.png
+    keel_dir = os.path.join(tmp, "keel_plots")
+    os.makedirs(keel_dir)
+    absolute, relative = os.path.join(keel_dir, "force.png"), os.path.join(keel_dir, "ratio.png")
     rc, so, se = run_script("plot_keel.py", d1, d2, "--labels", "E=1e6", "E=1e8", "--group", GROUP,
-                            "--tau", 0.01, "--stage", "penetrate", "-o", prefix)
-    check(rc == 0 and png_ok(prefix + "_absolute.png") and png_ok(prefix + "_relative.png"),
-          f"plot_keel.py wrote both PNGs: rc {rc}: {se.strip()}")
+                            "--tau", 0.01, "--stage", "penetrate", "-o", absolute, "--relative", relative)
+    check(rc == 0 and sorted(os.listdir(keel_dir)) == ["force.png", "ratio.png"]
+          and png_ok(absolute) and png_ok(relative),
+          f"plot_keel.py -o FILE --relative FILE wrote exactly those files: rc {rc}, "
+          f"{sorted(os.listdir(keel_dir))}: {se.strip()}")
+    check(f"wrote {absolute}" in so and f"wrote {relative}" in so, f"plot_keel.py names what it wrote: {so.strip()}")
     mean_fy = 1.5 + 15.0 * (H + T_END - T_START) / 2
     check(f"{mean_fy:.6g}" in so and "2.000" in so,
           f"plot_keel.py prints the means and the ratio: {so.strip()}")
-    rc, so, se = run_script("plot_keel.py", d1, "--group", "rudder", "-o", prefix)
+    only = os.path.join(keel_dir, "only.png")
+    rc, so, se = run_script("plot_keel.py", d1, d2, "--group", GROUP, "-o", only)
+    check(rc == 0 and sorted(os.listdir(keel_dir)) == ["force.png", "only.png", "ratio.png"] and png_ok(only),
+          f"plot_keel.py -o FILE alone writes FILE only: rc {rc}, {sorted(os.listdir(keel_dir))}: {se.strip()}")
+    for target, made in ((keel_dir, keel_dir), (os.path.join(tmp, "new_plots") + "/", os.path.join(tmp, "new_plots"))):
+        rc, so, se = run_script("plot_keel.py", d1, d2, "--group", GROUP, "-o", target)
+        check(rc == 0 and png_ok(os.path.join(made, f"{GROUP}_absolute.png"))
+              and png_ok(os.path.join(made, f"{GROUP}_relative.png")),
+              f"plot_keel.py -o DIRECTORY ({target}) writes {GROUP}_absolute.png and {GROUP}_relative.png in it: "
+              f"rc {rc}: {se.strip()}")
+    missing = os.path.join(tmp, "no_such_dir", "keel.png")
+    rc, so, se = run_script("plot_keel.py", d1, "--group", GROUP, "-o", missing)
+    check(rc != 0 and "no_such_dir" in se and "Traceback" not in se,
+          f"plot_keel.py: output in a missing directory -> clear error: '{se.strip()}'")
+    rc, so, se = run_script("plot_keel.py", d1, "--group", "rudder", "-o", only)
     check(rc != 0 and "rudder_fx" in se and "keel" in se,
           f"plot_keel.py: missing group -> clear error: '{se.strip()}'")
-    rc, so, se = run_script("plot_keel.py", d1, "--stage", "sail", "-o", prefix)
+    rc, so, se = run_script("plot_keel.py", d1, "--stage", "sail", "-o", only)
     check(rc != 0 and "sail" in se, f"plot_keel.py: empty stage -> clear error: '{se.strip()}'")
 
 

@@ -8,13 +8,16 @@ rectangular filter of width tau (eq 47, scripts/post/filter.py: time-weighted me
 [t - tau/2, t + tau/2], window truncated at the stage's ends) over the rows of one stage.
 
 Writes
-  PREFIX_absolute.png  filtered F_ky against the time since the stage start, one curve per run,
-                       with the raw F_ky drawn faintly behind it (Fig 12);
-  PREFIX_relative.png  each run's filtered F_ky divided by the first run's on a common time
-                       grid (the first run's sample times inside every run's time span; the
-                       others interpolated linearly), with the ratio of the means dashed
-                       (Fig 13).  Where the reference's |filtered F_ky| is below --min-ref times
-                       its maximum (e.g. before the keel touches the bed) the ratio is left out.
+  -o FILE          filtered F_ky against the time since the stage start, one curve per run,
+                   with the raw F_ky drawn faintly behind it (Fig 12); the format follows the
+                   extension (.png, .pdf, .svg);
+  --relative FILE  each run's filtered F_ky divided by the first run's on a common time grid
+                   (the first run's sample times inside every run's time span; the others
+                   interpolated linearly), with the ratio of the means dashed (Fig 13).  Where
+                   the reference's |filtered F_ky| is below --min-ref times its maximum (e.g.
+                   before the keel touches the bed) the ratio is left out.
+  -o DIR           when DIR is an existing directory or ends with '/' (then created): both
+                   figures, as DIR/GROUP_absolute.png and DIR/GROUP_relative.png.
 and prints, per run: the mean filtered F_ky, its ratio to the first run's, and the mean and
 standard deviation of the filtered F_kx (time-weighted over the stage, or over
 [--from, --to] seconds since the stage start).
@@ -22,7 +25,8 @@ standard deviation of the filtered F_kx (time-weighted over the stage, or over
 Usage
   plot_keel.py OUTDIR1 OUTDIR2 ... [--labels 'E=1e6' 'E=1e8' ...] [--group keel]
                [--tau 0.01] [--stage penetrate] [--from S] [--to S] [--min-ref 0.05]
-               [--no-raw] -o PREFIX
+               [--no-raw] -o FILE [--relative FILE]
+  plot_keel.py OUTDIR1 OUTDIR2 ... -o DIR/
 
 Importable: keel_series(outdir, group, stage) and keel_summary(outdir, group, tau, stage, ...)
 return the arrays and the means (see their docstrings).
@@ -138,7 +142,37 @@ def relative_curves(summaries, min_ref=0.05):
     return grid, ratios
 
 
-def _plot(summaries, labels, prefix, show_raw, min_ref):
+def output_paths(output, relative, group):
+    """The files main() writes: (Fig 12 path, Fig 13 path or None), from -o and --relative.
+    -o naming an existing directory, or ending with '/' (created here), gets both figures as
+    GROUP_absolute.png and GROUP_relative.png; otherwise -o is Fig 12's file and --relative,
+    when given, Fig 13's.  Raises PostError for a directory that does not exist."""
+    if output.endswith(("/", os.sep)) or os.path.isdir(output):
+        if relative:
+            raise PostError(f"-o {output} is a directory, which receives both figures: "
+                            "--relative names a file and needs -o FILE")
+        if os.path.exists(output) and not os.path.isdir(output):
+            raise PostError(f"-o {output}: ends with '/' but names a file, not a directory")
+        if not os.path.isdir(output):
+            parent = os.path.dirname(os.path.abspath(output.rstrip("/" + os.sep)))
+            if not os.path.isdir(parent):
+                raise PostError(f"{parent}: no such directory (for the output directory '{output}')")
+            os.makedirs(output, exist_ok=True)
+        return (os.path.join(output, f"{group}_absolute.png"), os.path.join(output, f"{group}_relative.png"))
+    for path in (output, relative):
+        if path is None:
+            continue
+        parent = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(parent):
+            raise PostError(f"{parent}: no such directory for the output file '{path}'")
+    if relative and os.path.abspath(relative) == os.path.abspath(output):
+        raise PostError(f"-o and --relative both name {output}: give the two figures two files")
+    return output, relative
+
+
+def _plot(summaries, labels, abs_path, rel_path, show_raw, min_ref):
+    """Draws Fig 12 into abs_path and, when rel_path is not None, Fig 13 into rel_path;
+    returns the paths written."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -169,9 +203,10 @@ def _plot(summaries, labels, prefix, show_raw, min_ref):
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    abs_path = f"{prefix}_absolute.png"
     fig.savefig(abs_path, dpi=150)
     plt.close(fig)
+    if rel_path is None:
+        return [abs_path]
 
     grid, ratios = relative_curves(summaries, min_ref)
     fig, ax = plt.subplots(figsize=(8, 4.8))
@@ -195,10 +230,9 @@ def _plot(summaries, labels, prefix, show_raw, min_ref):
     ax.legend(loc="best", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    rel_path = f"{prefix}_relative.png"
     fig.savefig(rel_path, dpi=150)
     plt.close(fig)
-    return abs_path, rel_path
+    return [abs_path, rel_path]
 
 
 def main(argv=None):
@@ -216,8 +250,12 @@ def main(argv=None):
     p.add_argument("--min-ref", type=float, default=0.05,
                    help="relative plot: skip where |reference| < this fraction of its max")
     p.add_argument("--no-raw", action="store_true", help="do not draw the raw F_ky")
-    p.add_argument("-o", "--output", required=True, help="output prefix: PREFIX_absolute.png, "
-                                                          "PREFIX_relative.png")
+    p.add_argument("-o", "--output", required=True, metavar="PATH",
+                   help="file for the filtered F_ky plot (Fig 12; format from the extension), or a "
+                        "directory (existing, or ending with '/') for both plots as "
+                        "GROUP_absolute.png and GROUP_relative.png")
+    p.add_argument("--relative", metavar="FILE",
+                   help="with -o FILE: also write the plot relative to the first run (Fig 13) here")
     a = p.parse_args(argv)
     if a.tau < 0:
         p.error("--tau must be >= 0")
@@ -226,10 +264,8 @@ def main(argv=None):
         p.error(f"--labels has {len(labels)} entries for {len(a.outdirs)} directories")
     stage = None if a.stage == "all" else a.stage
     summaries = [keel_summary(d, a.group, a.tau, stage, a.t_from, a.t_to) for d in a.outdirs]
-    out_dir = os.path.dirname(os.path.abspath(a.output))
-    if not os.path.isdir(out_dir):
-        raise PostError(f"{out_dir}: no such directory for the output prefix '{a.output}'")
-    paths = _plot(summaries, labels, a.output, not a.no_raw, a.min_ref)
+    abs_path, rel_path = output_paths(a.output, a.relative, a.group)
+    paths = _plot(summaries, labels, abs_path, rel_path, not a.no_raw, a.min_ref)
 
     ref = summaries[0]["mean_fy"]
     print(f"keel group '{a.group}', stage '{a.stage}', tau = {a.tau:g} s, averaged over "
