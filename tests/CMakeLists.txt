@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # Unit tests of the pieces and analytic validation, one executable per level.
 add_executable(demmat_unit_tests
-  test_materials.cpp test_contact_law.cpp test_walls.cpp test_neighbor.cpp test_world.cpp test_time_step.cpp)
+  test_materials.cpp test_contact_law.cpp test_walls.cpp test_neighbor.cpp test_world.cpp test_time_step.cpp
+  test_stage_runner.cpp)
 target_link_libraries(demmat_unit_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -68,3 +69,8 @@ set_tests_properties(kill_leaves_valid_outputs PROPERTIES TIMEOUT 300)
 add_executable(demmat_domain_tests test_domain.cpp)
 target_link_libraries(demmat_domain_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_domain_tests DISCOVERY_TIMEOUT 60)
+
+# The output directory: CLI errors exit 2, one process at a time, unfinished runs refused,
+# finished ones replaced whole, refused resumes change nothing, attempts recorded.
+add_test(NAME run_directory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_run_dir.sh $<TARGET_FILE:demmat>)
+set_tests_properties(run_directory PROPERTIES TIMEOUT 300)

@@ -1,0 +1,152 @@
+// The stage runner and the clock: time from the step count (no drift from summing dt), what is
+// left of a run for an ETA, and a stage ended by its kinetic energy ending on the same step
+// when the run is restored from a checkpoint written on that step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "demmat/sim/stage_runner.hpp"
+#include "demmat/sim/world.hpp"
+
+using namespace demmat;
+
+namespace {
+
+std::unique_ptr<World> falling_sphere(double dt) {
+    WorldConfig c;
+    c.dt = dt;
+    c.gravity = {0, 0, -9.81};
+    c.integrator = IntegratorKind::velocity_verlet;
+    auto world = std::make_unique<World>(c);
+    MaterialDef m;
+    m.name = "grain";
+    m.youngs_modulus = 1e7;
+    m.poisson_ratio = 0.3;
+    m.density = 2500;
+    m.gamma_n = 50;
+    m.friction = 0.3;
+    world->add_material(m);
+    ParticleDef p;
+    p.radius = 0.005;
+    p.position = {0, 0, 0.0049};  // resting on the floor with a small overlap: it settles
+    world->add_particle(p);
+    world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 0, 1}));
+    return world;
+}
+
+// Records nothing; stops the run after a given step (as a signal would).
+class StopAt final : public StageObserver {
+public:
+    explicit StopAt(std::uint64_t step) : step_(step) {}
+    bool after_step(World& world, std::size_t, const StageSpec&) override { return world.step_count() != step_; }
+
+private:
+    std::uint64_t step_;
+};
+
+}  // namespace
+
+// t = t0 + n dt since the last change of dt, not a running sum: after 40000 steps of 1e-5 s the
+// time is the product (a running sum drifts away from it, which the last check shows).
+TEST(Clock, TimeIsComputedFromTheStepCount) {
+    auto world = falling_sphere(1e-5);
+    double sum = 0;
+    for (int k = 0; k < 40000; ++k) {
+        world->step();
+        sum += 1e-5;
+    }
+    EXPECT_EQ(world->time(), 40000 * 1e-5);
+    world->set_dt(2e-5);
+    for (int k = 0; k < 500; ++k) world->step();
+    EXPECT_EQ(world->time(), 40000 * 1e-5 + 500 * 2e-5);
+    EXPECT_NE(sum, 40000 * 1e-5) << "the running sum no longer drifts: this test shows nothing";
+}
+
+// During a stage of fixed duration the steps left are exact; a stage that may end by its
+// condition makes them an upper bound ("at most"); once it has ended early, only the later
+// stages count.
+TEST(StageRunner, RemainingStepsForTheEta) {
+    auto world = falling_sphere(1e-5);
+    StageSpec settle, press;
+    settle.name = "settle";
+    settle.duration = 0.5;  // at most 50000 steps
+    settle.kinetic_energy_below = 1e-9;
+    settle.min_duration = 0.001;
+    press.name = "press";
+    press.duration = 0.002;
+    press.dt = 2e-5;  // 100 steps at its own dt
+    StageRunner runner(*world, {settle, press}, 1e-5);
+    EXPECT_EQ(runner.remaining().steps, 50000u + 100u);
+    EXPECT_TRUE(runner.remaining().at_most);
+
+    struct Watch final : StageObserver {
+        const StageRunner* runner = nullptr;
+        std::vector<StageRunner::Remaining> in_press;
+        bool after_step(World&, std::size_t index, const StageSpec&) override {
+            if (index == 1) in_press.push_back(runner->remaining());
+            return true;
+        }
+    } watch;
+    watch.runner = &runner;
+    const auto records = runner.run(watch);
+    ASSERT_EQ(records.size(), 2u);
+    ASSERT_NE(records[0].reason, "duration") << "the settling stage should end by its kinetic energy";
+    ASSERT_EQ(watch.in_press.size(), 100u);
+    EXPECT_EQ(watch.in_press.front().steps, 99u);
+    EXPECT_FALSE(watch.in_press.front().at_most);
+    EXPECT_EQ(watch.in_press.back().steps, 0u);
+}
+
+// A run stopped on the very step at which its stage ends by the kinetic energy condition,
+// saved and restored into a fresh world, ends that stage at once, as the uninterrupted run
+// does, and goes on identically.
+TEST(StageRunner, StageEndedByKineticEnergyEndsOnTheSameStepAfterARestore) {
+    StageSpec settle, hold;
+    settle.name = "settle";
+    settle.duration = 0.5;
+    settle.kinetic_energy_below = 1e-9;
+    hold.name = "hold";
+    hold.duration = 0.001;
+
+    auto reference = falling_sphere(1e-5);
+    StageRunner full(*reference, {settle, hold}, 1e-5);
+    StageObserver none;
+    const auto expected = full.run(none);
+    ASSERT_EQ(expected.size(), 2u);
+    ASSERT_NE(expected[0].reason, "duration");
+    const std::uint64_t end = expected[0].steps;
+
+    auto first = falling_sphere(1e-5);
+    StageRunner stopped(*first, {settle, hold}, 1e-5);
+    StopAt stop(end);
+    stopped.run(stop);
+    ASSERT_EQ(first->step_count(), end);
+    std::vector<unsigned char> bytes;
+    BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
+    first->save_state(out);
+    stopped.save_state(out);
+    out.flush();
+
+    auto second = falling_sphere(1e-5);
+    StageRunner resumed(*second, {settle, hold}, 1e-5);
+    std::size_t at = 0;
+    BinaryReader in(
+        [&](unsigned char* d, std::size_t n) {
+            std::copy(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n), d);
+            at += n;
+        },
+        bytes.size());
+    second->load_state(in);
+    resumed.restore(in);
+    const auto got = resumed.run(none);
+    ASSERT_EQ(got.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+        EXPECT_EQ(got[k].steps, expected[k].steps) << got[k].name;
+        EXPECT_EQ(got[k].reason, expected[k].reason);
+        EXPECT_EQ(got[k].start, expected[k].start);
+        EXPECT_EQ(got[k].end, expected[k].end);
+    }
+    EXPECT_EQ(second->step_count(), reference->step_count());
+    EXPECT_EQ(second->particles().position[0].z, reference->particles().position[0].z);
+}
