@@ -142,7 +142,7 @@ name = "settle"
 duration = 0.5
 stop_kinetic_energy_below = 1e-7
 min_duration = 0.01
-drag = 20.0
+drag = 150.0
 stiffness_cap = 1e6
 [[stages]]
 name = "stiffen"
