@@ -453,6 +453,10 @@ TEST(ScenarioErrors, HugeInputIsNotEchoedWhole) {
              {replace(kBase, "integrator = \"verlet\"", "integrator = \"" + huge + "\""), "simulation.integrator"}}) {
         messages.push_back(error_of(text, 0, key));
     }
+    // the cut falls on a whole UTF-8 character; control characters are shown, not sent
+    EXPECT_EQ(io::clipped("\xc3\xa9\xc3\xa9\xc3\xa9", 3), "\xc3\xa9... (6 bytes)");
+    EXPECT_EQ(io::clipped("a\x1b[2Jb"), "a\\x1b[2Jb");
+    EXPECT_EQ(io::clipped("short"), "short");
     ASSERT_EQ(messages.size(), 5u);
     for (const auto& m : messages) {
         EXPECT_LT(m.size(), 600u) << m.substr(0, 600);

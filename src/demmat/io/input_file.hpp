@@ -3,6 +3,7 @@
 // only regular files are read, since a pipe or a device (/dev/zero, say) would be read for ever
 // and a directory opens without error; a C file handle that closes itself; a whole-file reader
 // with a size cap; and the cut applied to any piece of input echoed in an error message.
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -31,13 +32,20 @@ struct FileCloser {
 using FileHandle = std::unique_ptr<std::FILE, FileCloser>;
 
 // A piece of input as an error message shows it: at most `keep` bytes (cut back to a whole
-// UTF-8 character), then "... (N bytes)" when it was longer. A 50 MB CSV field or TOML string
-// would otherwise be printed whole.
+// UTF-8 character), then "... (N bytes)" when it was longer, and control characters written
+// as \xNN (a terminal would act on them). A 50 MB CSV field or TOML string would otherwise be
+// printed whole.
 inline std::string clipped(std::string_view text, std::size_t keep = 60) {
-    if (text.size() <= keep) return std::string(text);
-    std::size_t n = keep;
-    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // not inside a character
-    return fmt::format("{}... ({} bytes)", text.substr(0, n), text.size());
+    std::size_t n = std::min(text.size(), keep);
+    while (n < text.size() && n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;  // not inside a character
+    std::string out;
+    for (const char c : text.substr(0, n)) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) out += fmt::format("\\x{:02x}", static_cast<unsigned>(u));
+        else out += c;
+    }
+    if (n < text.size()) out += fmt::format("... ({} bytes)", text.size());
+    return out;
 }
 
 // Why read_regular_file refused a file: what() is "PATH: REASON", reason() the part after it
