@@ -2,6 +2,7 @@
 // A scenario: everything a run needs, read from a TOML file (docs/scenario.md lists every key
 // with its unit, default and range). Reading validates all of it, so a run that starts has a
 // usable world and never stops half-way on bad input.
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
