@@ -22,10 +22,12 @@ fs::path resume_path(const std::string& dir) { return fs::path(dir) / "resume.to
 
 ResumeInfo read_resume_file(const std::string& dir) {
     const std::string file = resume_path(dir).string();
-    if (io::exists_but_not_regular(file)) throw std::runtime_error(fmt::format("{}: not a regular file", file));
     toml::table t;
     try {
-        t = toml::parse_file(file);
+        // a few hundred bytes; anything near the cap is not ours
+        t = toml::parse(io::read_regular_file(file, 1 << 20), file);
+    } catch (const io::InputFileError& e) {
+        throw std::runtime_error(e.what());
     } catch (const toml::parse_error& e) {
         throw std::runtime_error(fmt::format("{}: {}", file, e.description()));
     }
