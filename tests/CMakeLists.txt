@@ -74,3 +74,8 @@ gtest_discover_tests(demmat_domain_tests DISCOVERY_TIMEOUT 60)
 # finished ones replaced whole, refused resumes change nothing, attempts recorded.
 add_test(NAME run_directory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_run_dir.sh $<TARGET_FILE:demmat>)
 set_tests_properties(run_directory PROPERTIES TIMEOUT 300)
+
+# Mesh walls: a mesh or a tool of several faces is one wall, contacts per closest feature.
+add_executable(demmat_mesh_tests test_mesh_wall.cpp)
+target_link_libraries(demmat_mesh_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_mesh_tests DISCOVERY_TIMEOUT 60)

@@ -23,7 +23,7 @@ namespace {
 
 using demmat::Vec3;
 using demmat::WallDef;
-using demmat::io::mesh_to_walls;
+using demmat::io::mesh_to_wall;
 using demmat::io::parse_stl;
 using demmat::io::read_stl;
 using demmat::io::StlError;
@@ -366,36 +366,57 @@ TEST(StlReader, DegenerateTrianglesAreDroppedAndCounted) {
 // ------------------------------------------------------------------------------------------------
 // Walls
 
-TEST(StlWalls, MeshToWallsGivesValidPolygonsWithScaleAndOffset) {
+// A mesh is one wall (no longer a wall per triangle, which counted a sphere on a shared edge
+// twice): the cube's 12 triangles are its faces, its 8 corners welded from their 36 copies.
+TEST(StlWalls, MeshToWallGivesOneWeldedMeshWithScaleAndOffset) {
     const StlMesh m = parse_stl(binary_stl(cube_triangles()), "cube.stl");
     const double scale = 2.5;
     const Vec3 offset{1, -2, 3};
-    const auto walls = mesh_to_walls(m, 3, "box", scale, offset);
-    ASSERT_EQ(walls.size(), 12u);
-    for (std::size_t k = 0; k < walls.size(); ++k) {
-        const WallDef& w = walls[k];
-        EXPECT_EQ(w.name, "box#" + std::to_string(k));
-        EXPECT_EQ(w.shape, demmat::WallShape::polygon);
-        EXPECT_EQ(w.material, 3);
-        EXPECT_EQ(demmat::validate(w), "") << w.name;
-        ASSERT_EQ(w.vertices.size(), 3u);
-        for (std::size_t v = 0; v < 3; ++v) EXPECT_EQ(w.vertices[v], scale * m.triangles[k][v] + offset);
-        EXPECT_NO_THROW(demmat::Wall{w});
-    }
+    const WallDef w = mesh_to_wall(m, 3, "box", scale, offset);
+    EXPECT_EQ(w.name, "box");
+    EXPECT_EQ(w.shape, demmat::WallShape::mesh);
+    EXPECT_EQ(w.material, 3);
+    EXPECT_EQ(demmat::validate(w), "");
+    ASSERT_TRUE(w.mesh);
+    const demmat::Mesh& mesh = *w.mesh;
+    ASSERT_EQ(mesh.face_count(), 12u);
+    EXPECT_EQ(mesh.vertex_count(), 8u);
+    EXPECT_EQ(mesh.edge_count(), 18u);  // 12 cube edges and 6 face diagonals
+    for (std::size_t k = 0; k < 12; ++k)
+        for (std::size_t v = 0; v < 3; ++v) EXPECT_EQ(mesh.face_vertex(k, v), scale * m.triangles[k][v] + offset);
     // the cube [0,1]^3 becomes [1,3.5] x [-2,0.5] x [3,5.5]
-    EXPECT_EQ(walls[2].vertices[2], (Vec3{3.5, 0.5, 5.5}));
-    EXPECT_EQ(walls[0].vertices[0], offset);
+    EXPECT_EQ(mesh.lower(), offset);
+    EXPECT_EQ(mesh.upper(), (Vec3{3.5, 0.5, 5.5}));
+    const demmat::Wall wall{w};
+    EXPECT_EQ(wall.reference_point(), (Vec3{2.25, -0.75, 4.25}));  // the vertex centroid
+    EXPECT_NEAR(wall.proximity({2.25, -0.75, 10}).distance, 10 - 5.5, 1e-12);
 
-    const auto plain = mesh_to_walls(m, 0, "c");
-    EXPECT_EQ(plain[11].vertices[1], (Vec3{1, 1, 1}));
-    EXPECT_EQ(plain[11].name, "c#11");
-
-    EXPECT_THROW(mesh_to_walls(m, 0, "c", 0.0), std::invalid_argument);
-    EXPECT_THROW(mesh_to_walls(m, 0, "c", std::nan("")), std::invalid_argument);
-    EXPECT_THROW(mesh_to_walls(m, 0, "c", 1.0, Vec3{std::numeric_limits<double>::infinity(), 0, 0}),
+    EXPECT_EQ(mesh_to_wall(m, 0, "c").mesh->face_vertex(11, 1), (Vec3{1, 1, 1}));
+    EXPECT_THROW(mesh_to_wall(m, 0, "c", 0.0), std::invalid_argument);
+    EXPECT_THROW(mesh_to_wall(m, 0, "c", std::nan("")), std::invalid_argument);
+    EXPECT_THROW(mesh_to_wall(m, 0, "c", 1.0, Vec3{std::numeric_limits<double>::infinity(), 0, 0}),
                  std::invalid_argument);
-    EXPECT_THROW(mesh_to_walls(m, 0, "c", 1e308), std::invalid_argument);  // overflows to inf
-    EXPECT_NO_THROW(mesh_to_walls(m, 0, "c", -1.0));                         // a mirror image is fine
+    EXPECT_THROW(mesh_to_wall(m, 0, "c", 1e308), std::invalid_argument);  // overflows to inf
+    EXPECT_NO_THROW(mesh_to_wall(m, 0, "c", -1.0));                         // a mirror image is fine
+}
+
+// Reading streams the file: a binary and an ASCII file larger than the reader's blocks (64 KiB)
+// and than its 1024-triangle batches, with lines cut across block ends, read back exactly.
+TEST(StlReader, LargeFilesAreReadInBlocksExactly) {
+    std::vector<Triangle> tris;
+    for (int k = 0; k < 3000; ++k) {
+        const double x = 0.001 * k;
+        tris.push_back({Vec3{x, 0, 0}, Vec3{x + 0.5, 1, 0.25}, Vec3{x, 1, 1}});
+    }
+    for (const auto& bytes : {binary_stl(tris), ascii_stl(tris)}) {
+        ASSERT_GT(bytes.size(), std::size_t{1} << 17);
+        const std::string path = temp_file("large.stl", bytes).string();
+        const StlMesh m = read_stl(path);
+        ASSERT_EQ(m.triangles.size(), tris.size());
+        for (std::size_t k = 0; k < tris.size(); ++k)
+            for (std::size_t v = 0; v < 3; ++v) EXPECT_NEAR(norm(m.triangles[k][v] - tris[k][v]), 0.0, 1e-6);
+        EXPECT_EQ(m.triangles, parse_stl(bytes, path).triangles);
+    }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -409,7 +430,12 @@ Outcome check_any(const std::string& bytes) {
         EXPECT_FALSE(m.triangles.empty());
         for (const auto& t : m.triangles)
             for (const auto& p : t) EXPECT_TRUE(demmat::is_finite(p));
-        for (const WallDef& w : mesh_to_walls(m, 0, "f")) EXPECT_EQ(demmat::validate(w), "");
+        // as a wall: valid, or refused when welding leaves no triangle (tiny ones far apart)
+        try {
+            EXPECT_EQ(demmat::validate(mesh_to_wall(m, 0, "f")), "");
+        } catch (const std::invalid_argument& e) {
+            EXPECT_NE(std::string(e.what()).find("no face is left"), std::string::npos) << e.what();
+        }
         return Outcome::mesh;
     } catch (const StlError& e) {
         EXPECT_EQ(std::string(e.what()).rfind("fuzz.stl", 0), 0u) << e.what();

@@ -36,6 +36,14 @@ WallDef WallDef::rectangle(const Vec3& centre, const Vec3& u, const Vec3& v, int
     return polygon({centre - u - v, centre + u - v, centre + u + v, centre - u + v}, material);
 }
 
+WallDef WallDef::from_mesh(std::shared_ptr<const Mesh> mesh, int material) {
+    WallDef w;
+    w.shape = WallShape::mesh;
+    w.mesh = std::move(mesh);
+    w.material = material;
+    return w;
+}
+
 WallDef WallDef::polygon(std::vector<Vec3> vertices, int material) {
     WallDef w;
     w.shape = WallShape::polygon;
@@ -79,6 +87,8 @@ std::string validate(const WallDef& d) {
         if (!(norm2(d.normal) > 0) || !is_finite(d.normal))
             return "a plane needs a non-zero, finite normal (A, B, C)";
         if (!is_finite(d.point)) return "a plane needs a finite point (or D)";
+    } else if (d.shape == WallShape::mesh) {
+        if (!d.mesh) return "a mesh wall needs its faces";  // a Mesh checks its faces when built
     } else {
         if (d.vertices.size() < 3)
             return fmt::format("a polygon needs at least 3 vertices, got {}", d.vertices.size());
@@ -121,6 +131,9 @@ Wall::Wall(const WallDef& def) : def_(def) {
     if (def_.shape == WallShape::plane) {
         unit_normal_ = def_.normal / norm(def_.normal);
         reference_ = def_.point;
+    } else if (def_.shape == WallShape::mesh) {
+        mesh_ = def_.mesh;
+        reference_ = mesh_->vertex_centroid();
     } else {
         const Vec3 nn = newell_normal(def_.vertices);
         unit_normal_ = nn / norm(nn);
@@ -167,6 +180,10 @@ WallProximity Wall::proximity(const Vec3& centre) const {
     const Vec3 rel = centre - reference_point();
     const double signed_distance = dot(rel, unit_normal_);
     if (def_.shape == WallShape::plane) return {unit_normal_, signed_distance};
+    if (mesh_) {
+        const MeshNearest m = mesh_->nearest(centre - displacement_);
+        return {m.normal, m.distance};
+    }
 
     // Face: the projection of the centre falls inside every edge.
     bool inside = true;
@@ -198,6 +215,11 @@ void Wall::bounds(Vec3& lo, Vec3& hi) const {
     if (!is_bounded()) {
         lo = {-inf, -inf, -inf};
         hi = {inf, inf, inf};
+        return;
+    }
+    if (mesh_) {
+        lo = mesh_->lower() + displacement_;
+        hi = mesh_->upper() + displacement_;
         return;
     }
     lo = {inf, inf, inf};

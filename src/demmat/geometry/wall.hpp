@@ -1,5 +1,6 @@
 #pragma once
-// Walls (eq 28 and section 2.3): infinite planes and finite convex polygons, with their own
+// Walls (eq 28 and section 2.3): infinite planes, finite convex polygons and rigid meshes of
+// such polygons (geometry/mesh.hpp: STL meshes, tools of several flat walls), with their own
 // material and a prescribed translational motion. A wall acts on a particle like a partner of
 // infinite radius and mass (R_ij = R_i, m_ij = m_i); its velocity enters the contact's relative
 // velocity. Each wall accumulates the force and torque that the particles exert on it every
@@ -12,13 +13,17 @@
 //  - a finite polygon is two-sided and has no thickness; contact is with its face, an edge or a
 //    corner, whichever holds the point closest to the sphere's centre, and the normal runs from
 //    that point to the centre.
-//  - the torque is taken about the wall's reference point (the plane's point, the polygon's
-//    vertex centroid) at its current position.
+//  - a mesh is one wall: one material, one motion, one force and torque, its contacts found
+//    per closest feature and counted once (mesh.hpp says how).
+//  - the torque is taken about the wall's reference point (the plane's point, the polygon's or
+//    the mesh's vertex centroid) at its current position.
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "demmat/core/vec3.hpp"
+#include "demmat/geometry/mesh.hpp"
 
 namespace demmat {
 
@@ -35,7 +40,7 @@ struct WallMotion {
     Vec3 displacement(double t) const { return displacement(0.0, t); }
 };
 
-enum class WallShape { plane, polygon };
+enum class WallShape { plane, polygon, mesh };
 
 struct WallDef {
     std::string name;
@@ -43,6 +48,7 @@ struct WallDef {
     Vec3 point;                  // plane: a point on it
     Vec3 normal;                 // plane: (A, B, C) of eq 28, need not be unit, points into the domain
     std::vector<Vec3> vertices;  // polygon: planar, convex, in order (either orientation)
+    std::shared_ptr<const Mesh> mesh;  // mesh: shared, never changed (a copy of the def is cheap)
     int material = 0;
     WallMotion motion;
 
@@ -52,6 +58,7 @@ struct WallDef {
     // Rectangle centred at `centre` with half-edge vectors u and v (perpendicular).
     static WallDef rectangle(const Vec3& centre, const Vec3& u, const Vec3& v, int material = 0);
     static WallDef polygon(std::vector<Vec3> vertices, int material = 0);
+    static WallDef from_mesh(std::shared_ptr<const Mesh> mesh, int material = 0);
 };
 
 // Validates a definition; returns an empty string when usable, else what is wrong.
@@ -82,14 +89,26 @@ public:
     const Vec3& displacement() const { return displacement_; }
     const Vec3& velocity() const { return velocity_; }
     Vec3 reference_point() const { return reference_ + displacement_; }
-    Vec3 vertex(std::size_t k) const { return def_.vertices[k] + displacement_; }
-    std::size_t vertex_count() const { return def_.vertices.size(); }
+    // polygon or mesh vertices where the wall is now
+    Vec3 vertex(std::size_t k) const {
+        return (mesh_ ? mesh_->vertex(k) : def_.vertices[k]) + displacement_;
+    }
+    std::size_t vertex_count() const { return mesh_ ? mesh_->vertex_count() : def_.vertices.size(); }
+    const Mesh* mesh() const { return mesh_.get(); }
     const Vec3& unit_normal() const { return unit_normal_; }
 
+    // The nearest point of the wall (for a mesh: of all its faces).
     WallProximity proximity(const Vec3& centre) const;
+    // Mesh only: the contacts of a sphere (centre, radius) found per feature (mesh.hpp), at
+    // most kMaxMeshContacts into out; returns how many.
+    std::size_t mesh_contacts(const Vec3& centre, double radius, MeshContact* out) const {
+        return mesh_->contacts(centre - displacement_, radius, out);
+    }
+    // Mesh only: some face lies closer than reach to the point.
+    bool mesh_within(const Vec3& point, double reach) const { return mesh_->within(point - displacement_, reach); }
 
     // Axis-aligned bounds of the wall; infinite for a plane.
-    bool is_bounded() const { return def_.shape == WallShape::polygon; }
+    bool is_bounded() const { return def_.shape != WallShape::plane; }
     void bounds(Vec3& lo, Vec3& hi) const;
 
     // Force and torque exerted by the particles, summed over the last force evaluation.
@@ -111,7 +130,8 @@ public:
 
 private:
     WallDef def_;
-    Vec3 unit_normal_;
+    std::shared_ptr<const Mesh> mesh_;  // = def_.mesh
+    Vec3 unit_normal_;                 // plane, polygon; zero for a mesh
     Vec3 reference_;              // at t = 0
     std::vector<Vec3> edge_out_;  // polygon: in-plane outward normal of edge k (vertex k -> k+1)
     WallMotion motion_;

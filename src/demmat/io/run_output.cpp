@@ -16,16 +16,22 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
       particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
       walls_pvd_((fs::path(dir_) / "walls.pvd").string()),
       contacts_pvd_((fs::path(dir_) / "contacts.pvd").string()) {
+    // a mesh, an STL file or a tool of several polygons alike, is one wall with one set of columns
     for (const auto& w : world.walls()) {
-        const std::string base = w.name().substr(0, w.name().find('#'));
-        auto it = std::find(wall_bases_.begin(), wall_bases_.end(), base);
+        auto it = std::find(wall_bases_.begin(), wall_bases_.end(), w.name());
         if (it == wall_bases_.end()) {
-            wall_bases_.push_back(base);
+            wall_bases_.push_back(w.name());
             it = wall_bases_.end() - 1;
         }
         wall_base_of_.push_back(static_cast<std::size_t>(it - wall_bases_.begin()));
     }
     for (const auto& [group, members] : scenario.output.wall_groups) {
+        const bool is_wall = std::find(wall_bases_.begin(), wall_bases_.end(), group) != wall_bases_.end();
+        // a group that is just the wall of its name already has its columns
+        if (is_wall && members.size() == 1 && members.front() == group) continue;
+        if (is_wall)
+            throw std::invalid_argument(fmt::format("output.groups: '{}' is a wall's name; a group needs a name of its own",
+                                                    group));
         std::vector<std::size_t> idx;
         for (const auto& m : members)
             idx.push_back(static_cast<std::size_t>(std::find(wall_bases_.begin(), wall_bases_.end(), m) - wall_bases_.begin()));

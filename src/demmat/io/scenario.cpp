@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
+#include <map>
 #include <set>
 
 #include "demmat/io/input_file.hpp"
@@ -205,63 +206,125 @@ WallMotion read_motion(std::optional<TomlReader> r) {
     return m;
 }
 
+// A rectangle's half-edge vectors must be perpendicular (docs/scenario.md): a parallelogram
+// given as a rectangle is a mistake more often than a wish, and type = "polygon" takes one.
+WallDef read_rectangle(TomlReader& r, int mat) {
+    const Vec3 centre = r.vec3("center", std::nullopt), u = r.vec3("u", std::nullopt), v = r.vec3("v", std::nullopt);
+    const double nu = norm(u), nv = norm(v);
+    if (nu > 0 && nv > 0 && std::abs(dot(u, v)) > 1e-9 * nu * nv)
+        r.fail("v", fmt::format("the half-edge vectors u and v of a rectangle must be perpendicular, but u . v = {:.6g} "
+                                "(they are {:.6g} degrees apart); for a parallelogram use type = \"polygon\" with its "
+                                "four vertices",
+                                dot(u, v), std::acos(std::clamp(dot(u, v) / (nu * nv), -1.0, 1.0)) * 180.0 / M_PI));
+    return WallDef::rectangle(centre, u, v, mat);
+}
+
+// Walls with the same `body` are the faces of one rigid tool: one mesh wall named by the body
+// (geometry/mesh.hpp), so that where two faces meet (the keel's tip) a sphere has one contact,
+// and the tool has one force, torque and motion.
+struct Body {
+    std::size_t slot;  // its place in s.walls: where its first face was declared
+    std::size_t entry;  // that face's entry, for messages
+    std::string first;  // and its name
+    int material;
+    WallMotion motion;
+    std::vector<std::vector<Vec3>> faces;
+};
+
+bool same_motion(const WallMotion& a, const WallMotion& b) {
+    return a.velocity == b.velocity && a.start == b.start && a.stop == b.stop;
+}
+
 void read_walls(std::vector<TomlReader> entries, Scenario& s) {
     std::set<std::string> names;
-    for (auto& r : entries) {
+    std::map<std::string, Body> bodies;
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+        auto& r = entries[k];
         const auto name = r.string("name", std::nullopt);
         if (!names.insert(name).second) r.fail("name", fmt::format("two walls are named '{}'", name));
         const auto type = r.string("type", std::nullopt, {"plane", "rectangle", "polygon", "stl"});
         const int mat = material_index(s, r, "material");
-        std::vector<WallDef> made;
+        const std::optional<std::string> body = r.has("body") ? std::optional(r.string("body", std::nullopt)) : std::nullopt;
+        if (body && type == "plane") r.fail("body", "a plane cannot be part of a body (only rectangle, polygon and stl walls)");
+        WallDef made;
+        std::vector<std::vector<Vec3>> faces;
         if (type == "plane") {
             if (r.has("coefficients")) {
                 const auto c = r.number_list("coefficients");
                 if (c.size() != 4) r.fail("coefficients", "expected [A, B, C, D] of A x + B y + C z + D = 0");
-                made.push_back(WallDef::plane(c[0], c[1], c[2], c[3], mat));
+                made = WallDef::plane(c[0], c[1], c[2], c[3], mat);
             } else {
-                made.push_back(WallDef::plane_through(r.vec3("point", std::nullopt), r.vec3("normal", std::nullopt), mat));
+                made = WallDef::plane_through(r.vec3("point", std::nullopt), r.vec3("normal", std::nullopt), mat);
             }
-        } else if (type == "rectangle") {
-            made.push_back(WallDef::rectangle(r.vec3("center", std::nullopt), r.vec3("u", std::nullopt),
-                                              r.vec3("v", std::nullopt), mat));
-        } else if (type == "polygon") {
-            made.push_back(WallDef::polygon(r.vec3_list("vertices"), mat));
+        } else if (type == "rectangle" || type == "polygon") {
+            made = type == "rectangle" ? read_rectangle(r, mat) : WallDef::polygon(r.vec3_list("vertices"), mat);
+            if (auto err = validate(made); !err.empty()) r.fail("type", err);
+            if (body) faces.push_back(made.vertices);
         } else {
             const auto path = resolve_path(s.file, r.string("file", std::nullopt));
             const double scale = r.number("scale", 1.0, Range::positive());
             const Vec3 offset = r.vec3("offset", Vec3{});
             try {
-                made = mesh_to_walls(read_stl(path), mat, name, scale, offset);
+                const StlMesh mesh = read_stl(path);
+                if (body) faces = mesh_polygons(mesh, name, scale, offset);
+                else made = mesh_to_wall(mesh, mat, name, scale, offset);
             } catch (const std::exception& e) {
                 r.fail("file", e.what());
             }
         }
         const WallMotion motion = read_motion(r.optional_table("motion"));
-        for (std::size_t k = 0; k < made.size(); ++k) {
-            auto& w = made[k];
-            if (type != "stl") w.name = name;
-            w.motion = motion;
-            if (auto err = validate(w); !err.empty()) r.fail("type", err);
-        }
         r.finish();
-        s.walls.insert(s.walls.end(), made.begin(), made.end());
+        if (!body) {
+            made.name = name;
+            made.motion = motion;
+            if (auto err = validate(made); !err.empty()) r.fail("type", err);
+            s.walls.push_back(std::move(made));
+            continue;
+        }
+        auto [it, fresh] = bodies.try_emplace(*body);
+        Body& b = it->second;
+        if (fresh) {
+            b = Body{s.walls.size(), k, name, mat, motion, {}};
+            s.walls.emplace_back();  // filled below, once all its faces are read
+        } else {
+            if (mat != b.material)
+                r.fail("material", fmt::format("the walls of body '{}' must have one material ('{}' has another)", *body,
+                                               b.first));
+            if (!same_motion(motion, b.motion))
+                r.fail("motion", fmt::format("the walls of body '{}' must have one motion ('{}' has another)", *body,
+                                             b.first));
+        }
+        for (auto& f : faces) b.faces.push_back(std::move(f));
+    }
+    for (auto& [body, b] : bodies) {
+        if (names.count(body))
+            entries[b.entry].fail("body", fmt::format("body '{}' has the name of a wall; it is a wall itself, so it "
+                                                      "needs a name of its own",
+                                                      body));
+        WallDef w;
+        try {
+            w = WallDef::from_mesh(Mesh::from_polygons(b.faces), b.material);
+        } catch (const std::invalid_argument& e) {
+            entries[b.entry].fail("body", fmt::format("body '{}': {}", body, e.what()));
+        }
+        w.name = body;
+        w.motion = b.motion;
+        s.walls[b.slot] = std::move(w);
     }
 }
 
-// Wall names as stages refer to them: an STL mesh's facets answer to the mesh's name.
+// Wall names as stages, groups and place_on_bed refer to them (a body is one wall, by its name).
 bool wall_exists(const Scenario& s, const std::string& name) {
     for (const auto& w : s.walls)
-        if (w.name == name || w.name.rfind(name + "#", 0) == 0) return true;
+        if (w.name == name) return true;
     return false;
 }
 
-// The names a scenario's walls answer to (an STL mesh's facets NAME#k answer to NAME), once each.
+// The names a scenario's walls answer to, once each.
 std::vector<std::string> wall_names(const Scenario& s) {
     std::vector<std::string> names;
-    for (const auto& w : s.walls) {
-        auto base = w.name.substr(0, w.name.find('#'));
-        if (std::find(names.begin(), names.end(), base) == names.end()) names.push_back(std::move(base));
-    }
+    for (const auto& w : s.walls)
+        if (std::find(names.begin(), names.end(), w.name) == names.end()) names.push_back(w.name);
     return names;
 }
 

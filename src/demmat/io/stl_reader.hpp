@@ -1,7 +1,12 @@
 #pragma once
-// STL triangle meshes as walls: each triangle of the mesh becomes one finite convex polygon wall
-// (WallDef::polygon), two-sided, so the facet normals and the winding carry no meaning and are
-// ignored.
+// STL triangle meshes as walls: a mesh is one wall (WallDef::from_mesh, geometry/mesh.hpp) whose
+// faces are its triangles, with shared vertices welded, so a sphere on a shared edge or vertex
+// has one contact. Faces are two-sided, so the facet normals and the winding carry no meaning
+// and are ignored.
+//
+// A file is read a block (64 KiB) at a time, never whole: the triangles (72 bytes each, as
+// doubles) are the reader's only memory that grows with the file, and the mesh built from them
+// (welded vertices, faces, edges, a face grid) is about as large again.
 //
 // Formats read:
 //  - binary STL: an 80-byte header, a little-endian uint32 triangle count, then per triangle
@@ -69,11 +74,17 @@ StlMesh read_stl(const std::string& path);
 // The same from bytes in memory; name_for_messages stands for the file name in errors.
 StlMesh parse_stl(std::string_view bytes, const std::string& name_for_messages);
 
-// One polygon wall per triangle, vertex p placed at scale * p + offset, with the given material
-// and the name name_prefix + "#" + k (k the triangle's index in mesh.triangles). Throws
-// std::invalid_argument when scale is zero or not finite, offset is not finite, or a transformed
-// triangle fails validate() (say an offset so large that the triangle's precision is lost).
-std::vector<WallDef> mesh_to_walls(const StlMesh& mesh, int material, const std::string& name_prefix,
-                                   double scale = 1.0, const Vec3& offset = {});
+// One mesh wall of all the triangles, vertex p placed at scale * p + offset, with the given
+// material and name. A triangle that the transform or the weld (mesh_builder.hpp: vertices
+// within 1e-9 of the mesh's extent are one) leaves degenerate is left out, as the reader leaves
+// out degenerate ones. Throws std::invalid_argument when scale is zero or not finite, offset is
+// not finite, or no triangle is left (say an offset so large that their precision is lost).
+WallDef mesh_to_wall(const StlMesh& mesh, int material, const std::string& name, double scale = 1.0,
+                     const Vec3& offset = {});
+
+// The triangles placed as above, as polygons, for a tool that joins an STL mesh to other faces
+// (scenario `body`). Throws std::invalid_argument for a bad scale or offset.
+std::vector<std::vector<Vec3>> mesh_polygons(const StlMesh& mesh, const std::string& name, double scale = 1.0,
+                                             const Vec3& offset = {});
 
 }  // namespace demmat::io

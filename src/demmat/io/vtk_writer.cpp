@@ -199,15 +199,26 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
     std::vector<Vec3> force, torque;
     for (std::size_t k = 0; k < walls.size(); ++k) {
         const Wall& w = walls[k];
+        const auto cell = [&] {
+            offsets.push_back(static_cast<std::int64_t>(points.size()));
+            index.push_back(static_cast<std::int32_t>(k));
+            force.push_back(w.force);
+            torque.push_back(w.torque);
+        };
         if (w.shape() == WallShape::plane) {
             for (const Vec3& x : plane_quad(w, lo, hi)) points.push_back(x);
+            cell();
+        } else if (const Mesh* m = w.mesh()) {
+            // one cell a face, each carrying its wall's index, force and torque (the force is
+            // the whole mesh's, not the face's: a mesh is one wall)
+            for (std::size_t f = 0; f < m->face_count(); ++f) {
+                for (std::size_t j = 0; j < m->face_size(f); ++j) points.push_back(m->face_vertex(f, j) + w.displacement());
+                cell();
+            }
         } else {
             for (std::size_t j = 0; j < w.vertex_count(); ++j) points.push_back(w.vertex(j));
+            cell();
         }
-        offsets.push_back(static_cast<std::int64_t>(points.size()));
-        index.push_back(static_cast<std::int32_t>(k));
-        force.push_back(w.force);
-        torque.push_back(w.torque);
     }
     std::vector<std::int64_t> connectivity(points.size());
     for (std::size_t k = 0; k < connectivity.size(); ++k) connectivity[k] = static_cast<std::int64_t>(k);
@@ -215,7 +226,7 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
     AppendedVtkFile f("PolyData", time);
     f.text(fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" "
                        "NumberOfStrips=\"0\" NumberOfPolys=\"{}\">\n",
-                       points.size(), walls.size()));
+                       points.size(), offsets.size()));
     const std::string_view in = "        ";
     f.text("      <CellData Scalars=\"wall_index\" Vectors=\"force\">\n");
     f.owned(in, "wall_index", std::move(index));

@@ -34,7 +34,8 @@ struct ContactRecord {
 // another storage's file.
 void write_particles_vtu(const std::string& path, const ParticleStore& p, double time);
 
-// One polygon cell per wall: a polygon wall from its current vertices; an infinite plane as a
+// One polygon cell per wall, and per face of a mesh wall (each such cell carries the whole
+// mesh's wall_index, force and torque): a polygon from its current vertices; an infinite plane as a
 // square centred at the projection of (lo + hi) / 2 onto the plane, with side the diagonal of
 // the box [lo, hi], so it covers the domain's cross-section at any inclination. Cell data:
 // wall_index, force, torque. Throws std::invalid_argument if a plane is to be drawn and the

@@ -11,6 +11,8 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     std::swap(offsets_, old_offsets_);
     std::swap(particle_, old_particle_);
     std::swap(history_, old_history_);
+    std::swap(slot_base_, old_slot_base_);
+    std::swap(mesh_slots_, old_mesh_slots_);
     const bool carry = old_offsets_.size() == walls.size() + 1 && old_particle_count_ == p.size();
     old_particle_count_ = p.size();
 
@@ -18,6 +20,7 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     // plane scans every particle), then laid end to end
     per_wall_.resize(walls.size());
     const auto near = [&](const Wall& wall, std::uint32_t i) {
+        if (wall.mesh()) return wall.mesh_within(p.position[i], p.radius[i] + skin);
         return wall.proximity(p.position[i]).distance < p.radius[i] + skin;
     };
     const auto nw = static_cast<std::ptrdiff_t>(walls.size());
@@ -59,12 +62,21 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     }
 
     history_.assign(particle_.size(), Vec3{});
+    slot_base_.assign(walls.size() + 1, 0);
+    for (std::size_t w = 0; w < walls.size(); ++w)
+        slot_base_[w + 1] = slot_base_[w] + (walls[w].mesh() ? kMaxMeshContacts * (offsets_[w + 1] - offsets_[w]) : 0);
+    mesh_slots_.assign(slot_base_.back(), MeshSlot{});
     if (!carry) return;
     for (std::size_t w = 0; w < walls.size(); ++w) {
+        const bool slots = has_slots(w) && old_slot_base_[w + 1] > old_slot_base_[w];
         std::uint32_t o = old_offsets_[w];
         for (std::uint32_t e = offsets_[w]; e < offsets_[w + 1] && o < old_offsets_[w + 1]; ++e) {
             while (o < old_offsets_[w + 1] && old_particle_[o] < particle_[e]) ++o;
-            if (o < old_offsets_[w + 1] && old_particle_[o] == particle_[e]) history_[e] = old_history_[o];
+            if (!(o < old_offsets_[w + 1] && old_particle_[o] == particle_[e])) continue;
+            history_[e] = old_history_[o];
+            if (slots)
+                std::copy_n(&old_mesh_slots_[old_slot_base_[w] + (o - old_offsets_[w]) * kMaxMeshContacts],
+                            kMaxMeshContacts, mesh_slots(w, e));
         }
     }
 }

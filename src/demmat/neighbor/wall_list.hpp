@@ -1,8 +1,14 @@
 #pragma once
 // Verlet list of particle-wall candidates (centre within R_i + skin of the wall), grouped by
-// wall, with each entry's contact history beside it. Bounded walls (polygons, later mesh
-// triangles) only look at the cells their bounding box touches, so many small facets do not
-// cost a pass over all particles each.
+// wall, with each entry's contact history beside it. Bounded walls (polygons, meshes) only
+// look at the cells their bounding box touches.
+//
+// A sphere can touch a mesh more than once (a groove, a corner), and its one contact on a
+// flat mesh passes from facet to facet as it rolls. So a mesh entry has kMaxMeshContacts
+// slots, each the tangential history of one contact and the normal that contact had at the
+// last force evaluation; the force pass hands each contact the slot whose normal is nearest
+// its own (contact_pass.hpp), which keeps a spring across a seam. A zero normal marks a free
+// slot. Slots are carried across rebuilds with their entries.
 #include <cstdint>
 #include <vector>
 
@@ -12,6 +18,11 @@
 #include "demmat/sim/particles.hpp"
 
 namespace demmat {
+
+struct MeshSlot {
+    Vec3 history;  // delta_t of the contact
+    Vec3 normal;   // its normal at the last evaluation; zero: free
+};
 
 class WallList {
 public:
@@ -25,6 +36,14 @@ public:
     Vec3& history(std::uint32_t entry) { return history_[entry]; }
     const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
     std::size_t size() const { return particle_.size(); }
+    // The kMaxMeshContacts slots of entry `entry` of mesh wall `wall`.
+    MeshSlot* mesh_slots(std::size_t wall, std::uint32_t entry) {
+        return &mesh_slots_[slot_base_[wall] + (entry - offsets_[wall]) * kMaxMeshContacts];
+    }
+    const MeshSlot* mesh_slots(std::size_t wall, std::uint32_t entry) const {
+        return &mesh_slots_[slot_base_[wall] + (entry - offsets_[wall]) * kMaxMeshContacts];
+    }
+    bool has_slots(std::size_t wall) const { return slot_base_[wall + 1] > slot_base_[wall]; }
     std::ptrdiff_t find(std::size_t wall, std::uint32_t particle) const;
     // The first entry of `wall` whose particle slot is >= slot (entries are sorted by slot).
     std::uint32_t lower_bound(std::size_t wall, std::size_t slot) const;
@@ -35,8 +54,12 @@ public:
 private:
     std::vector<std::uint32_t> offsets_, particle_;
     std::vector<Vec3> history_;
+    std::vector<std::size_t> slot_base_;  // first mesh slot of each wall; equal neighbours: no slots
+    std::vector<MeshSlot> mesh_slots_;
     std::vector<std::uint32_t> old_offsets_, old_particle_;
     std::vector<Vec3> old_history_;
+    std::vector<std::size_t> old_slot_base_;
+    std::vector<MeshSlot> old_mesh_slots_;
     std::size_t old_particle_count_ = 0;
     std::vector<std::vector<std::uint32_t>> per_wall_;  // candidates of each wall, while building
 };

@@ -93,6 +93,63 @@ inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall
     return true;
 }
 
+// Sphere-mesh: one contact the mesh found (geometry/mesh.hpp), otherwise as wall_geometry.
+inline void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wall& wall, const MeshContact& found,
+                                  ContactGeometry& g) {
+    const double ri = p.radius[i];
+    const double h = ri - found.distance;  // > 0: the mesh reports contacts closer than ri only
+    ContactKinematics& c = g.kin;
+    c.normal = found.normal;
+    c.overlap = h;
+    g.lever_i = ri - 0.5 * h;
+    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
+    c.r_eff = ri;
+    c.m_eff = p.mass[i];
+    c.contact_radius = std::sqrt(ri * h);
+}
+
+// The slot (wall_list.hpp) whose history each of a sphere's m contacts with a mesh carries: the
+// slot in use whose normal is nearest the contact's, among those not taken by an earlier
+// contact, if the two normals are within 60 degrees (cosine > 0.5); else -1, a new contact.
+// Where the paper is silent: a contact's normal turns by a tiny angle in one step (it passes a
+// seam of a flat mesh unchanged and turns smoothly over a ridge), while two contacts of one
+// sphere with one mesh have normals a groove's angle apart, so the nearest normal tells which
+// was which; the 60 degree bound only keeps a contact that ends and another that starts
+// elsewhere in the same step from sharing a spring.
+inline void match_mesh_slots(const MeshContact* found, std::size_t m, const MeshSlot* slots, int* slot_of) {
+    bool taken[kMaxMeshContacts] = {};
+    for (std::size_t j = 0; j < m; ++j) {
+        slot_of[j] = -1;
+        double best = 0.5;
+        for (std::size_t s = 0; s < kMaxMeshContacts; ++s) {
+            if (taken[s] || slots[s].normal == Vec3{}) continue;
+            const double c = dot(found[j].normal, slots[s].normal);
+            if (c > best) {
+                best = c;
+                slot_of[j] = static_cast<int>(s);
+            }
+        }
+        if (slot_of[j] >= 0) taken[slot_of[j]] = true;
+    }
+}
+
+// After match_mesh_slots, on the step path: the slots of contacts that ended are freed (their
+// history forgotten, eq 16) and each new contact gets a free slot.
+inline void assign_mesh_slots(std::size_t m, MeshSlot* slots, int* slot_of) {
+    bool kept[kMaxMeshContacts] = {};
+    for (std::size_t j = 0; j < m; ++j)
+        if (slot_of[j] >= 0) kept[slot_of[j]] = true;
+    for (std::size_t s = 0; s < kMaxMeshContacts; ++s)
+        if (!kept[s] && !(slots[s].normal == Vec3{})) slots[s] = MeshSlot{};
+    std::size_t free = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+        if (slot_of[j] >= 0) continue;
+        while (kept[free]) ++free;
+        kept[free] = true;
+        slot_of[j] = static_cast<int>(free);
+    }
+}
+
 // Where the force loop adds forces, torques, f_i (eq 44) and contact counts.
 struct ForceArrays {
     Vec3* force;
@@ -209,11 +266,39 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
     ContactGeometry g;
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
+    MeshContact found[kMaxMeshContacts];
+    int slot_of[kMaxMeshContacts];
     for (std::size_t w = 0; w < walls.size(); ++w) {
         const Wall& wall = walls[w];
         const Vec3 wall_point = wall.reference_point();
         const std::uint32_t first = list.lower_bound(w, begin), last = list.lower_bound(w, end);
         Vec3 force_on_wall, torque_on_wall;
+        if (wall.mesh()) {
+            // every contact of the sphere with the mesh, each with the history of its slot
+            for (std::uint32_t e = first; e < last; ++e) {
+                const std::uint32_t i = list.particle(e);
+                MeshSlot* slots = list.mesh_slots(w, e);
+                const std::size_t m = wall.mesh_contacts(p.position[i], p.radius[i], found);
+                match_mesh_slots(found, m, slots, slot_of);
+                assign_mesh_slots(m, slots, slot_of);
+                for (std::size_t j = 0; j < m; ++j) {
+                    mesh_contact_geometry(p, i, wall, found[j], g);
+                    MeshSlot& slot = slots[slot_of[j]];
+                    slot.normal = found[j].normal;
+                    const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, slot.history,
+                                                 history_dt);
+                    own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
+                    force_on_wall -= f.force;
+                    torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
+                    ++contacts;
+                    sliding += f.sliding;
+                    watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+                }
+            }
+            wall_force[w] += force_on_wall;
+            wall_torque[w] += torque_on_wall;
+            continue;
+        }
         for (std::uint32_t e = first; e < last; ++e) {
             const std::uint32_t i = list.particle(e);
             if (!wall_geometry(p, i, wall, g)) {
@@ -340,9 +425,24 @@ void visit_contacts(const ParticleStore& store, const MaterialTable& materials, 
             fn(i, static_cast<std::ptrdiff_t>(j), g, f);
         }
     WallList& list = search.wall_contacts();
+    MeshContact found[kMaxMeshContacts];
+    int slot_of[kMaxMeshContacts];
     for (std::size_t w = 0; w < walls.size(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
             const std::uint32_t i = list.particle(e);
+            if (walls[w].mesh()) {
+                const MeshSlot* slots = list.mesh_slots(w, e);
+                const std::size_t m = walls[w].mesh_contacts(p.position[i], p.radius[i], found);
+                match_mesh_slots(found, m, slots, slot_of);
+                for (std::size_t j = 0; j < m; ++j) {
+                    mesh_contact_geometry(p, i, walls[w], found[j], g);
+                    Vec3 history = slot_of[j] >= 0 ? slots[slot_of[j]].history : Vec3{};
+                    const auto f =
+                        Law::evaluate(materials.pair(p.material[i], walls[w].material()), g.kin, history, 0.0);
+                    fn(static_cast<std::size_t>(i), -1 - static_cast<std::ptrdiff_t>(w), g, f);
+                }
+                continue;
+            }
             if (!wall_geometry(p, i, walls[w], g)) continue;
             Vec3 history = list.history(e);
             const auto f = Law::evaluate(materials.pair(p.material[i], walls[w].material()), g.kin, history, 0.0);
@@ -367,9 +467,19 @@ double normal_elastic_energy(const ParticleStore& store, const MaterialTable& ma
                 energy += Normal::energy(materials.pair(p.material[i], p.material[j]), g.kin.r_eff, g.kin.overlap);
         }
     WallList& list = search.wall_contacts();
+    MeshContact found[kMaxMeshContacts];
     for (std::size_t w = 0; w < walls.size(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
             const std::uint32_t i = list.particle(e);
+            if (walls[w].mesh()) {
+                const std::size_t m = walls[w].mesh_contacts(p.position[i], p.radius[i], found);
+                for (std::size_t j = 0; j < m; ++j) {
+                    mesh_contact_geometry(p, i, walls[w], found[j], g);
+                    energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), g.kin.r_eff,
+                                             g.kin.overlap);
+                }
+                continue;
+            }
             if (wall_geometry(p, i, walls[w], g))
                 energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), g.kin.r_eff, g.kin.overlap);
         }

@@ -207,17 +207,35 @@ void World::for_each_history(Fn&& fn) const {
                 fn(KeyedHistory{particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.history(e)});
 }
 
-std::vector<World::KeyedHistory> World::collect_histories() const {
+template <class Fn>
+void World::for_each_mesh_slot(Fn&& fn) const {
+    const WallList& list = search_.wall_contacts();
+    for (std::size_t w = 0; w < list.walls(); ++w) {
+        if (!list.has_slots(w)) continue;
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            const MeshSlot* slots = list.mesh_slots(w, e);
+            for (std::size_t k = 0; k < kMaxMeshContacts; ++k)
+                if (!(slots[k].normal == Vec3{}))
+                    fn(KeyedMeshSlot{particles_.id[list.particle(e)], static_cast<std::int64_t>(w),
+                                     static_cast<std::int64_t>(k), slots[k]});
+        }
+    }
+}
+
+World::Histories World::collect_histories() const {
     // counted first: this is the peak of a sort, and growth by doubling could triple it
-    std::size_t count = 0;
+    std::size_t count = 0, slots = 0;
     for_each_history([&](const KeyedHistory&) { ++count; });
-    std::vector<KeyedHistory> out;
-    out.reserve(count);
-    for_each_history([&](const KeyedHistory& k) { out.push_back(k); });
+    for_each_mesh_slot([&](const KeyedMeshSlot&) { ++slots; });
+    Histories out;
+    out.contacts.reserve(count);
+    out.mesh.reserve(slots);
+    for_each_history([&](const KeyedHistory& k) { out.contacts.push_back(k); });
+    for_each_mesh_slot([&](const KeyedMeshSlot& k) { out.mesh.push_back(k); });
     return out;
 }
 
-void World::restore_histories(const std::vector<KeyedHistory>& histories, bool require_all) {
+void World::restore_histories(const Histories& histories, bool require_all) {
     search_.update(particles_, walls_);
     // slot of an id: (id, slot) sorted by id and searched, 16 bytes a particle where a hash
     // map's nodes and buckets took about 50
@@ -228,7 +246,11 @@ void World::restore_histories(const std::vector<KeyedHistory>& histories, bool r
         const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, std::uint32_t>{id, 0});
         return it != by_id.end() && it->first == id ? static_cast<std::ptrdiff_t>(it->second) : -1;
     };
-    for (const auto& k : histories) {
+    // a removed particle's contacts go with it; a checkpoint's must all be found
+    const auto missing = [&] {
+        if (require_all) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
+    };
+    for (const auto& k : histories.contacts) {
         const std::ptrdiff_t a = slot_of(k.particle), b = k.partner >= 0 ? slot_of(k.partner) : -1;
         std::ptrdiff_t e = -1;
         if (a >= 0 && k.partner < 0)
@@ -236,13 +258,26 @@ void World::restore_histories(const std::vector<KeyedHistory>& histories, bool r
         else if (a >= 0 && b >= 0)
             e = search_.pairs().find(static_cast<std::uint32_t>(std::min(a, b)), static_cast<std::uint32_t>(std::max(a, b)));
         if (e < 0) {
-            // a removed particle's contacts go with it; a checkpoint's must all be found
-            if (require_all) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
+            missing();
             continue;
         }
         Vec3& h = k.partner < 0 ? search_.wall_contacts().history(static_cast<std::uint32_t>(e))
                                 : search_.pairs().history(static_cast<std::uint32_t>(e));
         h = k.history;
+    }
+    WallList& list = search_.wall_contacts();
+    for (const auto& k : histories.mesh) {
+        const std::ptrdiff_t a = slot_of(k.particle);
+        const bool valid = k.wall >= 0 && static_cast<std::size_t>(k.wall) < list.walls() &&
+                           list.has_slots(static_cast<std::size_t>(k.wall)) && k.slot >= 0 &&
+                           static_cast<std::size_t>(k.slot) < kMaxMeshContacts;
+        const std::ptrdiff_t e =
+            a >= 0 && valid ? list.find(static_cast<std::size_t>(k.wall), static_cast<std::uint32_t>(a)) : -1;
+        if (e < 0) {
+            missing();
+            continue;
+        }
+        list.mesh_slots(static_cast<std::size_t>(k.wall), static_cast<std::uint32_t>(e))[k.slot] = k.state;
     }
 }
 
@@ -349,11 +384,16 @@ void World::save_state(BinaryWriter& out) const {
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
     for (const auto& w : walls_) out.put(w.motion_state());
-    // the layout of put_vector(collect_histories()), streamed without collecting them
+    // the layout of put_vector(collect_histories().contacts) and then of .mesh (a mesh wall's
+    // contact slots), streamed without collecting them
     std::uint64_t count = 0;
     for_each_history([&](const KeyedHistory&) { ++count; });
     out.put(count);
     for_each_history([&](const KeyedHistory& k) { out.put(k); });
+    count = 0;
+    for_each_mesh_slot([&](const KeyedMeshSlot&) { ++count; });
+    out.put(count);
+    for_each_mesh_slot([&](const KeyedMeshSlot& k) { out.put(k); });
 }
 
 void World::load_state(BinaryReader& in) {
@@ -383,8 +423,9 @@ void World::load_state(BinaryReader& in) {
     particles_.owned = static_cast<std::size_t>(n);
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(in.get<Wall::MotionState>(), time_);
-    std::vector<KeyedHistory> histories;
-    in.get_vector(histories);
+    Histories histories;
+    in.get_vector(histories.contacts);
+    in.get_vector(histories.mesh);
     search_.set_skin(config_.skin);
     restore_histories(histories, true);
     ready_ = was_ready;

@@ -136,11 +136,24 @@ private:
         ParticleId particle, partner;
         Vec3 history;
     };
+    // A mesh wall's contact slot in use (neighbor/wall_list.hpp), by global id: all 8-byte
+    // fields, so that a checkpoint holds no padding bytes.
+    struct KeyedMeshSlot {
+        ParticleId particle;
+        std::int64_t wall, slot;
+        MeshSlot state;
+    };
+    struct Histories {
+        std::vector<KeyedHistory> contacts;
+        std::vector<KeyedMeshSlot> mesh;
+    };
     template <class Fn>
     void for_each_history(Fn&& fn) const;  // fn(const KeyedHistory&) for each, in list order
-    std::vector<KeyedHistory> collect_histories() const;
+    template <class Fn>
+    void for_each_mesh_slot(Fn&& fn) const;  // fn(const KeyedMeshSlot&) for each slot in use
+    Histories collect_histories() const;
     // Rebuilds the lists and puts the histories back; require_all throws if one is not listed.
-    void restore_histories(const std::vector<KeyedHistory>& histories, bool require_all);
+    void restore_histories(const Histories& histories, bool require_all);
 
     WorldConfig config_;
     MaterialTable materials_;
