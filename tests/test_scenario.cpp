@@ -477,3 +477,107 @@ TEST(ScenarioErrors, MaterialWithoutDensityForParticlesWithoutMass) {
         EXPECT_NE(std::string(e.what()).find("grain"), std::string::npos) << e.what();
     }
 }
+
+// A rectangle's half-edges u and v must be perpendicular (docs/scenario.md); a parallelogram
+// given as a rectangle was accepted and built. Refused at v, saying what to use instead.
+TEST(ScenarioErrors, RectangleEdgesMustBePerpendicular) {
+    const std::string rectangle = R"(
+[[walls]]
+name = "lid"
+type = "rectangle"
+center = [0.0, 0.0, 0.1]
+u = [0.05, 0.0, 0.0]
+v = [0.02, 0.05, 0.0]
+material = "grain"
+)";
+    const std::string text = kBase + rectangle;
+    const auto message = error_of(text, line_of(text, "v = [0.02"), "walls[1].v");
+    EXPECT_NE(message.find("perpendicular"), std::string::npos) << message;
+    EXPECT_NE(message.find("polygon"), std::string::npos) << message;
+    EXPECT_NO_THROW(parse_scenario(replace(text, "v = [0.02, 0.05, 0.0]", "v = [0.0, 0.05, 0.0]"), "case.toml"));
+}
+
+// Walls with one `body` are one mesh wall named by it (the keel's flanks), referred to by that
+// name; its members must agree on material and motion, and its name must be its own.
+TEST(Scenario, BodyJoinsWallsIntoOneMeshWall) {
+    const std::string flanks = R"(
+[[walls]]
+name = "keel_left"
+body = "keel"
+type = "rectangle"
+center = [-0.02, 0.0, 0.13464]
+u = [-0.02, 0.0, 0.03464]
+v = [0.0, 0.01, 0.0]
+material = "grain"
+
+[[walls]]
+name = "keel_right"
+body = "keel"
+type = "rectangle"
+center = [0.02, 0.0, 0.13464]
+u = [0.02, 0.0, 0.03464]
+v = [0.0, 0.01, 0.0]
+material = "grain"
+
+[[stages]]
+name = "press"
+duration = 0.01
+walls = { keel = { velocity = [0.0, 0.0, -0.1] } }
+)";
+    const std::string text = replace(kBase, "duration = 0.01\n", "") + flanks;
+    const auto s = parse_scenario(text, "case.toml");
+    ASSERT_EQ(s.walls.size(), 2u);  // the floor and the keel
+    EXPECT_EQ(s.walls[1].name, "keel");
+    ASSERT_EQ(s.walls[1].shape, demmat::WallShape::mesh);
+    EXPECT_EQ(s.walls[1].mesh->face_count(), 2u);
+    EXPECT_EQ(s.walls[1].mesh->vertex_count(), 6u);  // the tip's two vertices welded
+    EXPECT_NO_THROW((void)demmat::io::build_world(s));
+
+    EXPECT_NE(error_of(replace(text, "walls = { keel = ", "walls = { keel_left = "), 0, "stages[0].walls.keel_left")
+                  .find("no wall named 'keel_left'"),
+              std::string::npos);
+    const std::string other_material =
+        replace(replace(text, "[materials.grain]", "[materials.steel]\nE = 2e11\n\n[materials.grain]"),
+                "body = \"keel\"\ntype = \"rectangle\"\ncenter = [0.02", "body = \"keel\"\ntype = \"rectangle\"\nmaterial = \"steel\"\ncenter = [0.02");
+    EXPECT_NE(error_of(replace(other_material, "v = [0.0, 0.01, 0.0]\nmaterial = \"grain\"\n\n[[stages]]",
+                               "v = [0.0, 0.01, 0.0]\n\n[[stages]]"),
+                       0, "walls[2].material")
+                  .find("one material"),
+              std::string::npos);
+    const std::string moving = replace(text, "v = [0.0, 0.01, 0.0]\nmaterial = \"grain\"\n\n[[stages]]",
+                                       "v = [0.0, 0.01, 0.0]\nmaterial = \"grain\"\nmotion = { velocity = [0.0, 0.0, -1.0] }\n\n[[stages]]");
+    EXPECT_NE(error_of(moving, 0, "walls[2].motion").find("one motion"), std::string::npos);
+    error_of(replace(text, "name = \"keel_left\"\nbody = \"keel\"", "name = \"keel_left\"\nbody = \"floor\""), 0,
+             "walls[1].body");
+    error_of(replace(kBase, "type = \"plane\"", "body = \"b\"\ntype = \"plane\""), 0, "walls[0].body");
+}
+
+// An STL file is one wall under its entry's name, its triangles welded into one mesh.
+TEST(Scenario, StlIsOneWallByItsName) {
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_stl_wall";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "lid.stl") << "solid lid\n"
+                                      " facet normal 0 0 1\n  outer loop\n   vertex -1 -1 0\n   vertex 1 -1 0\n"
+                                      "   vertex 1 1 0\n  endloop\n endfacet\n"
+                                      " facet normal 0 0 1\n  outer loop\n   vertex -1 -1 0\n   vertex 1 1 0\n"
+                                      "   vertex -1 1 0\n  endloop\n endfacet\n"
+                                      "endsolid lid\n";
+    const std::string text = replace(kBase, "duration = 0.01\n", "") + R"(
+[[walls]]
+name = "lid"
+type = "stl"
+file = "lid.stl"
+offset = [0.0, 0.0, 0.1]
+material = "grain"
+
+[[stages]]
+duration = 0.01
+walls = { lid = { velocity = [0.0, 0.0, -0.1] } }
+)";
+    const auto s = parse_scenario(text, (dir / "case.toml").string());
+    ASSERT_EQ(s.walls.size(), 2u);
+    EXPECT_EQ(s.walls[1].name, "lid");
+    ASSERT_EQ(s.walls[1].shape, demmat::WallShape::mesh);
+    EXPECT_EQ(s.walls[1].mesh->face_count(), 2u);
+    EXPECT_EQ(s.walls[1].mesh->vertex_count(), 4u);
+}

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Filtered keel reaction over time for several runs: the paper's Figs 12-13 (eqs 45-47).
 
-The keel is a wall group (default 'keel' = keel_left + keel_right); its series.csv columns
-``keel_fy`` and ``keel_fx`` are the vertical and horizontal forces the particles exert on it,
-F_ky = F_ly + F_ry (eq 45) and F_kx = F_lx + F_rx (eq 46).  Both are smoothed with the
+The keel is one wall (default 'keel': examples/keel.toml joins its two flanks with
+``body = "keel"``) or a wall group; its series.csv columns ``keel_fy`` and ``keel_fx`` are the
+vertical and horizontal forces the particles exert on it, F_ky = F_ly + F_ry (eq 45) and
+F_kx = F_lx + F_rx (eq 46), each contact counted once (at the tip, where the flanks meet, too).  Both are smoothed with the
 rectangular filter of width tau (eq 47, scripts/post/filter.py: time-weighted mean over
 [t - tau/2, t + tau/2], window truncated at the stage's ends) over the rows of one stage.
 

@@ -142,16 +142,19 @@ void Mesh::build_grid() {
     // for a sphere smaller than a face visits a few cells and each face sits in a few; coarser
     // when that would make more than 8 cells a face
     const std::size_t nf = face_count();
-    double mean = 0;
-    std::vector<std::array<Vec3, 2>> box(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-        Vec3 lo = face_vertex(f, 0), hi = lo;
+    // each face's box, computed again where needed rather than stored (48 bytes a face)
+    const auto face_box = [&](std::size_t f, Vec3& lo, Vec3& hi) {
+        lo = hi = face_vertex(f, 0);
         for (std::size_t k = 1; k < face_size(f); ++k) {
             const Vec3& p = face_vertex(f, k);
             lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
             hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
         }
-        box[f] = {lo, hi};
+    };
+    double mean = 0;
+    for (std::size_t f = 0; f < nf; ++f) {
+        Vec3 lo, hi;
+        face_box(f, lo, hi);
         mean += std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
     }
     cell_ = mean / static_cast<double>(nf);
@@ -165,9 +168,11 @@ void Mesh::build_grid() {
     for (int a = 0; a < 3; ++a) cells_[a] = static_cast<int>(std::max(1.0, std::ceil((hi_[a] - lo_[a]) / cell_)));
     const std::size_t ncell = static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2];
     const auto cell_range = [&](std::size_t f, std::array<int, 3>& c0, std::array<int, 3>& c1) {
+        Vec3 lo, hi;
+        face_box(f, lo, hi);
         for (int a = 0; a < 3; ++a) {
-            c0[a] = cell_coord(box[f][0][a], a);
-            c1[a] = cell_coord(box[f][1][a], a);
+            c0[a] = cell_coord(lo[a], a);
+            c1[a] = cell_coord(hi[a], a);
         }
     };
     const auto index = [&](int x, int y, int z) {

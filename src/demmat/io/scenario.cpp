@@ -265,9 +265,9 @@ void read_walls(std::vector<TomlReader> entries, Scenario& s) {
             const double scale = r.number("scale", 1.0, Range::positive());
             const Vec3 offset = r.vec3("offset", Vec3{});
             try {
-                const StlMesh mesh = read_stl(path);
+                StlMesh mesh = read_stl(path);
                 if (body) faces = mesh_polygons(mesh, name, scale, offset);
-                else made = mesh_to_wall(mesh, mat, name, scale, offset);
+                else made = mesh_to_wall(std::move(mesh), mat, name, scale, offset);
             } catch (const std::exception& e) {
                 r.fail("file", e.what());
             }

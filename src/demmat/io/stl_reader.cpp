@@ -524,7 +524,7 @@ std::vector<std::vector<Vec3>> mesh_polygons(const StlMesh& mesh, const std::str
     return out;
 }
 
-WallDef mesh_to_wall(const StlMesh& mesh, int material, const std::string& name, double scale, const Vec3& offset) {
+WallDef mesh_to_wall(StlMesh mesh, int material, const std::string& name, double scale, const Vec3& offset) {
     check_transform(name, scale, offset);
     const double inf = std::numeric_limits<double>::infinity();
     Vec3 lo{inf, inf, inf}, hi{-inf, -inf, -inf};
@@ -539,6 +539,7 @@ WallDef mesh_to_wall(const StlMesh& mesh, int material, const std::string& name,
         const Vec3 v[3] = {scale * t[0] + offset, scale * t[1] + offset, scale * t[2] + offset};
         builder.add(v, 3);
     }
+    mesh.triangles = {};  // freed before the mesh's topology and grid are built
     WallDef w;
     try {
         // a triangle smaller than the weld tolerance collapses once welded: it is left out, as

@@ -79,7 +79,8 @@ StlMesh parse_stl(std::string_view bytes, const std::string& name_for_messages);
 // within 1e-9 of the mesh's extent are one) leaves degenerate is left out, as the reader leaves
 // out degenerate ones. Throws std::invalid_argument when scale is zero or not finite, offset is
 // not finite, or no triangle is left (say an offset so large that their precision is lost).
-WallDef mesh_to_wall(const StlMesh& mesh, int material, const std::string& name, double scale = 1.0,
+// Takes the mesh by value and frees its triangles once welded: pass it with std::move.
+WallDef mesh_to_wall(StlMesh mesh, int material, const std::string& name, double scale = 1.0,
                      const Vec3& offset = {});
 
 // The triangles placed as above, as polygons, for a tool that joins an STL mesh to other faces
