@@ -150,3 +150,47 @@ TEST(StageRunner, StageEndedByKineticEnergyEndsOnTheSameStepAfterARestore) {
     EXPECT_EQ(second->step_count(), reference->step_count());
     EXPECT_EQ(second->particles().position[0].z, reference->particles().position[0].z);
 }
+
+// place_on_bed lowers a tool until it is `gap` above the first particle it would touch: a flat
+// plate over spheres of different heights (the bisection used before refused a plate, whose
+// clearance grows again once it passes the bed's bottom) and a V whose tip meets the bed first.
+TEST(StageRunner, PlaceOnBedStopsTheToolGapAboveTheFirstParticleItMeets) {
+    const double gap = 1e-3;
+    const auto lowest_clearance = [](const World& w, std::size_t first_wall) {
+        double c = 1e300;
+        for (std::size_t k = first_wall; k < w.walls().size(); ++k)
+            for (std::size_t i = 0; i < w.particles().size(); ++i)
+                c = std::min(c, w.walls()[k].proximity(w.particles().position[i]).distance - w.particles().radius[i]);
+        return c;
+    };
+    for (const bool vee : {false, true}) {
+        SCOPED_TRACE(vee ? "V-shaped tool" : "flat plate");
+        auto world = falling_sphere(1e-5);
+        for (const double x : {0.012, 0.024}) {  // two more spheres, the middle one the highest
+            ParticleDef p;
+            p.radius = 0.005;
+            p.position = {x, 0, x == 0.012 ? 0.012 : 0.0049};
+            world->add_particle(p);
+        }
+        // the plate spans all three spheres; the V's tip is at x = 0.018, between the two
+        // highest, each flank 30 mm long at 45 degrees
+        WallDef a = vee ? WallDef::rectangle({-0.002, 0, 0.07}, {-0.02, 0, 0.02}, {0, 0.01, 0})
+                        : WallDef::rectangle({0.012, 0, 0.05}, {0.03, 0, 0}, {0, 0.01, 0});
+        a.name = "tool";
+        world->add_wall(a);
+        if (vee) {
+            WallDef b = WallDef::rectangle({0.038, 0, 0.07}, {0.02, 0, 0.02}, {0, 0.01, 0});
+            b.name = "tool";
+            world->add_wall(b);
+        }
+        StageSpec place;
+        place.name = "place";
+        place.duration = 0;  // placed, not stepped
+        place.place_on_bed = {"tool"};
+        place.place_gap = gap;
+        StageRunner runner(*world, {place}, 1e-5);
+        StageObserver none;
+        ASSERT_NO_THROW(runner.run(none));
+        EXPECT_NEAR(lowest_clearance(*world, 1), gap, 1e-9);
+    }
+}

@@ -47,9 +47,7 @@ void StageRunner::place_on_bed(const StageSpec& st) {
     }
     const auto& p = world_.particles();
     if (tool.empty() || p.size() == 0) return;
-    // The smallest gap between the tool and any particle surface if the tool were moved down by
-    // s. It shrinks as s grows, so bisection finds the s at which the tool is `gap` above the
-    // first particle it would touch (the tip of a keel, not the highest grain under its span).
+    // The smallest gap between the tool and any particle surface if the tool were moved down by s.
     const auto clearance = [&](double s) {
         double c = std::numeric_limits<double>::infinity();
         for (std::size_t w : tool) {
@@ -60,29 +58,40 @@ void StageRunner::place_on_bed(const StageSpec& st) {
         }
         return c;
     };
-    double highest_top = -std::numeric_limits<double>::infinity(), lowest_tool = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < p.size(); ++i) highest_top = std::max(highest_top, dot(p.position[i], up) + p.radius[i]);
-    for (std::size_t w : tool)
-        for (std::size_t k = 0; k < world_.walls()[w].vertex_count(); ++k)
-            lowest_tool = std::min(lowest_tool, dot(world_.walls()[w].vertex(k), up));
-    if (!std::isfinite(lowest_tool)) return;  // an unbounded tool cannot be placed
-    // s_lo: clear by more than gap (possibly after moving up); s_hi: touching or beyond
-    double s_lo = std::min(0.0, lowest_tool - highest_top - st.place_gap);
-    double s_hi = std::max(0.0, lowest_tool - highest_top) + 4 * st.place_gap + 1e-9;
-    const double depth = highest_top - [&] {
-        double lowest = std::numeric_limits<double>::infinity();
-        for (std::size_t i = 0; i < p.size(); ++i) lowest = std::min(lowest, dot(p.position[i], up) - p.radius[i]);
-        return lowest;
-    }();
-    if (clearance(s_hi + depth) > st.place_gap)
-        throw std::runtime_error(fmt::format("stage '{}': place_on_bed: lowering the walls through the whole bed "
-                                             "never brings them near a particle (is the tool over the bed?)",
-                                             st.name));
-    s_hi += depth;
-    for (int k = 0; k < 80; ++k) {
-        const double mid = 0.5 * (s_lo + s_hi);
-        (clearance(mid) > st.place_gap ? s_lo : s_hi) = mid;
+    double highest_top = -std::numeric_limits<double>::infinity(), lowest_bottom = std::numeric_limits<double>::infinity();
+    double rmin = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        highest_top = std::max(highest_top, dot(p.position[i], up) + p.radius[i]);
+        lowest_bottom = std::min(lowest_bottom, dot(p.position[i], up) - p.radius[i]);
+        rmin = std::min(rmin, p.radius[i]);
     }
+    double lowest_tool = std::numeric_limits<double>::infinity(), highest_tool = -lowest_tool;
+    for (std::size_t w : tool)
+        for (std::size_t k = 0; k < world_.walls()[w].vertex_count(); ++k) {
+            lowest_tool = std::min(lowest_tool, dot(world_.walls()[w].vertex(k), up));
+            highest_tool = std::max(highest_tool, dot(world_.walls()[w].vertex(k), up));
+        }
+    if (!std::isfinite(lowest_tool)) return;  // an unbounded tool cannot be placed
+    // Start clear: the tool's lowest point `gap` above the highest particle top at least (moved
+    // up if it starts lower). The clearance changes by at most |ds| when the tool moves by ds (a
+    // distance is 1-Lipschitz), so stepping down by clearance - gap never passes the first s at
+    // which it equals gap ("sphere tracing"): the tool stops `gap` above the first particle it
+    // would touch, whatever its shape (the tip of a keel; a flat plate, over the highest grain
+    // beneath it). A bisection on the clearance, used before, assumed it shrinks steadily as the
+    // tool goes down; a plate that passes the bed's bottom is clear again, and was refused.
+    double s = std::min(0.0, lowest_tool - highest_top - st.place_gap);
+    const double through = highest_tool - lowest_bottom;  // beyond it the tool is below every particle
+    const double tolerance = 1e-9 * rmin;
+    for (int k = 0; k < 10000; ++k) {
+        const double step = clearance(s) - st.place_gap;
+        if (step <= tolerance) break;
+        s += step;
+        if (s > through)
+            throw std::runtime_error(fmt::format("stage '{}': place_on_bed: lowering the walls through the whole bed "
+                                                 "never brings them near a particle (is the tool over the bed?)",
+                                                 st.name));
+    }
+    const double s_lo = s;
     for (std::size_t w : tool) world_.wall(w).translate(-s_lo * up);
     world_.state_changed();
 }
