@@ -52,12 +52,48 @@ material = "glass"
 )";
 }
 
-std::vector<Vec3> run(const std::string& integrator, int threads, int steps) {
-    auto s = io::parse_scenario(box(integrator), "box.toml");
+// The box on a floor of two rectangles joined as one mesh wall (scenario key body), rising into
+// the bottom layer, so that the mesh contacts, their slots and the mesh's force sums run on the
+// threads.
+std::string box_on_mesh(const std::string& integrator) {
+    std::string text = box(integrator);
+    const std::string plane = R"([[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+)";
+    const std::string mesh = R"([[walls]]
+name = "floor_a"
+type = "rectangle"
+center = [0.0092, 0.0184, 0.0]
+u = [0.0102, 0.0, 0.0]
+v = [0.0, 0.0194, 0.0]
+material = "glass"
+body = "floor"
+motion = { velocity = [0.0, 0.0, 1.0] }
+[[walls]]
+name = "floor_b"
+type = "rectangle"
+center = [0.0286, 0.0184, 0.0]
+u = [0.0092, 0.0, 0.0]
+v = [0.0, 0.0194, 0.0]
+material = "glass"
+body = "floor"
+motion = { velocity = [0.0, 0.0, 1.0] }
+)";
+    text.replace(text.find(plane), plane.size(), mesh);
+    return text;
+}
+
+std::vector<Vec3> run(const std::string& integrator, int threads, int steps, bool mesh_floor = false) {
+    auto s = io::parse_scenario(mesh_floor ? box_on_mesh(integrator) : box(integrator), "box.toml");
     s.world.threads = threads;
     auto world = io::build_world(s);
     world->run(static_cast<std::uint64_t>(steps));
     EXPECT_GT(world->contact_stats().contacts(), 1000u);  // the test must exercise contacts
+    if (mesh_floor) EXPECT_GT(world->contact_stats().wall_contacts, 50u);  // and the mesh
     auto x = world->particles().position;
     x.insert(x.end(), world->particles().velocity.begin(), world->particles().velocity.end());
     return x;
@@ -98,6 +134,15 @@ TEST(Determinism, ThreadCountsAgreeToRoundOff) {
     double worst = 0;
     for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, norm(a[i] - b[i]));
     // positions of order 1e-2 m: round-off of the force sums after 60 steps stays far below 1e-12 m
+    EXPECT_LT(worst, 1e-12);
+}
+
+// The same with the floor a mesh wall: its contacts are found and summed per thread block too.
+TEST(Determinism, MeshWallsOnThreadsAreBitwiseRepeatableAndAgreeToRoundOff) {
+    const auto a = run("gear5", 2, 60, true), b = run("gear5", 2, 60, true), c = run("gear5", 1, 60, true);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0);
+    double worst = 0;
+    for (std::size_t i = 0; i < a.size() / 2; ++i) worst = std::max(worst, norm(a[i] - c[i]));
     EXPECT_LT(worst, 1e-12);
 }
 
