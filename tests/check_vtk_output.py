@@ -189,12 +189,13 @@ def check_walls(path, e):
     poly = read(vtk.vtkXMLPolyDataReader, path)
     if poly is None:
         return
-    walls = e["walls"]
+    walls = e["walls"]  # one entry per cell: a mesh wall has a cell per face, all with its index
     if poly.GetNumberOfPolys() != len(walls) or poly.GetNumberOfCells() != len(walls):
         fail(f"{path}: {poly.GetNumberOfPolys()} polygons of {poly.GetNumberOfCells()} cells, expected {len(walls)}")
     check_time(path, poly, e["time"])
     cd = poly.GetCellData()
-    expect_equal(f"{path} wall_index", array(path, cd, "wall_index", np.int32, 1), np.arange(len(walls)), np.int32)
+    expect_equal(f"{path} wall_index", array(path, cd, "wall_index", np.int32, 1), [w["index"] for w in walls],
+                 np.int32)
     expect_equal(f"{path} force", array(path, cd, "force", np.float64, 3),
                  np.reshape([w["force"] for w in walls], (-1, 3)), np.float64)
     expect_equal(f"{path} torque", array(path, cd, "torque", np.float64, 3),
@@ -208,7 +209,7 @@ def check_walls(path, e):
         return
     for k, w in enumerate(walls):
         vertices = pts[conn[offs[k]:offs[k + 1]]]
-        what = f"{path} wall {k} ({w['kind']})"
+        what = f"{path} cell {k} of wall {w['index']} ({w['kind']})"
         if w["kind"] == "plane":
             check_plane_quad(what, vertices, np.asarray(w["point"]), w["normal"], e["lo"], e["hi"])
         else:

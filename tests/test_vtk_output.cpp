@@ -19,6 +19,7 @@
 
 #include "demmat/geometry/wall.hpp"
 #include "demmat/io/atomic_file.hpp"
+#include "demmat/geometry/mesh.hpp"
 #include "demmat/io/vtk_writer.hpp"
 #include "demmat/sim/particles.hpp"
 
@@ -78,18 +79,33 @@ std::string particles_json(const std::string& file, const ParticleStore& p, doub
         js_list(p.force, n));
 }
 
+// One entry per cell of the walls file: a plane or polygon is one cell, a mesh one per face,
+// each carrying its wall's index, force and torque (a mesh is one wall).
 std::string walls_json(const std::string& file, const std::vector<Wall>& walls, const Vec3& lo, const Vec3& hi,
                        double time) {
     std::string list = "[";
+    const auto cell = [&](std::size_t k, const std::string& kind, const std::vector<Vec3>& vertices) {
+        const Wall& w = walls[k];
+        if (list.size() > 1) list += ", ";
+        list += fmt::format(
+            "{{\"index\": {}, \"kind\": {}, \"point\": {}, \"normal\": {}, \"vertices\": {}, \"force\": {}, "
+            "\"torque\": {}}}",
+            k, js(kind), js(w.reference_point()), js(w.unit_normal()), js_list(vertices, vertices.size()), js(w.force),
+            js(w.torque));
+    };
     for (std::size_t k = 0; k < walls.size(); ++k) {
         const Wall& w = walls[k];
+        if (const Mesh* m = w.mesh()) {
+            for (std::size_t f = 0; f < m->face_count(); ++f) {
+                std::vector<Vec3> vertices;
+                for (std::size_t j = 0; j < m->face_size(f); ++j) vertices.push_back(m->face_vertex(f, j) + w.displacement());
+                cell(k, "polygon", vertices);
+            }
+            continue;
+        }
         std::vector<Vec3> vertices;
         for (std::size_t j = 0; j < w.vertex_count(); ++j) vertices.push_back(w.vertex(j));
-        if (k) list += ", ";
-        list += fmt::format("{{\"kind\": {}, \"point\": {}, \"normal\": {}, \"vertices\": {}, \"force\": {}, \"torque\": {}}}",
-                            js(std::string(w.shape() == WallShape::plane ? "plane" : "polygon")),
-                            js(w.reference_point()), js(w.unit_normal()), js_list(vertices, vertices.size()),
-                            js(w.force), js(w.torque));
+        cell(k, w.shape() == WallShape::plane ? "plane" : "polygon", vertices);
     }
     list += "]";
     return fmt::format("{{\"file\": {}, \"time\": {}, \"lo\": {}, \"hi\": {}, \"walls\": {}}}", js(file), js(time),
@@ -138,6 +154,10 @@ std::vector<Wall> sample_walls() {
     walls.emplace_back(lid);
     walls.back().move_to(0.5);  // the file must show where the lid is now, not where it started
     walls.emplace_back(WallDef::polygon({{0.0, 0.0, 3.0}, {1.0, 0.0, 3.0}, {0.0, 1.0, 3.0}}));
+    // a mesh of a triangle and a quad sharing an edge, moved: one wall, drawn as two cells
+    walls.emplace_back(WallDef::from_mesh(Mesh::from_polygons(
+        {{{0.0, 0.0, 1.0}, {1.0, 0.0, 1.0}, {0.0, 1.0, 1.0}}, {{1.0, 0.0, 1.0}, {1.0, 1.0, 1.2}, {0.0, 1.0, 1.0}}})));
+    walls.back().translate({0.25, -0.5, 0.125});
     for (std::size_t k = 0; k < walls.size(); ++k) {
         const double s = static_cast<double>(k + 1);
         walls[k].force = {s, -2.0 * s, 0.1 * s};
