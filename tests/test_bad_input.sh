@@ -11,10 +11,13 @@ trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*"; [ -f "$work/err.txt" ] && head -c 2000 "$work/err.txt"; exit 1; }
 
 # expect_refused NAME CMD...: exit 2 within 20 s, and an error on stderr. Memory is capped so
-# that a reader that does not refuse a device fails here instead of exhausting the machine.
+# that a reader that does not refuse a device fails here instead of exhausting the machine;
+# not under AddressSanitizer, whose shadow memory needs terabytes of address space (the cap
+# aborts it at start-up: scripts/sanitize.sh sets ASAN_OPTIONS), where the 20 s limit remains.
+cap_memory() { [ -n "${ASAN_OPTIONS:-}" ] || ulimit -v 4000000; }
 expect_refused() {
   local name=$1; shift
-  ( ulimit -v 4000000; timeout 20 "$@" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?
+  ( cap_memory; timeout 20 "$@" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?
   [ "$rc" = 124 ] && fail "$name: hung (killed after 20 s)"
   [ "$rc" = 2 ] || fail "$name: exit $rc, expected 2"
   grep -q "error" "$work/err.txt" || fail "$name: no error message"
