@@ -132,9 +132,9 @@ def write_report(root, study, cases):
           "(they would need a bed about 0.5 m deep). We keep the radii and the box and pour 600 spheres, "
           "which settle to a bed about 0.14 m deep. (If Table 3's 3-5 mm were diameters, about 2000 would fill "
           "the box; the paper does not say.)",
-          "- Keel: two rectangles 80 mm long meeting at a tip, 60 degrees between them, spanning the slab's "
-          "thickness; lowered (by bisection on the clearance) until its first contact is 1 mm away, then driven "
-          "down at 0.1 m/s for 0.5 s.",
+          "- Keel: one rigid wall of two rectangles 80 mm long meeting at a tip, 60 degrees between them, "
+          "spanning the slab's thickness (a sphere at the tip has one contact with it, not one per flank); "
+          "lowered until its first contact is 1 mm away, then driven down at 0.1 m/s for 0.5 s.",
           "- Bed: poured from a lattice with random velocities (seed = the run's seed); settled with contacts "
           "capped at the E = 1e6 Pa material (E* scaled to E = 1e6 Pa, G* to G = 0.3e6 Pa), dt = 1e-5 s and a "
           "background drag of 5 1/s until the kinetic energy is below 1e-6 J (at least 0.3 s), so that one seed "
