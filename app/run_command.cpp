@@ -91,8 +91,7 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
     fmt::print("scenario: {}\n", s.file);
     fmt::print("particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", p.size(), rmin, rmax, d.total_mass);
     fmt::print("walls: {}\n", world.walls().size());
-    fmt::print("contact law: {} normal, {} tangential; integrator {}\n", to_string(s.world.law.normal),
-               to_string(s.world.law.tangential), to_string(s.world.integrator));
+    fmt::print("contact law: {}; integrator {}\n", describe(s.world.law), to_string(s.world.integrator));
     fmt::print("materials:\n");
     for (int m = 0; m < world.materials().size(); ++m) {
         const auto& mat = world.materials()[m];

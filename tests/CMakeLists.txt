@@ -79,3 +79,9 @@ set_tests_properties(run_directory PROPERTIES TIMEOUT 300)
 add_executable(demmat_mesh_tests test_mesh_wall.cpp)
 target_link_libraries(demmat_mesh_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_mesh_tests DISCOVERY_TIMEOUT 60)
+
+# The contact law's choices beyond the paper (sliding rule, normal force clipping, lever arm,
+# tangential stiffness) against closed forms and independent re-implementations.
+add_executable(demmat_law_tests test_law_choices.cpp)
+target_link_libraries(demmat_law_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_law_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)

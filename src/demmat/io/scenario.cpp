@@ -49,11 +49,23 @@ void read_simulation(TomlReader r, Scenario& s) {
     r.finish();
 }
 
+// The contact law's choices (docs/scenario.md [contact], docs/models.md); every default is the
+// paper's. A missing [contact] table is all defaults.
 void read_contact(std::optional<TomlReader> r, Scenario& s) {
     if (!r) return;
-    s.world.law.normal = parse_normal_model(r->string("normal", "hertz", {"hertz", "hooke"}));
-    s.world.law.tangential =
-        parse_tangential_model(r->string("tangential", "kohring_mindlin", {"kohring_mindlin", "none"}));
+    LawChoice& law = s.world.law;
+    law.normal = parse_normal_model(r->string("normal", "hertz", {"hertz", "hooke"}));
+    law.tangential = parse_tangential_model(r->string("tangential", "kohring_mindlin", {"kohring_mindlin", "none"}));
+    law.sliding = parse_sliding_rule(r->string("sliding", "slip_velocity", {"slip_velocity", "spring_direction"}));
+    law.normal_force = parse_normal_force_rule(r->string("normal_force", "signed", {"signed", "clipped"}));
+    law.lever_arm = parse_lever_arm_rule(r->string("lever_arm", "reduced", {"reduced", "radius"}));
+    law.tangential_stiffness = parse_tangential_stiffness(
+        r->string("tangential_stiffness", "kohring_mindlin", {"kohring_mindlin", "mindlin", "constant"}));
+    // k_t of a constant spring: required with it and meaningless without it
+    if (law.tangential_stiffness == TangentialStiffness::constant)
+        law.tangential_stiffness_value = r->number("k_t", std::nullopt, Range::positive(), "N/m");
+    else if (r->has("k_t"))
+        r->fail("k_t", "is the constant spring of tangential_stiffness = \"constant\"; remove it or set that");
     r->finish();
 }
 

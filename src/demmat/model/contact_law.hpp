@@ -4,6 +4,9 @@
 // The composition is a type, chosen once per run (see law_choice.hpp), so the force loop is
 // compiled for it and makes no virtual call per contact. The same law serves particle pairs
 // and particle-wall contacts.
+#include <algorithm>
+#include <cmath>
+
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 
@@ -26,8 +29,12 @@ struct ContactLaw {
         const Vec3& n = c.normal;
         const double vn = dot(c.velocity, n);                   // eq 12-14
         const Vec3 vt = c.velocity - vn * n;                     // eq 15
-        const double fn = Normal::force(p, c)                    // eqs 19-20
-                          + Damping::force(p, c.m_eff, vn);      // eqs 21-22
+        // eqs 19-22; the floor is -inf for the paper's signed force (the dashpot may pull near
+        // separation, and friction is then capped by mu |F_n|) or 0 to clip it (no attraction,
+        // cap mu max(F_n, 0)); max(x, -inf) is x exactly, so the default costs no bit
+        const double fn = std::max(Normal::force(p, c)                    // eqs 19-20
+                                       + Damping::force(p, c.m_eff, vn),  // eqs 21-22
+                                   p.normal_force_floor);
         ContactForce out;
         out.normal = fn;
         out.force = fn * n + Tangential::force(p, c, std::abs(fn), vt, delta_t, dt, out.sliding);

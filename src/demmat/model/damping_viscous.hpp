@@ -1,8 +1,9 @@
 #pragma once
 // Normal viscous damping, eqs 21-22:  F = -gamma_n m_ij v_n,ij.
 // The paper applies it whatever the overlap, so the total normal force can turn slightly
-// attractive just before separation; we keep that (it is what the closed-form linear
-// spring-dashpot solution assumes) and do not clamp it.
+// attractive just before separation; by default we keep that (it is what the closed-form linear
+// spring-dashpot solution assumes). contact.normal_force = "clipped" clips the total at zero
+// (ContactLaw, contact_law.hpp: PairParams::normal_force_floor), as LAMMPS's limit_damping does.
 #include "demmat/model/material.hpp"
 
 namespace demmat {

@@ -1,5 +1,8 @@
 #include "demmat/model/law_choice.hpp"
 
+#include <cmath>
+#include <fmt/format.h>
+
 namespace demmat {
 
 NormalModel parse_normal_model(const std::string& name) {
@@ -15,7 +18,76 @@ TangentialModel parse_tangential_model(const std::string& name) {
                                 "' (expected 'kohring_mindlin' or 'none')");
 }
 
+SlidingRule parse_sliding_rule(const std::string& name) {
+    if (name == "slip_velocity") return SlidingRule::slip_velocity;
+    if (name == "spring_direction") return SlidingRule::spring_direction;
+    throw std::invalid_argument("unknown sliding rule '" + name + "' (expected 'slip_velocity' or 'spring_direction')");
+}
+
+NormalForceRule parse_normal_force_rule(const std::string& name) {
+    if (name == "signed") return NormalForceRule::signed_force;
+    if (name == "clipped") return NormalForceRule::clipped;
+    throw std::invalid_argument("unknown normal force rule '" + name + "' (expected 'signed' or 'clipped')");
+}
+
+LeverArmRule parse_lever_arm_rule(const std::string& name) {
+    if (name == "reduced") return LeverArmRule::reduced;
+    if (name == "radius") return LeverArmRule::radius;
+    throw std::invalid_argument("unknown lever arm rule '" + name + "' (expected 'reduced' or 'radius')");
+}
+
+TangentialStiffness parse_tangential_stiffness(const std::string& name) {
+    if (name == "kohring_mindlin") return TangentialStiffness::kohring_mindlin;
+    if (name == "mindlin") return TangentialStiffness::mindlin;
+    if (name == "constant") return TangentialStiffness::constant;
+    throw std::invalid_argument("unknown tangential stiffness '" + name +
+                                "' (expected 'kohring_mindlin', 'mindlin' or 'constant')");
+}
+
 std::string to_string(NormalModel m) { return m == NormalModel::hooke ? "hooke" : "hertz"; }
 std::string to_string(TangentialModel m) { return m == TangentialModel::none ? "none" : "kohring_mindlin"; }
+std::string to_string(SlidingRule m) { return m == SlidingRule::spring_direction ? "spring_direction" : "slip_velocity"; }
+std::string to_string(NormalForceRule m) { return m == NormalForceRule::clipped ? "clipped" : "signed"; }
+std::string to_string(LeverArmRule m) { return m == LeverArmRule::radius ? "radius" : "reduced"; }
+std::string to_string(TangentialStiffness m) {
+    switch (m) {
+        case TangentialStiffness::mindlin: return "mindlin";
+        case TangentialStiffness::constant: return "constant";
+        default: return "kohring_mindlin";
+    }
+}
+
+std::string describe(const LawChoice& c) {
+    std::string tangential = to_string(c.tangential);
+    if (c.tangential != TangentialModel::none) {
+        const std::string k = c.tangential_stiffness == TangentialStiffness::constant
+                                  ? fmt::format("constant k_t = {:g} N/m", c.tangential_stiffness_value)
+                              : c.tangential_stiffness == TangentialStiffness::mindlin ? "k_t = 8 G* a"
+                                                                                        : "k_t = 16/3 G* a";
+        tangential += fmt::format(" ({}, sliding {})", k, to_string(c.sliding));
+    }
+    return fmt::format("{} normal ({} force), {} tangential; lever arm {}", to_string(c.normal),
+                       to_string(c.normal_force), tangential,
+                       c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2");
+}
+
+LawParameters law_parameters(const LawChoice& c) {
+    LawParameters p;
+    switch (c.tangential_stiffness) {
+        case TangentialStiffness::kohring_mindlin: break;  // the defaults: 16/3 G* a
+        case TangentialStiffness::mindlin: p.tangential_stiffness_factor = 8.0; break;
+        case TangentialStiffness::constant:
+            if (!(c.tangential_stiffness_value > 0) || !std::isfinite(c.tangential_stiffness_value))
+                throw std::invalid_argument(fmt::format("a constant tangential stiffness must be a positive number of "
+                                                        "N/m, got {}",
+                                                        c.tangential_stiffness_value));
+            p.tangential_stiffness_factor = 0.0;
+            p.tangential_stiffness_constant = c.tangential_stiffness_value;
+            break;
+    }
+    if (c.normal_force == NormalForceRule::clipped) p.normal_force_floor = 0.0;
+    if (c.lever_arm == LeverArmRule::radius) p.lever.overlap_fraction = 0.0;
+    return p;
+}
 
 }  // namespace demmat

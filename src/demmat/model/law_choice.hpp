@@ -1,6 +1,13 @@
 #pragma once
-// Run-time choice of the contact law, resolved once per run into a compile-time ContactLaw.
-// Adding a law: write its slot file (like normal_hertz.hpp) and add one case here.
+// Run-time choice of the contact law, resolved once per run into a compile-time ContactLaw
+// (the slots) and a set of numbers (LawParameters, material.hpp), never into a branch per
+// contact. Adding a law: write its slot file (like normal_hertz.hpp) and add one case here.
+//
+// What is a type and what is a number (docs/models.md):
+//  - types (one instantiation of the force loop each): the normal elastic law, the tangential
+//    law and, for the spring-dashpot tangential law, its sliding rule. 2 x (1 + 2) = 6 laws.
+//  - numbers: the tangential stiffness (16/3 G* a, 8 G* a or a constant), the clipping of the
+//    normal force and the lever arm. Each is exactly the paper's arithmetic at its default.
 #include <stdexcept>
 #include <string>
 
@@ -15,16 +22,43 @@ namespace demmat {
 
 enum class NormalModel { hertz, hooke };
 enum class TangentialModel { kohring_mindlin, none };
+// when the Coulomb limit is reached: against the slip velocity (eq 17) or along the spring
+enum class SlidingRule { slip_velocity, spring_direction };
+// the normal force as the paper has it (may be attractive) or clipped at zero
+enum class NormalForceRule { signed_force, clipped };
+// the torque's lever arm: R - h/2 (eq 5) or R
+enum class LeverArmRule { reduced, radius };
+// k_t: 16/3 G* a (eq 26), 8 G* a (Mindlin) or a constant (tangential_stiffness_value, N/m)
+enum class TangentialStiffness { kohring_mindlin, mindlin, constant };
 
 struct LawChoice {
     NormalModel normal = NormalModel::hertz;
     TangentialModel tangential = TangentialModel::kohring_mindlin;
+    SlidingRule sliding = SlidingRule::slip_velocity;
+    NormalForceRule normal_force = NormalForceRule::signed_force;
+    LeverArmRule lever_arm = LeverArmRule::reduced;
+    TangentialStiffness tangential_stiffness = TangentialStiffness::kohring_mindlin;
+    double tangential_stiffness_value = 0.0;  // N/m, every pair, for TangentialStiffness::constant
 };
 
 NormalModel parse_normal_model(const std::string& name);          // throws std::invalid_argument
 TangentialModel parse_tangential_model(const std::string& name);  // throws std::invalid_argument
+SlidingRule parse_sliding_rule(const std::string& name);          // throws std::invalid_argument
+NormalForceRule parse_normal_force_rule(const std::string& name);  // throws std::invalid_argument
+LeverArmRule parse_lever_arm_rule(const std::string& name);       // throws std::invalid_argument
+TangentialStiffness parse_tangential_stiffness(const std::string& name);  // throws std::invalid_argument
 std::string to_string(NormalModel m);
 std::string to_string(TangentialModel m);
+std::string to_string(SlidingRule m);
+std::string to_string(NormalForceRule m);
+std::string to_string(LeverArmRule m);
+std::string to_string(TangentialStiffness m);
+// One line naming every choice, for `demmat check`.
+std::string describe(const LawChoice& choice);
+
+// The numbers of the choice (the same for every pair); throws std::invalid_argument for a
+// constant stiffness that is not a positive finite number.
+LawParameters law_parameters(const LawChoice& choice);
 
 // Calls fn(Law{}) with the ContactLaw type that `choice` names.
 template <class Fn>
@@ -33,6 +67,8 @@ decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
         using N = decltype(normal);
         if (choice.tangential == TangentialModel::none)
             return fn(ContactLaw<N, ViscousNormalDamping, NoTangential>{});
+        if (choice.sliding == SlidingRule::spring_direction)
+            return fn(ContactLaw<N, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>{});
         return fn(ContactLaw<N, ViscousNormalDamping, KohringMindlinTangential>{});
     };
     if (choice.normal == NormalModel::hooke) return with_tangential(HookeNormal{});

@@ -56,6 +56,19 @@ void MaterialTable::set_stiffness_scale(double e_scale, double g_scale) {
     update_pairs();
 }
 
+void MaterialTable::set_law_parameters(const LawParameters& law) {
+    const double k = law.tangential_stiffness_constant, f = law.tangential_stiffness_factor;
+    if (!(k >= 0) || !std::isfinite(k) || !(f >= 0) || !std::isfinite(f))
+        throw std::invalid_argument(fmt::format("tangential stiffness must be >= 0, got {} G* a + {} N/m", f, k));
+    if (!(law.normal_force_floor <= 0))
+        throw std::invalid_argument("the normal force floor must be 0 (clipped) or -inf (signed)");
+    const double lever = law.lever.overlap_fraction;
+    if (!(lever >= 0 && lever <= 0.5))
+        throw std::invalid_argument(fmt::format("lever-arm overlap fraction must lie in [0, 0.5], got {}", lever));
+    law_ = law;
+    update_pairs();
+}
+
 void MaterialTable::update_pairs() {
     const int n = size();
     pairs_.assign(static_cast<size_t>(n * n), PairParams{});
@@ -64,6 +77,10 @@ void MaterialTable::update_pairs() {
             PairParams p = mix(materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
             p.e_eff *= stiffness_scale_;
             p.g_eff *= shear_scale_;
+            p.kt_factor = law_.tangential_stiffness_factor;
+            // a constant spring is a stiffness like G*: the settling aid scales it the same way
+            p.kt_constant = law_.tangential_stiffness_constant * shear_scale_;
+            p.normal_force_floor = law_.normal_force_floor;
             pairs_[static_cast<size_t>(a * n + b)] = p;
         }
 }

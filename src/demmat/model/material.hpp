@@ -9,8 +9,11 @@
 //    of identical materials keeps its own value and a frictionless partner gives no friction.
 // G may be given; when it is not (G <= 0 in the definition) it follows from isotropic
 // elasticity, G = E / (2 (1 + nu)).
+#include <limits>
 #include <string>
 #include <vector>
+
+#include "demmat/model/lever_arm.hpp"
 
 namespace demmat {
 
@@ -30,6 +33,23 @@ struct Material {
     double shear_modulus = 0.0;  // resolved G
 };
 
+// The numbers a run's law choice sets (LawChoice, law_choice.hpp: law_parameters()), the same
+// for every pair. Choices that are only a different number are kept out of the law's type, so
+// they cost no instantiation of the force loop; each default is the paper's, and with it the
+// arithmetic is the paper's to the last bit (x * 0.5, x + 0.0 and max(x, -inf) are exact).
+struct LawParameters {
+    // k_t = tangential_stiffness_factor G* a + tangential_stiffness_constant (a = sqrt(R h)):
+    // 16/3 and 0 is Kohring's form of Mindlin (eq 26), 8 and 0 Mindlin's (LAMMPS `mindlin`),
+    // 0 and k a constant spring of k N/m (LAMMPS `linear_history`).
+    double tangential_stiffness_factor = 16.0 / 3.0;
+    double tangential_stiffness_constant = 0.0;  // N/m
+    // F_n = max(F_n, normal_force_floor): -inf keeps the paper's signed force (the dashpot may
+    // pull near separation), 0 clips it (no attraction, LAMMPS `limit_damping`).
+    double normal_force_floor = -std::numeric_limits<double>::infinity();
+    // the torque's lever arm, R - lever.overlap_fraction h: 0.5 is eq 5, 0 the radius
+    LeverArm lever;
+};
+
 // Effective parameters of one material pair, computed once when the material table changes.
 struct PairParams {
     double e_eff = 0.0;    // E* of eq 19, Pa
@@ -37,6 +57,11 @@ struct PairParams {
     double gamma_n = 0.0;  // 1/s
     double gamma_t = 0.0;  // 1/s
     double friction = 0.0;
+    // from LawParameters (the run's law choice), copied into every pair so that the law reads
+    // them with the pair's other values
+    double kt_factor = 16.0 / 3.0;
+    double kt_constant = 0.0;  // N/m
+    double normal_force_floor = -std::numeric_limits<double>::infinity();
 };
 
 PairParams mix(const Material& a, const Material& b);
@@ -70,10 +95,18 @@ public:
     double stiffness_scale() const { return stiffness_scale_; }
     double shear_stiffness_scale() const { return shear_scale_; }
 
+    // The run's law parameters (set once, by the World, from its LawChoice). The lever-arm
+    // rule lives here too although it is geometry, not a pair value: the force loop reads
+    // this table and nothing else of the law at run time.
+    void set_law_parameters(const LawParameters& law);
+    const LawParameters& law_parameters() const { return law_; }
+    LeverArm lever_arm() const { return law_.lever; }
+
 private:
     void update_pairs();
 
     double stiffness_scale_ = 1.0, shear_scale_ = 1.0;
+    LawParameters law_;
     std::vector<Material> materials_;
     std::vector<PairParams> pairs_;  // size() x size(), symmetric
 };

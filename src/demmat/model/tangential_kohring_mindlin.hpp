@@ -1,37 +1,50 @@
 #pragma once
-// Tangential force with Coulomb limit, eqs 16-17 and 23-27.
+// Tangential spring-dashpot with a Coulomb limit, eqs 16 and 23-27.
 //
 //   static (25) = elastic (26) + viscous (27):
-//     F_s = -16/3 G* sqrt(R_ij h_ij) delta_t - gamma_t m_ij v_t        (Kohring's form of Mindlin)
+//     F_s = -k_t delta_t - gamma_t m_ij v_t
+//     k_t = 16/3 G* a, a = sqrt(R_ij h_ij)                          (Kohring's form of Mindlin, eq 26)
 //   dynamic (24):  |F_d| = mu |F_n|
-//   F_t = F_s while |F_s| <= mu |F_n|, else -mu |F_n| t_ij            (min rule, eq 23)
+//   F_t = F_s while |F_s| <= mu |F_n|, else the Sliding rule's force of magnitude mu |F_n| (eq 23)
+//
+// The two choices the scenario's [contact] table makes here (docs/models.md):
+//  - the stiffness, k_t = kt_factor G* a + kt_constant (PairParams, from the run's law choice):
+//    16/3 G* a (eq 26, default), 8 G* a (Mindlin, LAMMPS `mindlin`) or a constant k_t (LAMMPS
+//    `linear_history`, for Hooke's law). A number, not a type: with 16/3 and 0 the arithmetic
+//    is eq 26's to the last bit.
+//  - the sliding rule, a type: SlipVelocitySliding (eq 17, the paper, sliding_slip_velocity.hpp)
+//    or SpringDirectionSliding (Cundall-Strack / LAMMPS, sliding_spring_direction.hpp).
 //
 // Choices where the paper is silent:
 //  - eq 23 writes the static branch as -t |F_s| too. Read literally it would turn a stuck
 //    spring's force along the (noisy, nearly zero) slip velocity; we keep the static force's own
-//    direction, as Cundall & Strack and LAMMPS do. The direction rule t_ij of eq 17 is used in
-//    the sliding branch, where it makes friction oppose slip. eq 17 says "v_t if v_t != 0";
-//    we treat v_t as zero when the slip of this step, |v_t| dt, is below 1e-9 of the stored
-//    |delta_t|, so round-off in a nearly stuck contact cannot pick the direction.
+//    direction, as Cundall & Strack and LAMMPS do.
 //  - eq 16 integrates v_t in a fixed frame; as the contact rotates that lets delta_t acquire a
 //    normal component. Before each increment we project delta_t onto the current tangent plane
 //    and restore its length (LAMMPS and LIGGGHTS do the same), then add v_t dt.
-//  - when the contact slides, the stored spring is limited to the Coulomb force:
-//    delta_t = mu |F_n| / k_t * t_ij, so that it cannot keep growing beyond the friction limit
-//    and the contact sticks again at once when the slip reverses.
+//  - the history is the displacement delta_t (eq 16), and the force uses the current k_t(a):
+//    as the overlap changes, the spring's force follows k_t at once (LAMMPS `mindlin`; it is
+//    what Thornton et al. 2013 call the total form of the force-displacement law).
+//  - when the contact slides, the stored spring is limited so that it cannot keep growing
+//    beyond the friction limit (each sliding rule says how).
 #include <cmath>
 
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
+#include "demmat/model/sliding_slip_velocity.hpp"
+#include "demmat/model/sliding_spring_direction.hpp"
 
 namespace demmat {
 
-struct KohringMindlinTangential {
+template <class Sliding>
+struct SpringCoulombTangential {
     static constexpr const char* name = "kohring_mindlin";
     static constexpr bool has_history = true;
+    using sliding_rule = Sliding;
 
+    // k_t at contact radius a = sqrt(R h)
     static double stiffness(const PairParams& p, double r_eff, double h) {
-        return (16.0 / 3.0) * p.g_eff * std::sqrt(r_eff * h);
+        return p.kt_factor * p.g_eff * std::sqrt(r_eff * h) + p.kt_constant;
     }
 
     static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
@@ -46,21 +59,20 @@ struct KohringMindlinTangential {
         }
         delta_t += vt * dt;
 
-        const double kt = (16.0 / 3.0) * p.g_eff * c.contact_radius;  // stiffness(), a = sqrt(R h) given
-        const Vec3 f_static = -kt * delta_t - p.gamma_t * c.m_eff * vt;
+        const double kt = p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant;  // stiffness(), a given
+        const Vec3 viscous = p.gamma_t * c.m_eff * vt;
+        const Vec3 f_static = -kt * delta_t - viscous;
         const double f_dynamic = p.friction * fn_abs;
         if (norm2(f_static) <= f_dynamic * f_dynamic) {
             sliding = false;
             return f_static;
         }
         sliding = true;
-        const double slip = norm(vt), stored = norm(delta_t);
-        Vec3 t;  // eq 17
-        if (slip > 0.0 && slip * dt > 1e-9 * stored) t = vt / slip;
-        else if (stored > 0.0) t = delta_t / stored;
-        delta_t = kt > 0.0 ? (f_dynamic / kt) * t : Vec3{};
-        return -f_dynamic * t;
+        return Sliding::slide(f_static, viscous, kt, f_dynamic, vt, delta_t, dt);
     }
 };
+
+// The paper's tangential law (eqs 16-17, 23-27).
+using KohringMindlinTangential = SpringCoulombTangential<SlipVelocitySliding>;
 
 }  // namespace demmat

@@ -36,8 +36,12 @@ struct ContactStats {
 
 // Geometry of one contact: kinematics for the law and the lever arms of the torques.
 struct ContactGeometry {
+    // the run's lever-arm rule (model/lever_arm.hpp, MaterialTable::lever_arm()): required, so
+    // that no pass can compute arms by another rule than the step's
+    explicit ContactGeometry(LeverArm rule) : lever(rule) {}
+    LeverArm lever;
     ContactKinematics kin;
-    double lever_i, lever_j;  // |d_cij| = R_i - h/2 and |d_cji| = R_j - h/2 (eq 5); lever_j unused for walls
+    double lever_i = 0, lever_j = 0;  // |d_cij| = R_i - h/2 and |d_cji| = R_j - h/2 (eq 5, or R); lever_j unused for walls
     Vec3 arm_i() const { return -lever_i * kin.normal; }  // d_cij, where the contact point lies from i
 };
 
@@ -63,8 +67,8 @@ inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, C
     ContactKinematics& c = g.kin;
     c.normal = xij * (1.0 / dist);  // eq 3
     c.overlap = reach - dist;       // eq 2
-    g.lever_i = ri - 0.5 * c.overlap;  // eq 5
-    g.lever_j = rj - 0.5 * c.overlap;
+    g.lever_i = g.lever.of(ri, c.overlap);  // eq 5
+    g.lever_j = g.lever.of(rj, c.overlap);
     c.velocity = (p.velocity[i] - p.velocity[j]) -
                  cross(g.lever_i * p.angular_velocity[i] + g.lever_j * p.angular_velocity[j], c.normal);  // eqs 6-8
     // R_ij = Ri Rj / (Ri + Rj) and m_ij = mi mj / (mi + mj) from one division
@@ -85,7 +89,7 @@ inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall
     ContactKinematics& c = g.kin;
     c.normal = near.normal;
     c.overlap = h;
-    g.lever_i = ri - 0.5 * h;
+    g.lever_i = g.lever.of(ri, h);
     c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
     c.r_eff = ri;
     c.m_eff = p.mass[i];
@@ -101,7 +105,7 @@ inline void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wa
     ContactKinematics& c = g.kin;
     c.normal = found.normal;
     c.overlap = h;
-    g.lever_i = ri - 0.5 * h;
+    g.lever_i = g.lever.of(ri, h);
     c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
     c.r_eff = ri;
     c.m_eff = p.mass[i];
@@ -227,7 +231,7 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     const ParticleView p = view;
     const PairList::View list = pairs.view();
     const MaterialTable::PairView pair_params = materials.pair_view();
-    ContactGeometry g;
+    ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
     const ForceArrays own = out.own, band = out.band;
@@ -263,7 +267,7 @@ template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
                           const ForceArrays& own, Vec3* wall_force, Vec3* wall_torque, ContactStats& stats) {
-    ContactGeometry g;
+    ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
     MeshContact found[kMaxMeshContacts];
@@ -414,7 +418,7 @@ template <class Law, class Fn>
 void visit_contacts(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                     const std::vector<Wall>& walls, Fn&& fn) {
     const ParticleView p(store);
-    ContactGeometry g;
+    ContactGeometry g(materials.lever_arm());
     const PairList& pairs = search.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
@@ -458,7 +462,7 @@ double normal_elastic_energy(const ParticleStore& store, const MaterialTable& ma
     using Normal = typename Law::normal_model;
     const ParticleView p(store);
     double energy = 0;
-    ContactGeometry g;
+    ContactGeometry g(materials.lever_arm());
     const PairList& pairs = search.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {

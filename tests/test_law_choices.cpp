@@ -1,0 +1,262 @@
+// The contact law's choices beyond the paper (docs/models.md), each against what it should be:
+//  - sliding rule: an oblique impact at a small angle, where the slip reverses while the
+//    tangential spring is loaded, run through the World with each rule and compared with an
+//    independent re-implementation of the same impact (a sphere on a plane, written out in
+//    x, z and the spin, with the paper's rule or LAMMPS's `mindlin` update,
+//    src/GRANULAR/gran_sub_mod_tangential.cpp): the two rules give different exit spins, each
+//    matching its own reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "demmat/sim/time_step.hpp"
+#include "demmat/sim/world.hpp"
+
+using namespace demmat;
+
+namespace {
+
+// A sphere hitting a plane floor z = 0 of its own material, obliquely, with no initial spin.
+struct Impact {
+    double radius = 0.01, youngs = 1e7, poisson = 0.3, density = 2500.0;
+    double friction = 0.3, gamma_n = 0.0, gamma_t = 0.0;  // 1/s
+    double vn = 0.5, vt = 0.1;                            // m/s, approach and sideways speed
+    double mass() const { return density * 4.0 / 3.0 * M_PI * radius * radius * radius; }
+};
+
+struct Exit {
+    double vx, vz, spin;  // velocity and angular velocity about y after the contact
+};
+
+MaterialDef material(const Impact& c) {
+    MaterialDef m;
+    m.name = "grain";
+    m.youngs_modulus = c.youngs;
+    m.poisson_ratio = c.poisson;
+    m.gamma_n = c.gamma_n;
+    m.gamma_t = c.gamma_t;
+    m.friction = c.friction;
+    m.density = c.density;
+    return m;
+}
+
+// The step of both runs: 1/200 of the Hertz collision time at the impact speed.
+double impact_dt(const Impact& c) {
+    MaterialTable t;
+    const int m = t.add(material(c));
+    return hertz_collision_time(t.pair(m, m), c.radius, c.mass(), c.vn) / 200.0;
+}
+
+Exit world_impact(const Impact& c, const LawChoice& law, int steps, std::size_t* sliding_steps = nullptr) {
+    WorldConfig cfg;
+    cfg.integrator = IntegratorKind::velocity_verlet;
+    cfg.law = law;
+    cfg.dt = impact_dt(c);
+    World w(cfg);
+    const int mat = w.add_material(material(c));
+    w.add_wall(WallDef::plane(0, 0, 1, 0, mat));
+    ParticleDef p;
+    p.radius = c.radius;
+    p.material = mat;
+    p.position = {0, 0, c.radius};  // touching
+    p.velocity = {c.vt, 0, -c.vn};
+    w.add_particle(p);
+    std::size_t slid = 0;
+    for (int k = 0; k < steps; ++k) {
+        w.step();
+        slid += w.contact_stats().sliding;
+    }
+    EXPECT_EQ(w.contact_stats().contacts(), 0u) << "the contact should be over";
+    if (sliding_steps) *sliding_steps = slid;
+    const auto& s = w.particles();
+    return {s.velocity[0].x, s.velocity[0].z, s.angular_velocity[0].y};
+}
+
+enum class Rule { paper, lammps };
+
+// The same impact written out independently: Hertz normal force with viscous damping, the
+// tangential spring k_t = 16/3 G* sqrt(R h) with its dashpot, the lever arm R - h/2 (eq 5),
+// integrated by velocity Verlet as demmat's scheme does it (positions by a Taylor step, forces
+// at the predicted velocity v + dt a, then the velocity corrected by dt/2 (a_new - a_old)).
+// Along x only, so every vector of the tangential law is a signed number.
+Exit reference_impact(const Impact& c, Rule rule, int steps) {
+    const double R = c.radius, m = c.mass(), I = 0.4 * m * R * R, dt = impact_dt(c);
+    const double e_star = c.youngs / (2.0 * (1.0 - c.poisson * c.poisson));      // eq 19, same material
+    const double g = c.youngs / (2.0 * (1.0 + c.poisson));
+    const double g_star = g / (2.0 * (2.0 - c.poisson));                           // eq 26, same material
+    double z = R, vx = c.vt, vz = -c.vn, w = 0.0, ax = 0.0, az = 0.0, alpha = 0.0, delta = 0.0;
+    for (int k = 0; k < steps; ++k) {
+        z += dt * vz + 0.5 * dt * dt * az;
+        const double vxp = vx + dt * ax, vzp = vz + dt * az, wp = w + dt * alpha;
+        const double h = R - z;
+        double fx = 0.0, fz = 0.0, torque = 0.0;
+        if (h > 0.0) {
+            const double arm = R - 0.5 * h;
+            // contact point velocity v + w x d, d = -arm z: (w y) x (-arm z) = -arm w x
+            const double slip = vxp - arm * wp;
+            fz = (4.0 / 3.0) * e_star * std::sqrt(R) * std::pow(h, 1.5) - c.gamma_n * m * vzp;
+            const double cap = c.friction * std::abs(fz);
+            const double kt = (16.0 / 3.0) * g_star * std::sqrt(R * h);
+            delta += slip * dt;
+            const double viscous = c.gamma_t * m * slip;
+            fx = -kt * delta - viscous;
+            if (std::abs(fx) > cap) {
+                if (rule == Rule::paper) {
+                    // eqs 17, 24: against the slip velocity (or the spring when it does not slip)
+                    const double t = std::abs(slip) * dt > 1e-9 * std::abs(delta) ? (slip > 0 ? 1.0 : -1.0)
+                                                                                  : (delta > 0 ? 1.0 : -1.0);
+                    fx = -cap * t;
+                    delta = cap / kt * t;
+                } else if (delta != 0.0) {
+                    // LAMMPS: the trial force scaled to the limit, the spring set to its elastic part
+                    fx *= cap / std::abs(fx);
+                    delta = -(fx + viscous) / kt;
+                } else {
+                    fx = 0.0;
+                }
+            }
+            torque = -arm * fx;  // (-arm z) x (fx x) = -arm fx y
+        } else {
+            delta = 0.0;
+        }
+        const double ax_new = fx / m, az_new = fz / m, alpha_new = torque / I;
+        vx = vxp + 0.5 * dt * (ax_new - ax);
+        vz = vzp + 0.5 * dt * (az_new - az);
+        w = wp + 0.5 * dt * (alpha_new - alpha);
+        ax = ax_new;
+        az = az_new;
+        alpha = alpha_new;
+    }
+    return {vx, vz, w};
+}
+
+LawChoice law_with(SlidingRule rule) {
+    LawChoice law;
+    law.sliding = rule;
+    return law;
+}
+
+// The hand-built contact of test_contact_law.cpp: n = (0.6, 0, 0.8), tangents t1, t2; E* = 1e6,
+// G* = 4e5 Pa, gamma_n = 10, gamma_t = 5 1/s, mu = 0.5; R_ij = 0.01 m, h = 1e-4 m, m_ij = 0.02 kg.
+const Vec3 kN{0.6, 0.0, 0.8}, kT1{0.8, 0.0, -0.6}, kT2{0.0, 1.0, 0.0};
+
+PairParams hand_params() {
+    PairParams p;
+    p.e_eff = 1e6;
+    p.g_eff = 4e5;
+    p.gamma_n = 10.0;
+    p.gamma_t = 5.0;
+    p.friction = 0.5;
+    return p;
+}
+
+ContactKinematics hand_contact(const Vec3& velocity) {
+    ContactKinematics c;
+    c.normal = kN;
+    c.overlap = 1e-4;
+    c.r_eff = 0.01;
+    c.m_eff = 0.02;
+    c.velocity = velocity;
+    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
+    return c;
+}
+
+void expect_vec_near(const Vec3& a, const Vec3& b, double tol) {
+    EXPECT_NEAR(a.x, b.x, tol);
+    EXPECT_NEAR(a.y, b.y, tol);
+    EXPECT_NEAR(a.z, b.z, tol);
+}
+
+}  // namespace
+
+// One sliding evaluation by hand. Stored spring 1e-4 t2, slip 0.01 t1 over dt = 1e-4 s:
+// delta = 1e-4 t2 + 1e-6 t1; k_t = 16/3 G* sqrt(R h) = 2133.333 N/m; viscous gamma_t m v_t =
+// 1e-3 t1; trial F_s = -k_t delta - viscous = -0.0031333 t1 - 0.2133333 t2, beyond the limit
+// mu |F_n| = 0.5 (0.1333333 + 0.1) = 0.1166667 N (approach at 0.5 m/s).
+//  - paper: -0.1166667 t1 (against the slip), spring 0.1166667 / k_t t1;
+//  - spring direction: 0.1166667 F_s / |F_s|, nearly along -t2 (the spring's own direction),
+//    and the spring reset so that -k_t delta - viscous is that force.
+TEST(LawChoices, SlidingRulesOnOneHandBuiltContact) {
+    using Paper = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SlipVelocitySliding>>;
+    using Lammps = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>;
+    const ContactKinematics c = hand_contact(-0.5 * kN + 0.01 * kT1);
+    const double kt = (16.0 / 3.0) * 4e5 * 1e-3, limit = 0.5 * (0.4 / 3.0 + 0.1);
+    const Vec3 viscous = 1e-3 * kT1;
+    const Vec3 trial = -kt * (1e-4 * kT2 + 1e-6 * kT1) - viscous;
+
+    Vec3 delta = 1e-4 * kT2;
+    const auto paper = Paper::evaluate(hand_params(), c, delta, 1e-4);
+    EXPECT_TRUE(paper.sliding);
+    expect_vec_near(paper.force - paper.normal * kN, -limit * kT1, 1e-15);
+    expect_vec_near(delta, (limit / kt) * kT1, 1e-19);
+
+    delta = 1e-4 * kT2;
+    const auto spring = Lammps::evaluate(hand_params(), c, delta, 1e-4);
+    EXPECT_TRUE(spring.sliding);
+    const Vec3 ft = spring.force - spring.normal * kN;
+    expect_vec_near(ft, (limit / norm(trial)) * trial, 1e-15);
+    EXPECT_NEAR(norm(ft), limit, 1e-15);
+    expect_vec_near(-kt * delta - viscous, ft, 1e-15);  // the viscous part stored in the spring
+    EXPECT_NEAR(dot(delta, kN), 0.0, 1e-20);
+    // below the limit both rules are the same static spring
+    for (double stored : {1e-6, -2e-6}) {
+        Vec3 d1 = stored * kT2, d2 = d1;
+        const auto a = Paper::evaluate(hand_params(), c, d1, 1e-4);
+        const auto b = Lammps::evaluate(hand_params(), c, d2, 1e-4);
+        EXPECT_FALSE(a.sliding);
+        EXPECT_EQ(a.force, b.force);
+        EXPECT_EQ(d1, d2);
+    }
+}
+
+// Two impacts where the rules part, with the ratio r = tan(alpha) / mu = v_t / (mu v_n) of the
+// approach (rigid-body theory: the contact ends rolling below r = 7/2 (1 + e) = 7, sliding
+// above; a scan of r at this material gave identical exit spins for both rules below r = 3.5
+// when undamped):
+//  - elastic, r = 5: the contact slides at first, its slip then reaches zero while the spring is
+//    loaded. The paper's rule ends close to rigid rolling, w = 5 v_t / (7 R) = 53.6 rad/s (the
+//    spring is turned with the slip and loses its recoil); LAMMPS's keeps the recoil and leaves
+//    at 71.9 rad/s. Measured difference 35 %, asserted above 10 %.
+//  - damped (gamma_n = gamma_t = 20 1/s), r = 1.5: sticking for most of the contact, sliding
+//    near separation, where LAMMPS's spring reset stores the dashpot's part of the force in the
+//    spring. Measured difference 2.6 %, asserted above 1 %.
+// Each World run is checked against the reference of its own rule. The two compute the same
+// arithmetic in another order, so they agree to round-off (measured: about 1e-13); 1e-9 of the
+// exit spin leaves room for that and is far below the rules' difference. Swapping the rule in
+// the World (tried) fails both comparisons.
+TEST(LawChoices, SlidingRulesGiveDifferentExitSpinsEachAsItsReference) {
+    struct Case {
+        double gamma, r, min_difference;
+    };
+    for (const Case& k : {Case{0.0, 5.0, 0.10}, Case{20.0, 1.5, 0.01}}) {
+        Impact c;
+        c.gamma_n = c.gamma_t = k.gamma;
+        c.vt = k.r * c.friction * c.vn;
+        const int steps = 500;  // 2.5 collision times
+        std::size_t slid_paper = 0, slid_spring = 0;
+        const Exit paper = world_impact(c, law_with(SlidingRule::slip_velocity), steps, &slid_paper);
+        const Exit spring = world_impact(c, law_with(SlidingRule::spring_direction), steps, &slid_spring);
+        const Exit ref_paper = reference_impact(c, Rule::paper, steps);
+        const Exit ref_spring = reference_impact(c, Rule::lammps, steps);
+        const std::string what = "gamma " + std::to_string(k.gamma) + ", r " + std::to_string(k.r);
+        EXPECT_GT(slid_paper, 0u) << what;
+        EXPECT_GT(slid_spring, 0u) << what;
+
+        const double tol = 1e-9 * std::abs(ref_paper.spin);
+        EXPECT_NEAR(paper.spin, ref_paper.spin, tol) << what;
+        EXPECT_NEAR(spring.spin, ref_spring.spin, tol) << what;
+        EXPECT_NEAR(paper.vx, ref_paper.vx, 1e-9 * c.vt) << what;
+        EXPECT_NEAR(spring.vx, ref_spring.vx, 1e-9 * c.vt) << what;
+        EXPECT_NEAR(paper.vz, ref_paper.vz, 1e-9 * c.vn) << what;
+        EXPECT_NEAR(spring.vz, ref_spring.vz, 1e-9 * c.vn) << what;
+        // and the two rules differ far beyond that
+        EXPECT_GT(std::abs(paper.spin - spring.spin), k.min_difference * std::abs(paper.spin))
+            << what << ": paper " << paper.spin << " rad/s, spring direction " << spring.spin << " rad/s";
+        std::printf("%s: exit spin slip_velocity %.9g rad/s (reference %.9g), spring_direction %.9g rad/s "
+                    "(reference %.9g), %.3g %% apart; |world - reference| %.2g and %.2g rad/s\n",
+                    what.c_str(), paper.spin, ref_paper.spin, spring.spin, ref_spring.spin,
+                    100.0 * (spring.spin - paper.spin) / paper.spin, std::abs(paper.spin - ref_paper.spin),
+                    std::abs(spring.spin - ref_spring.spin));
+    }
+}
