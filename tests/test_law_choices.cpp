@@ -5,6 +5,8 @@
 //    x, z and the spin, with the paper's rule or LAMMPS's `mindlin` update,
 //    src/GRANULAR/gran_sub_mod_tangential.cpp): the two rules give different exit spins, each
 //    matching its own reference.
+//  - normal force: the damped linear impact with the signed and the clipped force, against the
+//    closed forms of validation/linear_contact_solution.hpp (restitution and force duration).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +14,7 @@
 
 #include "demmat/sim/time_step.hpp"
 #include "demmat/sim/world.hpp"
+#include "demmat/validation/linear_contact_solution.hpp"
 
 using namespace demmat;
 
@@ -259,4 +262,65 @@ TEST(LawChoices, SlidingRulesGiveDifferentExitSpinsEachAsItsReference) {
                     100.0 * (spring.spin - paper.spin) / paper.spin, std::abs(paper.spin - ref_paper.spin),
                     std::abs(spring.spin - ref_spring.spin));
     }
+}
+
+// The damped Hooke impact of Table 1 (R = 0.05 m, m = 10 kg, E = 3e5 Pa, nu = 0.3 on a wall of
+// the same material, gamma_n = 10 1/s, v0 = 1 m/s): k = 4/3 E* R = 10989 N/m, w0 = sqrt(k / m)
+// = 33.15 rad/s. The closed forms (linear_contact_solution.hpp, derived there):
+//  - signed force: the contact lasts pi / w_d = 0.0959 s, e = exp(-gamma pi / (2 w_d)) = 0.6194;
+//  - clipped: the force ends when w0^2 h + gamma h' = 0, at t* = (pi - atan2(2 beta w_d,
+//    w0^2 - 2 beta^2)) / w_d = 0.0866 s (beta = gamma / 2), with e = exp(-beta t*) = 0.6486, and
+//    the bodies part with no force (the overlap closes later).
+// Tolerance: velocity Verlet is second order for a smooth force, but the damping force jumps
+// from 0 to gamma m v0 at first contact and, with the signed force, from -gamma m e v0 to 0 at
+// separation; a jump misplaced by up to one step changes the impulse by up to jump x dt, so
+// |e - e_exact| <= gamma dt (1 + e): 7.8e-4 at dt = T_c / 2000 (measured 3.0e-4 signed, 1.5e-4
+// clipped), where the rules are 0.029 apart. The force duration is measured as the last step
+// with a contact force: up to one step before the end, and the discrete start (the first force
+// acts at t = dt) shifts the contact by up to one more, so within 2 dt.
+TEST(LawChoices, ClippedNormalForceMatchesTheDampedLinearClosedForm) {
+    const double R = 0.05, m = 10.0, E = 3e5, nu = 0.3, gamma = 10.0, v0 = 1.0;
+    const double k = 4.0 / 3.0 * (E / (2.0 * (1.0 - nu * nu))) * R, w0 = std::sqrt(k / m);
+    const auto exact_signed = validation::linear_impact_signed(w0, gamma);
+    const auto exact_clipped = validation::linear_impact_clipped(w0, gamma);
+    for (auto rule : {NormalForceRule::signed_force, NormalForceRule::clipped}) {
+        const auto exact = rule == NormalForceRule::clipped ? exact_clipped : exact_signed;
+        WorldConfig cfg;
+        cfg.integrator = IntegratorKind::velocity_verlet;
+        cfg.law = {NormalModel::hooke, TangentialModel::none};
+        cfg.law.normal_force = rule;
+        cfg.dt = exact_signed.force_duration / 2000.0;
+        World w(cfg);
+        MaterialDef mat;
+        mat.name = "table1";
+        mat.youngs_modulus = E;
+        mat.poisson_ratio = nu;
+        mat.gamma_n = gamma;
+        mat.density = m / (4.0 / 3.0 * M_PI * R * R * R);
+        const int id = w.add_material(mat);
+        w.add_wall(WallDef::plane(0, 0, 1, 0, id));
+        ParticleDef p;
+        p.radius = R;
+        p.material = id;
+        p.position = {0, 0, R};  // touching
+        p.velocity = {0, 0, -v0};
+        w.add_particle(p);
+        double last_force = 0, min_normal = 0;
+        for (int s = 0; s < 3000; ++s) {
+            w.step();
+            if (norm(w.particles().force[0]) > 0) last_force = w.time();
+            w.for_each_contact([&](std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce& f) {
+                min_normal = std::min(min_normal, f.normal);
+            });
+        }
+        const double e = w.particles().velocity[0].z / v0;
+        const std::string what = to_string(rule);
+        EXPECT_NEAR(e, exact.restitution, gamma * cfg.dt * (1.0 + exact.restitution)) << what;
+        EXPECT_NEAR(last_force, exact.force_duration, 2.0 * cfg.dt) << what;
+        if (rule == NormalForceRule::clipped) EXPECT_EQ(min_normal, 0.0) << "never attractive";
+        else EXPECT_LT(min_normal, 0.0) << "attractive near separation";
+        std::printf("%s: e = %.6f (closed form %.6f), force for %.6f s (closed form %.6f s)\n", what.c_str(), e,
+                    exact.restitution, last_force, exact.force_duration);
+    }
+    EXPECT_GT(exact_clipped.restitution - exact_signed.restitution, 0.02);
 }

@@ -80,4 +80,25 @@ double LinearContactSolution::first_contact_end() const {
 
 double LinearContactSolution::first_rebound_speed() const { return pieces_.size() > 1 ? -pieces_[1].u0 : 0.0; }
 
+namespace {
+
+double damped_frequency(double w0, double gamma) {
+    const double wd2 = w0 * w0 - 0.25 * gamma * gamma;
+    if (!(wd2 > 0) || !(gamma >= 0)) throw std::invalid_argument("linear impact: only underdamped contacts are solved");
+    return std::sqrt(wd2);
+}
+
+}  // namespace
+
+LinearImpact linear_impact_signed(double w0, double gamma) {
+    const double wd = damped_frequency(w0, gamma), tc = M_PI / wd;
+    return {tc, std::exp(-0.5 * gamma * tc)};
+}
+
+LinearImpact linear_impact_clipped(double w0, double gamma) {
+    const double wd = damped_frequency(w0, gamma), beta = 0.5 * gamma;
+    const double t = (M_PI - std::atan2(2.0 * beta * wd, w0 * w0 - 2.0 * beta * beta)) / wd;
+    return {t, std::exp(-beta * t)};
+}
+
 }  // namespace demmat::validation

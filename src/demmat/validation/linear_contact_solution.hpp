@@ -34,4 +34,21 @@ private:
     std::vector<Piece> pieces_;
 };
 
+// One impact of the damped linear contact without gravity (w0, gamma as above), in closed form.
+// With the paper's signed force the contact lasts until the overlap is gone:
+//   t_c = pi / w_d,  e = exp(-gamma t_c / 2),  w_d = sqrt(w0^2 - gamma^2 / 4).
+// With the force clipped at zero (contact.normal_force = "clipped") the force ends earlier, when
+// w0^2 h + gamma h' = 0: with h = v0 / w_d exp(-beta t) sin(w_d t), beta = gamma / 2, that is
+//   tan(w_d t*) = -2 beta w_d / (w0^2 - 2 beta^2),  t* = (pi - atan2(2 beta w_d, w0^2 - 2 beta^2)) / w_d,
+// and the rebound speed -h'(t*) = v0 exp(-beta t*) (w_d cos phi + beta sin phi) / w_d with
+// phi = pi - w_d t*, where cos phi = (w0^2 - 2 beta^2) / w0^2 and sin phi = 2 beta w_d / w0^2 make the
+// bracket w_d: e = exp(-beta t*) (Schwager & Poeschel 2007). The bodies then part at that speed
+// with no force, the overlap closing later, at t* + h(t*) / -h'(t*).
+struct LinearImpact {
+    double force_duration;  // s, while the normal force acts
+    double restitution;     // rebound speed / approach speed
+};
+LinearImpact linear_impact_signed(double w0, double gamma);   // throws std::invalid_argument if not underdamped
+LinearImpact linear_impact_clipped(double w0, double gamma);  // throws std::invalid_argument if not underdamped
+
 }  // namespace demmat::validation
