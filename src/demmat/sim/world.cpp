@@ -15,7 +15,6 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
     if (config_.threads < 1) throw std::invalid_argument("threads must be >= 1");
     materials_.set_law_parameters(law_parameters(config_.law));  // the law's numbers, once per run
-    materials_.set_law_parameters(law_parameters(config_.law));  // the law's numbers, once per run
     if (norm2(config_.gravity) > 0) {
         auto g = std::make_unique<Gravity>(config_.gravity);
         gravity_ = g.get();
