@@ -80,6 +80,11 @@ add_executable(demmat_mesh_tests test_mesh_wall.cpp)
 target_link_libraries(demmat_mesh_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_mesh_tests DISCOVERY_TIMEOUT 60)
 
+# Walls that turn and move along profiles: closed forms, omega x r, axis torque, a drum.
+add_executable(demmat_wall_motion_tests test_wall_motion.cpp)
+target_link_libraries(demmat_wall_motion_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_wall_motion_tests DISCOVERY_TIMEOUT 60)
+
 # The contact law's choices beyond the paper (sliding rule, normal force clipping, lever arm,
 # tangential stiffness) against closed forms and independent re-implementations.
 add_executable(demmat_law_tests test_law_choices.cpp)

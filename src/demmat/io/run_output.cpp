@@ -25,6 +25,10 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         }
         wall_base_of_.push_back(static_cast<std::size_t>(it - wall_bases_.begin()));
     }
+    // a wall that turns has a column more: its torque about its axis (Wall::axis_torque)
+    wall_turns_.assign(wall_bases_.size(), false);
+    for (std::size_t w = 0; w < world.walls().size(); ++w)
+        if (!(world.walls()[w].def().axis == Vec3{})) wall_turns_[wall_base_of_[w]] = true;
     for (const auto& [group, members] : scenario.output.wall_groups) {
         const bool is_wall = std::find(wall_bases_.begin(), wall_bases_.end(), group) != wall_bases_.end();
         // a group that is just the wall of its name already has its columns
@@ -55,7 +59,10 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     const auto vector_columns = [&](const std::string& name) {
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
     };
-    for (const auto& b : wall_bases_) vector_columns(b);
+    for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
+        vector_columns(wall_bases_[b]);
+        if (wall_turns_[b]) header += fmt::format(",{}_taxis", wall_bases_[b]);
+    }
     for (const auto& g : groups_) vector_columns(g.first);
     for (ParticleId id : scenario.output.track)
         for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
@@ -122,14 +129,19 @@ void RunOutput::write_series_row(const World& world) {
                                   world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
                                   st.max_overlap_ratio, world.stiffness_scale(), world.removed());
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
+    std::vector<double> axis_torque(wall_bases_.size(), 0.0);
     for (std::size_t w = 0; w < world.walls().size(); ++w) {
         force[wall_base_of_[w]] += world.walls()[w].force;
         torque[wall_base_of_[w]] += world.walls()[w].torque;
+        axis_torque[wall_base_of_[w]] += world.walls()[w].axis_torque();
     }
     const auto put = [&](const Vec3& f, const Vec3& t) {
         row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", f.x, f.y, f.z, t.x, t.y, t.z);
     };
-    for (std::size_t b = 0; b < wall_bases_.size(); ++b) put(force[b], torque[b]);
+    for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
+        put(force[b], torque[b]);
+        if (wall_turns_[b]) row += fmt::format(",{:.9g}", axis_torque[b]);
+    }
     for (const auto& [name, members] : groups_) {
         Vec3 f, t;
         for (std::size_t b : members) {

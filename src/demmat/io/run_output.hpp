@@ -57,6 +57,7 @@ private:
     // series columns: walls grouped by their base name (an STL mesh's facets sum into one)
     std::vector<std::string> wall_bases_;
     std::vector<std::size_t> wall_base_of_;  // per wall index
+    std::vector<bool> wall_turns_;           // per base: it has an axis, so a NAME_taxis column
     std::vector<std::pair<std::string, std::vector<std::size_t>>> groups_;  // group -> base indices
     std::vector<ParticleId> tracked_;
     std::vector<std::ptrdiff_t> tracked_slot_;  // where they were last seen (slots move when particles leave)

@@ -206,16 +206,79 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std:
     }
 }
 
-WallMotion read_motion(std::optional<TomlReader> r) {
-    WallMotion m;
-    if (!r) return m;
-    m.velocity = r->vec3("velocity", Vec3{});
-    m.start = r->number("start", 0.0, Range::non_negative(), "s");
-    m.stop = r->optional_number("stop", Range::non_negative(), "s; absent: never")
-                 .value_or(std::numeric_limits<double>::infinity());
-    if (m.stop < m.start) r->fail("stop", "must not come before start");
-    r->finish();
-    return m;
+// A wall's motion as its `motion` table gives it, with the pivot it turns about.
+struct MotionSpec {
+    WallMotion motion;
+    std::optional<Vec3> pivot;
+    friend bool operator==(const MotionSpec&, const MotionSpec&) = default;
+};
+
+// One part of a motion, a translation or a rotation: a constant rate (key `rate`), a sine
+// (`sine` = { amplitude, frequency, phase }) or a table (`table` = { time = [..], <rate> = [..] }),
+// at most one of them.
+void read_rate(TomlReader& r, const std::string& rate, const std::string& sine, const std::string& table,
+               Vec3& constant, RateProfile& profile) {
+    std::vector<std::string> given;
+    for (const auto& k : {rate, sine, table})
+        if (r.has(k)) given.push_back(k);
+    if (given.size() > 1)
+        r.fail(given[1], fmt::format("give one of {}, {} and {}, not both {} and {}", rate, sine, table, given[0],
+                                     given[1]));
+    constant = r.vec3(rate, Vec3{});
+    if (auto t = r.optional_table(sine)) {
+        profile.kind = RateProfile::Kind::sine;
+        profile.amplitude = t->vec3("amplitude", std::nullopt);
+        profile.frequency = t->number("frequency", std::nullopt, Range::positive(), "Hz");
+        profile.phase = t->number("phase", 0.0, Range::any(), "rad");
+        t->finish();
+    }
+    if (auto t = r.optional_table(table)) {
+        profile.kind = RateProfile::Kind::table;
+        profile.times = t->number_list("time");
+        profile.rates = t->vec3_list(rate);
+        if (profile.times.size() < 2) t->fail("time", "a table needs at least two points");
+        if (profile.rates.size() != profile.times.size())
+            t->fail(rate, fmt::format("expected one {} per time: {} times, {} values", rate, profile.times.size(),
+                                      profile.rates.size()));
+        for (std::size_t k = 1; k < profile.times.size(); ++k)
+            if (!(profile.times[k] > profile.times[k - 1]))
+                t->fail("time", fmt::format("times must increase strictly: entry {} ({} s) does not come after entry "
+                                            "{} ({} s)",
+                                            k, profile.times[k], k - 1, profile.times[k - 1]));
+        if (rate == "angular_velocity") {
+            WallMotion m;
+            m.rotation = profile;
+            if (auto err = validate(m); !err.empty()) t->fail(rate, err);
+        }
+        t->finish();
+    }
+}
+
+// A wall's `motion` table (times from the run's start), or a stage's `walls.NAME` table
+// (`in_stage`: times from the stage's start, no start, stop or axis_point).
+MotionSpec read_motion(TomlReader& r, bool in_stage) {
+    MotionSpec spec;
+    WallMotion& m = spec.motion;
+    read_rate(r, "velocity", "sine", "velocity_table", m.velocity, m.translation);
+    read_rate(r, "angular_velocity", "angular_sine", "angular_velocity_table", m.angular_velocity, m.rotation);
+    if (in_stage) {
+        m.start = 0;
+    } else {
+        m.start = r.number("start", 0.0, Range::non_negative(), "s");
+        m.stop = r.optional_number("stop", Range::non_negative(), "s; absent: never")
+                     .value_or(std::numeric_limits<double>::infinity());
+        if (m.stop < m.start) r.fail("stop", "must not come before start");
+        if (r.has("axis_point")) spec.pivot = r.vec3("axis_point", std::nullopt);
+    }
+    m.origin = m.start;  // a sine starts at its phase and a table's times count from here
+    if (auto err = validate(m); !err.empty()) r.fail(m.rotates() ? "angular_velocity" : "velocity", err);
+    r.finish();
+    return spec;
+}
+
+MotionSpec read_motion(std::optional<TomlReader> r) {
+    if (!r) return {};
+    return read_motion(*r, false);
 }
 
 // A rectangle's half-edge vectors must be perpendicular (docs/scenario.md): a parallelogram
@@ -239,12 +302,15 @@ struct Body {
     std::size_t entry;  // that face's entry, for messages
     std::string first;  // and its name
     int material;
-    WallMotion motion;
+    MotionSpec motion;
     std::vector<std::vector<Vec3>> faces;
 };
 
-bool same_motion(const WallMotion& a, const WallMotion& b) {
-    return a.velocity == b.velocity && a.start == b.start && a.stop == b.stop;
+// The wall's own motion, its pivot, and the axis its series reports the torque about.
+void set_motion(WallDef& w, const MotionSpec& m) {
+    w.motion = m.motion;
+    w.pivot = m.pivot;
+    w.axis = m.motion.rotation_axis();
 }
 
 void read_walls(std::vector<TomlReader> entries, Scenario& s) {
@@ -284,11 +350,11 @@ void read_walls(std::vector<TomlReader> entries, Scenario& s) {
                 r.fail("file", e.what());
             }
         }
-        const WallMotion motion = read_motion(r.optional_table("motion"));
+        const MotionSpec motion = read_motion(r.optional_table("motion"));
         r.finish();
         if (!body) {
             made.name = name;
-            made.motion = motion;
+            set_motion(made, motion);
             if (auto err = validate(made); !err.empty()) r.fail("type", err);
             s.walls.push_back(std::move(made));
             continue;
@@ -302,7 +368,7 @@ void read_walls(std::vector<TomlReader> entries, Scenario& s) {
             if (mat != b.material)
                 r.fail("material", fmt::format("the walls of body '{}' must have one material ('{}' has another)", *body,
                                                b.first));
-            if (!same_motion(motion, b.motion))
+            if (!(motion == b.motion))
                 r.fail("motion", fmt::format("the walls of body '{}' must have one motion ('{}' has another)", *body,
                                              b.first));
         }
@@ -320,7 +386,7 @@ void read_walls(std::vector<TomlReader> entries, Scenario& s) {
             entries[b.entry].fail("body", fmt::format("body '{}': {}", body, e.what()));
         }
         w.name = body;
-        w.motion = b.motion;
+        set_motion(w, b.motion);
         s.walls[b.slot] = std::move(w);
     }
 }
@@ -371,8 +437,28 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
             for (const auto& wname : walls->keys()) {
                 require_wall(*walls, wname, wname, s);
                 auto w = walls->table(wname);
-                st.wall_velocity[wname] = w.vec3("velocity", std::nullopt);
-                w.finish();
+                if (w.keys().empty())
+                    w.fail("velocity", "is required: give the wall's motion during the stage (velocity, "
+                                       "angular_velocity, or a sine or a table of either)");
+                const WallMotion m = read_motion(w, true).motion;
+                // one axis per wall: its series reports the torque about it (its `motion`'s axis,
+                // else the first stage's that turns it)
+                if (m.rotates())
+                    for (auto& def : s.walls) {
+                        if (def.name != wname) continue;
+                        const Vec3 axis = m.rotation_axis();
+                        if (def.axis == Vec3{}) def.axis = axis;
+                        else if (norm(cross(def.axis, axis)) > 1e-9)
+                            w.fail(m.rotation.kind == RateProfile::Kind::constant
+                                       ? "angular_velocity"
+                                       : (m.rotation.kind == RateProfile::Kind::sine ? "angular_sine"
+                                                                                     : "angular_velocity_table"),
+                                   fmt::format("turns wall '{}' about [{:.6g}, {:.6g}, {:.6g}], but it turns about "
+                                               "[{:.6g}, {:.6g}, {:.6g}] elsewhere: a wall turns about one axis "
+                                               "direction (its series reports the torque about it)",
+                                               wname, axis.x, axis.y, axis.z, def.axis.x, def.axis.y, def.axis.z));
+                    }
+                st.wall_motion[wname] = m;
             }
             walls->finish();
         }

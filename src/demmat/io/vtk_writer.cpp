@@ -212,7 +212,7 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
             // one cell a face, each carrying its wall's index, force and torque (the force is
             // the whole mesh's, not the face's: a mesh is one wall)
             for (std::size_t f = 0; f < m->face_count(); ++f) {
-                for (std::size_t j = 0; j < m->face_size(f); ++j) points.push_back(m->face_vertex(f, j) + w.displacement());
+                for (std::size_t j = 0; j < m->face_size(f); ++j) points.push_back(w.place(m->face_vertex(f, j)));
                 cell();
             }
         } else {

@@ -8,7 +8,7 @@
 namespace demmat {
 
 bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wall>& walls) const {
-    if (!valid_ || position_at_build_.size() != p.size() || wall_displacement_at_build_.size() != walls.size())
+    if (!valid_ || position_at_build_.size() != p.size() || wall_placement_at_build_.size() != walls.size())
         return true;
     double dp2 = 0;
     const std::size_t n = p.size();
@@ -22,10 +22,11 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
         finite = finite && d2 == d2;  // std::max drops a NaN: keep it rebuilding
     }
     if (!finite) return true;
-    double dw2 = 0;
-    for (std::size_t w = 0; w < walls.size(); ++w)
-        dw2 = std::max(dw2, norm2(walls[w].displacement() - wall_displacement_at_build_[w]));
-    const double dp = std::sqrt(dp2), dw = std::sqrt(dw2);
+    // the farthest any point of a wall has moved (its translation, plus what a turn moves):
+    // the largest of the walls' norms, the same bits as the root of the largest norm2
+    double dw = 0;
+    for (std::size_t w = 0; w < walls.size(); ++w) dw = std::max(dw, walls[w].travel_since(wall_placement_at_build_[w]));
+    const double dp = std::sqrt(dp2);
     return !(dp + std::max(dp, dw) <= skin_);  // NaN rebuilds too
 }
 
@@ -37,8 +38,8 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     pairs_.build(p, grid_, skin_, threads_);
     walls_.build(p, grid_, walls, skin_, max_radius, threads_);
     position_at_build_.assign(p.position.begin(), p.position.end());
-    wall_displacement_at_build_.clear();
-    for (const auto& w : walls) wall_displacement_at_build_.push_back(w.displacement());
+    wall_placement_at_build_.clear();
+    for (const auto& w : walls) wall_placement_at_build_.push_back(w.placement());
     valid_ = true;
     ++builds_;
     return true;

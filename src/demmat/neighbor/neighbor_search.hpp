@@ -1,9 +1,10 @@
 #pragma once
 // Owns the cell grid and the two Verlet lists and decides when to rebuild them: when the
 // largest particle displacement since the last build, d_p, plus the larger of d_p and the
-// largest wall displacement, d_w, exceeds the skin. (Two particles approach each other by at
-// most 2 d_p, a particle and a wall by at most d_p + d_w.) That is the usual half-skin rule
-// for pairs, extended to moving walls.
+// farthest any point of a wall has moved, d_w (its translation, plus what its turn moves:
+// Wall::travel_since), exceeds the skin. (Two particles approach each other by at most 2 d_p,
+// a particle and a wall by at most d_p + d_w.) That is the usual half-skin rule for pairs,
+// extended to moving walls.
 #include <vector>
 
 #include "demmat/geometry/wall.hpp"
@@ -54,7 +55,7 @@ private:
     PairList pairs_;
     WallList walls_;
     std::vector<Vec3> position_at_build_;
-    std::vector<Vec3> wall_displacement_at_build_;
+    std::vector<Wall::Placement> wall_placement_at_build_;  // a turning wall moves its points too
 };
 
 }  // namespace demmat

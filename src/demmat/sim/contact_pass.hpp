@@ -81,6 +81,9 @@ inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, C
 }
 
 // Sphere-wall: the wall is partner j with infinite radius and mass and a prescribed velocity.
+// A turning wall's velocity is that of its material at the contact point, v + omega x (C - pivot),
+// C taken where the sphere's own velocity is (its centre plus arm_i), so both sides of eq 6 are
+// at one point.
 inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g) {
     const double ri = p.radius[i];
     const WallProximity near = wall.proximity(p.position[i]);
@@ -90,7 +93,8 @@ inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall
     c.normal = near.normal;
     c.overlap = h;
     g.lever_i = g.lever.of(ri, h);
-    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
+    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) -
+                 wall.velocity_at(p.position[i] + g.arm_i());
     c.r_eff = ri;
     c.m_eff = p.mass[i];
     c.contact_radius = std::sqrt(ri * h);
@@ -106,7 +110,8 @@ inline void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wa
     c.normal = found.normal;
     c.overlap = h;
     g.lever_i = g.lever.of(ri, h);
-    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) - wall.velocity();
+    c.velocity = p.velocity[i] - g.lever_i * cross(p.angular_velocity[i], c.normal) -
+                 wall.velocity_at(p.position[i] + g.arm_i());
     c.r_eff = ri;
     c.m_eff = p.mass[i];
     c.contact_radius = std::sqrt(ri * h);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "demmat/core/vec3.hpp"
+#include "demmat/geometry/wall.hpp"
 
 namespace demmat {
 
@@ -22,7 +23,9 @@ struct StageSpec {
     std::optional<double> stiffness_cap;        // Pa: contacts use at most this E during the stage
     std::optional<double> stiffness_cap_G;      // Pa: and at most this G (default: G scaled as E)
     bool stiffness_ramp = false;                // stiffness grows log-linearly to the full value over the stage
-    std::map<std::string, Vec3> wall_velocity;  // walls moving during the stage (others at rest)
+    // walls whose motion the stage replaces (others follow their own), with times counted from
+    // the stage's start: the motion's start, stop and profile origin are shifted by it
+    std::map<std::string, WallMotion> wall_motion;
     std::vector<std::string> place_on_bed;      // walls lowered onto the bed at the stage start ...
     double place_gap = 0;                       // ... leaving this gap (m) above the highest particle
     std::optional<double> output_interval;      // s; VTK frames

@@ -107,9 +107,14 @@ void StageRunner::begin(const StageSpec& st) {
     for (std::size_t w = 0; w < world_.walls().size(); ++w) {
         Wall& wall = world_.wall(w);
         const std::string base = wall.name().substr(0, wall.name().find('#'));
-        const auto it = st.wall_velocity.find(base);
+        const auto it = st.wall_motion.find(base);
         WallMotion m = wall.def().motion;
-        if (it != st.wall_velocity.end()) m = WallMotion{it->second, t, std::numeric_limits<double>::infinity()};
+        if (it != st.wall_motion.end()) {
+            m = it->second;
+            m.start += t;
+            m.stop += t;
+            m.origin += t;
+        }
         wall.set_motion(m, t);
     }
     if (!st.place_on_bed.empty()) place_on_bed(st);

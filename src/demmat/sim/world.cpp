@@ -368,6 +368,64 @@ EnergyReport World::energies() {
     return e;
 }
 
+namespace {
+
+// A wall's motion state, field by field: its profiles hold tables of any length. The first
+// fields are those of the constant-velocity motion that was once written raw.
+void put_profile(BinaryWriter& out, const RateProfile& p) {
+    out.put(static_cast<std::uint8_t>(p.kind));
+    out.put(p.amplitude);
+    out.put(p.frequency);
+    out.put(p.phase);
+    out.put_vector(p.times);
+    out.put_vector(p.rates);
+}
+
+void put_motion_state(BinaryWriter& out, const Wall::MotionState& s) {
+    out.put(s.motion.velocity);
+    out.put(s.motion.start);
+    out.put(s.motion.stop);
+    out.put(s.anchor_time);
+    out.put(s.anchor_displacement);
+    out.put(s.motion.angular_velocity);
+    out.put(s.motion.origin);
+    put_profile(out, s.motion.translation);
+    put_profile(out, s.motion.rotation);
+    out.put(s.anchor_rotation);
+}
+
+RateProfile get_profile(BinaryReader& in) {
+    RateProfile p;
+    const auto kind = in.get<std::uint8_t>();
+    if (kind > static_cast<std::uint8_t>(RateProfile::Kind::table))
+        throw std::runtime_error("checkpoint: corrupt wall motion profile");
+    p.kind = static_cast<RateProfile::Kind>(kind);
+    p.amplitude = in.get<Vec3>();
+    p.frequency = in.get<double>();
+    p.phase = in.get<double>();
+    in.get_vector(p.times);
+    in.get_vector(p.rates);
+    return p;
+}
+
+Wall::MotionState get_motion_state(BinaryReader& in) {
+    Wall::MotionState s;
+    s.motion.velocity = in.get<Vec3>();
+    s.motion.start = in.get<double>();
+    s.motion.stop = in.get<double>();
+    s.anchor_time = in.get<double>();
+    s.anchor_displacement = in.get<Vec3>();
+    s.motion.angular_velocity = in.get<Vec3>();
+    s.motion.origin = in.get<double>();
+    s.motion.translation = get_profile(in);
+    s.motion.rotation = get_profile(in);
+    s.anchor_rotation = in.get<Quat>();
+    if (auto err = validate(s.motion); !err.empty()) throw std::runtime_error("checkpoint: corrupt wall motion: " + err);
+    return s;
+}
+
+}  // namespace
+
 void World::save_state(BinaryWriter& out) const {
     out.put<std::uint64_t>(particles_.size());
     out.put<std::uint64_t>(walls_.size());
@@ -384,7 +442,7 @@ void World::save_state(BinaryWriter& out) const {
     out.put<std::uint8_t>(ready_);
     const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
-    for (const auto& w : walls_) out.put(w.motion_state());
+    for (const auto& w : walls_) put_motion_state(out, w.motion_state());
     // the layout of put_vector(collect_histories().contacts) and then of .mesh (a mesh wall's
     // contact slots), streamed without collecting them
     std::uint64_t count = 0;
@@ -423,7 +481,7 @@ void World::load_state(BinaryReader& in) {
     });
     particles_.owned = static_cast<std::size_t>(n);
     removed_ = in.get<std::uint64_t>();
-    for (auto& w : walls_) w.restore_motion_state(in.get<Wall::MotionState>(), time_);
+    for (auto& w : walls_) w.restore_motion_state(get_motion_state(in), time_);
     Histories histories;
     in.get_vector(histories.contacts);
     in.get_vector(histories.mesh);
