@@ -117,3 +117,64 @@ TEST(FrictionBenchmarks, ObliqueImpactInGrossSlidingMatchesImpulseTheory) {
             << to_string(scheme);
     }
 }
+
+// The same gross-sliding impact on soft spheres, for each lever-arm rule and each sliding rule.
+// The friction force is mu F_n throughout, so the tangential impulse is mu (1 + e) m v_n
+// whatever the lever; the spin is the integral of lever x friction over I = 2/5 m R^2:
+//  - lever R (contact.lever_arm = "radius"): w_R = 5 mu (1 + e) v_n / (2 R), impulse theory;
+//  - lever R - h/2 (eq 5, "reduced"): w = mu (R J_n - 1/2 int h F_n dt) / I, and for an elastic
+//    Hertz impact (m h'' = -k h^(3/2), k = 4/3 E* R^(1/2), peak overlap
+//    h_max = (5 m v_n^2 / (4 k))^(2/5)), int h F_n dt = k int h^(5/2) dt over approach and
+//    rebound = 2 k h_max^(7/2) / v_n * int_0^1 u^(5/2) / sqrt(1 - u^(5/2)) du, the integral being
+//    2/5 B(7/5, 1/2) (s = u^(5/2)); with J_n = 2 m v_n and k h_max^(5/2) = 5/4 m v_n^2 that gives
+//    w = w_R (1 - B(7/5, 1/2) h_max / (4 R)), B(7/5, 1/2) = Gamma(7/5) Gamma(1/2) / Gamma(19/10).
+// E = 1e7 Pa, R = 5 mm, v_n = 0.5 m/s: h_max / R = 4.6 %, so the two rules are 1.9 % apart. Each
+// is asserted within 1e-5 of its own prediction: the integration error at dt = T_c / 200 is of
+// order (dt / T_c)^2 and smaller for Gear (measured 2e-7 Verlet, 2e-8 Gear), so the other rule's
+// prediction fails by a thousand times the tolerance (tried by swapping the rule). Both sliding rules give the same result here: the slip
+// never reverses, so the spring's direction is the slip's.
+TEST(FrictionBenchmarks, GrossSlidingSpinFollowsTheLeverArmRule) {
+    const double R = 0.005, vn = 0.5, vt = 1.5, mu = 0.1, E = 1e7, nu = 0.25, rho = 2500.0;
+    const double beta = std::tgamma(1.4) * std::tgamma(0.5) / std::tgamma(1.9);
+    for (auto lever : {LeverArmRule::reduced, LeverArmRule::radius})
+        for (auto sliding : {SlidingRule::slip_velocity, SlidingRule::spring_direction})
+            for (auto scheme : {IntegratorKind::gear5, IntegratorKind::velocity_verlet}) {
+                WorldConfig cfg;
+                cfg.integrator = scheme;
+                cfg.law.lever_arm = lever;
+                cfg.law.sliding = sliding;
+                World w(cfg);
+                MaterialDef m;
+                m.name = "soft";
+                m.youngs_modulus = E;
+                m.poisson_ratio = nu;
+                m.friction = mu;
+                m.density = rho;
+                const int mat = w.add_material(m);
+                w.add_wall(WallDef::plane(0, 0, 1, 0, mat));
+                ParticleDef p;
+                p.radius = R;
+                p.material = mat;
+                p.position = {0, 0, R};
+                p.velocity = {vt, 0, -vn};
+                w.add_particle(p);
+                const auto& s = w.particles();
+                const PairParams& pair = w.materials().pair(mat, mat);
+                const double tc = hertz_collision_time(pair, R, s.mass[0], vn);
+                w.set_dt(tc / 200);
+                w.run(400);
+                ASSERT_EQ(w.contact_stats().contacts(), 0u);
+                const double e = s.velocity[0].z / vn;
+                const double w_radius = 5.0 * mu * (1 + e) * vn / (2.0 * R);
+                const double k = 4.0 / 3.0 * pair.e_eff * std::sqrt(R);
+                const double h_max = std::pow(5.0 * s.mass[0] * vn * vn / (4.0 * k), 0.4);
+                const double w_reduced = w_radius * (1.0 - beta * h_max / (4.0 * R));
+                const double expected = lever == LeverArmRule::radius ? w_radius : w_reduced;
+                const std::string what = to_string(lever) + ", " + to_string(sliding) + ", " + to_string(scheme);
+                EXPECT_NEAR(s.angular_velocity[0].y / expected, 1.0, 1e-5) << what;
+                EXPECT_NEAR(s.velocity[0].x, vt - mu * (1 + e) * vn, 2e-3 * mu * (1 + e) * vn) << what;
+                EXPECT_GT(w_radius / w_reduced - 1.0, 0.01);
+                std::printf("%s: spin %.6f rad/s, predicted %.6f (R) / %.6f (R - h/2), h_max / R = %.4f\n",
+                            what.c_str(), s.angular_velocity[0].y, w_radius, w_reduced, h_max / R);
+            }
+}

@@ -4,7 +4,8 @@
 // (eq 32) and f_i (eq 44). Specialised at compile time for one law; allocation-free.
 //
 // Each pair's force is computed once and added to i and subtracted from j, so Newton's third
-// law holds to the last bit. Torques: T_i = d_cij x F_ij with d_cij = -(R_i - h/2) n_ij (eq 5),
+// law holds to the last bit. Torques: T_i = d_cij x F_ij with d_cij = -(R_i - h/2) n_ij (eq 5;
+// R_i instead with contact.lever_arm = "radius": the arms come from LeverArm, model/lever_arm.hpp),
 // and T_j = d_cji x F_ji with d_cji = +(R_j - h/2) n_ij. Both arms lie along n_ij, so both
 // torques are multiples of the one product n_ij x F_ij: T_i = -(R_i - h/2) n x F and
 // T_j = -(R_j - h/2) n x F; likewise the rotational parts of eqs 6-8 combine into one product,
