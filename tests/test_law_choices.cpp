@@ -12,6 +12,7 @@
 #include <cmath>
 #include <string>
 
+#include "demmat/io/scenario.hpp"
 #include "demmat/sim/time_step.hpp"
 #include "demmat/sim/world.hpp"
 #include "demmat/validation/linear_contact_solution.hpp"
@@ -323,4 +324,115 @@ TEST(LawChoices, ClippedNormalForceMatchesTheDampedLinearClosedForm) {
                     exact.restitution, last_force, exact.force_duration);
     }
     EXPECT_GT(exact_clipped.restitution - exact_signed.restitution, 0.02);
+}
+
+// A stuck contact under a prescribed slip at constant overlap, for each stiffness choice: the
+// choice goes the way a run's does (LawChoice -> law_parameters -> MaterialTable -> PairParams),
+// the slip v_t dt is added step by step with no damping and friction far from its limit, so
+// the closed form is F_t = -k_t delta with delta = N v_t dt:
+//   kohring_mindlin: k_t = 16/3 G* a; mindlin: 8 G* a; constant: k_t as given, a-independent.
+// a = sqrt(R h) = 1e-3 m with R = 0.01 m, h = 1e-4 m; G* from E = 1e6 Pa, nu = 0.25 on itself:
+// G = E / (2 (1 + nu)) = 4e5 Pa, G* = G / (2 (2 - nu)) = 114285.7 Pa. Asserted to 1e-12 relative
+// (the sum of N equal increments rounds at 1e-16 per step). A wrong prefactor fails by 50 %.
+TEST(LawChoices, TangentialStiffnessOfAStuckContact) {
+    const double a = 1e-3, g_star = 4e5 / (2.0 * 1.75), k_const = 1234.5;
+    struct Case {
+        TangentialStiffness stiffness;
+        double expected_kt;
+    };
+    for (const Case& k : {Case{TangentialStiffness::kohring_mindlin, 16.0 / 3.0 * g_star * a},
+                          Case{TangentialStiffness::mindlin, 8.0 * g_star * a},
+                          Case{TangentialStiffness::constant, k_const}}) {
+        LawChoice choice;
+        choice.tangential_stiffness = k.stiffness;
+        choice.tangential_stiffness_value = k_const;
+        MaterialTable table;
+        MaterialDef m;
+        m.name = "grain";
+        m.youngs_modulus = 1e6;
+        m.poisson_ratio = 0.25;
+        m.friction = 1e3;  // stays stuck
+        table.add(m);
+        table.set_law_parameters(law_parameters(choice));
+        const PairParams& p = table.pair(0, 0);
+        EXPECT_NEAR(p.g_eff, g_star, 1e-9);
+        ContactKinematics c = hand_contact(0.02 * kT1);  // slip 0.02 m/s along t1, no normal velocity
+        Vec3 delta;
+        const double dt = 1e-5;
+        const int steps = 50;
+        ContactForce f;
+        with_law(choice, [&](auto law) {
+            for (int s = 0; s < steps; ++s) f = decltype(law)::evaluate(p, c, delta, dt);
+        });
+        EXPECT_FALSE(f.sliding);
+        const Vec3 ft = f.force - f.normal * kN;
+        const double d = steps * 0.02 * dt;
+        EXPECT_NEAR(norm(delta), d, 1e-12 * d);
+        EXPECT_NEAR(dot(ft, kT1), -k.expected_kt * d, 1e-12 * k.expected_kt * d) << to_string(k.stiffness);
+        EXPECT_NEAR(dot(ft, kT2), 0.0, 1e-15);
+        // a constant spring does not depend on the overlap; Mindlin's grows with a = sqrt(R h)
+        c.overlap *= 4.0;
+        c.contact_radius *= 2.0;
+        Vec3 same = delta;
+        const auto g = with_law(choice, [&](auto law) { return decltype(law)::evaluate(p, c, same, 0.0); });
+        const double scale = k.stiffness == TangentialStiffness::constant ? 1.0 : 2.0;
+        EXPECT_NEAR(dot(g.force - g.normal * kN, kT1), -scale * k.expected_kt * d, 1e-12 * k.expected_kt * d);
+    }
+    // the World applies its choice to its material table
+    WorldConfig cfg;
+    cfg.law.tangential_stiffness = TangentialStiffness::mindlin;
+    World w(cfg);
+    MaterialDef m;
+    m.name = "grain";
+    m.youngs_modulus = 1e6;
+    m.density = 1000;
+    w.add_material(m);
+    EXPECT_EQ(w.materials().pair(0, 0).kt_factor, 8.0);
+    // a constant spring must be given
+    LawChoice bad;
+    bad.tangential_stiffness = TangentialStiffness::constant;
+    EXPECT_THROW(law_parameters(bad), std::invalid_argument);
+}
+
+// The [contact] keys, from a file and from --set (which must work without a [contact] table),
+// recorded in the resolved scenario that run.json holds; wrong combinations refused.
+TEST(LawChoices, ScenarioContactKeys) {
+    const std::string base = R"(
+[simulation]
+dt = 1e-5
+duration = 0.01
+[materials.grain]
+E = 1e7
+density = 2500.0
+[[particles]]
+kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01]]
+radius = 0.005
+)";
+    const auto defaults = io::parse_scenario(base, "case.toml");
+    EXPECT_EQ(defaults.world.law.sliding, SlidingRule::slip_velocity);
+    EXPECT_EQ(defaults.world.law.normal_force, NormalForceRule::signed_force);
+    EXPECT_EQ(defaults.world.law.lever_arm, LeverArmRule::reduced);
+    EXPECT_EQ(defaults.world.law.tangential_stiffness, TangentialStiffness::kohring_mindlin);
+
+    const auto set = io::parse_scenario(base, "case.toml",
+                                        {"contact.sliding=spring_direction", "contact.normal_force=clipped",
+                                         "contact.lever_arm=radius", "contact.tangential_stiffness=constant",
+                                         "contact.k_t=2500"});
+    EXPECT_EQ(set.world.law.sliding, SlidingRule::spring_direction);
+    EXPECT_EQ(set.world.law.normal_force, NormalForceRule::clipped);
+    EXPECT_EQ(set.world.law.lever_arm, LeverArmRule::radius);
+    EXPECT_EQ(set.world.law.tangential_stiffness, TangentialStiffness::constant);
+    EXPECT_EQ(set.world.law.tangential_stiffness_value, 2500.0);
+    const auto* contact = set.resolved["contact"].as_table();
+    ASSERT_NE(contact, nullptr);
+    EXPECT_EQ(contact->get("sliding")->value<std::string>(), "spring_direction");
+    EXPECT_EQ(contact->get("tangential")->value<std::string>(), "kohring_mindlin");  // defaults recorded too
+
+    EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.sliding=spring"}), std::exception);
+    EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.tangential_stiffness=constant"}), std::exception);
+    EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.k_t=100"}), std::exception);
+    EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.tangential_stiffness=constant", "contact.k_t=-1"}),
+                 std::exception);
 }
