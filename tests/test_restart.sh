@@ -228,4 +228,105 @@ printf 'XXXX' | dd of="$work/bad/checkpoint.bin" bs=1 seek=100 conv=notrunc 2> /
 rc=$?
 [ $rc -ne 0 ] || fail "a corrupt checkpoint was accepted"
 grep -q "checksum mismatch" "$work/err.txt" || { cat "$work/err.txt"; fail "corrupt checkpoint message"; }
+
+# A turning wall: a cross-shaped blade (a body of two rectangles, one mesh wall) lowered into the
+# bed along a table of velocities while it swings about its vertical axis along a sine; killed
+# in that stage, with the blade turned and contacts on it, and resumed: its motion state (the
+# tables, the sine, the rotation reached, the pivot carried down) must survive bitwise, and the
+# series gains the blade's torque about its axis (blade_taxis).
+cat > "$work/stir.toml" <<'TOML'
+[simulation]
+integrator = "gear5"
+dt = 1e-5
+impact_speed = 0.5
+gravity = [0.0, 0.0, -9.81]
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 50.0
+gamma_t = 10.0
+mu = 0.3
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.015, 0.015] }
+radius = { distribution = "uniform", min = 0.0018, max = 0.0024 }
+velocity_jitter = 0.02
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[walls]]
+name = "left"
+type = "plane"
+point = [0.0, 0, 0]
+normal = [1.0, 0, 0]
+material = "grain"
+[[walls]]
+name = "right"
+type = "plane"
+point = [0.03, 0, 0]
+normal = [-1.0, 0, 0]
+material = "grain"
+[[walls]]
+name = "front"
+type = "plane"
+point = [0, 0.0, 0]
+normal = [0, 1.0, 0]
+material = "grain"
+[[walls]]
+name = "back"
+type = "plane"
+point = [0, 0.015, 0]
+normal = [0, -1.0, 0]
+material = "grain"
+[[walls]]
+name = "blade_x"
+body = "blade"
+type = "rectangle"
+center = [0.015, 0.0075, 0.03]
+u = [0.008, 0.0, 0.0]
+v = [0.0, 0.0, 0.005]
+material = "grain"
+motion = { axis_point = [0.015, 0.0075, 0.03] }
+[[walls]]
+name = "blade_y"
+body = "blade"
+type = "rectangle"
+center = [0.015, 0.0075, 0.03]
+u = [0.0, 0.006, 0.0]
+v = [0.0, 0.0, 0.005]
+material = "grain"
+motion = { axis_point = [0.015, 0.0075, 0.03] }
+[[stages]]
+name = "settle"
+duration = 0.01
+[[stages]]
+name = "stir"
+duration = 0.03
+walls.blade = { velocity_table = { time = [0.0, 0.03], velocity = [[0.0, 0.0, -1.0], [0.0, 0.0, 0.0]] }, angular_sine = { amplitude = [0.0, 0.0, 0.5], frequency = 25.0 } }
+[output]
+vtk_interval = 0.004
+series_interval = 0.0004
+contacts = true
+TOML
+"$demmat" run "$work/stir.toml" -q -o "$work/a_stir" || fail "stir: uninterrupted run"
+# killed at step 3700 (in the stir stage, the blade in the bed), 300 steps after the checkpoint
+"$demmat" run "$work/stir.toml" -q -o "$work/b_stir" --checkpoint-every 3400 --kill-at-step 3700
+rc=$?
+[ $rc -eq 137 ] || fail "stir: the killed run exited $rc"
+"$demmat" resume "$work/b_stir" -q || fail "stir: resume"
+for f in $(cd "$work/a_stir" && ls *.csv *.vtu *.vtp *.pvd); do
+  cmp -s "$work/a_stir/$f" "$work/b_stir/$f" || fail "stir: $f differs after restart"
+done
+[ "$(ls "$work/a_stir")" = "$(ls "$work/b_stir")" ] || fail "stir: different sets of files"
+/usr/bin/python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + '/series.csv')))
+near = [r for r in rows if 0.0335 < float(r['time']) < 0.0345]
+assert near and max(abs(float(r['blade_taxis'])) for r in near) > 0, 'no torque on the blade near the checkpoint'
+" "$work/a_stir" || fail "stir: blade_taxis"
 echo PASS

@@ -10,6 +10,7 @@
 #include "demmat/core/binary_io.hpp"
 #include "demmat/geometry/mesh.hpp"
 #include "demmat/geometry/wall.hpp"
+#include "demmat/io/scenario.hpp"
 #include "demmat/sim/world.hpp"
 
 using namespace demmat;
@@ -411,4 +412,131 @@ TEST(WallMotion, SphereOnATurningDrumSlipsAtTheFrictionAngle) {
     const double fr = omega * omega * rho / g;
     const double expected = atan_mu + std::asin(mu * fr / std::sqrt(1 + mu * mu));
     EXPECT_NEAR(slip_angle, expected, 3e-4) << "Fr = " << fr << ", atan(mu) = " << atan_mu;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenario keys
+
+namespace {
+
+const std::string kScene = R"(
+[simulation]
+dt = 1e-5
+duration = 0.01
+[materials.grain]
+E = 1e7
+nu = 0.3
+mu = 0.5
+density = 2500.0
+[[particles]]
+kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.01]]
+radius = 0.005
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+[[walls]]
+name = "paddle"
+type = "rectangle"
+center = [0.0, 0.0, 0.05]
+u = [0.02, 0.0, 0.0]
+v = [0.0, 0.0, 0.01]
+material = "grain"
+MOTION
+[[stages]]
+name = "stir"
+duration = 0.01
+STAGE
+)";
+
+std::string scene(const std::string& motion, const std::string& stage = "") {
+    std::string s = kScene;
+    s.replace(s.find("MOTION"), 6, motion);
+    s.replace(s.find("STAGE"), 5, stage);
+    return s;
+}
+
+// The ScenarioError of a scene, checked to name the key.
+std::string scenario_error(const std::string& text, const std::string& key) {
+    try {
+        (void)io::parse_scenario(text, "case.toml");
+    } catch (const io::ScenarioError& e) {
+        EXPECT_EQ(e.key(), key) << e.what();
+        return e.what();
+    }
+    ADD_FAILURE() << "no error (key " << key << ")";
+    return {};
+}
+
+bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST(WallMotion, ScenarioReadsProfilesPivotAndAxis) {
+    const auto s = io::parse_scenario(
+        scene("motion = { axis_point = [0.0, 0.0, 0.04], angular_velocity = [0.0, 0.0, -2.0], "
+              "sine = { amplitude = [0.0, 0.0, 0.003], frequency = 5.0, phase = 0.5 }, start = 0.002 }"),
+        "case.toml");
+    const WallDef& w = s.walls[1];
+    EXPECT_EQ(w.motion.angular_velocity, (Vec3{0, 0, -2}));
+    ASSERT_EQ(w.motion.translation.kind, RateProfile::Kind::sine);
+    EXPECT_EQ(w.motion.translation.amplitude, (Vec3{0, 0, 0.003}));
+    EXPECT_EQ(w.motion.translation.frequency, 5.0);
+    EXPECT_EQ(w.motion.translation.phase, 0.5);
+    EXPECT_EQ(w.motion.origin, 0.002);  // the sine counts from the start
+    ASSERT_TRUE(w.pivot.has_value());
+    EXPECT_EQ(*w.pivot, (Vec3{0, 0, 0.04}));
+    EXPECT_EQ(w.axis, (Vec3{0, 0, -1}));  // the torque column's axis: the rotation's
+    EXPECT_EQ(s.walls[0].axis, Vec3{});  // the floor does not turn: no column
+
+    // a stage's override: a table of angular velocities about the same axis, times from its start
+    const auto t = io::parse_scenario(
+        scene("", "walls = { paddle = { angular_velocity_table = { time = [0.0, 0.005], "
+                  "angular_velocity = [[0.0, 0.0, 0.0], [0.0, 0.0, 4.0]] }, velocity = [0.0, 0.0, -0.1] } }"),
+        "case.toml");
+    const WallMotion& m = t.stages[0].wall_motion.at("paddle");
+    ASSERT_EQ(m.rotation.kind, RateProfile::Kind::table);
+    EXPECT_EQ(m.rotation.times, (std::vector<double>{0.0, 0.005}));
+    EXPECT_EQ(m.velocity, (Vec3{0, 0, -0.1}));
+    EXPECT_EQ(m.start, 0.0);
+    EXPECT_EQ(t.walls[1].axis, (Vec3{0, 0, 1}));  // from the stage: the wall's own motion does not turn
+}
+
+TEST(WallMotion, ScenarioRefusesBadMotionsNamingTheKey) {
+    EXPECT_TRUE(has(scenario_error(scene("motion = { velocity = [0.0, 0.0, 1.0], sine = { amplitude = [0.0, 0.0, 1.0], "
+                                         "frequency = 1.0 } }"),
+                                   "walls[1].motion.sine"),
+                    "give one of velocity, sine and velocity_table"));
+    EXPECT_TRUE(has(scenario_error(scene("motion = { sine = { amplitude = [0.0, 0.0, 1.0] } }"),
+                                   "walls[1].motion.sine.frequency"),
+                    "required"));
+    EXPECT_TRUE(has(scenario_error(scene("motion = { sine = { amplitude = [0.0, 0.0, 1.0], frequency = -2.0 } }"),
+                                   "walls[1].motion.sine.frequency"),
+                    "Hz"));
+    EXPECT_TRUE(has(scenario_error(scene("motion = { velocity_table = { time = [0.0, 0.2, 0.1], velocity = [[0.0, 0.0, "
+                                         "0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]] } }"),
+                                   "walls[1].motion.velocity_table.time"),
+                    "increase strictly"));
+    EXPECT_TRUE(has(scenario_error(scene("motion = { velocity_table = { time = [0.0, 0.2], velocity = [[0.0, 0.0, 0.0]] "
+                                         "} }"),
+                                   "walls[1].motion.velocity_table.velocity"),
+                    "one velocity per time"));
+    EXPECT_TRUE(has(scenario_error(scene("motion = { angular_velocity_table = { time = [0.0, 0.2], angular_velocity = "
+                                         "[[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]] } }"),
+                                   "walls[1].motion.angular_velocity_table.angular_velocity"),
+                    "one axis"));
+    // a stage gives no start, stop or pivot of its own, turns the wall about its one axis, and
+    // says what the wall does
+    scenario_error(scene("", "walls = { paddle = { velocity = [0.0, 0.0, 1.0], start = 0.1 } }"),
+                   "stages[0].walls.paddle.start");
+    EXPECT_TRUE(has(scenario_error(scene("motion = { angular_velocity = [0.0, 0.0, 1.0] }",
+                                         "walls = { paddle = { angular_velocity = [1.0, 0.0, 0.0] } }"),
+                                   "stages[0].walls.paddle.angular_velocity"),
+                    "one axis"));
+    EXPECT_TRUE(has(scenario_error(scene("", "walls = { paddle = { } }"), "stages[0].walls.paddle.velocity"),
+                    "is required"));
 }

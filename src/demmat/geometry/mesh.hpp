@@ -29,8 +29,9 @@
 //    be closed or oriented.
 //  - Faces are found through a uniform grid of cells over the mesh's box, each face listed in
 //    every cell its box overlaps, so a query visits the faces near the centre only.
-//  - Everything is in the body frame: the mesh only translates, so a query takes the centre
-//    minus the wall's displacement.
+//  - Everything is in the body frame (the mesh as defined): the wall takes a query point into
+//    it (minus the displacement, and turned back when the wall has turned: Wall::to_body) and
+//    turns the normals found back out, so the faces, their topology and the grid never move.
 #include <array>
 #include <cstdint>
 #include <memory>

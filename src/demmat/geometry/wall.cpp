@@ -135,8 +135,8 @@ std::string validate(const WallMotion& m) {
         const Vec3 axis = m.rotation_axis();
         for (const Vec3& r : m.rotation.rates)
             if (norm(cross(r, axis)) > 1e-12 * norm(r))
-                return "rotation table: every angular velocity must lie along one axis (a wall turns about a fixed "
-                       "axis within a motion; a stage can give another)";
+                return "rotation table: every angular velocity must lie along one axis (within one motion a wall "
+                       "turns about a fixed axis)";
     }
     return {};
 }
