@@ -283,6 +283,16 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
         const Vec3 wall_point = wall.reference_point();
         const std::uint32_t first = list.lower_bound(w, begin), last = list.lower_bound(w, end);
         Vec3 force_on_wall, torque_on_wall;
+        // the law on the contact g describes, its force on particle i and the reaction on the wall
+        const auto apply = [&](std::uint32_t i, Vec3& history) {
+            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, history, history_dt);
+            own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
+            force_on_wall -= f.force;
+            torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
+            ++contacts;
+            sliding += f.sliding;
+            watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+        };
         if (wall.mesh()) {
             // every contact of the sphere with the mesh, each with the history of its slot
             for (std::uint32_t e = first; e < last; ++e) {
@@ -295,14 +305,7 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
                     mesh_contact_geometry(p, i, wall, found[j], g);
                     MeshSlot& slot = slots[slot_of[j]];
                     slot.normal = found[j].normal;
-                    const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, slot.history,
-                                                 history_dt);
-                    own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
-                    force_on_wall -= f.force;
-                    torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
-                    ++contacts;
-                    sliding += f.sliding;
-                    watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+                    apply(i, slot.history);
                 }
             }
             wall_force[w] += force_on_wall;
@@ -315,14 +318,7 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
                 list.history(e) = Vec3{};
                 continue;
             }
-            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, list.history(e),
-                                         history_dt);
-            own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
-            force_on_wall -= f.force;
-            torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
-            ++contacts;
-            sliding += f.sliding;
-            watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+            apply(i, list.history(e));
         }
         wall_force[w] += force_on_wall;
         wall_torque[w] += torque_on_wall;
