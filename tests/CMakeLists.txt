@@ -90,3 +90,9 @@ gtest_discover_tests(demmat_wall_motion_tests DISCOVERY_TIMEOUT 60)
 add_executable(demmat_law_tests test_law_choices.cpp)
 target_link_libraries(demmat_law_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_law_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
+
+# Insertion during a run: counts and masses by time t, no overlap at insertion, a full region's
+# shortfall, same seed same bits, a restore mid-pour bitwise.
+add_executable(demmat_insertion_tests test_insertion.cpp)
+target_link_libraries(demmat_insertion_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)

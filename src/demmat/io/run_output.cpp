@@ -10,6 +10,13 @@ namespace demmat::io {
 
 namespace fs = std::filesystem;
 
+namespace {
+// A scenario that pours particles has an `insert_shortfall` column beside `inserted`.
+bool pours(const Scenario& s) {
+    return std::any_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); });
+}
+}  // namespace
+
 RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
     : dir_(std::move(directory)),
       scenario_(scenario),
@@ -55,7 +62,8 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     // whole rows only
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
     std::string header =
-        "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed";
+        "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed,inserted";
+    if (pours(scenario)) header += ",insert_shortfall";
     const auto vector_columns = [&](const std::string& name) {
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
     };
@@ -128,6 +136,8 @@ void RunOutput::write_series_row(const World& world) {
     std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
                                   world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
                                   st.max_overlap_ratio, world.stiffness_scale(), world.removed());
+    row += fmt::format(",{}", world.inserted());
+    if (pours(scenario_)) row += fmt::format(",{}", world.insertion_shortfall());
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
     std::vector<double> axis_torque(wall_bases_.size(), 0.0);
     for (std::size_t w = 0; w < world.walls().size(); ++w) {

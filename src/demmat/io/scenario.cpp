@@ -414,8 +414,68 @@ void require_wall(const TomlReader& r, std::string_view key, const std::string& 
                             guess.empty() ? " (define it in a [[walls]] entry)" : fmt::format(" (did you mean '{}'?)", guess)));
 }
 
+// A stage's [[stages.insert]] entry: particles poured from a region at a rate (sim/inserter.hpp).
+InsertSpec read_insert(TomlReader& r, const Scenario& s, const StageSpec& st, const GenerationLimits& limits) {
+    InsertSpec in;
+    in.material = material_index(s, r, "material");
+    const MaterialDef& mat = s.materials[static_cast<std::size_t>(in.material)];
+    in.density = mat.density;
+    if (!(in.density > 0))
+        r.fail("material", fmt::format("material '{}' has no density: poured particles need one (kg/m^3)", clipped(mat.name)));
+    const RadiusDistribution d = read_radius(r);
+    in.radius.kind = d.kind == RadiusDistribution::Kind::constant  ? InsertRadius::Kind::constant
+                     : d.kind == RadiusDistribution::Kind::uniform ? InsertRadius::Kind::uniform
+                     : d.kind == RadiusDistribution::Kind::normal  ? InsertRadius::Kind::normal
+                                                                   : InsertRadius::Kind::lognormal;
+    in.radius.value = d.value;
+    in.radius.min = d.min;
+    in.radius.max = d.max;
+    in.radius.mean = d.mean;
+    in.radius.std = d.std;
+    read_region(r, in.region_min, in.region_max);
+    const double diameter = 2 * in.radius.largest();
+    for (int a = 0; a < 3; ++a)
+        if (!(in.region_max[a] - in.region_min[a] > diameter))
+            r.fail("region", fmt::format("is {:.4g} m wide along {}: it must be wider than the largest diameter "
+                                         "({:.4g} m), since every poured sphere lies inside it",
+                                         in.region_max[a] - in.region_min[a], "xyz"[a], diameter));
+    const WorldConfig& w = s.world;
+    if (w.domain_min.x < w.domain_max.x && w.domain_min.y < w.domain_max.y && w.domain_min.z < w.domain_max.z)
+        for (int a = 0; a < 3; ++a)
+            if (in.region_min[a] < w.domain_min[a] || in.region_max[a] > w.domain_max[a])
+                r.fail("region", fmt::format("reaches beyond simulation.domain along {}: a particle poured there "
+                                             "would leave the domain at once", "xyz"[a]));
+    const auto count_rate = r.optional_number("count_per_second", Range::positive(), "1/s");
+    const auto mass_rate = r.optional_number("mass_per_second", Range::positive(), "kg/s");
+    if (count_rate && mass_rate) r.fail("mass_per_second", "give count_per_second or mass_per_second, not both");
+    if (!count_rate && !mass_rate)
+        r.fail("count_per_second", "is required (particles/s), or mass_per_second (kg/s) instead");
+    in.count_rate = count_rate.value_or(0.0);
+    in.mass_rate = mass_rate.value_or(0.0);
+    in.max_count = static_cast<std::uint64_t>(
+        r.integer("count", 0, 0, static_cast<std::int64_t>(limits.max_particles)));
+    in.max_mass = r.number("mass", 0.0, Range::non_negative(), "kg");
+    in.velocity = r.vec3("velocity", Vec3{});
+    in.velocity_jitter = r.number("velocity_jitter", 0.0, Range::non_negative(), "m/s");
+    in.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(s.seed), 0,
+                                                   std::numeric_limits<std::int64_t>::max()));
+    in.attempts = static_cast<std::uint64_t>(r.integer("attempts", 100, 1, 1'000'000));
+    // what the pour could add at most, bounded like the generators (GenerationLimits)
+    const double rmin = in.radius.smallest();
+    const double smallest_mass = in.density * 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
+    double most = count_rate ? in.count_rate * st.duration : in.mass_rate * st.duration / smallest_mass;
+    if (in.max_count > 0) most = std::min(most, static_cast<double>(in.max_count));
+    if (in.max_mass > 0) most = std::min(most, in.max_mass / smallest_mass);
+    if (!(most <= static_cast<double>(limits.max_particles)))
+        r.fail(count_rate ? "count_per_second" : "mass_per_second",
+               fmt::format("would pour up to {:.3g} particles during the stage, more than the {} a scenario may "
+                           "create (set count or mass, or a lower rate)", most, limits.max_particles));
+    r.finish();
+    return in;
+}
+
 void read_stages(std::vector<TomlReader> entries, std::optional<double> default_duration, TomlReader& root,
-                 Scenario& s) {
+                 Scenario& s, const GenerationLimits& limits) {
     for (auto& r : entries) {
         StageSpec st;
         st.name = r.string("name", fmt::format("stage{}", s.stages.size() + 1));
@@ -468,6 +528,7 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
             st.place_gap = place->number("gap", 0.0, Range::non_negative(), "m");
             place->finish();
         }
+        for (auto& e : r.table_array("insert")) st.insert.push_back(read_insert(e, s, st, limits));
         r.finish();
         s.stages.push_back(st);
     }
@@ -560,9 +621,11 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     Rng rng(s.seed);
     std::vector<bool> explicit_source;
     read_particles(r.table_array("particles"), s, rng, explicit_source, limits);
-    if (s.particles.empty()) r.fail("particles", "define at least one [[particles]] entry");
     read_walls(r.table_array("walls"), s);
-    read_stages(r.table_array("stages"), duration, r, s);
+    read_stages(r.table_array("stages"), duration, r, s, limits);
+    // a world may start empty when a stage pours particles into it
+    if (s.particles.empty() && std::none_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); }))
+        r.fail("particles", "define at least one [[particles]] entry (or pour them in: a stage's [[stages.insert]])");
     read_output(r.optional_table("output"), s);
     r.finish();
 

@@ -9,6 +9,7 @@
 
 #include "demmat/core/vec3.hpp"
 #include "demmat/geometry/wall.hpp"
+#include "demmat/sim/inserter.hpp"
 
 namespace demmat {
 
@@ -29,6 +30,7 @@ struct StageSpec {
     std::vector<std::string> place_on_bed;      // walls lowered onto the bed at the stage start ...
     double place_gap = 0;                       // ... leaving this gap (m) above the highest particle
     std::optional<double> output_interval;      // s; VTK frames
+    std::vector<InsertSpec> insert;             // particles poured during the stage (sim/inserter.hpp)
 };
 
 }  // namespace demmat

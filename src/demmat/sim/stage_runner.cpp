@@ -121,6 +121,21 @@ void StageRunner::begin(const StageSpec& st) {
     world_.state_changed();
 }
 
+void StageRunner::make_inserters() {
+    inserters_.clear();
+    const auto& specs = stages_[stage_].insert;
+    for (std::size_t k = 0; k < specs.size(); ++k) inserters_.emplace_back(specs[k], stage_, k);
+}
+
+void StageRunner::insert_due() {
+    std::uint64_t shortfall = 0;
+    for (auto& ins : inserters_) {
+        ins.before_step(world_, stage_steps_);
+        shortfall += ins.shortfall();
+    }
+    world_.set_insertion_shortfall(shortfall);
+}
+
 // Why the current stage ends now, or nothing. A pure function of the stage's step count and the
 // world's state, checked before every step rather than after one: a run restored from a
 // checkpoint written on a stage's last step sees the same state and ends the stage there too.
@@ -145,6 +160,7 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
             stage_steps_ = 0;
             stage_wall_before_ = 0;
             stage_start_ = world_.time();
+            make_inserters();
         }
         observer.stage_begin(world_, stage_, st);
         resumed_ = false;
@@ -164,6 +180,7 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
                 world_.set_stiffness_scale(ramp_from_.e * std::pow(ramp_to_.e / ramp_from_.e, f),
                                            ramp_from_.g * std::pow(ramp_to_.g / ramp_from_.g, f));
             }
+            if (!inserters_.empty()) insert_due();
             world_.step();
             ++stage_steps_;
             if (!observer.after_step(world_, stage_, st)) {
@@ -173,6 +190,14 @@ std::vector<StageRecord> StageRunner::run(StageObserver& observer) {
             }
         }
         if (!stopped && st.stiffness_ramp) world_.set_stiffness_scale(ramp_to_.e, ramp_to_.g);
+        if (!stopped && !inserters_.empty()) {
+            // a pour that could not place all it was due says so in the stage's outcome (run.json)
+            std::uint64_t due_left = 0;
+            for (const auto& ins : inserters_) due_left += ins.shortfall();
+            if (due_left > 0) rec.reason += fmt::format("; insertion {} particles short (region full)", due_left);
+            inserters_.clear();
+            world_.set_insertion_shortfall(0);
+        }
         rec.steps = stage_steps_;
         rec.end = world_.time();
         rec.wall_seconds = stage_wall_before_ + current_stage_wall_seconds();
@@ -208,6 +233,8 @@ void StageRunner::save_state(BinaryWriter& out) const {
         out.put(r.wall_seconds);
         out.put_string(r.reason);
     }
+    out.put<std::uint64_t>(inserters_.size());
+    for (const auto& ins : inserters_) ins.save_state(out);
 }
 
 void StageRunner::restore(BinaryReader& in) {
@@ -227,6 +254,10 @@ void StageRunner::restore(BinaryReader& in) {
         r.reason = in.get_string();
     }
     if (stage_ >= stages_.size()) throw std::runtime_error("checkpoint: the run had already finished every stage");
+    make_inserters();
+    if (in.get<std::uint64_t>() != inserters_.size())
+        throw std::runtime_error("checkpoint: the stage's insertions differ from the scenario's");
+    for (auto& ins : inserters_) ins.load_state(in);
     resumed_ = true;
 }
 

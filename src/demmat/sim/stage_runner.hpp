@@ -9,12 +9,16 @@
 // the world's state alone, never from something remembered between steps. A checkpoint written
 // after any step (the last step of a stage included) therefore holds everything the decision
 // needs, and a resumed run ends the stage on the same step as an uninterrupted one.
+//
+// Insertion: the current stage's inserters (sim/inserter.hpp) place what is due just before each
+// step, from the stage's step count; their state (random engines, counts) is part of save_state.
 #include <chrono>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "demmat/core/binary_io.hpp"
+#include "demmat/sim/inserter.hpp"
 #include "demmat/sim/stage.hpp"
 #include "demmat/sim/world.hpp"
 
@@ -63,6 +67,8 @@ public:
 private:
     void begin(const StageSpec& st);
     void place_on_bed(const StageSpec& st);
+    void make_inserters();  // the current stage's, at their start
+    void insert_due();      // before a step
     struct Scale {
         double e = 1, g = 1;
     };
@@ -82,6 +88,7 @@ private:
     std::chrono::steady_clock::time_point stage_started_;  // wall clock when this process took it up
     bool resumed_ = false;
     std::vector<StageRecord> records_;  // finished stages
+    std::vector<Inserter> inserters_;   // the current stage's
 };
 
 }  // namespace demmat

@@ -77,6 +77,11 @@ void World::add_particles(const std::vector<ParticleDef>& defs) {
     state_changed();
 }
 
+void World::insert_particles(const std::vector<ParticleDef>& defs) {
+    add_particles(defs);
+    inserted_ += defs.size();
+}
+
 std::size_t World::add_wall(const WallDef& def) {
     if (def.material < 0 || def.material >= materials_.size())
         throw std::invalid_argument(fmt::format("wall '{}': material index {} is not defined", def.name, def.material));
@@ -121,11 +126,10 @@ void World::set_dt(double dt) {
 
 void World::ensure_ready() {
     if (ready_) return;
-    if (config_.skin < 0) {
-        double rmin = particles_.radius.empty() ? 0.0 : *std::min_element(particles_.radius.begin(), particles_.radius.end());
-        config_.skin = 0.3 * rmin;
-    }
-    if (search_.skin() != config_.skin) search_.set_skin(config_.skin);
+    // an empty world (one that is poured into) waits for its first particles to fix the skin
+    if (config_.skin < 0 && !particles_.radius.empty())
+        config_.skin = 0.3 * *std::min_element(particles_.radius.begin(), particles_.radius.end());
+    if (config_.skin >= 0 && search_.skin() != config_.skin) search_.set_skin(config_.skin);
     integrator_->prepare(particles_);
     if (integrator_->needs_initial_forces()) {
         evaluate_forces(time_, 0.0);
@@ -453,13 +457,19 @@ void World::save_state(BinaryWriter& out) const {
     for_each_mesh_slot([&](const KeyedMeshSlot&) { ++count; });
     out.put(count);
     for_each_mesh_slot([&](const KeyedMeshSlot& k) { out.put(k); });
+    // appended for insertion: the next free id (poured particles take ids above every other)
+    // and the inserted counts
+    out.put(next_id_);
+    out.put(inserted_);
+    out.put(insertion_shortfall_);
 }
 
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const bool gear = in.get<std::uint8_t>() != 0;
-    // fewer particles than the scenario builds is fine: some left the domain
-    if (n > particles_.size() || nw != walls_.size())
+    // fewer or more particles than the scenario builds is fine: some left the domain, some
+    // were poured in (the scenario's hash has made sure that it is the same scenario)
+    if (nw != walls_.size())
         throw std::runtime_error(fmt::format("checkpoint holds {} particles and {} walls, the scenario builds {} and {}",
                                              n, nw, particles_.size(), walls_.size()));
     integrator_->prepare(particles_);
@@ -485,7 +495,10 @@ void World::load_state(BinaryReader& in) {
     Histories histories;
     in.get_vector(histories.contacts);
     in.get_vector(histories.mesh);
-    search_.set_skin(config_.skin);
+    next_id_ = in.get<ParticleId>();
+    inserted_ = in.get<std::uint64_t>();
+    insertion_shortfall_ = in.get<std::uint64_t>();
+    if (config_.skin >= 0) search_.set_skin(config_.skin);
     restore_histories(histories, true);
     ready_ = was_ready;
 }

@@ -60,6 +60,9 @@ public:
     // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
     // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.
     void add_particles(const std::vector<ParticleDef>& defs);
+    // add_particles for particles poured in during the run (sim/inserter.hpp), counted apart
+    // (inserted(), the series' `inserted` column).
+    void insert_particles(const std::vector<ParticleDef>& defs);
     std::size_t add_wall(const WallDef& def);         // throws std::invalid_argument
     void add_body_force(std::unique_ptr<BodyForce> force);
 
@@ -82,6 +85,11 @@ public:
     const Gravity* gravity() const { return gravity_; }
     // Particles removed so far for leaving the domain.
     std::uint64_t removed() const { return removed_; }
+    // Particles poured in so far, and those due that found no free place yet (set by whoever
+    // runs the inserters before each step; both are checkpoint state).
+    std::uint64_t inserted() const { return inserted_; }
+    std::uint64_t insertion_shortfall() const { return insertion_shortfall_; }
+    void set_insertion_shortfall(std::uint64_t n) { insertion_shortfall_ = n; }
 
     // Slot of a particle id, or -1.
     std::ptrdiff_t find(ParticleId id) const;
@@ -173,6 +181,7 @@ private:
     double time_origin_ = 0.0;
     std::uint64_t origin_step_ = 0;
     std::uint64_t removed_ = 0;
+    std::uint64_t inserted_ = 0, insertion_shortfall_ = 0;
     ParticleId next_id_ = 0;
     bool ready_ = false;
 };
