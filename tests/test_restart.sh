@@ -329,4 +329,91 @@ rows = list(csv.DictReader(open(sys.argv[1] + '/series.csv')))
 near = [r for r in rows if 0.0335 < float(r['time']) < 0.0345]
 assert near and max(abs(float(r['blade_taxis'])) for r in near) > 0, 'no torque on the blade near the checkpoint'
 " "$work/a_stir" || fail "stir: blade_taxis"
+# Insertion: a box poured into at a count rate, then at a mass rate while it drains through an
+# opening in its floor (a domain below removes what falls out); killed mid-pour in each stage,
+# after a checkpoint, and resumed: the inserters' random state and counts come back, so the
+# outputs are the same bits, series.csv's inserted and removed columns included.
+cat > "$work/pour.toml" <<'TOML'
+[simulation]
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+domain = { min = [-0.01, -0.01, -0.005], max = [0.05, 0.05, 0.1], on_leaving = "remove" }
+[materials.grain]
+E = 5e6
+gamma_n = 1000.0
+gamma_t = 100.0
+mu = 0.3
+density = 2500.0
+[[walls]]
+name = "floor"
+type = "rectangle"
+center = [0.01, 0.02, 0.0]
+u = [0.01, 0.0, 0.0]
+v = [0.0, 0.02, 0.0]
+material = "grain"
+[[walls]]
+name = "left"
+type = "plane"
+point = [0, 0, 0]
+normal = [1, 0, 0]
+material = "grain"
+[[walls]]
+name = "right"
+type = "plane"
+point = [0.04, 0, 0]
+normal = [-1, 0, 0]
+material = "grain"
+[[walls]]
+name = "front"
+type = "plane"
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "grain"
+[[walls]]
+name = "back"
+type = "plane"
+point = [0, 0.04, 0]
+normal = [0, -1, 0]
+material = "grain"
+[[stages]]
+name = "fill"
+duration = 0.03
+[[stages.insert]]
+material = "grain"
+region = { min = [0.0, 0.0, 0.01], max = [0.04, 0.04, 0.04] }
+radius = { distribution = "normal", mean = 0.002, std = 0.0003, min = 0.0015, max = 0.0025 }
+count_per_second = 4000
+velocity = [0.0, 0.0, -0.3]
+velocity_jitter = 0.05
+[[stages]]
+name = "drain"
+duration = 0.03
+[[stages.insert]]
+material = "grain"
+region = { min = [0.0, 0.0, 0.01], max = [0.04, 0.04, 0.04] }
+radius = { distribution = "uniform", min = 0.0015, max = 0.0025 }
+mass_per_second = 0.5
+seed = 11
+[output]
+vtk_interval = 0.01
+series_interval = 0.0005
+TOML
+"$demmat" run "$work/pour.toml" -q -o "$work/a_pour" || fail "pour: uninterrupted run"
+for kill in 2500 4700; do
+  # killed 300 steps after a checkpoint: in the fill stage (count rate), then in the drain stage
+  "$demmat" run "$work/pour.toml" -q -o "$work/b_pour_$kill" --checkpoint-every $((kill - 300)) --kill-at-step $kill
+  rc=$?
+  [ $rc -eq 137 ] || fail "pour: the run killed at step $kill exited $rc"
+  "$demmat" resume "$work/b_pour_$kill" -q || fail "pour: resume after the kill at step $kill"
+  for f in $(cd "$work/a_pour" && ls *.csv *.vtu *.vtp *.pvd); do
+    cmp -s "$work/a_pour/$f" "$work/b_pour_$kill/$f" || fail "pour: $f differs after the kill at step $kill"
+  done
+  [ "$(ls "$work/a_pour")" = "$(ls "$work/b_pour_$kill")" ] || fail "pour: different sets of files (kill at $kill)"
+done
+/usr/bin/python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + '/series.csv')))
+last = rows[-1]
+assert int(last['inserted']) >= 120 and int(last['removed']) > 0, (last['inserted'], last['removed'])
+" "$work/a_pour" || fail "pour: nothing poured or nothing drained"
 echo PASS

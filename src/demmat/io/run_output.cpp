@@ -286,7 +286,9 @@ void RunOutput::continue_files() {
     series_ = std::fopen(path.c_str(), "a");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
-    for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_}) pvd->rewrite();
+    // contacts.pvd only where the run writes contacts (a resumed run made an empty one before)
+    for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_})
+        if (pvd != &contacts_pvd_ || scenario_.output.contacts) pvd->rewrite();
 }
 
 }  // namespace demmat::io
