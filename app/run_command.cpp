@@ -1,6 +1,8 @@
 #include "app/run_command.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <chrono>
 #include <csignal>
@@ -81,6 +83,59 @@ Derived derive(World& world, const io::Scenario& s) {
     return d;
 }
 
+// The damping each material pair gets from its restitution e (docs/models.md "Restitution
+// input"), for `check` and run.json; empty when the run reads gamma_n. gamma_n depends on the
+// particles of a contact, so it is given for two spheres of the run's smallest and largest
+// radius (a sphere and the wall where one material has no density).
+struct PairDamping {
+    std::string pair, rule;
+    double e = 0, alpha = 0;
+    double gamma_small = -1, gamma_large = -1;  // 1/s; < 0 where it is not a constant (tsuji)
+};
+
+std::vector<PairDamping> pair_damping(const World& world) {
+    using R = LawParameters::Restitution;
+    const auto& t = world.materials();
+    const R rule = t.law_parameters().restitution;
+    std::vector<PairDamping> out;
+    if (rule == R::none) return out;
+    double rmin = 1e300, rmax = 0;
+    for (double r : world.particles().radius) {
+        rmin = std::min(rmin, r);
+        rmax = std::max(rmax, r);
+    }
+    const auto gamma_at = [&](const PairParams& p, double rho_a, double rho_b, double r) {
+        const double va = 4.0 / 3.0 * M_PI * r * r * r;
+        if (rho_a <= 0 && rho_b <= 0) return -1.0;
+        const bool wall = rho_a <= 0 || rho_b <= 0;
+        const double r_eff = wall ? r : 0.5 * r;
+        const double m_eff = wall ? std::max(rho_a, rho_b) * va : rho_a * rho_b * va / (rho_a + rho_b);
+        if (rule == R::hooke_scaled) return p.damping_alpha * std::sqrt(4.0 / 3.0 * p.e_eff * r_eff / m_eff);
+        if (rule == R::hertz_viscous)
+            return p.damping_alpha * std::pow(4.0 / 3.0 * p.e_eff * std::sqrt(r_eff) / m_eff, 0.4);
+        return -1.0;
+    };
+    for (int a = 0; a < t.size(); ++a)
+        for (int b = a; b < t.size(); ++b) {
+            const auto& p = t.pair(a, b);
+            PairDamping pd;
+            pd.pair = t[a].def.name + " - " + t[b].def.name;
+            pd.rule = rule == R::hooke_scaled    ? "hooke: gamma_n = alpha sqrt(k_n / m_ij), alpha = 2 zeta(e)"
+                      : rule == R::hertz_viscous ? fmt::format("hertz: gamma_n = alpha (K / m_ij)^(2/5), alpha = g(e) "
+                                                               "v^(1/5) at v = {:g} m/s",
+                                                               t.law_parameters().calibration_speed)
+                                                 : "tsuji: F_d = -alpha sqrt(m_ij F_e / h) v_n";
+            pd.e = p.restitution;
+            pd.alpha = p.damping_alpha;
+            if (rmax > 0) {
+                pd.gamma_small = gamma_at(p, t[a].def.density, t[b].def.density, rmin);
+                pd.gamma_large = gamma_at(p, t[a].def.density, t[b].def.density, rmax);
+            }
+            out.push_back(pd);
+        }
+    return out;
+}
+
 void print_derived(const World& world, const io::Scenario& s, const Derived& d) {
     const auto& p = world.particles();
     double rmin = 1e300, rmax = 0;
@@ -95,10 +150,22 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
     fmt::print("materials:\n");
     for (int m = 0; m < world.materials().size(); ++m) {
         const auto& mat = world.materials()[m];
-        fmt::print("  {}: E = {:.4g} Pa, nu = {:g}, G = {:.4g} Pa, gamma_n = {:g} 1/s, gamma_t = {:g} 1/s, mu = {:g}, "
+        const std::string damping = mat.def.restitution >= 0 ? fmt::format("e = {:g}", mat.def.restitution)
+                                                             : fmt::format("gamma_n = {:g} 1/s", mat.def.gamma_n);
+        fmt::print("  {}: E = {:.4g} Pa, nu = {:g}, G = {:.4g} Pa, {}, gamma_t = {:g} 1/s, mu = {:g}, "
                    "density = {:g} kg/m^3\n",
-                   mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, mat.def.gamma_n,
+                   mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, damping,
                    mat.def.gamma_t, mat.def.friction, mat.def.density);
+    }
+    if (const auto damping = pair_damping(world); !damping.empty()) {
+        fmt::print("normal damping from restitution ({}):\n", damping.front().rule);
+        for (const auto& pd : damping)
+            fmt::print("  {}: e = {:g}, alpha = {:.6g}{}\n", pd.pair, pd.e, pd.alpha,
+                       pd.gamma_small >= 0 ? fmt::format(", gamma_n = {:.6g} 1/s (radius {:.4g} m) .. {:.6g} 1/s "
+                                                         "(radius {:.4g} m)",
+                                                         pd.gamma_small, *std::min_element(p.radius.begin(), p.radius.end()),
+                                                         pd.gamma_large, *std::max_element(p.radius.begin(), p.radius.end()))
+                                           : "");
     }
     fmt::print("stiffest pair: {}: T_c = {:.4g} s at {:g} m/s, Cundall-Strack critical step {:.4g} s, "
                "Rayleigh step {:.4g} s\n",
@@ -118,7 +185,7 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
 }
 
 toml::table derived_table(const World& world, const Derived& d) {
-    return toml::table{{"particles", static_cast<std::int64_t>(world.particles().size())},
+    toml::table t{{"particles", static_cast<std::int64_t>(world.particles().size())},
                        {"walls", static_cast<std::int64_t>(world.walls().size())},
                        {"total_mass_kg", d.total_mass},
                        {"dt_s", d.dt},
@@ -128,6 +195,21 @@ toml::table derived_table(const World& world, const Derived& d) {
                        {"rayleigh_step_s", d.advice.rayleigh_step},
                        {"recommended_dt_s", d.advice.recommended()},
                        {"estimated_steps", static_cast<std::int64_t>(d.estimated_steps)}};
+    // only where e is given, so that a run with gamma_n records what it did before
+    if (const auto damping = pair_damping(world); !damping.empty()) {
+        toml::array pairs;
+        for (const auto& pd : damping) {
+            toml::table row{{"pair", pd.pair}, {"e", pd.e}, {"alpha", pd.alpha}};
+            if (pd.gamma_small >= 0) {
+                row.insert("gamma_n_smallest_radius_1_s", pd.gamma_small);
+                row.insert("gamma_n_largest_radius_1_s", pd.gamma_large);
+            }
+            pairs.push_back(std::move(row));
+        }
+        t.insert("restitution_rule", damping.front().rule);
+        t.insert("restitution_pairs", std::move(pairs));
+    }
+    return t;
 }
 
 // The process's peak resident memory so far (bytes): everything the run held at its largest,

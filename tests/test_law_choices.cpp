@@ -13,6 +13,7 @@
 #include <string>
 
 #include "demmat/io/scenario.hpp"
+#include "demmat/model/restitution.hpp"
 #include "demmat/sim/time_step.hpp"
 #include "demmat/sim/world.hpp"
 #include "demmat/validation/linear_contact_solution.hpp"
@@ -435,4 +436,275 @@ radius = 0.005
     EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.k_t=100"}), std::exception);
     EXPECT_THROW(io::parse_scenario(base, "case.toml", {"contact.tangential_stiffness=constant", "contact.k_t=-1"}),
                  std::exception);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Restitution input (docs/models.md "Restitution input"): e given instead of gamma_n.
+
+namespace {
+
+struct HeadOn {
+    double e_measured;  // -v_after / v_before along the line of centres
+    double dt;
+};
+
+// A head-on impact through the World at speed v: a sphere of radius r1 on a plane wall
+// (r2 <= 0) or on a second sphere of radius r2 at rest, of the same material (restitution e);
+// the law as `law` says, the step 1 / steps_per_contact of the contact's duration estimate.
+HeadOn world_head_on(LawChoice law, double e, double v, double r1, double r2, double steps_per_contact) {
+    const double E = 1e7, nu = 0.3, rho = 2500.0;
+    law.restitution_input = true;
+    MaterialDef mat;
+    mat.name = "grain";
+    mat.youngs_modulus = E;
+    mat.poisson_ratio = nu;
+    mat.restitution = e;
+    mat.density = rho;
+    MaterialTable t;
+    t.set_law_parameters(law_parameters(law));
+    t.add(mat);
+    const double m1 = rho * 4.0 / 3.0 * M_PI * r1 * r1 * r1;
+    const double m2 = r2 > 0 ? rho * 4.0 / 3.0 * M_PI * r2 * r2 * r2 : 0.0;
+    const double r_eff = r2 > 0 ? r1 * r2 / (r1 + r2) : r1, m_eff = r2 > 0 ? m1 * m2 / (m1 + m2) : m1;
+    const double tc = law.normal == NormalModel::hooke ? hooke_collision_time(t.pair(0, 0), r_eff, m_eff)
+                                                       : hertz_collision_time(t.pair(0, 0), r_eff, m_eff, v);
+    WorldConfig cfg;
+    cfg.integrator = IntegratorKind::velocity_verlet;
+    cfg.law = law;
+    cfg.dt = tc / steps_per_contact;
+    cfg.gravity = {0, 0, 0};
+    World w(cfg);
+    const int id = w.add_material(mat);
+    ParticleDef p;
+    p.radius = r1;
+    p.material = id;
+    p.velocity = {0, 0, -v};
+    if (r2 > 0) {
+        ParticleDef q;
+        q.radius = r2;
+        q.material = id;
+        q.position = {0, 0, 0};
+        w.add_particle(q);
+        p.position = {0, 0, r1 + r2};  // touching
+    } else {
+        w.add_wall(WallDef::plane(0, 0, 1, 0, id));
+        p.position = {0, 0, r1};
+    }
+    w.add_particle(p);
+    const int steps = static_cast<int>(3.0 * steps_per_contact);
+    for (int s = 0; s < steps; ++s) w.step();
+    EXPECT_EQ(w.contact_stats().contacts(), 0u) << "the contact should be over";
+    const auto& vel = w.particles().velocity;
+    const double rel = r2 > 0 ? vel[1].z - vel[0].z : vel[0].z;
+    return {rel / v, cfg.dt};
+}
+
+}  // namespace
+
+// The inverse of the damped linear contact's closed forms: zeta from e, then e from zeta by
+// validation/linear_contact_solution (written independently, as the forward solution), to
+// 1e-12. The clipped inverse is a bisection on restitution.cpp's own closed form, which is
+// checked against the validation one as well; using the signed inverse for a clipped contact
+// would be 0.03 off, and the range limit exp(-2) is refused.
+TEST(Restitution, HookeInverseMatchesTheClosedForms) {
+    const double w0 = 33.15;
+    for (double e : {0.15, 0.3, 0.5, 0.6192, 0.8, 0.95, 0.999}) {
+        const double zs = hooke_damping_ratio(e, false);
+        EXPECT_NEAR(validation::linear_impact_signed(w0, 2.0 * zs * w0).restitution, e, 1e-12) << e;
+        const double zc = hooke_damping_ratio(e, true);
+        EXPECT_NEAR(validation::linear_impact_clipped(w0, 2.0 * zc * w0).restitution, e, 1e-12) << e;
+        EXPECT_NEAR(hooke_restitution_clipped(zc), validation::linear_impact_clipped(1.0, 2.0 * zc).restitution, 1e-14);
+        EXPECT_GT(zc, zs) << "the clipped contact needs more damping for the same e";
+    }
+    EXPECT_EQ(hooke_damping_ratio(1.0, false), 0.0);
+    EXPECT_THROW(hooke_damping_ratio(0.1, true), std::invalid_argument);
+    EXPECT_THROW(hooke_damping_ratio(0.0, false), std::invalid_argument);
+    EXPECT_THROW(hooke_damping_ratio(1.1, false), std::invalid_argument);
+}
+
+// Hooke with e through the World, signed and clipped, on a wall and between two unlike spheres
+// (radii 1 : 3, so k_n / m_ij differs from the wall's: a per-material gamma_n would give one of
+// them a wrong e). Tolerance as the closed-form test above: the damping force jumps at first
+// contact (and, signed, at separation), so |e - e_exact| <= gamma dt (1 + e) with
+// gamma = 2 zeta w0 = 2 zeta pi / T_c, i.e. 2 zeta pi (1 + e) / 2000 = 7.6e-4 (signed) at
+// T_c / 2000; the clipped and signed rules are 0.03 apart at this e.
+TEST(Restitution, HookeWithEThroughTheWorld) {
+    const double e = 0.6;
+    for (auto rule : {NormalForceRule::signed_force, NormalForceRule::clipped}) {
+        LawChoice law{NormalModel::hooke, TangentialModel::none};
+        law.normal_force = rule;
+        const bool clipped = rule == NormalForceRule::clipped;
+        const double zeta = hooke_damping_ratio(e, clipped);
+        const double tol = 2.0 * zeta * M_PI * (1.0 + e) / 2000.0;
+        for (double r2 : {0.0, 0.015}) {
+            const auto r = world_head_on(law, e, 0.5, 0.005, r2, 2000.0);
+            EXPECT_NEAR(r.e_measured, e, tol) << to_string(rule) << (r2 > 0 ? ", two spheres" : ", wall");
+            std::printf("hooke %s %s: e = %.6f (input %.6f, tolerance %.2g)\n", to_string(rule).c_str(),
+                        r2 > 0 ? "pair" : "wall", r.e_measured, e, tol);
+        }
+    }
+}
+
+// Tsuji's damping (LAMMPS `damping tsuji`) with Hertz: e must not depend on the impact speed.
+// Over two decades (0.05 to 5 m/s) the rebound differs from speed to speed only by the time
+// step's error (T_c / 2000; the damping force starts and ends at zero here, h^(1/4)), asserted
+// to 1e-4; against the input it is off by the fit: LAMMPS documents the polynomial without an
+// error bound, we measured |e_fit - e| <= 3e-4 for e in [0.3, 0.9] (an RK4 solution of the
+// dimensionless impact), and assert 1e-3. Without LAMMPS's sqrt(2) e = 0.7 would come out 0.78.
+TEST(Restitution, TsujiRestitutionDoesNotDependOnSpeedForHertz) {
+    for (double e : {0.3, 0.7, 0.9}) {
+        LawChoice law{NormalModel::hertz, TangentialModel::none};
+        law.damping = DampingRule::tsuji;
+        double lo = 2, hi = -1;
+        for (double v : {0.05, 0.5, 5.0}) {
+            const auto r = world_head_on(law, e, v, 0.005, 0.0, 2000.0);
+            lo = std::min(lo, r.e_measured);
+            hi = std::max(hi, r.e_measured);
+            EXPECT_NEAR(r.e_measured, e, 1e-3) << "v = " << v;
+            std::printf("tsuji e = %.2f at %g m/s: %.6f\n", e, v, r.e_measured);
+        }
+        EXPECT_LT(hi - lo, 1e-4) << "e = " << e;
+    }
+    // two unlike spheres rebound with the same e
+    LawChoice law{NormalModel::hertz, TangentialModel::none};
+    law.damping = DampingRule::tsuji;
+    EXPECT_NEAR(world_head_on(law, 0.7, 0.5, 0.005, 0.015, 2000.0).e_measured,
+                world_head_on(law, 0.7, 0.5, 0.005, 0.0, 2000.0).e_measured, 1e-4);
+}
+
+// Hertz with the paper's constant gamma_n, calibrated from e at a speed: the calibration's own
+// ODE against the restitution it gives (1e-9), then through the World. At the calibration speed
+// e matches the input within the dashpot's jump at first contact, gamma_n dt (1 + e) (a few
+// 1e-4 at T_c / 4000); at 10 times the speed the same gamma_n gives the self-similar prediction
+// e(g 10^(-1/5)), which is larger than the input (0.78 for 0.7), as it must be for a constant
+// gamma_n; for two unlike spheres the per-contact calibration gives e too.
+TEST(Restitution, HertzCalibratedGammaMatchesAtTheCalibrationSpeedOnly) {
+    for (bool clipped : {false, true}) {
+        for (double e : {0.3, 0.7, 0.95}) {
+            const double g = hertz_damping(e, clipped);
+            EXPECT_NEAR(hertz_restitution(g, clipped), e, 1e-9) << e;
+        }
+    }
+    EXPECT_NEAR(hertz_restitution(0.0, false), 1.0, 1e-9) << "an elastic impact rebounds at its speed";
+    const double e = 0.7, v = 0.5;
+    LawChoice law{NormalModel::hertz, TangentialModel::none};
+    law.calibration_speed = v;
+    const double g = hertz_damping(e, false);
+    const double tol = 2e-3 * g * (1.0 + e);  // gamma_n dt = g dt / T, T_c = 3.22 T: dt / T < 1e-3
+    const auto at = world_head_on(law, e, v, 0.005, 0.0, 4000.0);
+    EXPECT_NEAR(at.e_measured, e, tol);
+    const auto pair = world_head_on(law, e, v, 0.005, 0.015, 4000.0);
+    EXPECT_NEAR(pair.e_measured, e, tol);
+    const auto fast = world_head_on(law, e, 10.0 * v, 0.005, 0.0, 4000.0);
+    const double predicted = hertz_restitution(g * std::pow(10.0, -0.2), false);
+    EXPECT_NEAR(fast.e_measured, predicted, tol);
+    EXPECT_GT(fast.e_measured - e, 0.05) << "a constant gamma_n rebounds more at a higher speed";
+    std::printf("hertz calibrated at %g m/s: e = %.6f (wall), %.6f (pair); at %g m/s %.6f (predicted %.6f)\n", v,
+                at.e_measured, pair.e_measured, 10 * v, fast.e_measured, predicted);
+}
+
+// The material table: e and pair overrides mixed as documented, wrong combinations refused.
+TEST(Restitution, MaterialTableMixesE) {
+    auto material = [](const std::string& name, double e) {
+        MaterialDef m;
+        m.name = name;
+        m.youngs_modulus = 1e7;
+        m.density = 1000;
+        m.restitution = e;
+        return m;
+    };
+    LawChoice choice;
+    choice.normal = NormalModel::hooke;
+    choice.restitution_input = true;
+    MaterialTable t;
+    t.set_law_parameters(law_parameters(choice));
+    auto glass = material("glass", 0.9);
+    glass.pair_restitution.push_back({"steel", 0.5});
+    t.add(glass);
+    t.add(material("steel", 0.4));
+    t.add(material("rubber", 0.8));
+    EXPECT_EQ(t.pair(0, 0).restitution, 0.9);
+    EXPECT_EQ(t.pair(0, 1).restitution, 0.5);  // the pair's own
+    EXPECT_EQ(t.pair(1, 0).restitution, 0.5);
+    EXPECT_NEAR(t.pair(1, 2).restitution, std::sqrt(0.4 * 0.8), 1e-15);
+    EXPECT_NEAR(t.pair(0, 1).damping_alpha, 2.0 * hooke_damping_ratio(0.5, false), 1e-15);
+    // tsuji takes alpha from LAMMPS's polynomial
+    choice.damping = DampingRule::tsuji;
+    t.set_law_parameters(law_parameters(choice));
+    EXPECT_NEAR(t.pair(2, 2).damping_alpha, std::sqrt(2.0) * (1.2728 - 4.2783 * 0.8 + 11.087 * 0.64 - 22.348 * 0.512 +
+                                                              27.467 * 0.4096 - 18.022 * 0.32768 + 4.8218 * 0.262144),
+                1e-12);
+    // e with gamma_n, e without restitution input, a material without e among others with it
+    auto both = material("both", 0.5);
+    both.gamma_n = 3.0;
+    EXPECT_THROW(t.add(both), std::invalid_argument);
+    MaterialTable plain;
+    EXPECT_THROW(plain.add(material("glass", 0.9)), std::invalid_argument);
+    EXPECT_THROW(t.add(material("none", -1.0)), std::invalid_argument);
+}
+
+// The scenario keys: e per material, [materials.A.pairs.B] e, contact.damping; errors name the key.
+TEST(Restitution, ScenarioKeys) {
+    const std::string head = R"(
+[simulation]
+dt = 1e-5
+duration = 0.01
+impact_speed = 2.0
+[[particles]]
+kind = "list"
+material = "glass"
+positions = [[0.0, 0.0, 0.01]]
+radius = 0.005
+)";
+    const std::string mats = R"(
+[materials.glass]
+E = 1e7
+density = 2500.0
+e = 0.9
+[materials.glass.pairs.steel]
+e = 0.6
+[materials.steel]
+E = 2e11
+density = 7800.0
+e = 0.8
+)";
+    const auto s = io::parse_scenario(head + mats, "case.toml");
+    EXPECT_TRUE(s.world.law.restitution_input);
+    EXPECT_EQ(s.world.law.calibration_speed, 2.0);
+    ASSERT_EQ(s.materials.size(), 2u);
+    EXPECT_EQ(s.materials[0].restitution, 0.9);
+    EXPECT_EQ(s.materials[0].gamma_n, 0.0);
+    ASSERT_EQ(s.materials[0].pair_restitution.size(), 1u);
+    EXPECT_EQ(s.materials[0].pair_restitution[0].partner, "steel");
+    // the resolved scenario holds e, not gamma_n, so that it parses again (resume)
+    const auto* glass = s.resolved["materials"]["glass"].as_table();
+    ASSERT_NE(glass, nullptr);
+    EXPECT_TRUE(glass->contains("e"));
+    EXPECT_FALSE(glass->contains("gamma_n"));
+    const auto tsuji = io::parse_scenario(head + mats, "case.toml", {"contact.damping=tsuji"});
+    EXPECT_EQ(tsuji.world.law.damping, DampingRule::tsuji);
+    // defaults: no e, viscous, no restitution input
+    const std::string plain = head + "[materials.glass]\nE = 1e7\ndensity = 2500.0\ngamma_n = 5.0\n";
+    const auto d = io::parse_scenario(plain, "case.toml");
+    EXPECT_FALSE(d.world.law.restitution_input);
+    EXPECT_EQ(d.world.law.damping, DampingRule::viscous);
+    const auto message = [&](const std::string& text, std::vector<std::string> set = {}) {
+        try {
+            io::parse_scenario(text, "case.toml", set);
+        } catch (const std::exception& ex) {
+            return std::string(ex.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(message(plain, {"materials.glass.e=0.5"}).find("materials.glass.e"), std::string::npos)
+        << message(plain, {"materials.glass.e=0.5"});
+    EXPECT_NE(message(plain, {"contact.damping=tsuji"}).find("gamma_n"), std::string::npos);
+    EXPECT_NE(message(head + mats, {"materials.glass.pairs.steel.e=1.5"}).find("e"), std::string::npos);
+    EXPECT_NE(message(head + mats, {"materials.glass.pairs.stel.e=0.5"}).find("did you mean"), std::string::npos)
+        << message(head + mats, {"materials.glass.pairs.stel.e=0.5"});
+    EXPECT_NE(message(head + mats + "[materials.steel.pairs.glass]\ne = 0.6\n").find("give it once"),
+              std::string::npos);
+    EXPECT_NE(message(head + mats + "[materials.wood]\nE = 1e9\ndensity = 700.0\n").find("materials.wood.e"),
+              std::string::npos)
+        << message(head + mats + "[materials.wood]\nE = 1e9\ndensity = 700.0\n");
 }

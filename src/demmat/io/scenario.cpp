@@ -66,6 +66,8 @@ void read_contact(std::optional<TomlReader> r, Scenario& s) {
         law.tangential_stiffness_value = r->number("k_t", std::nullopt, Range::positive(), "N/m");
     else if (r->has("k_t"))
         r->fail("k_t", "is the constant spring of tangential_stiffness = \"constant\"; remove it or set that");
+    // normal damping: the paper's gamma_n (or e through it, per material) or Tsuji's form from e
+    law.damping = parse_damping_rule(r->string("damping", "viscous", {"viscous", "tsuji"}));
     r->finish();
 }
 
@@ -89,14 +91,77 @@ void read_materials(TomlReader r, Scenario& s) {
         d.youngs_modulus = m.number("E", std::nullopt, Range::positive(), "Pa");
         d.poisson_ratio = m.number("nu", 0.3, Range::open(-1.0, 0.5));
         d.shear_modulus = m.number("G", 0.0, Range::non_negative(), "Pa; 0: E / (2 (1 + nu))");
-        d.gamma_n = m.number("gamma_n", 0.0, Range::non_negative(), "1/s");
+        // e (restitution) instead of gamma_n: docs/models.md "Restitution input"
+        const Range restitution{0.0, 1.0, true, false};
+        if (m.has("e") && m.has("gamma_n"))
+            m.fail("e", "give either e (coefficient of restitution) or gamma_n (1/s), not both");
+        // only the one given is read, so that the resolved scenario (resume.toml) holds one of them
+        if (m.has("e")) d.restitution = *m.optional_number("e", restitution);
+        else d.gamma_n = m.number("gamma_n", 0.0, Range::non_negative(), "1/s");
         d.gamma_t = m.number("gamma_t", 0.0, Range::non_negative(), "1/s");
         d.friction = m.number("mu", 0.0, Range::non_negative());
         d.density = m.number("density", 0.0, Range::non_negative(), "kg/m^3");
+        // [materials.A.pairs.B] e = ...: the pair's own e, overriding the geometric mean
+        if (auto pairs = m.optional_table("pairs")) {
+            for (const auto& partner : pairs->keys()) {
+                auto pr = pairs->table(partner);
+                d.pair_restitution.push_back({partner, pr.number("e", std::nullopt, restitution)});
+                pr.finish();
+            }
+            pairs->finish();
+        }
         m.finish();
         s.materials.push_back(d);
     }
     if (s.materials.empty()) r.fail("", "define at least one material: [materials.NAME] with E, nu, density, ...");
+    // the pairs name materials that exist, each pair once; e goes with e everywhere, or not at
+    // all (re-opening a table resets its resolved copy, so it is opened only to fail)
+    const auto pairs_fail = [&](const std::string& material, const std::string& partner, const std::string& msg) {
+        r.table(material).table("pairs").fail(partner, msg);
+    };
+    std::vector<std::string> names;
+    for (const auto& d : s.materials) names.push_back(d.name);
+    bool any_e = false;
+    for (const auto& d : s.materials) {
+        any_e = any_e || d.restitution >= 0 || !d.pair_restitution.empty();
+        for (const auto& pr : d.pair_restitution) {
+            if (std::find(names.begin(), names.end(), pr.partner) == names.end()) {
+                const auto guess = closest_match(pr.partner, names);
+                pairs_fail(d.name, pr.partner, fmt::format("no material named '{}'{}", clipped(pr.partner),
+                                                           guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
+            }
+            for (const auto& other : s.materials)
+                if (other.name == pr.partner && other.name != d.name)
+                    for (const auto& back : other.pair_restitution)
+                        if (back.partner == d.name)
+                            pairs_fail(d.name, pr.partner,
+                                       fmt::format("the pair is also given as [materials.{}.pairs.{}]: give it once",
+                                                   other.name, d.name));
+        }
+    }
+    if (any_e || s.world.law.damping == DampingRule::tsuji) {
+        for (const auto& d : s.materials) {
+            if (d.gamma_n > 0)
+                r.table(d.name).fail("gamma_n", any_e ? "another material gives e: give e for every material "
+                                                        "(or gamma_n for all)"
+                                                      : "contact.damping = \"tsuji\" reads e: give e instead");
+            if (d.restitution >= 0) continue;
+            // a material without e is allowed only when each of its pairs is given
+            for (const auto& other : s.materials) {
+                bool given = false;
+                for (const auto* x : {&d, &other})
+                    for (const auto& pr : x->pair_restitution)
+                        given = given || pr.partner == (x == &d ? other.name : d.name);
+                if (!given)
+                    r.table(d.name).fail("e", fmt::format("is required{}: the pair {} - {} has no e",
+                                                          any_e ? " (other materials give e)"
+                                                                : " by contact.damping = \"tsuji\"",
+                                                          d.name, other.name));
+            }
+        }
+        s.world.law.restitution_input = any_e;
+    }
+    s.world.law.calibration_speed = s.impact_speed;
 }
 
 RadiusDistribution read_radius(TomlReader& parent) {
@@ -635,6 +700,7 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
         if (explicit_source[k]) placed.push_back(k);
     if (placed.size() > 1) {
         WorldConfig cfg;
+        cfg.law = s.world.law;  // the materials may give e, which only a law reading it accepts
         World probe(cfg);
         for (const auto& m : s.materials) probe.add_material(m);
         for (std::size_t k : placed) {

@@ -32,8 +32,8 @@ struct ContactLaw {
         // eqs 19-22; the floor is -inf for the paper's signed force (the dashpot may pull near
         // separation, and friction is then capped by mu |F_n|) or 0 to clip it (no attraction,
         // cap mu max(F_n, 0)); max(x, -inf) is x exactly, so the default costs no bit
-        const double fn = std::max(Normal::force(p, c)                    // eqs 19-20
-                                       + Damping::force(p, c.m_eff, vn),  // eqs 21-22
+        const double f_elastic = Normal::force(p, c);                              // eqs 19-20
+        const double fn = std::max(f_elastic + Damping::force(p, c, f_elastic, vn),  // eqs 21-22
                                    p.normal_force_floor);
         ContactForce out;
         out.normal = fn;

@@ -44,6 +44,21 @@ TangentialStiffness parse_tangential_stiffness(const std::string& name) {
                                 "' (expected 'kohring_mindlin', 'mindlin' or 'constant')");
 }
 
+DampingRule parse_damping_rule(const std::string& name) {
+    if (name == "viscous") return DampingRule::viscous;
+    if (name == "tsuji") return DampingRule::tsuji;
+    throw std::invalid_argument("unknown normal damping '" + name + "' (expected 'viscous' or 'tsuji')");
+}
+
+std::string to_string(DampingRule m) { return m == DampingRule::tsuji ? "tsuji" : "viscous"; }
+
+LawParameters::Restitution restitution_rule(const LawChoice& c) {
+    using R = LawParameters::Restitution;
+    if (c.damping == DampingRule::tsuji) return R::tsuji;
+    if (!c.restitution_input) return R::none;
+    return c.normal == NormalModel::hooke ? R::hooke_scaled : R::hertz_viscous;
+}
+
 std::string to_string(NormalModel m) { return m == NormalModel::hooke ? "hooke" : "hertz"; }
 std::string to_string(TangentialModel m) { return m == TangentialModel::none ? "none" : "kohring_mindlin"; }
 std::string to_string(SlidingRule m) { return m == SlidingRule::spring_direction ? "spring_direction" : "slip_velocity"; }
@@ -66,8 +81,17 @@ std::string describe(const LawChoice& c) {
                                                                                         : "k_t = 16/3 G* a";
         tangential += fmt::format(" ({}, sliding {})", k, to_string(c.sliding));
     }
-    return fmt::format("{} normal ({} force), {} tangential; lever arm {}", to_string(c.normal),
-                       to_string(c.normal_force), tangential,
+    std::string damping;  // nothing for the paper's gamma_n, so that line stays as it was
+    switch (restitution_rule(c)) {
+        case LawParameters::Restitution::none: break;
+        case LawParameters::Restitution::hooke_scaled: damping = "viscous damping from e (exact for Hooke)"; break;
+        case LawParameters::Restitution::hertz_viscous:
+            damping = fmt::format("viscous damping from e, calibrated at {:g} m/s", c.calibration_speed);
+            break;
+        case LawParameters::Restitution::tsuji: damping = "tsuji damping from e"; break;
+    }
+    return fmt::format("{} normal ({} force{}), {} tangential; lever arm {}", to_string(c.normal),
+                       to_string(c.normal_force), damping.empty() ? "" : ", " + damping, tangential,
                        c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2");
 }
 
@@ -87,6 +111,8 @@ LawParameters law_parameters(const LawChoice& c) {
     }
     if (c.normal_force == NormalForceRule::clipped) p.normal_force_floor = 0.0;
     if (c.lever_arm == LeverArmRule::radius) p.lever.overlap_fraction = 0.0;
+    p.restitution = restitution_rule(c);
+    p.calibration_speed = c.calibration_speed;
     return p;
 }
 

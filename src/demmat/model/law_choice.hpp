@@ -4,15 +4,20 @@
 // contact. Adding a law: write its slot file (like normal_hertz.hpp) and add one case here.
 //
 // What is a type and what is a number (docs/models.md):
-//  - types (one instantiation of the force loop each): the normal elastic law, the tangential
-//    law and, for the spring-dashpot tangential law, its sliding rule. 2 x (1 + 2) = 6 laws.
+//  - types (one instantiation of the force loop each): the normal elastic law, the normal
+//    damping, the tangential law and, for the spring-dashpot tangential law, its sliding rule.
+//    Damping: the paper's constant gamma_n (viscous), the stiffness-scaled form (tsuji, and
+//    Hooke's law with a restitution given) and, for Hertz only, gamma_n calibrated from e
+//    per contact: (3 + 2) x (1 + 2) = 15 laws.
 //  - numbers: the tangential stiffness (16/3 G* a, 8 G* a or a constant), the clipping of the
 //    normal force and the lever arm. Each is exactly the paper's arithmetic at its default.
 #include <stdexcept>
 #include <string>
 
 #include "demmat/model/contact_law.hpp"
+#include "demmat/model/damping_tsuji.hpp"
 #include "demmat/model/damping_viscous.hpp"
+#include "demmat/model/damping_viscous_calibrated.hpp"
 #include "demmat/model/normal_hertz.hpp"
 #include "demmat/model/normal_hooke.hpp"
 #include "demmat/model/tangential_kohring_mindlin.hpp"
@@ -30,6 +35,8 @@ enum class NormalForceRule { signed_force, clipped };
 enum class LeverArmRule { reduced, radius };
 // k_t: 16/3 G* a (eq 26), 8 G* a (Mindlin) or a constant (tangential_stiffness_value, N/m)
 enum class TangentialStiffness { kohring_mindlin, mindlin, constant };
+// normal damping: the paper's -gamma_n m_ij v_n (eq 21) or Tsuji's -alpha(e) sqrt(m_ij F_e / h) v_n
+enum class DampingRule { viscous, tsuji };
 
 struct LawChoice {
     NormalModel normal = NormalModel::hertz;
@@ -39,6 +46,12 @@ struct LawChoice {
     LeverArmRule lever_arm = LeverArmRule::reduced;
     TangentialStiffness tangential_stiffness = TangentialStiffness::kohring_mindlin;
     double tangential_stiffness_value = 0.0;  // N/m, every pair, for TangentialStiffness::constant
+    DampingRule damping = DampingRule::viscous;
+    // the materials give a coefficient of restitution e instead of gamma_n (MaterialDef): with
+    // viscous damping, Hooke's law then gets gamma_n = 2 zeta(e) sqrt(k_n / m_ij) per contact
+    // and Hertz's gamma_n is calibrated at calibration_speed (restitution.hpp)
+    bool restitution_input = false;
+    double calibration_speed = 1.0;  // m/s (the scenario's simulation.impact_speed)
 };
 
 NormalModel parse_normal_model(const std::string& name);          // throws std::invalid_argument
@@ -47,12 +60,14 @@ SlidingRule parse_sliding_rule(const std::string& name);          // throws std:
 NormalForceRule parse_normal_force_rule(const std::string& name);  // throws std::invalid_argument
 LeverArmRule parse_lever_arm_rule(const std::string& name);       // throws std::invalid_argument
 TangentialStiffness parse_tangential_stiffness(const std::string& name);  // throws std::invalid_argument
+DampingRule parse_damping_rule(const std::string& name);          // throws std::invalid_argument
 std::string to_string(NormalModel m);
 std::string to_string(TangentialModel m);
 std::string to_string(SlidingRule m);
 std::string to_string(NormalForceRule m);
 std::string to_string(LeverArmRule m);
 std::string to_string(TangentialStiffness m);
+std::string to_string(DampingRule m);
 // One line naming every choice, for `demmat check`.
 std::string describe(const LawChoice& choice);
 
@@ -60,19 +75,29 @@ std::string describe(const LawChoice& choice);
 // constant stiffness that is not a positive finite number.
 LawParameters law_parameters(const LawChoice& choice);
 
+// How the choice turns a restitution into damping (none: the materials' gamma_n).
+LawParameters::Restitution restitution_rule(const LawChoice& choice);
+
 // Calls fn(Law{}) with the ContactLaw type that `choice` names.
 template <class Fn>
 decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
-    auto with_tangential = [&](auto normal) -> decltype(auto) {
+    auto with_tangential = [&](auto normal, auto damping) -> decltype(auto) {
         using N = decltype(normal);
-        if (choice.tangential == TangentialModel::none)
-            return fn(ContactLaw<N, ViscousNormalDamping, NoTangential>{});
+        using D = decltype(damping);
+        if (choice.tangential == TangentialModel::none) return fn(ContactLaw<N, D, NoTangential>{});
         if (choice.sliding == SlidingRule::spring_direction)
-            return fn(ContactLaw<N, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>{});
-        return fn(ContactLaw<N, ViscousNormalDamping, KohringMindlinTangential>{});
+            return fn(ContactLaw<N, D, SpringCoulombTangential<SpringDirectionSliding>>{});
+        return fn(ContactLaw<N, D, KohringMindlinTangential>{});
     };
-    if (choice.normal == NormalModel::hooke) return with_tangential(HookeNormal{});
-    return with_tangential(HertzNormal{});
+    using R = LawParameters::Restitution;
+    const R rule = restitution_rule(choice);
+    if (choice.normal == NormalModel::hooke) {
+        if (rule == R::none) return with_tangential(HookeNormal{}, ViscousNormalDamping{});
+        return with_tangential(HookeNormal{}, TsujiNormalDamping{});
+    }
+    if (rule == R::tsuji) return with_tangential(HertzNormal{}, TsujiNormalDamping{});
+    if (rule == R::hertz_viscous) return with_tangential(HertzNormal{}, CalibratedViscousDamping{});
+    return with_tangential(HertzNormal{}, ViscousNormalDamping{});
 }
 
 }  // namespace demmat

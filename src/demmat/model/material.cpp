@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
+#include "demmat/model/restitution.hpp"
+
 namespace demmat {
 
 PairParams mix(const Material& a, const Material& b) {
@@ -34,6 +36,16 @@ std::string validate(const MaterialDef& d) {
         return fmt::format("friction coefficient mu must be >= 0, got {}", d.friction);
     if (!(d.density >= 0) || !std::isfinite(d.density))
         return fmt::format("density must be >= 0 kg/m^3, got {}", d.density);
+    const auto valid_e = [](double e) { return e > 0.0 && e <= 1.0; };
+    if (d.restitution >= 0 || !(d.restitution < 0)) {
+        if (!valid_e(d.restitution))
+            return fmt::format("coefficient of restitution e must lie in (0, 1], got {}", d.restitution);
+        if (d.gamma_n != 0.0) return "give either e or gamma_n, not both";
+    }
+    for (const auto& pr : d.pair_restitution)
+        if (!valid_e(pr.restitution))
+            return fmt::format("coefficient of restitution e against '{}' must lie in (0, 1], got {}", pr.partner,
+                               pr.restitution);
     return {};
 }
 
@@ -65,8 +77,77 @@ void MaterialTable::set_law_parameters(const LawParameters& law) {
     const double lever = law.lever.overlap_fraction;
     if (!(lever >= 0 && lever <= 0.5))
         throw std::invalid_argument(fmt::format("lever-arm overlap fraction must lie in [0, 0.5], got {}", lever));
+    if (!(law.calibration_speed > 0) || !std::isfinite(law.calibration_speed))
+        throw std::invalid_argument(fmt::format("the calibration speed must be positive, got {} m/s",
+                                                law.calibration_speed));
     law_ = law;
     update_pairs();
+}
+
+namespace {
+
+// The pair's e: its own value where either material names the other, else sqrt(e_a e_b); < 0
+// when neither material gives one.
+double pair_restitution(const Material& a, const Material& b) {
+    double own = -1.0;
+    for (const auto* m : {&a, &b})
+        for (const auto& pr : m->def.pair_restitution)
+            if (pr.partner == (m == &a ? b : a).def.name) {
+                if (own >= 0 && own != pr.restitution)
+                    throw std::invalid_argument(fmt::format("materials '{}' and '{}' give their pair two values of e: "
+                                                            "{} and {}",
+                                                            a.def.name, b.def.name, own, pr.restitution));
+                own = pr.restitution;
+            }
+    if (own >= 0) return own;
+    if (a.def.restitution < 0 || b.def.restitution < 0) return -1.0;
+    return a.def.restitution == b.def.restitution ? a.def.restitution
+                                                  : std::sqrt(a.def.restitution * b.def.restitution);
+}
+
+}  // namespace
+
+// The pair's damping from its e, for the run's rule (LawParameters::restitution). Each rule is
+// dimensionless in e, so it is solved once per pair; the Hertz calibration integrates an ODE.
+void MaterialTable::apply_restitution(PairParams& p, const Material& a, const Material& b) {
+    using R = LawParameters::Restitution;
+    p.restitution = pair_restitution(a, b);
+    if (law_.restitution == R::none) {
+        if (a.def.restitution >= 0 || b.def.restitution >= 0 || !a.def.pair_restitution.empty() ||
+            !b.def.pair_restitution.empty())
+            throw std::invalid_argument(fmt::format(
+                "material '{}' gives a coefficient of restitution e, but the run's law reads gamma_n "
+                "(LawChoice::restitution_input is off)",
+                a.def.restitution >= 0 || !a.def.pair_restitution.empty() ? a.def.name : b.def.name));
+        return;
+    }
+    if (p.restitution < 0) {
+        const Material& missing = a.def.restitution < 0 ? a : b;
+        throw std::invalid_argument(fmt::format(
+            "material '{}' gives no coefficient of restitution e (and its pair with '{}' none either): {}", missing.def.name,
+            (&missing == &a ? b : a).def.name,
+            law_.restitution == R::tsuji ? "contact.damping = \"tsuji\" needs e for every pair"
+                                         : "give e for every material, or gamma_n for every material"));
+    }
+    const bool clipped = law_.normal_force_floor == 0.0;
+    const double e = p.restitution;
+    const auto key = std::make_pair(e, static_cast<int>(law_.restitution) * 2 + (clipped ? 1 : 0));
+    for (const auto& [k, alpha] : calibrated_)  // the Hertz calibration is worth remembering
+        if (k == key) {
+            p.damping_alpha = alpha;
+            return;
+        }
+    double alpha = 0.0;
+    switch (law_.restitution) {
+        case R::hooke_scaled: alpha = 2.0 * hooke_damping_ratio(e, clipped); break;
+        case R::tsuji: alpha = tsuji_alpha(e); break;
+        case R::hertz_viscous:
+            alpha = hertz_damping(e, clipped) * std::pow(law_.calibration_speed, 0.2);
+            break;
+        case R::none: break;
+    }
+    calibrated_.emplace_back(key, alpha);
+    p.damping_alpha = alpha;
 }
 
 void MaterialTable::update_pairs() {
@@ -81,6 +162,7 @@ void MaterialTable::update_pairs() {
             // a constant spring is a stiffness like G*: the settling aid scales it the same way
             p.kt_constant = law_.tangential_stiffness_constant * shear_scale_;
             p.normal_force_floor = law_.normal_force_floor;
+            apply_restitution(p, materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
             pairs_[static_cast<size_t>(a * n + b)] = p;
         }
 }

@@ -7,10 +7,16 @@
 //  - gamma_n, gamma_t, mu: the paper gives one value per material and is silent on pairs of
 //    different materials; we take the geometric mean (as LAMMPS pair granular does), so a pair
 //    of identical materials keeps its own value and a frictionless partner gives no friction.
+//  - restitution e (given instead of gamma_n, docs/models.md "Restitution input"): a pair's own
+//    value where one of its materials names the other in `pair_restitution`, else the geometric
+//    mean sqrt(e_i e_j) of the two materials' e (a pair of like materials keeps its e, the
+//    rule is symmetric, and a perfectly elastic partner with e = 1 gives the other's sqrt).
+//    The damping the run's law derives from it is set per pair (update_pairs, restitution.hpp).
 // G may be given; when it is not (G <= 0 in the definition) it follows from isotropic
 // elasticity, G = E / (2 (1 + nu)).
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "demmat/model/lever_arm.hpp"
@@ -26,6 +32,15 @@ struct MaterialDef {
     double gamma_t = 0.0;            // tangential damping coefficient, 1/s (eq 27)
     double friction = 0.0;           // mu, Coulomb friction coefficient (eq 24)
     double density = 0.0;            // kg/m^3 (may be 0 for wall materials)
+    // coefficient of restitution of a normal impact on the same material, (0, 1]; < 0: not
+    // given (gamma_n is used). Given, it replaces gamma_n (which must then be 0).
+    double restitution = -1.0;
+    // e against a named partner material, overriding the geometric mean for that pair
+    struct PairRestitution {
+        std::string partner;
+        double restitution;
+    };
+    std::vector<PairRestitution> pair_restitution;
 };
 
 struct Material {
@@ -48,6 +63,16 @@ struct LawParameters {
     double normal_force_floor = -std::numeric_limits<double>::infinity();
     // the torque's lever arm, R - lever.overlap_fraction h: 0.5 is eq 5, 0 the radius
     LeverArm lever;
+    // How a pair's restitution e becomes its damping (restitution.hpp); `none` reads gamma_n.
+    //  - hooke_scaled: Hooke's law, damping_alpha = 2 zeta(e) in TsujiNormalDamping's form, which
+    //    is -gamma_n m_ij v_n with gamma_n = 2 zeta sqrt(k_n / m_ij) per contact (exact e for any
+    //    pair of particles; the signed or clipped closed form as normal_force_floor says);
+    //  - hertz_viscous: the paper's constant gamma_n, calibrated per contact so that an impact
+    //    at calibration_speed rebounds with e (damping_viscous_calibrated.hpp);
+    //  - tsuji: damping_alpha = tsuji_alpha(e) (contact.damping = "tsuji").
+    enum class Restitution { none, hooke_scaled, hertz_viscous, tsuji };
+    Restitution restitution = Restitution::none;
+    double calibration_speed = 1.0;  // m/s, for hertz_viscous
 };
 
 // Effective parameters of one material pair, computed once when the material table changes.
@@ -62,6 +87,11 @@ struct PairParams {
     double kt_factor = 16.0 / 3.0;
     double kt_constant = 0.0;  // N/m
     double normal_force_floor = -std::numeric_limits<double>::infinity();
+    // the pair's coefficient of restitution (< 0: not given) and the dimensionless damping the
+    // law derives from it (LawParameters::restitution): alpha of TsujiNormalDamping, or for
+    // Hertz with a constant gamma_n the g of restitution.hpp (gamma_n = g / T per contact)
+    double restitution = -1.0;
+    double damping_alpha = 0.0;
 };
 
 PairParams mix(const Material& a, const Material& b);
@@ -104,11 +134,15 @@ public:
 
 private:
     void update_pairs();
+    void apply_restitution(PairParams& p, const Material& a, const Material& b);
 
     double stiffness_scale_ = 1.0, shear_scale_ = 1.0;
     LawParameters law_;
     std::vector<Material> materials_;
     std::vector<PairParams> pairs_;  // size() x size(), symmetric
+    // damping numbers already derived, by (e, rule): the Hertz calibration solves an ODE some
+    // fifty times, and update_pairs runs at every material added and stiffness scale set
+    std::vector<std::pair<std::pair<double, int>, double>> calibrated_;
 };
 
 }  // namespace demmat
