@@ -105,6 +105,31 @@ TEST(Inserter, CountByTimeTIsFloorOfRateTimesT) {
     for (std::size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(ids[i], static_cast<ParticleId>(i));
 }
 
+// Particles already there keep their ids; poured ones take ids above the highest so far.
+TEST(Inserter, FreshIdsAboveEveryExistingId) {
+    auto world = empty_box();
+    for (ParticleId id : {5, 41, 2}) {
+        ParticleDef d;
+        d.id = id;
+        d.radius = 0.002;
+        d.position = {0.01 + 0.01 * static_cast<double>(id % 7), 0.05, 0.01};
+        world->add_particle(d);
+    }
+    Inserter ins(pour(5000), 0, 0);
+    for (std::uint64_t n = 0; n < 400; ++n) {
+        ins.before_step(*world, n);
+        world->step();
+    }
+    std::vector<ParticleId> ids = world->particles().id;
+    std::sort(ids.begin(), ids.end());
+    ASSERT_EQ(ids.size(), 3u + 20u);
+    EXPECT_EQ(ids[0], 2);
+    EXPECT_EQ(ids[1], 5);
+    EXPECT_EQ(ids[2], 41);
+    for (std::size_t k = 3; k < ids.size(); ++k) EXPECT_EQ(ids[k], static_cast<ParticleId>(42 + k - 3));
+    EXPECT_EQ(world->inserted(), 20u);
+}
+
 TEST(Inserter, StopsAtTheTotalCount) {
     auto world = empty_box();
     InsertSpec s = pour(5000);
