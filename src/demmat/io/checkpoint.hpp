@@ -2,14 +2,19 @@
 // Checkpoint files: everything a run needs to continue bitwise as if never stopped.
 //
 // Layout (version 2; version 1 lacked the time origin, the stage's start and wall time, the mesh
-// contact slots and rotating wall motions), all integers little-endian on the machines we build for:
+// contact slots, rotating wall motions and
+// the insertion state), all integers little-endian on the machines we build for:
 //   8 bytes   magic "DEMMATCK"
 //   u32       format version (2)
 //   u32       byte-order mark 0x01020304 (a file from a machine of the other order is refused)
 //   u64       hash of the resolved scenario (a checkpoint continues only the run it came from)
 //   u64       payload length
 //   u64       FNV-1a 64 checksum of the payload
-//   payload   world state (World::save_state), stage runner state, output state
+//   payload   world state (World::save_state; it ends with the next free particle id and the
+//             inserted and shortfall counts), stage runner state (StageRunner::save_state; it
+//             ends with the current stage's inserters: their count, then per inserter its
+//             random engine as text, inserted count and mass, pending radius, shortfall),
+//             output state
 // The file is written to a temporary name, flushed to disk and renamed over the previous
 // checkpoint, so a crash while writing leaves the last good checkpoint intact.
 //
