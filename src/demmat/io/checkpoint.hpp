@@ -2,8 +2,8 @@
 // Checkpoint files: everything a run needs to continue bitwise as if never stopped.
 //
 // Layout (version 2; version 1 lacked the time origin, the stage's start and wall time, the mesh
-// contact slots, rotating wall motions and
-// the insertion state), all integers little-endian on the machines we build for:
+// contact slots, rotating wall motions and the insertion state), all integers little-endian on
+// the machines we build for:
 //   8 bytes   magic "DEMMATCK"
 //   u32       format version (2)
 //   u32       byte-order mark 0x01020304 (a file from a machine of the other order is refused)
