@@ -576,8 +576,8 @@ TEST(Restitution, TsujiRestitutionDoesNotDependOnSpeedForHertz) {
 // ODE against the restitution it gives (1e-9), then through the World. At the calibration speed
 // e matches the input within the dashpot's jump at first contact, gamma_n dt (1 + e) (a few
 // 1e-4 at T_c / 4000); at 10 times the speed the same gamma_n gives the self-similar prediction
-// e(g 10^(-1/5)), which is larger than the input (0.78 for 0.7), as it must be for a constant
-// gamma_n; for two unlike spheres the per-contact calibration gives e too.
+// e(g 10^(-1/5)), which is larger than the input (0.80 for 0.7), as it must be for a constant
+// gamma_n; for two unlike spheres, and with the clipped force, the calibration gives e too.
 TEST(Restitution, HertzCalibratedGammaMatchesAtTheCalibrationSpeedOnly) {
     for (bool clipped : {false, true}) {
         for (double e : {0.3, 0.7, 0.95}) {
@@ -599,6 +599,11 @@ TEST(Restitution, HertzCalibratedGammaMatchesAtTheCalibrationSpeedOnly) {
     const double predicted = hertz_restitution(g * std::pow(10.0, -0.2), false);
     EXPECT_NEAR(fast.e_measured, predicted, tol);
     EXPECT_GT(fast.e_measured - e, 0.05) << "a constant gamma_n rebounds more at a higher speed";
+    // the clipped force has its own calibration (it needs more damping for the same e)
+    LawChoice clipped = law;
+    clipped.normal_force = NormalForceRule::clipped;
+    EXPECT_GT(hertz_damping(e, true), g);
+    EXPECT_NEAR(world_head_on(clipped, e, v, 0.005, 0.0, 4000.0).e_measured, e, tol) << "clipped";
     std::printf("hertz calibrated at %g m/s: e = %.6f (wall), %.6f (pair); at %g m/s %.6f (predicted %.6f)\n", v,
                 at.e_measured, pair.e_measured, 10 * v, fast.e_measured, predicted);
 }
