@@ -639,6 +639,16 @@ TEST(Restitution, MaterialTableMixesE) {
     EXPECT_NEAR(t.pair(2, 2).damping_alpha, std::sqrt(2.0) * (1.2728 - 4.2783 * 0.8 + 11.087 * 0.64 - 22.348 * 0.512 +
                                                               27.467 * 0.4096 - 18.022 * 0.32768 + 4.8218 * 0.262144),
                 1e-12);
+    // Hertz's calibrated number follows the calibration speed as v^(1/5) (not a cached value)
+    LawChoice hertz;
+    hertz.restitution_input = true;
+    hertz.calibration_speed = 1.0;
+    t.set_law_parameters(law_parameters(hertz));
+    const double alpha1 = t.pair(2, 2).damping_alpha;
+    EXPECT_NEAR(alpha1, hertz_damping(0.8, false), 1e-15);
+    hertz.calibration_speed = 32.0;
+    t.set_law_parameters(law_parameters(hertz));
+    EXPECT_NEAR(t.pair(2, 2).damping_alpha, 2.0 * alpha1, 1e-14);
     // e with gamma_n, e without restitution input, a material without e among others with it
     auto both = material("both", 0.5);
     both.gamma_n = 3.0;

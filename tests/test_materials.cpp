@@ -188,3 +188,29 @@ TEST(Materials, TableAddThrowsWithTheMaterialsName) {
     EXPECT_THROW(t.add(d), std::invalid_argument);
     EXPECT_EQ(t.size(), 0);
 }
+
+// The restitution e of a definition: (0, 1], not with gamma_n, and each pair's e in (0, 1]; a
+// NaN is refused, not read as "not given". Without it (e < 0) the paper's gamma_n is read and
+// the pair table is as before.
+TEST(Materials, ValidateRestitution) {
+    MaterialDef d = material_a();
+    d.gamma_n = 0.0;
+    for (double e : {0.01, 0.5, 1.0}) {
+        d.restitution = e;
+        EXPECT_TRUE(validate(d).empty()) << e << ": " << validate(d);
+    }
+    for (double e : {0.0, 1.0001, std::numeric_limits<double>::quiet_NaN()}) {
+        d.restitution = e;
+        EXPECT_NE(validate(d).find("restitution"), std::string::npos) << e;
+    }
+    d.restitution = 0.5;
+    d.gamma_n = 1.0;
+    EXPECT_NE(validate(d).find("not both"), std::string::npos);
+    d.gamma_n = 0.0;
+    d.pair_restitution.push_back({"steel", 0.0});
+    EXPECT_NE(validate(d).find("steel"), std::string::npos);
+    MaterialTable t;
+    t.add(material_a());
+    EXPECT_EQ(t.pair(0, 0).restitution, -1.0);
+    EXPECT_EQ(t.pair(0, 0).damping_alpha, 0.0);
+}

@@ -81,6 +81,7 @@ void MaterialTable::set_law_parameters(const LawParameters& law) {
         throw std::invalid_argument(fmt::format("the calibration speed must be positive, got {} m/s",
                                                 law.calibration_speed));
     law_ = law;
+    calibrated_.clear();  // the Hertz calibration depends on the calibration speed
     update_pairs();
 }
 
