@@ -62,23 +62,28 @@ void write_resume_file(const std::string& dir, const ResumeInfo& info) {
     const fs::path outdir = fs::weakly_canonical(fs::absolute(dir), ec);
     const fs::path scenario = fs::weakly_canonical(fs::absolute(info.scenario), ec);
     const fs::path relative = scenario.lexically_relative(outdir);
-    toml::array overrides, attempts;
+    toml::array overrides;
     for (const auto& o : info.overrides) overrides.push_back(o);
-    for (const auto& a : info.attempts)
-        attempts.push_back(toml::table{{"command", a.command},
-                                       {"pid", static_cast<std::int64_t>(a.pid)},
-                                       {"host", a.host},
-                                       {"from_step", static_cast<std::int64_t>(a.from_step)},
-                                       {"threads", a.threads},
-                                       {"status", a.status},
-                                       {"message", a.message}});
     std::ostringstream text;
     text << toml::table{{"scenario", relative.empty() ? scenario.string() : relative.string()},
                         {"overrides", overrides},
                         {"threads", info.threads},
-                        {"attempts", attempts}}
+                        {"attempts", attempts_array(info.attempts)}}
          << "\n";
     io::write_text_atomically(resume_path(dir).string(), text.str());
+}
+
+toml::array attempts_array(const std::vector<Attempt>& attempts) {
+    toml::array list;
+    for (const auto& a : attempts)
+        list.push_back(toml::table{{"command", a.command},
+                                   {"pid", static_cast<std::int64_t>(a.pid)},
+                                   {"host", a.host},
+                                   {"from_step", static_cast<std::int64_t>(a.from_step)},
+                                   {"threads", a.threads},
+                                   {"status", a.status},
+                                   {"message", a.message}});
+    return list;
 }
 
 Attempt this_process(const std::string& command, std::uint64_t from_step, int threads) {

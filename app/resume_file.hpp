@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <toml++/toml.h>
+
 namespace demmat::app {
 
 struct Attempt {
@@ -40,6 +42,9 @@ struct ResumeInfo {
 ResumeInfo read_resume_file(const std::string& dir);
 // Writes it atomically, the scenario path made relative to OUTDIR.
 void write_resume_file(const std::string& dir, const ResumeInfo& info);
+
+// The attempts as resume.toml and run.json list them.
+toml::array attempts_array(const std::vector<Attempt>& attempts);
 
 // An attempt for this process.
 Attempt this_process(const std::string& command, std::uint64_t from_step, int threads);

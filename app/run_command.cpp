@@ -230,15 +230,6 @@ std::uint64_t scenario_hash(const io::Scenario& s) {
 void write_run_json(const std::string& dir, const io::Scenario& s, const toml::table& derived, const std::string& status,
                     const std::string& message, const std::vector<StageRecord>& stages, double wall_seconds,
                     const World& world, const std::vector<Attempt>& attempts) {
-    toml::array attempt_list;
-    for (const auto& a : attempts)
-        attempt_list.push_back(toml::table{{"command", a.command},
-                                           {"pid", static_cast<std::int64_t>(a.pid)},
-                                           {"host", a.host},
-                                           {"from_step", static_cast<std::int64_t>(a.from_step)},
-                                           {"threads", a.threads},
-                                           {"status", a.status},
-                                           {"message", a.message}});
     toml::array stage_list;
     for (const auto& r : stages)
         stage_list.push_back(toml::table{{"name", r.name}, {"start_s", r.start}, {"end_s", r.end},
@@ -256,7 +247,7 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                       peak / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
-                     {"stages", stage_list},             {"performance", perf},     {"attempts", attempt_list},
+                     {"stages", stage_list},             {"performance", perf},     {"attempts", attempts_array(attempts)},
                      {"scenario", s.resolved}};
     std::ostringstream out;
     out << toml::json_formatter{root} << "\n";
