@@ -11,6 +11,14 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
+# Every output file of two runs byte for byte, and the same set of files.
+same_files() {  # DIR_A DIR_B WHAT
+  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd); do
+    cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs after restart"
+  done
+  [ "$(ls "$1")" = "$(ls "$2")" ] || { ls "$1" "$2"; fail "$3: different sets of files"; }
+}
+
 cat > "$work/push.toml" <<'TOML'
 [simulation]
 integrator = "verlet"
@@ -67,11 +75,7 @@ for integrator in gear5 verlet taylor; do
   [ -f "$work/b_$integrator/checkpoint.bin" ] || fail "$integrator: no checkpoint"
   "$demmat" resume "$work/b_$integrator" -q || fail "$integrator: resume"
   grep -q '"status" *: *"completed"' "$work/b_$integrator/run.json" || fail "$integrator: resumed run not completed"
-  for f in $(cd "$work/a_$integrator" && ls *.csv *.vtu *.vtp *.pvd); do
-    cmp -s "$work/a_$integrator/$f" "$work/b_$integrator/$f" || fail "$integrator: $f differs after restart"
-  done
-  [ "$(ls "$work/a_$integrator")" = "$(ls "$work/b_$integrator")" ] || {
-    ls "$work/a_$integrator" "$work/b_$integrator"; fail "$integrator: different sets of files"; }
+  same_files "$work/a_$integrator" "$work/b_$integrator" "$integrator"
   sliding=$(awk -F, 'NR > 1 && $1 > 0.0359 && $1 < 0.0361 { print $8 }' "$work/a_$integrator/series.csv")
   [ "${sliding:-0}" -gt 0 ] || fail "$integrator: no sliding contact near the checkpoint (got '$sliding')"
 done
@@ -161,10 +165,7 @@ contacts = true
 track = [3]
 TOML
 same_outputs() {  # DIR_A DIR_B WHAT
-  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd); do
-    cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs after restart"
-  done
-  [ "$(ls "$1")" = "$(ls "$2")" ] || { ls "$1" "$2"; fail "$3: different sets of files"; }
+  same_files "$1" "$2" "$3"
   /usr/bin/python3 -c "
 import json, sys
 a, b = (json.load(open(d + '/run.json'))['stages'] for d in sys.argv[1:3])
@@ -319,10 +320,7 @@ TOML
 rc=$?
 [ $rc -eq 137 ] || fail "stir: the killed run exited $rc"
 "$demmat" resume "$work/b_stir" -q || fail "stir: resume"
-for f in $(cd "$work/a_stir" && ls *.csv *.vtu *.vtp *.pvd); do
-  cmp -s "$work/a_stir/$f" "$work/b_stir/$f" || fail "stir: $f differs after restart"
-done
-[ "$(ls "$work/a_stir")" = "$(ls "$work/b_stir")" ] || fail "stir: different sets of files"
+same_files "$work/a_stir" "$work/b_stir" "stir"
 /usr/bin/python3 -c "
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + '/series.csv')))
@@ -405,10 +403,7 @@ for kill in 2500 4700; do
   rc=$?
   [ $rc -eq 137 ] || fail "pour: the run killed at step $kill exited $rc"
   "$demmat" resume "$work/b_pour_$kill" -q || fail "pour: resume after the kill at step $kill"
-  for f in $(cd "$work/a_pour" && ls *.csv *.vtu *.vtp *.pvd); do
-    cmp -s "$work/a_pour/$f" "$work/b_pour_$kill/$f" || fail "pour: $f differs after the kill at step $kill"
-  done
-  [ "$(ls "$work/a_pour")" = "$(ls "$work/b_pour_$kill")" ] || fail "pour: different sets of files (kill at $kill)"
+  same_files "$work/a_pour" "$work/b_pour_$kill" "pour, killed at step $kill"
 done
 /usr/bin/python3 -c "
 import csv, sys
