@@ -46,7 +46,7 @@ InsertSpec pour(double count_rate) {
     s.region_min = {0, 0, 0.05};
     s.region_max = {0.1, 0.1, 0.1};
     s.density = 2500;
-    s.radius.kind = InsertRadius::Kind::uniform;
+    s.radius.kind = RadiusDistribution::Kind::uniform;
     s.radius.min = 0.002;
     s.radius.max = 0.003;
     s.count_rate = count_rate;
@@ -191,7 +191,7 @@ TEST(Inserter, FullRegionReportsAShortfall) {
     s.region_max = {0.02, 0.02, 0.02};
     s.velocity = {};
     s.velocity_jitter = 0;
-    s.radius.kind = InsertRadius::Kind::constant;
+    s.radius.kind = RadiusDistribution::Kind::constant;
     s.radius.value = 0.003;
     s.attempts = 50;
     Inserter ins(s, 0, 0);

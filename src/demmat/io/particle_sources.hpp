@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "demmat/core/random.hpp"
 #include "demmat/core/vec3.hpp"
 #include "demmat/sim/particles.hpp"
 
@@ -24,29 +25,6 @@ struct GenerationLimits {
 };
 inline constexpr std::size_t kMaxGeneratedParticles = GenerationLimits{}.max_particles;
 
-class Rng {
-public:
-    explicit Rng(std::uint64_t seed) : engine_(seed) {}
-    double uniform() { return static_cast<double>(engine_() >> 11) * 0x1p-53; }  // [0, 1)
-    double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-    double normal();  // standard normal (Box-Muller)
-
-private:
-    std::mt19937_64 engine_;
-    bool has_spare_ = false;
-    double spare_ = 0;
-};
-
-struct RadiusDistribution {
-    enum class Kind { constant, uniform, normal, lognormal } kind = Kind::constant;
-    double value = 0;          // constant
-    double min = 0, max = 0;   // uniform bounds; truncation bounds for normal and lognormal
-    double mean = 0, std = 0;  // normal: of R; lognormal: of ln R
-    double sample(Rng& rng) const;  // normal/lognormal: resampled until within [min, max]
-    double largest() const { return kind == Kind::constant ? value : max; }
-    // normal/lognormal: the probability that an untruncated sample falls within [min, max]
-    double acceptance() const;
-};
 
 // Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
 // the region so that every sphere lies inside it; at most max_count particles (0: no limit;

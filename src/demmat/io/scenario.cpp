@@ -487,16 +487,7 @@ InsertSpec read_insert(TomlReader& r, const Scenario& s, const StageSpec& st, co
     in.density = mat.density;
     if (!(in.density > 0))
         r.fail("material", fmt::format("material '{}' has no density: poured particles need one (kg/m^3)", clipped(mat.name)));
-    const RadiusDistribution d = read_radius(r);
-    in.radius.kind = d.kind == RadiusDistribution::Kind::constant  ? InsertRadius::Kind::constant
-                     : d.kind == RadiusDistribution::Kind::uniform ? InsertRadius::Kind::uniform
-                     : d.kind == RadiusDistribution::Kind::normal  ? InsertRadius::Kind::normal
-                                                                   : InsertRadius::Kind::lognormal;
-    in.radius.value = d.value;
-    in.radius.min = d.min;
-    in.radius.max = d.max;
-    in.radius.mean = d.mean;
-    in.radius.std = d.std;
+    in.radius = read_radius(r);
     read_region(r, in.region_min, in.region_max);
     const double diameter = 2 * in.radius.largest();
     for (int a = 0; a < 3; ++a)

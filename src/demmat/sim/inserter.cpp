@@ -69,36 +69,12 @@ private:
 
 }  // namespace
 
-Inserter::Inserter(const InsertSpec& spec, std::uint64_t stage, std::uint64_t entry) : spec_(spec) {
-    std::seed_seq seq{static_cast<std::uint32_t>(spec.seed), static_cast<std::uint32_t>(spec.seed >> 32),
-                      static_cast<std::uint32_t>(stage), static_cast<std::uint32_t>(entry)};
-    engine_.seed(seq);
-}
-
-double Inserter::normal() {
-    double u = 0;
-    while (u <= 0) u = uniform();
-    const double v = uniform();
-    return std::sqrt(-2.0 * std::log(u)) * std::cos(2 * M_PI * v);
-}
-
-double Inserter::draw_radius() {
-    const InsertRadius& d = spec_.radius;
-    switch (d.kind) {
-        case InsertRadius::Kind::constant: return d.value;
-        case InsertRadius::Kind::uniform: return d.min + (d.max - d.min) * uniform();
-        case InsertRadius::Kind::normal:
-        case InsertRadius::Kind::lognormal:
-            // the scenario refuses windows holding less than 1% of the distribution
-            for (int k = 0; k < 100000; ++k) {
-                const double z = d.mean + d.std * normal();
-                const double r = d.kind == InsertRadius::Kind::normal ? z : std::exp(z);
-                if (r >= d.min && r <= d.max) return r;
-            }
-            throw std::runtime_error("insert: radius distribution: almost no samples fall within [min, max]");
-    }
-    return d.value;
-}
+Inserter::Inserter(const InsertSpec& spec, std::uint64_t stage, std::uint64_t entry)
+    : spec_(spec), rng_([&] {
+          std::seed_seq seq{static_cast<std::uint32_t>(spec.seed), static_cast<std::uint32_t>(spec.seed >> 32),
+                            static_cast<std::uint32_t>(stage), static_cast<std::uint32_t>(entry)};
+          return Rng(seq);
+      }()) {}
 
 // The world's own expression (World::checked_mass), so that the mass counted is the mass added.
 double Inserter::mass_of(double r) const { return spec_.density * 4.0 / 3.0 * M_PI * r * r * r; }
@@ -117,9 +93,9 @@ void Inserter::before_step(World& world, std::uint64_t stage_step) {
     const auto wants_more = [&] {
         if (spec_.count_rate > 0) {
             if (!(static_cast<double>(inserted_) < due)) return false;
-            if (pending_radius_ == 0) pending_radius_ = draw_radius();
+            if (pending_radius_ == 0) pending_radius_ = spec_.radius.sample(rng_);
         } else {
-            if (pending_radius_ == 0) pending_radius_ = draw_radius();
+            if (pending_radius_ == 0) pending_radius_ = spec_.radius.sample(rng_);
             if (!(inserted_mass_ + mass_of(pending_radius_) <= target_mass * (1 + 1e-12))) return false;
         }
         return !finished();
@@ -151,7 +127,7 @@ void Inserter::before_step(World& world, std::uint64_t stage_step) {
         bool placed = false;
         Vec3 x;
         for (std::uint64_t a = 0; a < spec_.attempts && !placed; ++a) {
-            const double u0 = uniform(), u1 = uniform(), u2 = uniform();
+            const double u0 = rng_.uniform(), u1 = rng_.uniform(), u2 = rng_.uniform();
             x = Vec3{lo.x + r + (hi.x - lo.x - 2 * r) * u0, lo.y + r + (hi.y - lo.y - 2 * r) * u1,
                      lo.z + r + (hi.z - lo.z - 2 * r) * u2};
             placed = grid.clear(x, r) && walls_clear(x, r);
@@ -166,7 +142,7 @@ void Inserter::before_step(World& world, std::uint64_t stage_step) {
         d.material = spec_.material;
         d.velocity = spec_.velocity;
         if (spec_.velocity_jitter > 0) {
-            const double j0 = uniform(), j1 = uniform(), j2 = uniform();
+            const double j0 = rng_.uniform(), j1 = rng_.uniform(), j2 = rng_.uniform();
             d.velocity += spec_.velocity_jitter * Vec3{2 * j0 - 1, 2 * j1 - 1, 2 * j2 - 1};
         }
         made.push_back(d);
@@ -191,9 +167,7 @@ void Inserter::before_step(World& world, std::uint64_t stage_step) {
 }
 
 void Inserter::save_state(BinaryWriter& out) const {
-    std::ostringstream engine;
-    engine << engine_;
-    out.put_string(engine.str());
+    out.put_string(rng_.state());
     out.put(inserted_);
     out.put(inserted_mass_);
     out.put(pending_radius_);
@@ -201,9 +175,11 @@ void Inserter::save_state(BinaryWriter& out) const {
 }
 
 void Inserter::load_state(BinaryReader& in) {
-    std::istringstream engine(in.get_string());
-    engine >> engine_;
-    if (!engine) throw std::runtime_error("checkpoint: an inserter's random state is corrupt");
+    try {
+        rng_.restore(in.get_string());
+    } catch (const std::runtime_error& e) {
+        throw std::runtime_error(std::string("checkpoint: an inserter's ") + e.what());
+    }
     inserted_ = in.get<std::uint64_t>();
     inserted_mass_ = in.get<double>();
     pending_radius_ = in.get<double>();

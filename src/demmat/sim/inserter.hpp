@@ -12,37 +12,29 @@
 // step. The next radius is drawn once and kept until it is placed, so a full region does not
 // favour small particles, and the mass rate counts the particle that will actually go in.
 //
-// Random numbers come from std::mt19937_64 (its sequence is fixed by the standard), seeded from
-// the entry's seed, the stage and the entry, turned into uniforms and normals here as
-// io/particle_sources does (sim/ sits below io/, so the radius law is repeated here: the same
-// distributions, the same truncation by resampling). The engine, the counts and the pending
-// radius are the checkpoint state (save_state / load_state): a resumed pour is bitwise the same.
+// Random numbers come from core/random.hpp's Rng (std::mt19937_64, whose sequence the standard
+// fixes), seeded from the entry's seed, the stage and the entry; radii are drawn by the same
+// RadiusDistribution as the scenario's generators. The generator's state, the counts and the
+// pending radius are the checkpoint state (save_state / load_state): a resumed pour is bitwise
+// the same.
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "demmat/core/binary_io.hpp"
+#include "demmat/core/random.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
 
 class World;
 
-struct InsertRadius {
-    enum class Kind { constant, uniform, normal, lognormal } kind = Kind::constant;
-    double value = 0;          // constant
-    double min = 0, max = 0;   // uniform bounds; truncation bounds for normal and lognormal
-    double mean = 0, std = 0;  // normal: of R; lognormal: of ln R
-    double largest() const { return kind == Kind::constant ? value : max; }
-    double smallest() const { return kind == Kind::constant ? value : min; }
-};
-
 struct InsertSpec {
     Vec3 region_min, region_max;  // m: every new sphere lies inside this box
     int material = 0;
     double density = 0;           // kg/m^3, the material's (the mass of a new particle)
-    InsertRadius radius;
+    RadiusDistribution radius;
     double count_rate = 0;        // particles/s, or 0 ...
     double mass_rate = 0;         // ... kg/s (exactly one of them > 0)
     std::uint64_t max_count = 0;  // 0: no limit (the stage's end stops the pour)
@@ -74,13 +66,10 @@ public:
     void load_state(BinaryReader& in);
 
 private:
-    double uniform() { return static_cast<double>(engine_() >> 11) * 0x1p-53; }  // [0, 1)
-    double normal();
-    double draw_radius();
     double mass_of(double r) const;
 
     InsertSpec spec_;
-    std::mt19937_64 engine_;
+    Rng rng_;
     std::uint64_t inserted_ = 0;
     double inserted_mass_ = 0;
     double pending_radius_ = 0;  // drawn, not placed yet; 0: none
