@@ -108,6 +108,7 @@ public:
         return s;
     }
     bool done() const { return at_ == size_; }
+    std::uint64_t remaining() const { return size_ - at_; }
 
 private:
     void read(unsigned char* data, std::size_t n) {

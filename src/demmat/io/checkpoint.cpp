@@ -15,7 +15,7 @@ namespace demmat::io {
 
 namespace {
 constexpr char kMagic[8] = {'D', 'E', 'M', 'M', 'A', 'T', 'C', 'K'};
-constexpr std::uint32_t kVersion = 2, kByteOrder = 0x01020304;
+constexpr std::uint32_t kVersion = 3, kByteOrder = 0x01020304;
 constexpr std::size_t kHeader = 8 + 4 + 4 + 8 + 8 + 8;
 constexpr std::size_t kLengthAt = 8 + 4 + 4 + 8;  // the payload's length, then its checksum
 }  // namespace

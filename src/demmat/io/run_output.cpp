@@ -11,6 +11,12 @@ namespace demmat::io {
 namespace fs = std::filesystem;
 
 namespace {
+// output.energy_budget's columns (docs/models.md "Energy budget"), J
+constexpr const char* kBudgetColumns[] = {
+    "gravitational_energy", "normal_spring_energy", "tangential_spring_energy", "rolling_spring_energy",
+    "dissipated_normal_damping", "dissipated_tangential_damping", "dissipated_friction", "dissipated_rolling",
+    "wall_work", "energy_balance"};
+
 // A scenario that pours particles has an `insert_shortfall` column beside `inserted`.
 bool pours(const Scenario& s) {
     return std::any_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); });
@@ -74,6 +80,8 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     for (const auto& g : groups_) vector_columns(g.first);
     for (ParticleId id : scenario.output.track)
         for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
+    if (scenario.output.energy_budget)
+        for (const char* c : kBudgetColumns) header += fmt::format(",{}", c);
     header += '\n';
     if (std::fwrite(header.data(), 1, header.size(), series_) != header.size())
         throw std::runtime_error(fmt::format("{}: cannot write the series file", path));
@@ -125,7 +133,7 @@ void RunOutput::finish(World& world) {
     }
 }
 
-void RunOutput::write_series_row(const World& world) {
+void RunOutput::write_series_row(World& world) {
     const auto& p = world.particles();
     double ke = 0, re = 0;
     for (std::size_t i = 0; i < p.owned; ++i) {
@@ -172,6 +180,16 @@ void RunOutput::write_series_row(const World& world) {
         const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
         row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", x.x, x.y, x.z, v.x, v.y,
                            v.z, w.x, w.y, w.z);
+    }
+    if (scenario_.output.energy_budget) {
+        // 15 digits: the balance is read as its change, a small difference of large terms
+        const EnergyReport e = world.energies();
+        const EnergyBudget& b = world.energy_budget();
+        const double balance =
+            e.total() + e.tangential_spring + e.rolling_spring + b.dissipated() - b.wall_work;
+        for (double x : {e.gravitational, e.elastic, e.tangential_spring, e.rolling_spring, b.normal_damping,
+                         b.tangential_damping, b.friction, b.rolling, b.wall_work, balance})
+            row += fmt::format(",{:.15g}", x);
     }
     row += '\n';
     if (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0)

@@ -48,7 +48,7 @@ public:
 
 private:
     void write_frame(World& world);
-    void write_series_row(const World& world);
+    void write_series_row(World& world);
 
     std::string dir_;
     const Scenario& scenario_;

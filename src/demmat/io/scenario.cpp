@@ -68,6 +68,12 @@ void read_contact(std::optional<TomlReader> r, Scenario& s) {
         r->fail("k_t", "is the constant spring of tangential_stiffness = \"constant\"; remove it or set that");
     // normal damping: the paper's gamma_n (or e through it, per material) or Tsuji's form from e
     law.damping = parse_damping_rule(r->string("damping", "viscous", {"viscous", "tsuji"}));
+    // beyond the paper: rolling resistance and cohesion (docs/models.md)
+    law.rolling = parse_rolling_model(r->string("rolling", "none", {"none", "constant", "epsd"}));
+    law.cohesion = parse_cohesion_model(r->string("cohesion", "none", {"none", "dmt", "jkr"}));
+    if (auto err = validate(law); !err.empty())
+        r->fail(law.rolling != RollingModel::none && law.tangential == TangentialModel::none ? "rolling" : "cohesion",
+                err);
     r->finish();
 }
 
@@ -101,11 +107,23 @@ void read_materials(TomlReader r, Scenario& s) {
         d.gamma_t = m.number("gamma_t", 0.0, Range::non_negative(), "1/s");
         d.friction = m.number("mu", 0.0, Range::non_negative());
         d.density = m.number("density", 0.0, Range::non_negative(), "kg/m^3");
-        // [materials.A.pairs.B] e = ...: the pair's own e, overriding the geometric mean
+        // not in the paper: rolling resistance (contact.rolling) and cohesion (contact.cohesion)
+        d.rolling_friction = m.number("mu_r", 0.0, Range::non_negative());
+        d.rolling_damping = m.number("rolling_damping", 0.0, Range::non_negative());
+        d.surface_energy = m.number("surface_energy", 0.0, Range::non_negative(), "J/m^2");
+        // [materials.A.pairs.B] e, mu_r, surface_energy: the pair's own values, overriding the
+        // mixing rule
         if (auto pairs = m.optional_table("pairs")) {
             for (const auto& partner : pairs->keys()) {
                 auto pr = pairs->table(partner);
-                d.pair_restitution.push_back({partner, pr.number("e", std::nullopt, restitution)});
+                MaterialDef::PairRestitution values{partner};
+                if (pr.has("e")) values.restitution = *pr.optional_number("e", restitution);
+                if (pr.has("mu_r")) values.rolling_friction = *pr.optional_number("mu_r", Range::non_negative());
+                if (pr.has("surface_energy"))
+                    values.surface_energy = *pr.optional_number("surface_energy", Range::non_negative(), "J/m^2");
+                if (values.restitution < 0 && values.rolling_friction < 0 && values.surface_energy < 0)
+                    pr.fail("", "give the pair's own e, mu_r or surface_energy");
+                d.pair_restitution.push_back(values);
                 pr.finish();
             }
             pairs->finish();
@@ -123,7 +141,7 @@ void read_materials(TomlReader r, Scenario& s) {
     for (const auto& d : s.materials) names.push_back(d.name);
     bool any_e = false;
     for (const auto& d : s.materials) {
-        any_e = any_e || d.restitution >= 0 || !d.pair_restitution.empty();
+        any_e = any_e || d.restitution >= 0 || d.gives_pair_restitution();
         for (const auto& pr : d.pair_restitution) {
             if (std::find(names.begin(), names.end(), pr.partner) == names.end()) {
                 const auto guess = closest_match(pr.partner, names);
@@ -151,7 +169,7 @@ void read_materials(TomlReader r, Scenario& s) {
                 bool given = false;
                 for (const auto* x : {&d, &other})
                     for (const auto& pr : x->pair_restitution)
-                        given = given || pr.partner == (x == &d ? other.name : d.name);
+                        given = given || (pr.restitution >= 0 && pr.partner == (x == &d ? other.name : d.name));
                 if (!given)
                     r.table(d.name).fail("e", fmt::format("is required{}: the pair {} - {} has no e",
                                                           any_e ? " (other materials give e)"
@@ -640,6 +658,8 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     s.output.vtk_interval = r->number("vtk_interval", 0.0, Range::non_negative(), "s; 0: first and last frame");
     s.output.series_interval = r->number("series_interval", 0.0, Range::non_negative(), "s; 0: every 100 steps");
     s.output.contacts = r->boolean("contacts", false);
+    s.output.energy_budget = r->boolean("energy_budget", false);
+    s.world.energy_budget = s.output.energy_budget;
     read_track(*r, s);
     if (auto groups = r->optional_table("groups")) {
         const auto walls = wall_names(s);
@@ -674,6 +694,8 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     read_simulation(std::move(sim), s);
     read_contact(r.optional_table("contact"), s);
     read_materials(r.table("materials"), s);
+    // a cohesive law refuses a restitution given in the materials, known only now
+    if (auto err = validate(s.world.law); !err.empty()) r.table("contact").fail("cohesion", err);
     Rng rng(s.seed);
     std::vector<bool> explicit_source;
     read_particles(r.table_array("particles"), s, rng, explicit_source, limits);

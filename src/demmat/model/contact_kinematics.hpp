@@ -16,6 +16,11 @@ struct ContactKinematics {
     // (laws that do not read it let the compiler drop it)
     double contact_radius;
     Vec3 velocity;        // v_ij = v_cij - v_cji at the contact point, rotation included (eqs 6-8)
+    // for rolling resistance (rolling_resistance.hpp; laws that do not read them let the
+    // compiler drop them): w_i - w_j (w_j the wall's at a wall), and the rolling inertia about
+    // the contact point, 1 / (1 / (I_i + m_i l_i^2) + 1 / (I_j + m_j l_j^2))
+    Vec3 relative_spin;
+    double rolling_inertia = 0;
 };
 
 }  // namespace demmat

@@ -50,6 +50,41 @@ DampingRule parse_damping_rule(const std::string& name) {
     throw std::invalid_argument("unknown normal damping '" + name + "' (expected 'viscous' or 'tsuji')");
 }
 
+RollingModel parse_rolling_model(const std::string& name) {
+    if (name == "none") return RollingModel::none;
+    if (name == "constant") return RollingModel::constant;
+    if (name == "epsd") return RollingModel::epsd;
+    throw std::invalid_argument("unknown rolling resistance model '" + name + "' (expected 'none', 'constant' or 'epsd')");
+}
+
+CohesionModel parse_cohesion_model(const std::string& name) {
+    if (name == "none") return CohesionModel::none;
+    if (name == "dmt") return CohesionModel::dmt;
+    if (name == "jkr") return CohesionModel::jkr;
+    throw std::invalid_argument("unknown cohesion model '" + name + "' (expected 'none', 'dmt' or 'jkr')");
+}
+
+std::string to_string(RollingModel m) {
+    return m == RollingModel::constant ? "constant" : m == RollingModel::epsd ? "epsd" : "none";
+}
+std::string to_string(CohesionModel m) { return m == CohesionModel::dmt ? "dmt" : m == CohesionModel::jkr ? "jkr" : "none"; }
+
+std::string validate(const LawChoice& c) {
+    if (c.rolling != RollingModel::none && c.tangential == TangentialModel::none)
+        return "contact.rolling needs a tangential law (contact.tangential = \"kohring_mindlin\"): without "
+               "friction a sphere slides and does not roll";
+    if (c.cohesion != CohesionModel::none) {
+        const std::string law = "contact.cohesion = \"" + to_string(c.cohesion) + "\"";
+        if (c.normal != NormalModel::hertz) return law + " is Hertz's contact with adhesion: it needs contact.normal = \"hertz\"";
+        if (c.damping != DampingRule::viscous || c.restitution_input)
+            return law + " takes the materials' gamma_n (viscous damping): the restitution e and Tsuji's damping "
+                         "assume a contact without adhesion";
+        if (c.normal_force == NormalForceRule::clipped)
+            return law + " is attractive by design: contact.normal_force = \"clipped\" would remove the adhesion";
+    }
+    return {};
+}
+
 std::string to_string(DampingRule m) { return m == DampingRule::tsuji ? "tsuji" : "viscous"; }
 
 LawParameters::Restitution restitution_rule(const LawChoice& c) {
@@ -90,9 +125,13 @@ std::string describe(const LawChoice& c) {
             break;
         case LawParameters::Restitution::tsuji: damping = "tsuji damping from e"; break;
     }
-    return fmt::format("{} normal ({} force{}), {} tangential; lever arm {}", to_string(c.normal),
+    // the extra choices only when made, so that the paper's line stays as it was
+    std::string extra;
+    if (c.rolling != RollingModel::none) extra += fmt::format("; rolling resistance {}", to_string(c.rolling));
+    if (c.cohesion != CohesionModel::none) extra += fmt::format("; cohesion {}", to_string(c.cohesion));
+    return fmt::format("{} normal ({} force{}), {} tangential; lever arm {}{}", to_string(c.normal),
                        to_string(c.normal_force), damping.empty() ? "" : ", " + damping, tangential,
-                       c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2");
+                       c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2", extra);
 }
 
 LawParameters law_parameters(const LawChoice& c) {

@@ -8,7 +8,11 @@
 //    damping, the tangential law and, for the spring-dashpot tangential law, its sliding rule.
 //    Damping: the paper's constant gamma_n (viscous), the stiffness-scaled form (tsuji, and
 //    Hooke's law with a restitution given) and, for Hertz only, gamma_n calibrated from e
-//    per contact: (3 + 2) x (1 + 2) = 15 laws.
+//    per contact: (3 + 2) x (1 + 2) = 15 laws. Beyond the paper: rolling resistance (constant
+//    torque or EPSD) with either spring tangential law, 5 x 2 x 2 = 20 more, and the cohesive
+//    normal laws (DMT, JKR, with viscous damping) with every tangential and rolling choice,
+//    2 x (1 + 2 x 3) = 14 more: 49 in all. Combinations outside these are refused
+//    (validate(LawChoice)), each with its reason.
 //  - numbers: the tangential stiffness (16/3 G* a, 8 G* a or a constant), the clipping of the
 //    normal force and the lever arm. Each is exactly the paper's arithmetic at its default.
 #include <stdexcept>
@@ -18,9 +22,11 @@
 #include "demmat/model/damping_tsuji.hpp"
 #include "demmat/model/damping_viscous.hpp"
 #include "demmat/model/damping_viscous_calibrated.hpp"
+#include "demmat/model/normal_cohesive.hpp"
 #include "demmat/model/normal_hertz.hpp"
 #include "demmat/model/normal_hooke.hpp"
 #include "demmat/model/tangential_kohring_mindlin.hpp"
+#include "demmat/model/rolling_resistance.hpp"
 #include "demmat/model/tangential_none.hpp"
 
 namespace demmat {
@@ -37,6 +43,10 @@ enum class LeverArmRule { reduced, radius };
 enum class TangentialStiffness { kohring_mindlin, mindlin, constant };
 // normal damping: the paper's -gamma_n m_ij v_n (eq 21) or Tsuji's -alpha(e) sqrt(m_ij F_e / h) v_n
 enum class DampingRule { viscous, tsuji };
+// rolling resistance (rolling_resistance.hpp): none (the paper), constant torque, or EPSD
+enum class RollingModel { none, constant, epsd };
+// cohesion (normal_cohesive.hpp): none (the paper), DMT or JKR on Hertz's contact
+enum class CohesionModel { none, dmt, jkr };
 
 struct LawChoice {
     NormalModel normal = NormalModel::hertz;
@@ -52,7 +62,12 @@ struct LawChoice {
     // and Hertz's gamma_n is calibrated at calibration_speed (restitution.hpp)
     bool restitution_input = false;
     double calibration_speed = 1.0;  // m/s (the scenario's simulation.impact_speed)
+    RollingModel rolling = RollingModel::none;
+    CohesionModel cohesion = CohesionModel::none;
 };
+
+// Empty when the choices compose into a law, else why not (naming the scenario keys).
+std::string validate(const LawChoice& choice);
 
 NormalModel parse_normal_model(const std::string& name);          // throws std::invalid_argument
 TangentialModel parse_tangential_model(const std::string& name);  // throws std::invalid_argument
@@ -61,6 +76,10 @@ NormalForceRule parse_normal_force_rule(const std::string& name);  // throws std
 LeverArmRule parse_lever_arm_rule(const std::string& name);       // throws std::invalid_argument
 TangentialStiffness parse_tangential_stiffness(const std::string& name);  // throws std::invalid_argument
 DampingRule parse_damping_rule(const std::string& name);          // throws std::invalid_argument
+RollingModel parse_rolling_model(const std::string& name);        // throws std::invalid_argument
+CohesionModel parse_cohesion_model(const std::string& name);      // throws std::invalid_argument
+std::string to_string(RollingModel m);
+std::string to_string(CohesionModel m);
 std::string to_string(NormalModel m);
 std::string to_string(TangentialModel m);
 std::string to_string(SlidingRule m);
@@ -78,17 +97,25 @@ LawParameters law_parameters(const LawChoice& choice);
 // How the choice turns a restitution into damping (none: the materials' gamma_n).
 LawParameters::Restitution restitution_rule(const LawChoice& choice);
 
-// Calls fn(Law{}) with the ContactLaw type that `choice` names.
+// Calls fn(Law{}) with the ContactLaw type that `choice` names (a valid choice: validate()).
 template <class Fn>
 decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
     auto with_tangential = [&](auto normal, auto damping) -> decltype(auto) {
         using N = decltype(normal);
         using D = decltype(damping);
         if (choice.tangential == TangentialModel::none) return fn(ContactLaw<N, D, NoTangential>{});
+        auto with_rolling = [&](auto tangential) -> decltype(auto) {
+            using T = decltype(tangential);
+            if (choice.rolling == RollingModel::constant) return fn(ContactLaw<N, D, T, ConstantTorqueRolling>{});
+            if (choice.rolling == RollingModel::epsd) return fn(ContactLaw<N, D, T, EpsdRolling>{});
+            return fn(ContactLaw<N, D, T>{});
+        };
         if (choice.sliding == SlidingRule::spring_direction)
-            return fn(ContactLaw<N, D, SpringCoulombTangential<SpringDirectionSliding>>{});
-        return fn(ContactLaw<N, D, KohringMindlinTangential>{});
+            return with_rolling(SpringCoulombTangential<SpringDirectionSliding>{});
+        return with_rolling(KohringMindlinTangential{});
     };
+    if (choice.cohesion == CohesionModel::dmt) return with_tangential(DmtNormal{}, ViscousNormalDamping{});
+    if (choice.cohesion == CohesionModel::jkr) return with_tangential(JkrNormal{}, ViscousNormalDamping{});
     using R = LawParameters::Restitution;
     const R rule = restitution_rule(choice);
     if (choice.normal == NormalModel::hooke) {

@@ -18,6 +18,15 @@ PairParams mix(const Material& a, const Material& b) {
     p.gamma_n = std::sqrt(a.def.gamma_n * b.def.gamma_n);
     p.gamma_t = std::sqrt(a.def.gamma_t * b.def.gamma_t);
     p.friction = std::sqrt(a.def.friction * b.def.friction);
+    p.rolling_friction = std::sqrt(a.def.rolling_friction * b.def.rolling_friction);
+    p.rolling_damping = std::sqrt(a.def.rolling_damping * b.def.rolling_damping);
+    p.surface_energy = std::sqrt(a.def.surface_energy * b.def.surface_energy);
+    for (const auto* m : {&a, &b})
+        for (const auto& pr : m->def.pair_restitution)
+            if (pr.partner == (m == &a ? b : a).def.name) {
+                if (pr.rolling_friction >= 0) p.rolling_friction = pr.rolling_friction;
+                if (pr.surface_energy >= 0) p.surface_energy = pr.surface_energy;
+            }
     return p;
 }
 
@@ -42,8 +51,19 @@ std::string validate(const MaterialDef& d) {
             return fmt::format("coefficient of restitution e must lie in (0, 1], got {}", d.restitution);
         if (d.gamma_n != 0.0) return "give either e or gamma_n, not both";
     }
+    for (const auto* x : {&d.rolling_friction, &d.rolling_damping, &d.surface_energy})
+        if (!(*x >= 0) || !std::isfinite(*x))
+            return fmt::format("{} must be >= 0, got {}",
+                               x == &d.rolling_friction  ? "rolling friction mu_r"
+                               : x == &d.rolling_damping ? "rolling damping eta_r"
+                                                         : "surface energy gamma (J/m^2)",
+                               *x);
     for (const auto& pr : d.pair_restitution)
-        if (!valid_e(pr.restitution))
+        if (!(pr.rolling_friction >= -1 && std::isfinite(pr.rolling_friction)) ||
+            !(pr.surface_energy >= -1 && std::isfinite(pr.surface_energy)))
+            return fmt::format("rolling friction and surface energy against '{}' must be >= 0", pr.partner);
+    for (const auto& pr : d.pair_restitution)
+        if (!(pr.restitution < 0) && !valid_e(pr.restitution))
             return fmt::format("coefficient of restitution e against '{}' must lie in (0, 1], got {}", pr.partner,
                                pr.restitution);
     return {};
@@ -93,7 +113,7 @@ double pair_restitution(const Material& a, const Material& b) {
     double own = -1.0;
     for (const auto* m : {&a, &b})
         for (const auto& pr : m->def.pair_restitution)
-            if (pr.partner == (m == &a ? b : a).def.name) {
+            if (pr.restitution >= 0 && pr.partner == (m == &a ? b : a).def.name) {
                 if (own >= 0 && own != pr.restitution)
                     throw std::invalid_argument(fmt::format("materials '{}' and '{}' give their pair two values of e: "
                                                             "{} and {}",
@@ -114,12 +134,12 @@ void MaterialTable::apply_restitution(PairParams& p, const Material& a, const Ma
     using R = LawParameters::Restitution;
     p.restitution = pair_restitution(a, b);
     if (law_.restitution == R::none) {
-        if (a.def.restitution >= 0 || b.def.restitution >= 0 || !a.def.pair_restitution.empty() ||
-            !b.def.pair_restitution.empty())
+        if (a.def.restitution >= 0 || b.def.restitution >= 0 || a.def.gives_pair_restitution() ||
+            b.def.gives_pair_restitution())
             throw std::invalid_argument(fmt::format(
                 "material '{}' gives a coefficient of restitution e, but the run's law reads gamma_n "
                 "(LawChoice::restitution_input is off)",
-                a.def.restitution >= 0 || !a.def.pair_restitution.empty() ? a.def.name : b.def.name));
+                a.def.restitution >= 0 || a.def.gives_pair_restitution() ? a.def.name : b.def.name));
         return;
     }
     if (p.restitution < 0) {

@@ -8,10 +8,13 @@
 //    different materials; we take the geometric mean (as LAMMPS pair granular does), so a pair
 //    of identical materials keeps its own value and a frictionless partner gives no friction.
 //  - restitution e (given instead of gamma_n, docs/models.md "Restitution input"): a pair's own
-//    value where one of its materials names the other in `pair_restitution`, else the geometric
+//    value where one of its materials names the other in `pair_restitution` (with e), else the geometric
 //    mean sqrt(e_i e_j) of the two materials' e (a pair of like materials keeps its e, the
 //    rule is symmetric, and a perfectly elastic partner with e = 1 gives the other's sqrt).
 //    The damping the run's law derives from it is set per pair (update_pairs, restitution.hpp).
+//  - rolling friction mu_r, rolling damping eta_r and surface energy gamma (not in the paper):
+//    the geometric mean, as for mu (LAMMPS mixes its rolling coefficients and `cohesion` so),
+//    or the pair's own mu_r and gamma where one material names the other in its pairs.
 // G may be given; when it is not (G <= 0 in the definition) it follows from isotropic
 // elasticity, G = E / (2 (1 + nu)).
 #include <limits>
@@ -35,12 +38,26 @@ struct MaterialDef {
     // coefficient of restitution of a normal impact on the same material, (0, 1]; < 0: not
     // given (gamma_n is used). Given, it replaces gamma_n (which must then be 0).
     double restitution = -1.0;
-    // e against a named partner material, overriding the geometric mean for that pair
+    // coefficient of rolling friction mu_r (contact.rolling), -; rolling damping ratio eta_r
+    // of the epsd rolling model, -; surface energy gamma of a cohesive law (contact.cohesion),
+    // J/m^2 (work of adhesion w = 2 gamma)
+    double rolling_friction = 0.0;
+    double rolling_damping = 0.0;
+    double surface_energy = 0.0;
+    // values against a named partner material ([materials.A.pairs.B]), overriding the mixing
+    // rule for that pair; < 0: not given
     struct PairRestitution {
         std::string partner;
-        double restitution;
+        double restitution = -1.0;
+        double rolling_friction = -1.0;
+        double surface_energy = -1.0;
     };
     std::vector<PairRestitution> pair_restitution;
+    bool gives_pair_restitution() const {
+        for (const auto& pr : pair_restitution)
+            if (pr.restitution >= 0) return true;
+        return false;
+    }
 };
 
 struct Material {
@@ -92,6 +109,10 @@ struct PairParams {
     // Hertz with a constant gamma_n the g of restitution.hpp (gamma_n = g / T per contact)
     double restitution = -1.0;
     double damping_alpha = 0.0;
+    // rolling resistance (rolling_resistance.hpp) and cohesion (normal_cohesive.hpp)
+    double rolling_friction = 0.0;  // mu_r
+    double rolling_damping = 0.0;   // eta_r
+    double surface_energy = 0.0;    // gamma, J/m^2
 };
 
 PairParams mix(const Material& a, const Material& b);

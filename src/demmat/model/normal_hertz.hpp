@@ -19,6 +19,10 @@ struct HertzNormal {
     static double force(const PairParams& p, const ContactKinematics& c) {
         return (4.0 / 3.0) * p.e_eff * c.contact_radius * c.overlap;
     }
+    // F / h = 4/3 E* a, the secant stiffness (the rolling spring's k_n, rolling_resistance.hpp)
+    static double secant_stiffness(const PairParams& p, const ContactKinematics& c) {
+        return (4.0 / 3.0) * p.e_eff * c.contact_radius;
+    }
     // dF/dh, used by the time-step helpers.
     static double stiffness(const PairParams& p, double r_eff, double h) {
         return 2.0 * p.e_eff * std::sqrt(r_eff * h);

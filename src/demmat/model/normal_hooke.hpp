@@ -13,6 +13,7 @@ struct HookeNormal {
     static double stiffness(const PairParams& p, double r_eff, double /*h*/ = 0.0) {
         return (4.0 / 3.0) * p.e_eff * r_eff;
     }
+    static double secant_stiffness(const PairParams& p, const ContactKinematics& c) { return stiffness(p, c.r_eff); }
     static double force(const PairParams& p, double r_eff, double h) { return stiffness(p, r_eff) * h; }
     static double force(const PairParams& p, const ContactKinematics& c) { return force(p, c.r_eff, c.overlap); }
     static double energy(const PairParams& p, double r_eff, double h) { return 0.5 * stiffness(p, r_eff) * h * h; }

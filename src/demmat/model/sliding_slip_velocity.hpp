@@ -14,6 +14,7 @@
 //    difference from the spring-direction rule, sliding_spring_direction.hpp).
 #include <cmath>
 
+#include "demmat/core/inline.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -23,7 +24,7 @@ struct SlipVelocitySliding {
 
     // f_static: the trial force -k_t delta_t - viscous; viscous = gamma_t m_ij v_t; limit = mu |F_n|.
     // Returns the sliding force and resets delta_t.
-    static Vec3 slide(const Vec3& /*f_static*/, const Vec3& /*viscous*/, double kt, double limit, const Vec3& vt,
+    DEMMAT_ALWAYS_INLINE static Vec3 slide(const Vec3& /*f_static*/, const Vec3& /*viscous*/, double kt, double limit, const Vec3& vt,
                       Vec3& delta_t, double dt) {
         const double slip = norm(vt), stored = norm(delta_t);
         Vec3 t;  // eq 17

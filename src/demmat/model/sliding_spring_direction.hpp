@@ -14,6 +14,7 @@
 // an evaluation with dt = 0 (our initial-state and output evaluations), where we scale the
 // viscous trial force like any other, so that those evaluations give the first step's force.
 // With k_t = 0 (no shear modulus) the spring stays empty.
+#include "demmat/core/inline.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -21,7 +22,7 @@ namespace demmat {
 struct SpringDirectionSliding {
     static constexpr const char* name = "spring_direction";
 
-    static Vec3 slide(const Vec3& f_static, const Vec3& viscous, double kt, double limit, const Vec3& /*vt*/,
+    DEMMAT_ALWAYS_INLINE static Vec3 slide(const Vec3& f_static, const Vec3& viscous, double kt, double limit, const Vec3& /*vt*/,
                       Vec3& delta_t, double /*dt*/) {
         const Vec3 f = (limit / norm(f_static)) * f_static;  // |f_static| > limit >= 0 here
         delta_t = kt > 0.0 ? (-1.0 / kt) * (f + viscous) : Vec3{};

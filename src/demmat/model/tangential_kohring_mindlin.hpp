@@ -29,6 +29,8 @@
 //    beyond the friction limit (each sliding rule says how).
 #include <cmath>
 
+#include "demmat/core/inline.hpp"
+
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/model/sliding_slip_velocity.hpp"
@@ -47,8 +49,18 @@ struct SpringCoulombTangential {
         return p.kt_factor * p.g_eff * std::sqrt(r_eff * h) + p.kt_constant;
     }
 
-    static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
-                      Vec3& delta_t, double dt, bool& sliding) {
+    // 1/2 k_t |delta_t|^2, for the energy budget (a potential only while k_t is constant:
+    // with k_t = k(a) the spring's energy changes with the overlap too, docs/models.md)
+    static double energy(const PairParams& p, const ContactKinematics& c, const Vec3& delta_t) {
+        return 0.5 * (p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant) * norm2(delta_t);
+    }
+
+    // fn_abs: the load that caps friction. For the energy budget: viscous_out, the dashpot's
+    // force of a static contact (its power, viscous . v_t, is what it dissipates; zero while
+    // sliding), and friction_power, what sliding takes from the bodies' motion (the work of the
+    // force over the step less the energy the spring stores, 1/2 k_t |delta_t|^2 at this k_t), W.
+    DEMMAT_ALWAYS_INLINE static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
+                      Vec3& delta_t, double dt, bool& sliding, Vec3& viscous_out, double& friction_power) {
         const Vec3& n = c.normal;
         const double off_plane = dot(delta_t, n);
         if (off_plane != 0.0) {
@@ -65,10 +77,16 @@ struct SpringCoulombTangential {
         const double f_dynamic = p.friction * fn_abs;
         if (norm2(f_static) <= f_dynamic * f_dynamic) {
             sliding = false;
+            viscous_out = viscous;
+            friction_power = 0.0;
             return f_static;
         }
         sliding = true;
-        return Sliding::slide(f_static, viscous, kt, f_dynamic, vt, delta_t, dt);
+        const double stored_before = norm2(delta_t - vt * dt);  // the spring before this increment
+        const Vec3 f = Sliding::slide(f_static, viscous, kt, f_dynamic, vt, delta_t, dt);
+        viscous_out = Vec3{};
+        friction_power = dt > 0.0 ? -dot(f, vt) - 0.5 * kt * (norm2(delta_t) - stored_before) / dt : 0.0;
+        return f;
     }
 };
 

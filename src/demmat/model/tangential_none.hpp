@@ -9,9 +9,13 @@ namespace demmat {
 struct NoTangential {
     static constexpr const char* name = "none";
     static constexpr bool has_history = false;
+    static double energy(const PairParams&, const ContactKinematics&, const Vec3&) { return 0.0; }
     static Vec3 force(const PairParams&, const ContactKinematics&, double /*fn_abs*/, const Vec3& /*vt*/,
-                      Vec3& /*delta_t*/, double /*dt*/, bool& sliding) {
+                      Vec3& /*delta_t*/, double /*dt*/, bool& sliding, Vec3& viscous_out,
+                      double& friction_power) {
         sliding = false;
+        viscous_out = Vec3{};
+        friction_power = 0.0;
         return {};
     }
 };

@@ -34,9 +34,12 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     if (!needs_rebuild(p, walls)) return false;
     double max_radius = 0;
     for (double r : p.radius) max_radius = std::max(max_radius, r);
-    grid_.build(p.position, p.size(), 2.0 * max_radius + skin_);
-    pairs_.build(p, grid_, skin_, threads_);
-    walls_.build(p, grid_, walls, skin_, max_radius, threads_);
+    const double reach = reach_coefficient_ > 0.0 ? reach_coefficient_ * std::cbrt(max_radius) : 0.0;
+    grid_.build(p.position, p.size(), 2.0 * max_radius + skin_ + reach);
+    pairs_.build(p, grid_, skin_, threads_, reach);
+    walls_.build(p, grid_, walls, skin_, max_radius, threads_, reach);
+    built_reach_ = reach;
+    built_reach_coefficient_ = reach_coefficient_;
     position_at_build_.assign(p.position.begin(), p.position.end());
     wall_placement_at_build_.clear();
     for (const auto& w : walls) wall_placement_at_build_.push_back(w.placement());

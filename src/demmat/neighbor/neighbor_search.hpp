@@ -24,6 +24,23 @@ public:
     // OpenMP threads for the displacement check and the pair list build (the lists built are
     // the same for any thread count)
     void set_threads(int threads) { threads_ = threads < 1 ? 1 : threads; }
+    // The history record's width (ContactLaw::history_width); a change drops the lists.
+    void set_history_width(std::size_t width) {
+        if (width == pairs_.history_width()) return;
+        discard();
+        pairs_.set_history_width(width);
+        walls_.set_history_width(width);
+    }
+    // How far beyond touching a contact can last (a cohesive law's pull-off separation, m):
+    // k R_max^(1/3), k set here (0: contacts end at touching), R_max the largest radius at the
+    // build. The lists reach that much farther, so that a contact stretched to it is still
+    // listed; the skin rule for rebuilds is unchanged. A larger k than the lists were built
+    // with rebuilds them; a smaller one keeps them (they reach farther than needed).
+    void set_contact_reach_coefficient(double k) {
+        if (k > built_reach_coefficient_) invalidate();
+        reach_coefficient_ = k;
+    }
+    double contact_reach() const { return built_reach_; }
     // Forces a rebuild at the next update (particles added or removed, walls changed).
     void invalidate() { valid_ = false; }
     // Forces a rebuild and drops the lists with their histories, for when the slots have been
@@ -48,6 +65,7 @@ private:
     bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
 
     double skin_;
+    double reach_coefficient_ = 0.0, built_reach_coefficient_ = 0.0, built_reach_ = 0.0;
     int threads_ = 1;
     bool valid_ = false;
     std::size_t builds_ = 0;

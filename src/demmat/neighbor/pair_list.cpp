@@ -11,6 +11,7 @@ namespace {
 // Calls visit(j) for every j > i whose sphere lies within the skin of sphere i.
 template <class Visit>
 void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double skin, std::size_t i, Visit&& visit) {
+    // skin: the skin plus any contact reach
     const auto& sorted = grid.sorted();
     const Vec3& xi = p.position[i];
     const double ri = p.radius[i] + skin;
@@ -40,7 +41,8 @@ void refill_discarding(std::vector<T>& v, std::size_t count, const T& value) {
 
 }  // namespace
 
-void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, int threads) {
+void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_skin, int threads, double reach) {
+    const double skin = list_skin + reach;
     std::swap(offsets_, old_offsets_);
     std::swap(partner_, old_partner_);
     std::swap(history_, old_history_);
@@ -55,7 +57,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, 
             offsets_[i + 1] = static_cast<std::uint32_t>(partner_.size());
             std::sort(partner_.begin() + static_cast<std::ptrdiff_t>(row_start), partner_.end());
         }
-        refill_discarding(history_, partner_.size(), Vec3{});
+        refill_discarding(history_, partner_.size() * width_, Vec3{});
         if (carry)
             for (std::size_t i = 0; i < n; ++i) carry_history(i);
         return;
@@ -74,7 +76,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double skin, 
         {
             for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
             refill_discarding(partner_, offsets_[n], std::uint32_t{0});
-            refill_discarding(history_, offsets_[n], Vec3{});
+            refill_discarding(history_, std::size_t{offsets_[n]} * width_, Vec3{});
         }
 #pragma omp for schedule(static)
         for (std::size_t i = 0; i < n; ++i) {
@@ -93,7 +95,8 @@ void PairList::carry_history(std::size_t i) {
     const std::uint32_t oend = old_offsets_[i + 1];
     for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1] && o < oend; ++e) {
         while (o < oend && old_partner_[o] < partner_[e]) ++o;
-        if (o < oend && old_partner_[o] == partner_[e]) history_[e] = old_history_[o];
+        if (o < oend && old_partner_[o] == partner_[e])
+            std::copy_n(&old_history_[o * width_], width_, &history_[e * width_]);
     }
 }
 

@@ -1,8 +1,11 @@
 #pragma once
-// Half Verlet list of particle pairs (i < j by slot) within R_i + R_j + skin, in compressed
-// rows, with each entry's contact history (the tangential displacement delta_t of eq 16)
-// stored beside it, so the force loop reads history without a lookup. A rebuild carries the
-// history of every pair that is still listed; pairs that left the list forget theirs.
+// Half Verlet list of particle pairs (i < j by slot) within R_i + R_j + skin (+ the contact
+// reach of a cohesive law, whose contacts outlast touching), in compressed rows, with each
+// entry's contact history stored beside it, so the force loop reads history without a lookup.
+// A history record is `width` vectors (the law's ContactLaw::history_width: the tangential
+// displacement delta_t of eq 16, then a rolling spring, then a cohesive contact's state), one
+// by default. A rebuild carries the history of every pair that is still listed; pairs that left
+// the list forget theirs.
 #include <cstdint>
 #include <vector>
 
@@ -15,14 +18,25 @@ namespace demmat {
 class PairList {
 public:
     // threads: OpenMP threads for the build; the list is the same for any count
-    void build(const ParticleStore& particles, const CellGrid& grid, double skin, int threads = 1);
+    // reach: added to R_i + R_j + skin (a cohesive law's pull-off separation), 0 otherwise
+    void build(const ParticleStore& particles, const CellGrid& grid, double skin, int threads = 1,
+               double reach = 0.0);
+    // Vectors per history record; changing it empties the list (histories of another width
+    // cannot be carried).
+    void set_history_width(std::size_t width) {
+        if (width != width_) *this = PairList{width};
+    }
+    std::size_t history_width() const { return width_; }
 
     std::size_t rows() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
     std::uint32_t row_begin(std::size_t i) const { return offsets_[i]; }
     std::uint32_t row_end(std::size_t i) const { return offsets_[i + 1]; }
     std::uint32_t partner(std::uint32_t entry) const { return partner_[entry]; }
-    Vec3& history(std::uint32_t entry) { return history_[entry]; }
-    const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
+    // the first vector of an entry's record (delta_t), and the whole record
+    Vec3& history(std::uint32_t entry) { return history_[entry * width_]; }
+    const Vec3& history(std::uint32_t entry) const { return history_[entry * width_]; }
+    Vec3* record(std::uint32_t entry) { return &history_[entry * width_]; }
+    const Vec3* record(std::uint32_t entry) const { return &history_[entry * width_]; }
     std::size_t size() const { return partner_.size(); }
 
     // The arrays as raw pointers, for the force loop: held in locals, they need not be reloaded
@@ -30,15 +44,19 @@ public:
     struct View {
         const std::uint32_t* offsets;
         const std::uint32_t* partner;
-        Vec3* history;
+        Vec3* history;  // record of entry e at history + e * width
     };
     View view() { return {offsets_.data(), partner_.data(), history_.data()}; }
     // The entry of pair (i, j), i < j, or -1 when it is not listed.
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
     // Empties the list and the previous one (nothing is carried into the next build) and frees them.
-    void release() { *this = PairList{}; }
+    void release() { *this = PairList{width_}; }
+
+    PairList() = default;
 
 private:
+    explicit PairList(std::size_t width) : width_(width) {}
+    std::size_t width_ = 1;
     std::vector<std::uint32_t> offsets_, partner_;
     std::vector<Vec3> history_;
     std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory

@@ -7,7 +7,7 @@
 namespace demmat {
 
 void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::vector<Wall>& walls, double skin,
-                     double max_radius, int threads) {
+                     double max_radius, int threads, double reach) {
     std::swap(offsets_, old_offsets_);
     std::swap(particle_, old_particle_);
     std::swap(history_, old_history_);
@@ -20,8 +20,8 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     // plane scans every particle), then laid end to end
     per_wall_.resize(walls.size());
     const auto near = [&](const Wall& wall, std::uint32_t i) {
-        if (wall.mesh()) return wall.mesh_within(p.position[i], p.radius[i] + skin);
-        return wall.proximity(p.position[i]).distance < p.radius[i] + skin;
+        if (wall.mesh()) return wall.mesh_within(p.position[i], p.radius[i] + skin + reach);
+        return wall.proximity(p.position[i]).distance < p.radius[i] + skin + reach;
     };
     const auto nw = static_cast<std::ptrdiff_t>(walls.size());
     const bool parallel = threads > 1 && nw > 1 && p.size() >= kParallelMinimum;
@@ -37,11 +37,11 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
         } else {
             Vec3 lo, hi;
             wall.bounds(lo, hi);
-            const double reach = max_radius + skin;
+            const double box_reach = max_radius + skin + reach;
             int c0[3], c1[3];
             for (int a = 0; a < 3; ++a) {
-                c0[a] = grid.coord(lo[a] - reach, a);
-                c1[a] = grid.coord(hi[a] + reach, a);
+                c0[a] = grid.coord(lo[a] - box_reach, a);
+                c1[a] = grid.coord(hi[a] + box_reach, a);
             }
             const auto& sorted = grid.sorted();
             for (int z = c0[2]; z <= c1[2]; ++z)
@@ -61,7 +61,7 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
         offsets_[w + 1] = static_cast<std::uint32_t>(particle_.size());
     }
 
-    history_.assign(particle_.size(), Vec3{});
+    history_.assign(particle_.size() * width_, Vec3{});
     slot_base_.assign(walls.size() + 1, 0);
     for (std::size_t w = 0; w < walls.size(); ++w)
         slot_base_[w + 1] = slot_base_[w] + (walls[w].mesh() ? kMaxMeshContacts * (offsets_[w + 1] - offsets_[w]) : 0);
@@ -73,7 +73,7 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
         for (std::uint32_t e = offsets_[w]; e < offsets_[w + 1] && o < old_offsets_[w + 1]; ++e) {
             while (o < old_offsets_[w + 1] && old_particle_[o] < particle_[e]) ++o;
             if (!(o < old_offsets_[w + 1] && old_particle_[o] == particle_[e])) continue;
-            history_[e] = old_history_[o];
+            std::copy_n(&old_history_[o * width_], width_, &history_[e * width_]);
             if (slots)
                 std::copy_n(&old_mesh_slots_[old_slot_base_[w] + (o - old_offsets_[w]) * kMaxMeshContacts],
                             kMaxMeshContacts, mesh_slots(w, e));

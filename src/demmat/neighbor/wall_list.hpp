@@ -1,6 +1,7 @@
 #pragma once
-// Verlet list of particle-wall candidates (centre within R_i + skin of the wall), grouped by
-// wall, with each entry's contact history beside it. Bounded walls (polygons, meshes) only
+// Verlet list of particle-wall candidates (centre within R_i + skin of the wall, + the contact
+// reach of a cohesive law), grouped by wall, with each entry's contact history record (of
+// history_width vectors, as PairList's) beside it. Bounded walls (polygons, meshes) only
 // look at the cells their bounding box touches.
 //
 // A sphere can touch a mesh more than once (a groove, a corner), and its one contact on a
@@ -19,22 +20,35 @@
 
 namespace demmat {
 
+// The most vectors a contact's history record holds (ContactLaw::history_width): delta_t, a
+// rolling spring, a cohesive contact's state.
+inline constexpr std::size_t kMaxHistoryWidth = 3;
+
 struct MeshSlot {
-    Vec3 history;  // delta_t of the contact
-    Vec3 normal;   // its normal at the last evaluation; zero: free
+    Vec3 history[kMaxHistoryWidth];  // the contact's record (delta_t first); the law's width used
+    Vec3 normal;                     // its normal at the last evaluation; zero: free
 };
 
 class WallList {
 public:
     void build(const ParticleStore& particles, const CellGrid& grid, const std::vector<Wall>& walls,
-               double skin, double max_radius, int threads = 1);
+               double skin, double max_radius, int threads = 1, double reach = 0.0);
+    void set_history_width(std::size_t width) {
+        if (width != width_) {
+            *this = WallList{};
+            width_ = width;
+        }
+    }
+    std::size_t history_width() const { return width_; }
 
     std::size_t walls() const { return offsets_.empty() ? 0 : offsets_.size() - 1; }
     std::uint32_t begin(std::size_t w) const { return offsets_[w]; }
     std::uint32_t end(std::size_t w) const { return offsets_[w + 1]; }
     std::uint32_t particle(std::uint32_t entry) const { return particle_[entry]; }
-    Vec3& history(std::uint32_t entry) { return history_[entry]; }
-    const Vec3& history(std::uint32_t entry) const { return history_[entry]; }
+    Vec3& history(std::uint32_t entry) { return history_[entry * width_]; }
+    const Vec3& history(std::uint32_t entry) const { return history_[entry * width_]; }
+    Vec3* record(std::uint32_t entry) { return &history_[entry * width_]; }
+    const Vec3* record(std::uint32_t entry) const { return &history_[entry * width_]; }
     std::size_t size() const { return particle_.size(); }
     // The kMaxMeshContacts slots of entry `entry` of mesh wall `wall`.
     MeshSlot* mesh_slots(std::size_t wall, std::uint32_t entry) {
@@ -49,9 +63,14 @@ public:
     std::uint32_t lower_bound(std::size_t wall, std::size_t slot) const;
 
     // Empties the lists (nothing is carried into the next build) and frees them.
-    void release() { *this = WallList{}; }
+    void release() {
+        const std::size_t width = width_;
+        *this = WallList{};
+        width_ = width;
+    }
 
 private:
+    std::size_t width_ = 1;
     std::vector<std::uint32_t> offsets_, particle_;
     std::vector<Vec3> history_;
     std::vector<std::size_t> slot_base_;  // first mesh slot of each wall; equal neighbours: no slots

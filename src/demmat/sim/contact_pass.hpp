@@ -15,6 +15,7 @@
 #include <cmath>
 #include <vector>
 
+#include "demmat/core/inline.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/contact_kinematics.hpp"
@@ -24,6 +25,27 @@
 
 namespace demmat {
 
+// What the contacts take from the bodies' motion, and what the walls put in, W (the energy
+// budget, docs/models.md: World integrates them over the steps).
+struct ContactPower {
+    double normal_damping = 0, tangential_damping = 0, friction = 0, rolling = 0;
+    double wall = 0;  // the work rate of the walls on the particles
+    void add(const ContactPower& o) {
+        normal_damping += o.normal_damping;
+        tangential_damping += o.tangential_damping;
+        friction += o.friction;
+        rolling += o.rolling;
+        wall += o.wall;
+    }
+    template <class F>
+    void note(const F& f) {
+        normal_damping += f.normal_damping_power();  // -(F_n - F_e) v_n, the dashpot's part
+        tangential_damping += f.tangential_damping_power();
+        friction += f.friction_power;
+        rolling += f.rolling_power;
+    }
+};
+
 struct ContactStats {
     std::size_t pair_contacts = 0;
     std::size_t wall_contacts = 0;
@@ -31,6 +53,7 @@ struct ContactStats {
     double max_overlap_ratio = 0;  // largest h / min(R_i, R_j)
     // where that largest overlap is: particle slots, and the partner's slot or -1 - wall index
     std::ptrdiff_t worst_particle = -1, worst_partner = -1;
+    ContactPower power;
 
     std::size_t contacts() const { return pair_contacts + wall_contacts; }
 };
@@ -51,19 +74,29 @@ struct ContactGeometry {
 // reload every vector's data pointer after each store.
 struct ParticleView {
     const Vec3 *position, *velocity, *angular_velocity;
-    const double *radius, *mass;
+    const double *radius, *mass, *inertia;
     const int* material;
     explicit ParticleView(const ParticleStore& p)
         : position(p.position.data()), velocity(p.velocity.data()), angular_velocity(p.angular_velocity.data()),
-          radius(p.radius.data()), mass(p.mass.data()), material(p.material.data()) {}
+          radius(p.radius.data()), mass(p.mass.data()), inertia(p.inertia.data()), material(p.material.data()) {}
 };
 
-// Sphere-sphere (eqs 1-8). False when the spheres do not overlap.
-inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, ContactGeometry& g) {
+// I + m l^2, a sphere's moment of inertia about its contact point (the rolling inertia's terms)
+inline double inertia_about_contact(const ParticleView& p, std::size_t i, double lever) {
+    return p.inertia[i] + p.mass[i] * lever * lever;
+}
+
+// Sphere-sphere (eqs 1-8). False when the spheres do not overlap, or with a law whose
+// contacts outlast touching (JKR) when they are farther apart than `extra` (the contact
+// reach; 0 for every other law, which the compiler then folds away). The overlap is negative
+// for such a stretched contact, and its Hertz contact radius 0.
+template <bool kRolling = false>
+DEMMAT_ALWAYS_INLINE bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, ContactGeometry& g,
+                          double extra = 0.0) {
     const Vec3 xij = p.position[i] - p.position[j];  // eq 1
-    const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj;
+    const double ri = p.radius[i], rj = p.radius[j], reach = ri + rj, contact_reach = reach + extra;
     const double d2 = norm2(xij);
-    if (!(d2 < reach * reach) || d2 == 0.0) return false;
+    if (!(d2 < contact_reach * contact_reach) || d2 == 0.0) return false;
     const double dist = std::sqrt(d2);
     ContactKinematics& c = g.kin;
     c.normal = xij * (1.0 / dist);  // eq 3
@@ -77,7 +110,12 @@ inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, C
     const double inv = 1.0 / (reach * msum);
     c.r_eff = ri * rj * msum * inv;
     c.m_eff = mi * mj * reach * inv;
-    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
+    c.contact_radius = std::sqrt(c.r_eff * (extra > 0.0 ? std::max(c.overlap, 0.0) : c.overlap));
+    if constexpr (kRolling) {  // the rolling law's inputs, for it only (a division per contact)
+        c.relative_spin = p.angular_velocity[i] - p.angular_velocity[j];
+        const double ii = inertia_about_contact(p, i, g.lever_i), ij = inertia_about_contact(p, j, g.lever_j);
+        c.rolling_inertia = ii * ij / (ii + ij);
+    }
     return true;
 }
 
@@ -85,11 +123,13 @@ inline bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, C
 // A turning wall's velocity is that of its material at the contact point, v + omega x (C - pivot),
 // C taken where the sphere's own velocity is (its centre plus arm_i), so both sides of eq 6 are
 // at one point.
-inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g) {
+template <bool kRolling = false>
+DEMMAT_ALWAYS_INLINE bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g,
+                          double extra = 0.0) {
     const double ri = p.radius[i];
     const WallProximity near = wall.proximity(p.position[i]);
     const double h = ri - near.distance;
-    if (!(h > 0.0)) return false;
+    if (!(h > -extra)) return false;
     ContactKinematics& c = g.kin;
     c.normal = near.normal;
     c.overlap = h;
@@ -98,12 +138,17 @@ inline bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall
                  wall.velocity_at(p.position[i] + g.arm_i());
     c.r_eff = ri;
     c.m_eff = p.mass[i];
-    c.contact_radius = std::sqrt(ri * h);
+    c.contact_radius = std::sqrt(ri * (extra > 0.0 ? std::max(h, 0.0) : h));
+    if constexpr (kRolling) {
+        c.relative_spin = p.angular_velocity[i] - wall.angular_velocity();
+        c.rolling_inertia = inertia_about_contact(p, i, g.lever_i);
+    }
     return true;
 }
 
 // Sphere-mesh: one contact the mesh found (geometry/mesh.hpp), otherwise as wall_geometry.
-inline void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wall& wall, const MeshContact& found,
+template <bool kRolling = false>
+DEMMAT_ALWAYS_INLINE void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wall& wall, const MeshContact& found,
                                   ContactGeometry& g) {
     const double ri = p.radius[i];
     const double h = ri - found.distance;  // > 0: the mesh reports contacts closer than ri only
@@ -115,7 +160,11 @@ inline void mesh_contact_geometry(const ParticleView& p, std::size_t i, const Wa
                  wall.velocity_at(p.position[i] + g.arm_i());
     c.r_eff = ri;
     c.m_eff = p.mass[i];
-    c.contact_radius = std::sqrt(ri * h);
+    c.contact_radius = std::sqrt(ri * std::max(h, 0.0));  // h <= 0: a stretched JKR contact
+    if constexpr (kRolling) {
+        c.relative_spin = p.angular_velocity[i] - wall.angular_velocity();
+        c.rolling_inertia = inertia_about_contact(p, i, g.lever_i);
+    }
 }
 
 // The slot (wall_list.hpp) whose history each of a sphere's m contacts with a mesh carries: the
@@ -166,7 +215,7 @@ struct ForceArrays {
     Vec3* torque;
     double* force_sum;
     int* contact_count;
-    void add(std::size_t k, const Vec3& f, const Vec3& t, double magnitude) const {
+    DEMMAT_ALWAYS_INLINE void add(std::size_t k, const Vec3& f, const Vec3& t, double magnitude) const {
         force[k] += f;
         torque[k] += t;
         force_sum[k] += magnitude;
@@ -217,7 +266,8 @@ struct OverlapWatch {
 };
 
 inline void merge_into(ContactStats& stats, std::size_t pairs, std::size_t walls, std::size_t sliding,
-                       const OverlapWatch& watch) {
+                       const OverlapWatch& watch, const ContactPower& power) {
+    stats.power.add(power);
     stats.pair_contacts += pairs;
     stats.wall_contacts += walls;
     stats.sliding += sliding;
@@ -228,11 +278,36 @@ inline void merge_into(ContactStats& stats, std::size_t pairs, std::size_t walls
     }
 }
 
+// The record of a contact that ended is cleared (its history forgotten, eq 16).
+template <class Law>
+inline void forget(Vec3* record) {
+    for (std::size_t k = 0; k < Law::history_width; ++k)
+        if (!(record[k] == Vec3{})) record[k] = Vec3{};
+}
+
+// t + m, the torque of a contact force plus a rolling couple, for laws with rolling
+// resistance only (adding a zero couple could turn a -0 torque into +0)
+template <class Law>
+inline Vec3 plus_couple(const Vec3& t, const Vec3& m) {
+    if constexpr (Law::rolling_model::has_torque) return t + m;
+    return t;
+}
+
+// The contact reach of the run's law: how far beyond touching its contacts can last (JKR), 0
+// for any other law (a constant the geometry then folds away).
+template <class Law>
+double contact_reach(const NeighborSearch& search) {
+    if constexpr (Law::outlasts_touching) return search.contact_reach();
+    return 0.0;
+}
+
 // Pair contacts of rows [begin, end) into one sink.
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
-                          std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
-                          ContactStats& stats) {
+                          std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
+                          const ForceSink& out, ContactStats& stats) {
+    // a constant zero for laws whose contacts end at touching, folded into the geometry
+    const double reach = Law::outlasts_touching ? law_reach : 0.0;
     // every pointer the loop reads in a local, which no store into the force arrays can change
     const ParticleView p = view;
     const PairList::View list = pairs.view();
@@ -240,30 +315,38 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
+    ContactPower power;
     const ForceArrays own = out.own, band = out.band;
     const std::size_t split = out.split;
+    constexpr std::size_t width = Law::history_width;
     for (std::size_t i = begin; i < end; ++i) {
         const int material_i = p.material[i];
         const std::uint32_t row_end = list.offsets[i + 1];
         for (std::uint32_t e = list.offsets[i]; e < row_end; ++e) {
             const std::uint32_t j = list.partner[e];
-            Vec3& history = list.history[e];
-            if (!pair_geometry(p, i, j, g)) {
-                if (!(history == Vec3{})) history = Vec3{};  // contact over: forget delta_t (eq 16)
+            Vec3* record = list.history + std::size_t{e} * width;
+            if (!pair_geometry<Law::rolling_model::has_torque>(p, i, j, g, reach)) {
+                forget<Law>(record);  // contact over
                 continue;
             }
-            const auto f = Law::evaluate(pair_params(material_i, p.material[j]), g.kin, history, history_dt);
+            const auto f = Law::evaluate(pair_params(material_i, p.material[j]), g.kin, record, history_dt);
+            if (Law::outlasts_touching && !f.touching) {
+                forget<Law>(record);
+                continue;
+            }
             const double magnitude = norm(f.force);
             const Vec3 turn = cross(g.kin.normal, f.force);
-            own.add(i, f.force, -g.lever_i * turn, magnitude);
-            if (j < split) own.add(j, -f.force, -g.lever_j * turn, magnitude);
-            else band.add(j - split, -f.force, -g.lever_j * turn, magnitude);
+            own.add(i, f.force, plus_couple<Law>(-g.lever_i * turn, f.torque), magnitude);
+            const Vec3 torque_j = plus_couple<Law>(-g.lever_j * turn, -f.torque);
+            if (j < split) own.add(j, -f.force, torque_j, magnitude);
+            else band.add(j - split, -f.force, torque_j, magnitude);
             ++contacts;
             sliding += f.sliding;
+            if (budget) power.note(f);
             watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
-    merge_into(stats, contacts, 0, sliding, watch);
+    merge_into(stats, contacts, 0, sliding, watch, power);
 }
 
 // Wall contacts of the particles in slots [begin, end) (each wall's list is sorted by
@@ -272,10 +355,13 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
 template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
-                          const ForceArrays& own, Vec3* wall_force, Vec3* wall_torque, ContactStats& stats) {
+                          double law_reach, bool budget, const ForceArrays& own, Vec3* wall_force,
+                          Vec3* wall_torque, ContactStats& stats) {
+    const double reach = Law::outlasts_touching ? law_reach : 0.0;
     ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
+    ContactPower power;
     MeshContact found[kMaxMeshContacts];
     int slot_of[kMaxMeshContacts];
     for (std::size_t w = 0; w < walls.size(); ++w) {
@@ -283,29 +369,38 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
         const Vec3 wall_point = wall.reference_point();
         const std::uint32_t first = list.lower_bound(w, begin), last = list.lower_bound(w, end);
         Vec3 force_on_wall, torque_on_wall;
-        // the law on the contact g describes, its force on particle i and the reaction on the wall
-        const auto apply = [&](std::uint32_t i, Vec3& history) {
-            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, history, history_dt);
-            own.add(i, f.force, -g.lever_i * cross(g.kin.normal, f.force), norm(f.force));
+        // the law on the contact g describes, its force on particle i and the reaction on the
+        // wall; false when a cohesive contact has ended (the caller forgets its record)
+        const auto apply = [&](std::uint32_t i, Vec3* record) {
+            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, record, history_dt);
+            if (Law::outlasts_touching && !f.touching) return false;
+            const Vec3 contact_point = p.position[i] + g.arm_i();
+            own.add(i, f.force, plus_couple<Law>(-g.lever_i * cross(g.kin.normal, f.force), f.torque), norm(f.force));
             force_on_wall -= f.force;
-            torque_on_wall -= cross(p.position[i] + g.arm_i() - wall_point, f.force);
+            torque_on_wall -= plus_couple<Law>(cross(contact_point - wall_point, f.force), f.torque);
             ++contacts;
             sliding += f.sliding;
+            if (budget) {
+                power.note(f);
+                // the wall's work: its force through its own material's velocity, its couple through its spin
+                power.wall += dot(f.force, wall.velocity_at(contact_point)) + dot(f.torque, wall.angular_velocity());
+            }
             watch.note(g.kin.overlap, p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+            return true;
         };
         if (wall.mesh()) {
             // every contact of the sphere with the mesh, each with the history of its slot
             for (std::uint32_t e = first; e < last; ++e) {
                 const std::uint32_t i = list.particle(e);
                 MeshSlot* slots = list.mesh_slots(w, e);
-                const std::size_t m = wall.mesh_contacts(p.position[i], p.radius[i], found);
+                const std::size_t m = wall.mesh_contacts(p.position[i], p.radius[i] + reach, found);
                 match_mesh_slots(found, m, slots, slot_of);
                 assign_mesh_slots(m, slots, slot_of);
                 for (std::size_t j = 0; j < m; ++j) {
-                    mesh_contact_geometry(p, i, wall, found[j], g);
+                    mesh_contact_geometry<Law::rolling_model::has_torque>(p, i, wall, found[j], g);
                     MeshSlot& slot = slots[slot_of[j]];
                     slot.normal = found[j].normal;
-                    apply(i, slot.history);
+                    if (!apply(i, slot.history)) slot = MeshSlot{};
                 }
             }
             wall_force[w] += force_on_wall;
@@ -314,16 +409,13 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
         }
         for (std::uint32_t e = first; e < last; ++e) {
             const std::uint32_t i = list.particle(e);
-            if (!wall_geometry(p, i, wall, g)) {
-                list.history(e) = Vec3{};
-                continue;
-            }
-            apply(i, list.history(e));
+            Vec3* record = list.record(e);
+            if (!wall_geometry<Law::rolling_model::has_torque>(p, i, wall, g, reach) || !apply(i, record)) forget<Law>(record);
         }
         wall_force[w] += force_on_wall;
         wall_torque[w] += torque_on_wall;
     }
-    merge_into(stats, 0, contacts, sliding, watch);
+    merge_into(stats, 0, contacts, sliding, watch, power);
 }
 
 // Per-thread state of the force pass, kept by the world so that no step allocates.
@@ -335,6 +427,8 @@ struct ContactPassScratch {
 
 // history_dt: the time over which the tangential history integrates this evaluation (dt in a
 // step; 0 for the evaluation of the initial state, which must not advance history).
+// budget: measure the energy rates (ContactStats::power) too; off, they stay zero and cost a
+// branch per contact.
 // threads > 1 splits the particle slots into that many equal blocks, one per OpenMP thread:
 // thread t takes the pair rows and the wall contacts of its block. Equal blocks of slots make
 // the partition, and so the order of every sum, depend only on the particle count and the
@@ -343,7 +437,7 @@ struct ContactPassScratch {
 template <class Law>
 ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                                  std::vector<Wall>& walls, double history_dt, int threads,
-                                 ContactPassScratch& scratch) {
+                                 ContactPassScratch& scratch, bool budget = false) {
     ContactStats stats;
     const ParticleView p(store);
     PairList& pairs = search.pairs();
@@ -352,12 +446,14 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const ForceArrays direct{store.force.data(), store.torque.data(), store.force_sum.data(),
                              store.contact_count.data()};
     const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimum ? 1 : threads);
+    const double reach = contact_reach<Law>(search);
     scratch.wall_force.assign(T * nw, Vec3{});
     scratch.wall_torque.assign(T * nw, Vec3{});
     if (T == 1) {
-        accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, {direct, direct, n}, stats);
-        accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, direct, scratch.wall_force.data(),
-                                  scratch.wall_torque.data(), stats);
+        accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, direct, n},
+                                  stats);
+        accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
+                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats);
         for (std::size_t w = 0; w < nw; ++w) {
             walls[w].force += scratch.wall_force[w];
             walls[w].torque += scratch.wall_torque[w];
@@ -373,15 +469,15 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         for (std::size_t t = 0; t < T; ++t) {
             const std::size_t begin = bound(t), end = bound(t + 1);
             // the band reaches the largest partner of the block's rows (rows are sorted by partner)
-            std::size_t reach = end;
+            std::size_t band_end = end;
             for (std::size_t i = begin; i < end; ++i)
                 if (pairs.row_end(i) > pairs.row_begin(i))
-                    reach = std::max<std::size_t>(reach, pairs.partner(pairs.row_end(i) - 1) + 1);
+                    band_end = std::max<std::size_t>(band_end, pairs.partner(pairs.row_end(i) - 1) + 1);
             ContactScratch& band = scratch.bands[t];
-            band.reset(end, reach - end);
-            accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, {direct, band.arrays(), end},
-                                      scratch.stats[t]);
-            accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, direct,
+            band.reset(end, band_end - end);
+            accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
+                                      {direct, band.arrays(), end}, scratch.stats[t]);
+            accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
                                       &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t]);
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
@@ -404,7 +500,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     for (std::size_t t = 0; t < T; ++t) {
         const ContactStats& s = scratch.stats[t];
         OverlapWatch watch{s.max_overlap_ratio, s.worst_particle, s.worst_partner};
-        merge_into(stats, s.pair_contacts, s.wall_contacts, s.sliding, watch);
+        merge_into(stats, s.pair_contacts, s.wall_contacts, s.sliding, watch, s.power);
         for (std::size_t w = 0; w < nw; ++w) {
             walls[w].force += scratch.wall_force[t * nw + w];
             walls[w].torque += scratch.wall_torque[t * nw + w];
@@ -413,22 +509,28 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     return stats;
 }
 
-// Calls fn(slot_i, partner, geometry, force) for every current contact, partner being the
-// slot of j or -1 - wall index, with the force the law gives now (history read, not advanced).
-// For output; not on the step path.
+// Calls fn(slot_i, partner, geometry, force, pair parameters, record) for every current
+// contact, partner being the slot of j or -1 - wall index, with the force the law gives now
+// (history read, not advanced: record is a copy). For output; not on the step path.
 template <class Law, class Fn>
-void visit_contacts(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
-                    const std::vector<Wall>& walls, Fn&& fn) {
+void visit_contact_records(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
+                           const std::vector<Wall>& walls, Fn&& fn) {
     const ParticleView p(store);
     ContactGeometry g(materials.lever_arm());
+    const double reach = contact_reach<Law>(search);
+    constexpr std::size_t width = Law::history_width;
+    Vec3 record[width];
+    const auto visit = [&](std::size_t i, std::ptrdiff_t partner, const PairParams& pp, const Vec3* stored) {
+        for (std::size_t k = 0; k < width; ++k) record[k] = stored ? stored[k] : Vec3{};
+        const auto f = Law::evaluate(pp, g.kin, record, 0.0);
+        if (!Law::outlasts_touching || f.touching) fn(i, partner, g, f, pp, static_cast<const Vec3*>(record));
+    };
     const PairList& pairs = search.pairs();
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
             const std::uint32_t j = pairs.partner(e);
-            if (!pair_geometry(p, i, j, g)) continue;
-            Vec3 history = pairs.history(e);
-            const auto f = Law::evaluate(materials.pair(p.material[i], p.material[j]), g.kin, history, 0.0);
-            fn(i, static_cast<std::ptrdiff_t>(j), g, f);
+            if (!pair_geometry<Law::rolling_model::has_torque>(p, i, j, g, reach)) continue;
+            visit(i, static_cast<std::ptrdiff_t>(j), materials.pair(p.material[i], p.material[j]), pairs.record(e));
         }
     WallList& list = search.wall_contacts();
     MeshContact found[kMaxMeshContacts];
@@ -436,59 +538,52 @@ void visit_contacts(const ParticleStore& store, const MaterialTable& materials, 
     for (std::size_t w = 0; w < walls.size(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
             const std::uint32_t i = list.particle(e);
+            const PairParams& pp = materials.pair(p.material[i], walls[w].material());
+            const auto partner = -1 - static_cast<std::ptrdiff_t>(w);
             if (walls[w].mesh()) {
                 const MeshSlot* slots = list.mesh_slots(w, e);
-                const std::size_t m = walls[w].mesh_contacts(p.position[i], p.radius[i], found);
+                const std::size_t m = walls[w].mesh_contacts(p.position[i], p.radius[i] + reach, found);
                 match_mesh_slots(found, m, slots, slot_of);
                 for (std::size_t j = 0; j < m; ++j) {
-                    mesh_contact_geometry(p, i, walls[w], found[j], g);
-                    Vec3 history = slot_of[j] >= 0 ? slots[slot_of[j]].history : Vec3{};
-                    const auto f =
-                        Law::evaluate(materials.pair(p.material[i], walls[w].material()), g.kin, history, 0.0);
-                    fn(static_cast<std::size_t>(i), -1 - static_cast<std::ptrdiff_t>(w), g, f);
+                    mesh_contact_geometry<Law::rolling_model::has_torque>(p, i, walls[w], found[j], g);
+                    visit(i, partner, pp, slot_of[j] >= 0 ? slots[slot_of[j]].history : nullptr);
                 }
                 continue;
             }
-            if (!wall_geometry(p, i, walls[w], g)) continue;
-            Vec3 history = list.history(e);
-            const auto f = Law::evaluate(materials.pair(p.material[i], walls[w].material()), g.kin, history, 0.0);
-            fn(static_cast<std::size_t>(i), -1 - static_cast<std::ptrdiff_t>(w), g, f);
+            if (wall_geometry<Law::rolling_model::has_torque>(p, i, walls[w], g, reach)) visit(i, partner, pp, list.record(e));
         }
 }
 
-// Elastic energy stored in the normal springs of all current contacts (tangential springs
-// are not included: Mindlin's spring with a varying stiffness has no simple potential).
+// visit_contacts for fn(slot_i, partner, geometry, force).
+template <class Law, class Fn>
+void visit_contacts(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
+                    const std::vector<Wall>& walls, Fn&& fn) {
+    visit_contact_records<Law>(store, materials, search, walls,
+                               [&](std::size_t i, std::ptrdiff_t partner, const ContactGeometry& g,
+                                   const ContactForce& f, const PairParams&, const Vec3*) { fn(i, partner, g, f); });
+}
+
+// Energy held by the contacts' springs (the energy budget, docs/models.md).
+struct StoredEnergy {
+    double normal = 0;      // the normal law's potential (with a cohesive law's surface energy)
+    double tangential = 0;  // 1/2 k_t |delta_t|^2 at the current k_t
+    double rolling = 0;     // 1/2 |M_k|^2 / k_r of the EPSD rolling spring
+};
+
 template <class Law>
-double normal_elastic_energy(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
-                             const std::vector<Wall>& walls) {
+StoredEnergy stored_energy(const ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
+                           const std::vector<Wall>& walls) {
     using Normal = typename Law::normal_model;
-    const ParticleView p(store);
-    double energy = 0;
-    ContactGeometry g(materials.lever_arm());
-    const PairList& pairs = search.pairs();
-    for (std::size_t i = 0; i < pairs.rows(); ++i)
-        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
-            const std::uint32_t j = pairs.partner(e);
-            if (pair_geometry(p, i, j, g))
-                energy += Normal::energy(materials.pair(p.material[i], p.material[j]), g.kin.r_eff, g.kin.overlap);
-        }
-    WallList& list = search.wall_contacts();
-    MeshContact found[kMaxMeshContacts];
-    for (std::size_t w = 0; w < walls.size(); ++w)
-        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
-            const std::uint32_t i = list.particle(e);
-            if (walls[w].mesh()) {
-                const std::size_t m = walls[w].mesh_contacts(p.position[i], p.radius[i], found);
-                for (std::size_t j = 0; j < m; ++j) {
-                    mesh_contact_geometry(p, i, walls[w], found[j], g);
-                    energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), g.kin.r_eff,
-                                             g.kin.overlap);
-                }
-                continue;
-            }
-            if (wall_geometry(p, i, walls[w], g))
-                energy += Normal::energy(materials.pair(p.material[i], walls[w].material()), g.kin.r_eff, g.kin.overlap);
-        }
+    StoredEnergy energy;
+    visit_contact_records<Law>(store, materials, search, walls,
+                               [&](std::size_t, std::ptrdiff_t, const ContactGeometry& g, const ContactForce&,
+                                   const PairParams& pp, const Vec3* record) {
+                                   energy.normal += Normal::energy(pp, g.kin.r_eff, g.kin.overlap);
+                                   energy.tangential += Law::tangential_model::energy(pp, g.kin, record[0]);
+                                   if constexpr (Law::rolling_model::has_history)
+                                       energy.rolling += Law::rolling_model::energy(
+                                           pp, g.kin, Normal::secant_stiffness(pp, g.kin), record[Law::rolling_slot]);
+                               });
     return energy;
 }
 

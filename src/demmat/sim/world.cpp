@@ -14,7 +14,9 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
         throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", config_.dt));
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
     if (config_.threads < 1) throw std::invalid_argument("threads must be >= 1");
+    if (auto err = validate(config_.law); !err.empty()) throw std::invalid_argument(err);
     materials_.set_law_parameters(law_parameters(config_.law));  // the law's numbers, once per run
+    with_law(config_.law, [&](auto law) { search_.set_history_width(decltype(law)::history_width); });
     if (norm2(config_.gravity) > 0) {
         auto g = std::make_unique<Gravity>(config_.gravity);
         gravity_ = g.get();
@@ -143,11 +145,24 @@ void World::evaluate_forces(double t, double history_dt) {
         w.move_to(t);
         w.force = w.torque = Vec3{};
     }
+    with_law(config_.law, [&](auto law) {
+        // JKR contacts outlast touching: the lists must reach the largest pull-off separation,
+        // 3/4 (pi^2 w^2 R / E*^2)^(1/3) <= k R_max^(1/3) (R_ij <= R_max; k the largest over
+        // the material pairs, read now: a stiffness ramp changes E*)
+        using Law = decltype(law);
+        if constexpr (Law::outlasts_touching) {
+            double k = 0;
+            for (int a = 0; a < materials_.size(); ++a)
+                for (int b = 0; b < materials_.size(); ++b)
+                    k = std::max(k, Law::normal_model::pulloff_separation(materials_.pair(a, b), 1.0));
+            search_.set_contact_reach_coefficient(k);
+        }
+    });
     search_.update(particles_, walls_);
     particles_.clear_forces(config_.threads);
     stats_ = with_law(config_.law, [&](auto law) {
         return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt, config_.threads,
-                                                  scratch_);
+                                                  scratch_, config_.energy_budget);
     });
     for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
 }
@@ -158,6 +173,12 @@ void World::step() {
     const double dt = config_.dt;
     integrator_->begin_step(particles_, dt);
     evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
+    const ContactPower& power = stats_.power;  // the rates at the force time, over this step
+    budget_.normal_damping += power.normal_damping * dt;
+    budget_.tangential_damping += power.tangential_damping * dt;
+    budget_.friction += power.friction * dt;
+    budget_.rolling += power.rolling * dt;
+    budget_.wall_work += power.wall * dt;
     integrator_->end_step(particles_, dt);
     ++steps_;
     // from the step count, not summed step by step: t = 0.4 is 0.4 after 40000 steps of 1e-5 s
@@ -202,14 +223,23 @@ template <class Fn>
 void World::for_each_history(Fn&& fn) const {
     const PairList& pairs = search_.pairs();
     const WallList& list = search_.wall_contacts();
+    const std::size_t width = pairs.history_width();
+    // a record in use has a vector that is not zero
+    const auto keyed = [&](ParticleId a, ParticleId b, const Vec3* record) {
+        KeyedHistory k{a, b, {}};
+        bool used = false;
+        for (std::size_t v = 0; v < width; ++v) {
+            k.history[v] = record[v];
+            used = used || !(record[v] == Vec3{});
+        }
+        if (used) fn(k);
+    };
     for (std::size_t i = 0; i < pairs.rows(); ++i)
         for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
-            if (!(pairs.history(e) == Vec3{}))
-                fn(KeyedHistory{particles_.id[i], particles_.id[pairs.partner(e)], pairs.history(e)});
+            keyed(particles_.id[i], particles_.id[pairs.partner(e)], pairs.record(e));
     for (std::size_t w = 0; w < list.walls(); ++w)
         for (std::uint32_t e = list.begin(w); e < list.end(w); ++e)
-            if (!(list.history(e) == Vec3{}))
-                fn(KeyedHistory{particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.history(e)});
+            keyed(particles_.id[list.particle(e)], -1 - static_cast<ParticleId>(w), list.record(e));
 }
 
 template <class Fn>
@@ -266,9 +296,9 @@ void World::restore_histories(const Histories& histories, bool require_all) {
             missing();
             continue;
         }
-        Vec3& h = k.partner < 0 ? search_.wall_contacts().history(static_cast<std::uint32_t>(e))
-                                : search_.pairs().history(static_cast<std::uint32_t>(e));
-        h = k.history;
+        Vec3* h = k.partner < 0 ? search_.wall_contacts().record(static_cast<std::uint32_t>(e))
+                                : search_.pairs().record(static_cast<std::uint32_t>(e));
+        std::copy_n(k.history, history_width(), h);
     }
     WallList& list = search_.wall_contacts();
     for (const auto& k : histories.mesh) {
@@ -366,11 +396,20 @@ EnergyReport World::energies() {
     }
     for (const auto& f : body_forces_) e.gravitational += f->potential_energy(p);
     search_.update(particles_, walls_);
-    e.elastic = with_law(config_.law, [&](auto law) {
-        return normal_elastic_energy<decltype(law)>(particles_, materials_, search_, walls_);
+    const StoredEnergy stored = with_law(config_.law, [&](auto law) {
+        return stored_energy<decltype(law)>(particles_, materials_, search_, walls_);
     });
+    e.elastic = stored.normal;
+    e.tangential_spring = stored.tangential;
+    e.rolling_spring = stored.rolling;
     return e;
 }
+
+double World::energy_balance() {
+    const EnergyReport e = energies();
+    return e.total() + e.tangential_spring + e.rolling_spring + budget_.dissipated() - budget_.wall_work;
+}
+
 
 namespace {
 
@@ -452,16 +491,33 @@ void World::save_state(BinaryWriter& out) const {
     std::uint64_t count = 0;
     for_each_history([&](const KeyedHistory&) { ++count; });
     out.put(count);
-    for_each_history([&](const KeyedHistory& k) { out.put(k); });
+    // each record as its ids and history_width vectors (one: the layout of earlier versions)
+    const std::size_t width = history_width();
+    for_each_history([&](const KeyedHistory& k) {
+        out.put(k.particle);
+        out.put(k.partner);
+        for (std::size_t v = 0; v < width; ++v) out.put(k.history[v]);
+    });
     count = 0;
     for_each_mesh_slot([&](const KeyedMeshSlot&) { ++count; });
     out.put(count);
-    for_each_mesh_slot([&](const KeyedMeshSlot& k) { out.put(k); });
+    for_each_mesh_slot([&](const KeyedMeshSlot& k) {
+        out.put(k.particle);
+        out.put(k.wall);
+        out.put(k.slot);
+        out.put(k.state.history[0]);
+        out.put(k.state.normal);
+        for (std::size_t v = 1; v < width; ++v) out.put(k.state.history[v]);
+    });
     // appended for insertion: the next free id (poured particles take ids above every other)
     // and the inserted counts
     out.put(next_id_);
     out.put(inserted_);
     out.put(insertion_shortfall_);
+    // appended in format version 3: the energy budget's integrals
+    for (double x : {budget_.normal_damping, budget_.tangential_damping, budget_.friction, budget_.rolling,
+                     budget_.wall_work})
+        out.put(x);
 }
 
 void World::load_state(BinaryReader& in) {
@@ -493,11 +549,33 @@ void World::load_state(BinaryReader& in) {
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(get_motion_state(in), time_);
     Histories histories;
-    in.get_vector(histories.contacts);
-    in.get_vector(histories.mesh);
+    const std::size_t width = history_width();
+    const auto count = [&](std::size_t record_bytes) {
+        const auto c = in.get<std::uint64_t>();
+        if (c > in.remaining() / record_bytes) throw std::runtime_error("checkpoint: corrupt contact history count");
+        return static_cast<std::size_t>(c);
+    };
+    histories.contacts.resize(count(16 + 24 * width));
+    for (auto& k : histories.contacts) {
+        k.particle = in.get<ParticleId>();
+        k.partner = in.get<ParticleId>();
+        for (std::size_t v = 0; v < width; ++v) k.history[v] = in.get<Vec3>();
+    }
+    histories.mesh.resize(count(24 + 24 * (width + 1)));
+    for (auto& k : histories.mesh) {
+        k.particle = in.get<ParticleId>();
+        k.wall = in.get<std::int64_t>();
+        k.slot = in.get<std::int64_t>();
+        k.state.history[0] = in.get<Vec3>();
+        k.state.normal = in.get<Vec3>();
+        for (std::size_t v = 1; v < width; ++v) k.state.history[v] = in.get<Vec3>();
+    }
     next_id_ = in.get<ParticleId>();
     inserted_ = in.get<std::uint64_t>();
     insertion_shortfall_ = in.get<std::uint64_t>();
+    for (double* x : {&budget_.normal_damping, &budget_.tangential_damping, &budget_.friction, &budget_.rolling,
+                      &budget_.wall_work})
+        *x = in.get<double>();
     if (config_.skin >= 0) search_.set_skin(config_.skin);
     restore_histories(histories, true);
     ready_ = was_ready;

@@ -37,6 +37,9 @@ struct WorldConfig {
     // Every this many steps the particles are reordered into spatial order (0: never), so that
     // neighbours sit close in memory as the packing rearranges (see World::sort_spatially).
     std::uint64_t sort_interval = 1000;
+    // Integrate the energy budget (EnergyBudget): the force pass then measures the rate of each
+    // dissipation and of the walls' work (off: they are not measured, and cost nothing).
+    bool energy_budget = false;
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -47,8 +50,21 @@ public:
 };
 
 struct EnergyReport {
-    double kinetic = 0, rotational = 0, gravitational = 0, elastic = 0;
+    double kinetic = 0, rotational = 0, gravitational = 0, elastic = 0;  // elastic: the normal springs
+    double tangential_spring = 0, rolling_spring = 0;  // 1/2 k_t |delta_t|^2, 1/2 |M_k|^2 / k_r
+    // kinetic, gravitational and the normal springs (what the paper's energy plots hold)
     double total() const { return kinetic + rotational + gravitational + elastic; }
+};
+
+// The energy budget (docs/models.md "Energy budget"): what the contacts have taken from the
+// bodies' motion since the start, by where it went, and what the walls have put in, J. Each is
+// the integral over the steps of a rate the force pass measures (ContactPower), one rate per
+// step times dt. With the stored energies of EnergyReport,
+//   kinetic + rotational + gravitational + springs + dissipated - wall work
+// stays constant to within the integrator's own error (`balance`).
+struct EnergyBudget {
+    double normal_damping = 0, tangential_damping = 0, friction = 0, rolling = 0, wall_work = 0;
+    double dissipated() const { return normal_damping + tangential_damping + friction + rolling; }
 };
 
 class World {
@@ -98,6 +114,10 @@ public:
     void state_changed();
 
     EnergyReport energies();
+    // Zero unless WorldConfig::energy_budget is on.
+    const EnergyBudget& energy_budget() const { return budget_; }
+    // kinetic + rotational + gravitational + every spring + dissipated - wall work, J
+    double energy_balance();
 
     // Settling aids (not the paper's model): a background drag rate (1/s, 0 = off) and a factor
     // on every contact's E* and G* (1 = the materials as defined).
@@ -130,6 +150,7 @@ private:
     double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument
     void ensure_ready();
     void evaluate_forces(double t, double history_dt);
+    std::size_t history_width() const { return search_.pairs().history_width(); }
     void check_stability() const;
     void remove_escaped();
     // Removes the given slots, keeping every other contact's history.
@@ -140,9 +161,10 @@ private:
 
     // Non-zero contact histories keyed by global ids (partner < 0: wall -1 - partner), the form
     // in which they survive a change of slots (removal) or a rebuild from a checkpoint.
+    // The record is history_width vectors (the checkpoint holds those only).
     struct KeyedHistory {
         ParticleId particle, partner;
-        Vec3 history;
+        Vec3 history[kMaxHistoryWidth];
     };
     // A mesh wall's contact slot in use (neighbor/wall_list.hpp), by global id: all 8-byte
     // fields, so that a checkpoint holds no padding bytes.
@@ -182,6 +204,7 @@ private:
     std::uint64_t origin_step_ = 0;
     std::uint64_t removed_ = 0;
     std::uint64_t inserted_ = 0, insertion_shortfall_ = 0;
+    EnergyBudget budget_;
     ParticleId next_id_ = 0;
     bool ready_ = false;
 };

@@ -1,0 +1,108 @@
+#pragma once
+// Rolling resistance (contact.rolling, docs/models.md "Rolling resistance"): a torque that
+// resists the relative rolling of two bodies in contact, with the pair's coefficient of rolling
+// friction mu_r (dimensionless; PairParams::rolling_friction). Not in the paper.
+//
+// Relative rolling: w_r, the part of w_i - w_j in the contact's tangent plane (twist about n is
+// not resisted), w_j the wall's angular velocity at a wall. The torque M_r acts on i and -M_r
+// on j (a couple: the contact force, and so Newton's third law and momentum, are untouched).
+// Its limit is M_m = mu_r R_ij L, L the load that caps friction (|F_n|, or max(F_n, 0) with
+// a clipped force, or a cohesive law's |F_ne + 2 F_po|), R_ij the rolling radius (R_i at a wall).
+#include <cmath>
+
+#include "demmat/model/contact_kinematics.hpp"
+#include "demmat/model/material.hpp"
+
+namespace demmat {
+
+// contact.rolling = "none" (the paper): no torque beyond that of the contact force (eq 32).
+struct NoRolling {
+    static constexpr const char* name = "none";
+    static constexpr bool has_torque = false;
+    static constexpr bool has_history = false;
+    static Vec3 torque(const PairParams&, const ContactKinematics&, double, double, Vec3&, double, double& power) {
+        power = 0;
+        return {};
+    }
+};
+
+// Relative rolling velocity w_r (tangent-plane part of w_i - w_j).
+inline Vec3 rolling_velocity(const ContactKinematics& c) {
+    return c.relative_spin - dot(c.relative_spin, c.normal) * c.normal;
+}
+
+// contact.rolling = "constant": the constant directional torque (CDT; Zhou et al. 1999, model A
+// of Ai et al. 2011, LIGGGHTS `rolling_friction cdt`),
+//   M_r = -mu_r R_ij L w_r / |w_r|.
+// A sphere rolling on a plane decelerates at 5/7 mu_r g (R - h/2 ~ R). The torque does not
+// vanish as w_r does, so a sphere that has come to rest is kicked back and forth by one step's
+// torque (|dw| = mu_r R L dt / I) about zero: it rests to within that jitter, not exactly; the
+// spring model below rests exactly.
+struct ConstantTorqueRolling {
+    static constexpr const char* name = "constant";
+    static constexpr bool has_torque = true;
+    static constexpr bool has_history = false;
+    static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double /*k_n*/, Vec3& /*spring*/,
+                       double /*dt*/, double& power) {
+        const Vec3 wr = rolling_velocity(c);
+        const double speed = norm(wr);
+        if (!(speed > 0.0)) {
+            power = 0;
+            return {};
+        }
+        const double limit = p.rolling_friction * c.r_eff * load;
+        power = limit * speed;  // -M_r . w_r
+        return (-limit / speed) * wr;
+    }
+};
+
+// contact.rolling = "epsd": the elastic-plastic spring-dashpot model (model C of Ai, Chen,
+// Rotter & Ooi 2011, Powder Technol. 206: 269-282; LIGGGHTS `epsd`), with its own history (the
+// spring torque M_k, history slot 1):
+//   k_r = 2.25 k_n mu_r^2 R_ij^2        (k_n = 4/3 E* a, the normal secant stiffness; Hooke: 4/3 E* R_ij)
+//   M_k <- M_k - k_r w_r dt,  |M_k| <= M_m = mu_r R_ij L  (beyond: scaled back to M_m, "plastic")
+//   M_d = -eta_r 2 sqrt(I_r k_r) w_r while |M_k| < M_m, else 0 (Ai's f = 0)
+//   M_r = M_k + M_d,
+// I_r = 1 / (1 / (I_i + m_i l_i^2) + 1 / (I_j + m_j l_j^2)) about the contact point (l the lever
+// arm; the wall's term is absent), eta_r the pair's rolling damping ratio (PairParams::
+// rolling_damping, Ai et al. suggest 0.3). As delta_t (tangential_kohring_mindlin.hpp), M_k is
+// turned into the current tangent plane with its length kept before each increment.
+struct EpsdRolling {
+    static constexpr const char* name = "epsd";
+    static constexpr bool has_torque = true;
+    static constexpr bool has_history = true;
+    static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double k_n, Vec3& spring,
+                       double dt, double& power) {
+        const Vec3& n = c.normal;
+        const double off_plane = dot(spring, n);
+        if (off_plane != 0.0) {
+            const double length2 = norm2(spring);
+            spring -= off_plane * n;
+            const double in_plane2 = norm2(spring);
+            if (in_plane2 > 0.0) spring *= std::sqrt(length2 / in_plane2);
+        }
+        const Vec3 wr = rolling_velocity(c);
+        const double kr = 2.25 * k_n * p.rolling_friction * p.rolling_friction * c.r_eff * c.r_eff;
+        const Vec3 before = spring;
+        spring -= (kr * dt) * wr;
+        const double limit = p.rolling_friction * c.r_eff * load;
+        const double m2 = norm2(spring);
+        Vec3 damping;
+        if (m2 > limit * limit) {
+            spring *= limit / std::sqrt(m2);
+            // the work of the torque over the step less what the spring stored (its plastic slip)
+            power = kr > 0.0 && dt > 0.0 ? -dot(spring, wr) - 0.5 * (norm2(spring) - norm2(before)) / (kr * dt) : 0.0;
+        } else {
+            damping = (-p.rolling_damping * 2.0 * std::sqrt(c.rolling_inertia * kr)) * wr;
+            power = -dot(damping, wr);
+        }
+        return spring + damping;
+    }
+    // the energy the spring holds, 1/2 |M_k|^2 / k_r
+    static double energy(const PairParams& p, const ContactKinematics& c, double k_n, const Vec3& spring) {
+        const double kr = 2.25 * k_n * p.rolling_friction * p.rolling_friction * c.r_eff * c.r_eff;
+        return kr > 0.0 ? 0.5 * norm2(spring) / kr : 0.0;
+    }
+};
+
+}  // namespace demmat
