@@ -96,3 +96,8 @@ gtest_discover_tests(demmat_law_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS val
 add_executable(demmat_insertion_tests test_insertion.cpp)
 target_link_libraries(demmat_insertion_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)
+
+# Rolling resistance and cohesion against closed forms; the energy budget's balance.
+add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp)
+target_link_libraries(demmat_model_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)

@@ -15,7 +15,7 @@ namespace {
 constexpr const char* kBudgetColumns[] = {
     "gravitational_energy", "normal_spring_energy", "tangential_spring_energy", "rolling_spring_energy",
     "dissipated_normal_damping", "dissipated_tangential_damping", "dissipated_friction", "dissipated_rolling",
-    "wall_work", "energy_balance"};
+    "wall_work", "stiffening_work", "energy_balance"};
 
 // A scenario that pours particles has an `insert_shortfall` column beside `inserted`.
 bool pours(const Scenario& s) {
@@ -185,10 +185,9 @@ void RunOutput::write_series_row(World& world) {
         // 15 digits: the balance is read as its change, a small difference of large terms
         const EnergyReport e = world.energies();
         const EnergyBudget& b = world.energy_budget();
-        const double balance =
-            e.total() + e.tangential_spring + e.rolling_spring + b.dissipated() - b.wall_work;
+        const double balance = world.energy_balance();
         for (double x : {e.gravitational, e.elastic, e.tangential_spring, e.rolling_spring, b.normal_damping,
-                         b.tangential_damping, b.friction, b.rolling, b.wall_work, balance})
+                         b.tangential_damping, b.friction, b.rolling, b.wall_work, b.stiffening, balance})
             row += fmt::format(",{:.15g}", x);
     }
     row += '\n';

@@ -34,6 +34,9 @@ struct ContactForce {
     double elastic_normal = 0, normal_velocity = 0;  // F_e (cohesive: F_ne) and v_n
     Vec3 tangential_velocity, tangential_viscous;     // v_t and a static contact's dashpot force
     double friction_power = 0, rolling_power = 0;
+    // |delta_t|^2 and |M_k|^2 before this step's increment; < 0: not set (a static contact's
+    // delta_t - v_t dt, from its record)
+    double spring_before2 = -1, rolling_before2 = -1;
     double normal_damping_power() const { return (elastic_normal - normal) * normal_velocity; }
     double tangential_damping_power() const { return dot(tangential_viscous, tangential_velocity); }
 };
@@ -100,12 +103,12 @@ private:
         out.tangential_velocity = vt;
         if (!(load >= 0.0)) load = std::abs(fn);
         out.force = fn * n + Tangential::force(p, c, load, vt, history[0], dt, out.sliding, out.tangential_viscous,
-                                               out.friction_power);
+                                               out.friction_power, out.spring_before2);
         if constexpr (Rolling::has_torque) {
             Vec3 no_spring;
             out.torque = Rolling::torque(p, c, load, Normal::secant_stiffness(p, c),
                                          Rolling::has_history ? history[rolling_slot] : no_spring, dt,
-                                         out.rolling_power);
+                                         out.rolling_power, out.rolling_before2);
         }
         return out;
     }

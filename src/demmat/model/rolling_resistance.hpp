@@ -20,7 +20,8 @@ struct NoRolling {
     static constexpr const char* name = "none";
     static constexpr bool has_torque = false;
     static constexpr bool has_history = false;
-    static Vec3 torque(const PairParams&, const ContactKinematics&, double, double, Vec3&, double, double& power) {
+    static Vec3 torque(const PairParams&, const ContactKinematics&, double, double, Vec3&, double, double& power,
+                       double&) {
         power = 0;
         return {};
     }
@@ -43,7 +44,7 @@ struct ConstantTorqueRolling {
     static constexpr bool has_torque = true;
     static constexpr bool has_history = false;
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double /*k_n*/, Vec3& /*spring*/,
-                       double /*dt*/, double& power) {
+                       double /*dt*/, double& power, double& /*spring_before2*/) {
         const Vec3 wr = rolling_velocity(c);
         const double speed = norm(wr);
         if (!(speed > 0.0)) {
@@ -62,7 +63,7 @@ struct ConstantTorqueRolling {
 //   k_r = 2.25 k_n mu_r^2 R_ij^2        (k_n = 4/3 E* a, the normal secant stiffness; Hooke: 4/3 E* R_ij)
 //   M_k <- M_k - k_r w_r dt,  |M_k| <= M_m = mu_r R_ij L  (beyond: scaled back to M_m, "plastic")
 //   M_d = -eta_r 2 sqrt(I_r k_r) w_r while |M_k| < M_m, else 0 (Ai's f = 0)
-//   M_r = M_k + M_d,
+//   M_r = M_k + M_d, |M_r| <= M_m (M_d shortened to keep it so: our choice, see below),
 // I_r = 1 / (1 / (I_i + m_i l_i^2) + 1 / (I_j + m_j l_j^2)) about the contact point (l the lever
 // arm; the wall's term is absent), eta_r the pair's rolling damping ratio (PairParams::
 // rolling_damping, Ai et al. suggest 0.3). As delta_t (tangential_kohring_mindlin.hpp), M_k is
@@ -71,8 +72,9 @@ struct EpsdRolling {
     static constexpr const char* name = "epsd";
     static constexpr bool has_torque = true;
     static constexpr bool has_history = true;
+    // spring_before2: |M_k|^2 before this step's increment, for the energy budget
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double k_n, Vec3& spring,
-                       double dt, double& power) {
+                       double dt, double& power, double& spring_before2) {
         const Vec3& n = c.normal;
         const double off_plane = dot(spring, n);
         if (off_plane != 0.0) {
@@ -84,19 +86,33 @@ struct EpsdRolling {
         const Vec3 wr = rolling_velocity(c);
         const double kr = 2.25 * k_n * p.rolling_friction * p.rolling_friction * c.r_eff * c.r_eff;
         const Vec3 before = spring;
+        spring_before2 = norm2(before);
         spring -= (kr * dt) * wr;
         const double limit = p.rolling_friction * c.r_eff * load;
         const double m2 = norm2(spring);
-        Vec3 damping;
         if (m2 > limit * limit) {
             spring *= limit / std::sqrt(m2);
             // the work of the torque over the step less what the spring stored (its plastic slip)
             power = kr > 0.0 && dt > 0.0 ? -dot(spring, wr) - 0.5 * (norm2(spring) - norm2(before)) / (kr * dt) : 0.0;
-        } else {
-            damping = (-p.rolling_damping * 2.0 * std::sqrt(c.rolling_inertia * kr)) * wr;
-            power = -dot(damping, wr);
+            return spring;
         }
+        Vec3 damping = (-p.rolling_damping * 2.0 * std::sqrt(c.rolling_inertia * kr)) * wr;
+        // the whole torque within M_m too (where Ai et al. are silent): a spring just below its
+        // limit, as a load that grows for a step leaves it, would otherwise add the dashpot's
+        // torque, many times M_m in a rolling contact, and brake the sphere beyond the limit
+        const double total2 = norm2(spring + damping);
+        if (total2 > limit * limit) damping = (limit / std::sqrt(total2)) * (spring + damping) - spring;
+        power = -dot(damping, wr);
         return spring + damping;
+    }
+    // The energy the spring gained over the step from k_r changing (k_r follows k_n), not from
+    // the motion, as a rate, W: 1/2 |M_k|^2 (1 / k_r - 1 / k_r,old), M_k before this step's
+    // increment (squared norm given), k_n and k_n,old now and a step ago.
+    static double stiffening_power(const PairParams& p, const ContactKinematics& c, double k_n, double k_n_old,
+                                   double dt, double before2) {
+        const double scale = 2.25 * p.rolling_friction * p.rolling_friction * c.r_eff * c.r_eff;
+        if (!(dt > 0.0) || !(before2 > 0.0) || !(k_n * scale > 0.0) || !(k_n_old * scale > 0.0)) return 0.0;
+        return 0.5 * before2 * (1.0 / (k_n * scale) - 1.0 / (k_n_old * scale)) / dt;
     }
     // the energy the spring holds, 1/2 |M_k|^2 / k_r
     static double energy(const PairParams& p, const ContactKinematics& c, double k_n, const Vec3& spring) {

@@ -27,6 +27,7 @@
 //    what Thornton et al. 2013 call the total form of the force-displacement law).
 //  - when the contact slides, the stored spring is limited so that it cannot keep growing
 //    beyond the friction limit (each sliding rule says how).
+#include <algorithm>
 #include <cmath>
 
 #include "demmat/core/inline.hpp"
@@ -55,12 +56,26 @@ struct SpringCoulombTangential {
         return 0.5 * (p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant) * norm2(delta_t);
     }
 
+    // The energy the spring gained over the step from its stiffness changing, not from the
+    // motion, as a rate, W: 1/2 |delta_t|^2 (k_t - k_t,old), delta_t the spring before this
+    // step's increment (squared norm given), k_t,old at the overlap a step ago, h + v_n dt
+    // (dh/dt = -v_n). Mindlin's spring (k_t = f G* a) is not conservative: the energy budget
+    // books this apart; a constant k_t has none. A difference, not the rate 1/2 |delta_t|^2
+    // dk_t/dt, which is singular where a contact starts (da/dt ~ 1 / a).
+    static double stiffening_power(const PairParams& p, const ContactKinematics& c, double vn, double dt,
+                                   double before2) {
+        if (!(dt > 0.0) || !(before2 > 0.0)) return 0.0;
+        const double a_old = std::sqrt(c.r_eff * std::max(c.overlap + vn * dt, 0.0));
+        return 0.5 * before2 * p.kt_factor * p.g_eff * (c.contact_radius - a_old) / dt;
+    }
+
     // fn_abs: the load that caps friction. For the energy budget: viscous_out, the dashpot's
     // force of a static contact (its power, viscous . v_t, is what it dissipates; zero while
     // sliding), and friction_power, what sliding takes from the bodies' motion (the work of the
     // force over the step less the energy the spring stores, 1/2 k_t |delta_t|^2 at this k_t), W.
     DEMMAT_ALWAYS_INLINE static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
-                      Vec3& delta_t, double dt, bool& sliding, Vec3& viscous_out, double& friction_power) {
+                      Vec3& delta_t, double dt, bool& sliding, Vec3& viscous_out, double& friction_power,
+                      double& spring_before2) {
         const Vec3& n = c.normal;
         const double off_plane = dot(delta_t, n);
         if (off_plane != 0.0) {
@@ -83,6 +98,7 @@ struct SpringCoulombTangential {
         }
         sliding = true;
         const double stored_before = norm2(delta_t - vt * dt);  // the spring before this increment
+        spring_before2 = stored_before;
         const Vec3 f = Sliding::slide(f_static, viscous, kt, f_dynamic, vt, delta_t, dt);
         viscous_out = Vec3{};
         friction_power = dt > 0.0 ? -dot(f, vt) - 0.5 * kt * (norm2(delta_t) - stored_before) / dt : 0.0;

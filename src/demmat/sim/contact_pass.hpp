@@ -30,19 +30,33 @@ namespace demmat {
 struct ContactPower {
     double normal_damping = 0, tangential_damping = 0, friction = 0, rolling = 0;
     double wall = 0;  // the work rate of the walls on the particles
+    double stiffening = 0;  // what springs gain from their stiffness changing (Mindlin, EPSD)
     void add(const ContactPower& o) {
         normal_damping += o.normal_damping;
         tangential_damping += o.tangential_damping;
         friction += o.friction;
         rolling += o.rolling;
         wall += o.wall;
+        stiffening += o.stiffening;
     }
-    template <class F>
-    void note(const F& f) {
+    // one contact's rates, from its force and its record after the evaluation over dt
+    template <class Law>
+    void note(const PairParams& p, const ContactKinematics& c, const ContactForce& f, const Vec3* record, double dt) {
         normal_damping += f.normal_damping_power();  // -(F_n - F_e) v_n, the dashpot's part
         tangential_damping += f.tangential_damping_power();
         friction += f.friction_power;
         rolling += f.rolling_power;
+        // a static contact's spring before the increment: delta_t - v_t dt (as projected)
+        const double before2 = f.spring_before2 >= 0 ? f.spring_before2 : norm2(record[0] - f.tangential_velocity * dt);
+        stiffening += Law::tangential_model::stiffening_power(p, c, f.normal_velocity, dt, before2);
+        if constexpr (Law::rolling_model::has_history) {
+            using Normal = typename Law::normal_model;
+            ContactKinematics old = c;  // a step ago: overlap h + v_n dt
+            old.overlap = std::max(c.overlap + f.normal_velocity * dt, 0.0);
+            old.contact_radius = std::sqrt(c.r_eff * old.overlap);
+            stiffening += Law::rolling_model::stiffening_power(p, c, Normal::secant_stiffness(p, c),
+                                                               Normal::secant_stiffness(p, old), dt, f.rolling_before2);
+        }
     }
 };
 
@@ -329,7 +343,8 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
                 forget<Law>(record);  // contact over
                 continue;
             }
-            const auto f = Law::evaluate(pair_params(material_i, p.material[j]), g.kin, record, history_dt);
+            const PairParams& pp = pair_params(material_i, p.material[j]);
+            const auto f = Law::evaluate(pp, g.kin, record, history_dt);
             if (Law::outlasts_touching && !f.touching) {
                 forget<Law>(record);
                 continue;
@@ -342,7 +357,7 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
             else band.add(j - split, -f.force, torque_j, magnitude);
             ++contacts;
             sliding += f.sliding;
-            if (budget) power.note(f);
+            if (budget) power.note<Law>(pp, g.kin, f, record, history_dt);
             watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
@@ -372,7 +387,8 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
         // the law on the contact g describes, its force on particle i and the reaction on the
         // wall; false when a cohesive contact has ended (the caller forgets its record)
         const auto apply = [&](std::uint32_t i, Vec3* record) {
-            const auto f = Law::evaluate(materials.pair(p.material[i], wall.material()), g.kin, record, history_dt);
+            const PairParams& pp = materials.pair(p.material[i], wall.material());
+            const auto f = Law::evaluate(pp, g.kin, record, history_dt);
             if (Law::outlasts_touching && !f.touching) return false;
             const Vec3 contact_point = p.position[i] + g.arm_i();
             own.add(i, f.force, plus_couple<Law>(-g.lever_i * cross(g.kin.normal, f.force), f.torque), norm(f.force));
@@ -381,7 +397,7 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
             ++contacts;
             sliding += f.sliding;
             if (budget) {
-                power.note(f);
+                power.note<Law>(pp, g.kin, f, record, history_dt);
                 // the wall's work: its force through its own material's velocity, its couple through its spin
                 power.wall += dot(f.force, wall.velocity_at(contact_point)) + dot(f.torque, wall.angular_velocity());
             }

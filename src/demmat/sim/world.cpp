@@ -179,6 +179,7 @@ void World::step() {
     budget_.friction += power.friction * dt;
     budget_.rolling += power.rolling * dt;
     budget_.wall_work += power.wall * dt;
+    budget_.stiffening += power.stiffening * dt;
     integrator_->end_step(particles_, dt);
     ++steps_;
     // from the step count, not summed step by step: t = 0.4 is 0.4 after 40000 steps of 1e-5 s
@@ -407,7 +408,8 @@ EnergyReport World::energies() {
 
 double World::energy_balance() {
     const EnergyReport e = energies();
-    return e.total() + e.tangential_spring + e.rolling_spring + budget_.dissipated() - budget_.wall_work;
+    return e.total() + e.tangential_spring + e.rolling_spring + budget_.dissipated() - budget_.wall_work -
+           budget_.stiffening;
 }
 
 
@@ -516,7 +518,7 @@ void World::save_state(BinaryWriter& out) const {
     out.put(insertion_shortfall_);
     // appended in format version 3: the energy budget's integrals
     for (double x : {budget_.normal_damping, budget_.tangential_damping, budget_.friction, budget_.rolling,
-                     budget_.wall_work})
+                     budget_.wall_work, budget_.stiffening})
         out.put(x);
 }
 
@@ -574,7 +576,7 @@ void World::load_state(BinaryReader& in) {
     inserted_ = in.get<std::uint64_t>();
     insertion_shortfall_ = in.get<std::uint64_t>();
     for (double* x : {&budget_.normal_damping, &budget_.tangential_damping, &budget_.friction, &budget_.rolling,
-                      &budget_.wall_work})
+                      &budget_.wall_work, &budget_.stiffening})
         *x = in.get<double>();
     if (config_.skin >= 0) search_.set_skin(config_.skin);
     restore_histories(histories, true);

@@ -60,10 +60,13 @@ struct EnergyReport {
 // bodies' motion since the start, by where it went, and what the walls have put in, J. Each is
 // the integral over the steps of a rate the force pass measures (ContactPower), one rate per
 // step times dt. With the stored energies of EnergyReport,
-//   kinetic + rotational + gravitational + springs + dissipated - wall work
-// stays constant to within the integrator's own error (`balance`).
+//   kinetic + rotational + gravitational + springs + dissipated - wall work - stiffening
+// stays constant to within the integrator's own error (`balance`); stiffening is the energy
+// the springs gained from their stiffness changing with the overlap (Mindlin's k_t, EPSD's k_r),
+// which no force did (ContactPower::stiffening).
 struct EnergyBudget {
     double normal_damping = 0, tangential_damping = 0, friction = 0, rolling = 0, wall_work = 0;
+    double stiffening = 0;
     double dissipated() const { return normal_damping + tangential_damping + friction + rolling; }
 };
 
@@ -116,7 +119,7 @@ public:
     EnergyReport energies();
     // Zero unless WorldConfig::energy_budget is on.
     const EnergyBudget& energy_budget() const { return budget_; }
-    // kinetic + rotational + gravitational + every spring + dissipated - wall work, J
+    // kinetic + rotational + gravitational + every spring + dissipated - wall work - stiffening, J
     double energy_balance();
 
     // Settling aids (not the paper's model): a background drag rate (1/s, 0 = off) and a factor
