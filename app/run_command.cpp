@@ -157,6 +157,36 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
                    mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, damping,
                    mat.def.gamma_t, mat.def.friction, mat.def.density);
     }
+    // what the laws beyond the paper read, per pair (the smallest and largest particle's R_ij)
+    const auto& law = s.world.law;
+    if (law.rolling != RollingModel::none || law.cohesion != CohesionModel::none) {
+        fmt::print("{} per pair:\n", law.cohesion == CohesionModel::none ? "rolling resistance"
+                                      : law.rolling == RollingModel::none ? "cohesion"
+                                                                          : "rolling resistance and cohesion");
+        for (int a = 0; a < world.materials().size(); ++a)
+            for (int b = a; b < world.materials().size(); ++b) {
+                const PairParams& pp = world.materials().pair(a, b);
+                std::string line = fmt::format("  {}-{}:", world.materials()[a].def.name, world.materials()[b].def.name);
+                if (law.rolling != RollingModel::none) {
+                    line += fmt::format(" mu_r = {:g}", pp.rolling_friction);
+                    if (law.rolling == RollingModel::epsd) line += fmt::format(", eta_r = {:g}", pp.rolling_damping);
+                }
+                if (law.cohesion != CohesionModel::none) {
+                    const double r = 0.5 * rmin, big = 0.5 * rmax;  // R_ij of like spheres
+                    const bool jkr = law.cohesion == CohesionModel::jkr;
+                    const auto pulloff = [&](double rr) {
+                        return jkr ? JkrNormal::pulloff_force(pp, rr) : DmtNormal::pulloff_force(pp, rr);
+                    };
+                    line += fmt::format("{} surface energy {:g} J/m^2, pull-off force {:.4g} .. {:.4g} N",
+                                        law.rolling != RollingModel::none ? "," : "", pp.surface_energy, pulloff(r),
+                                        pulloff(big));
+                    if (jkr)
+                        line += fmt::format(", pull-off separation {:.4g} .. {:.4g} m", JkrNormal::pulloff_separation(pp, r),
+                                            JkrNormal::pulloff_separation(pp, big));
+                }
+                fmt::print("{}\n", line);
+            }
+    }
     if (const auto damping = pair_damping(world); !damping.empty()) {
         fmt::print("normal damping from restitution ({}):\n", damping.front().rule);
         for (const auto& pd : damping)

@@ -80,6 +80,24 @@ for integrator in gear5 verlet taylor; do
   [ "${sliding:-0}" -gt 0 ] || fail "$integrator: no sliding contact near the checkpoint (got '$sliding')"
 done
 
+# The laws beyond the paper, whose history records are wider (EPSD rolling spring, JKR state),
+# with the energy budget's columns: killed and resumed, every output byte for byte the same
+# (the threaded force pass with them: test_rolling_cohesion.cpp, below kParallelMinimum here).
+for law in "epsd jkr" "constant dmt"; do
+  read -r rolling cohesion <<< "$law"
+  set_args=(--set contact.rolling=$rolling --set contact.cohesion=$cohesion --set materials.grain.mu_r=0.1
+            --set materials.grain.rolling_damping=0.3 --set materials.grain.surface_energy=0.05
+            --set output.energy_budget=true)
+  tag="${rolling}_${cohesion}"
+  "$demmat" run "$work/push.toml" "${set_args[@]}" -q -o "$work/a_$tag" || fail "$tag: uninterrupted run"
+  "$demmat" run "$work/push.toml" "${set_args[@]}" -q -o "$work/b_$tag" --checkpoint-every 3600 \
+    --kill-at-step 3900
+  [ $? -eq 137 ] || fail "$tag: the killed run did not die at step 3900"
+  "$demmat" resume "$work/b_$tag" -q || fail "$tag: resume"
+  same_files "$work/a_$tag" "$work/b_$tag" "$tag"
+  head -1 "$work/a_$tag/series.csv" | grep -q ',energy_balance$' || fail "$tag: no energy budget columns"
+done
+
 # A checkpoint on the very last step of a stage: the resumed run must end that stage on the same
 # step (it once ran a stage ended by its kinetic energy on for another 50 steps or more). One
 # stage of each kind: ended by its kinetic energy after min_duration under a stiffness cap, a

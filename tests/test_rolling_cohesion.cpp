@@ -358,6 +358,8 @@ type = "plane"
 point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 material = "glass"
+[output]
+energy_budget = true
 )";
 }
 
@@ -371,10 +373,17 @@ std::vector<unsigned char> state_bytes(const World& w) {
 
 }  // namespace
 
-// A checkpoint taken mid-run continues bitwise, with records of 2 (EPSD) and 3 (JKR) vectors.
+// A checkpoint taken mid-run continues bitwise, with records of 2 (EPSD) and 3 (JKR) vectors
+// and the energy budget's integrals.
 TEST(Cohesion, CheckpointsOfWiderHistoriesContinueBitwise) {
-    for (const auto& [rolling, cohesion] : {std::pair{"epsd", "none"}, std::pair{"epsd", "jkr"}, std::pair{"constant", "dmt"}}) {
-        const auto s = io::parse_scenario(cohesive_box(rolling, cohesion), "box.toml");
+    struct Case {
+        const char *rolling, *cohesion;
+        int threads;
+    };
+    for (const auto& [rolling, cohesion, threads] :
+         {Case{"epsd", "none", 1}, Case{"epsd", "jkr", 1}, Case{"constant", "dmt", 1}, Case{"epsd", "jkr", 2}}) {
+        auto s = io::parse_scenario(cohesive_box(rolling, cohesion), "box.toml");
+        s.world.threads = threads;
         auto whole = io::build_world(s);
         whole->run(80);
         const auto bytes = state_bytes(*whole);
@@ -391,7 +400,8 @@ TEST(Cohesion, CheckpointsOfWiderHistoriesContinueBitwise) {
         EXPECT_TRUE(in.done());
         again->run(80);
         EXPECT_GT(whole->contact_stats().pair_contacts, 1000u);
-        EXPECT_EQ(state_bytes(*again), state_bytes(*whole)) << rolling << " " << cohesion;
+        EXPECT_NE(whole->energy_budget().dissipated(), 0.0);
+        EXPECT_EQ(state_bytes(*again), state_bytes(*whole)) << rolling << " " << cohesion << " " << threads;
     }
 }
 
