@@ -5,6 +5,7 @@
 #include <fmt/os.h>
 
 #include "demmat/validation/paper_tests.hpp"
+#include "demmat/validation/released_reading.hpp"
 
 namespace demmat::app {
 
@@ -60,7 +61,30 @@ int run_validate(const ValidateOptions& opt) {
                            partner == Partner::wall ? "wall" : "particle", to_string(kSchemes[s]), err[0], err[1],
                            kPaperTable2[test - 1][s][0], kPaperTable2[test - 1][s][1]);
             }
+    // the second reading (validation/released_reading.hpp): released 0.08 m from contact, Hertz,
+    // the partner a free sphere, eq 43 from the release to contact + 2 T_c
+    std::string released_csv = "test,scheme,steps_per_collision,dt,error_rms_m,paper_error_m\n";
+    fmt::print("\nTable 2, second reading: released {:g} m from contact at 1 m/s onto a free sphere, Hertz law,\n"
+               "error of eq 43 from the release to contact + 2 T_c\n", validation::kReleaseGap);
+    fmt::print("{:>4} {:>7} | {:>11} {:>11} | {:>11} {:>11}   (demmat | paper)\n", "test", "scheme", "T_c/10", "T_c/30",
+               "T_c/10", "T_c/30");
+    for (int test = 1; test <= 3; ++test)
+        for (int s = 0; s < 3; ++s) {
+            double err[2];
+            const double divisions[2] = {10, 30};
+            for (int k = 0; k < 2; ++k) {
+                const auto r = validation::run_released_test(test, kSchemes[s], divisions[k]);
+                err[k] = r.error;
+                released_csv += fmt::format("{},{},{},{:.6e},{:.6e},{:.6e}\n", test, to_string(kSchemes[s]), divisions[k],
+                                            r.dt, r.error, kPaperTable2[test - 1][s][k]);
+            }
+            fmt::print("{:>4} {:>7} | {:11.6f} {:11.6f} | {:11.6f} {:11.6f}\n", test, to_string(kSchemes[s]), err[0], err[1],
+                       kPaperTable2[test - 1][s][0], kPaperTable2[test - 1][s][1]);
+        }
     if (!opt.output_dir.empty()) {
+        auto released = fmt::output_file(write_to(opt.output_dir, "table2_released.csv"));
+        released.print("{}", released_csv);
+        fmt::print("wrote {}\n", write_to(opt.output_dir, "table2_released.csv"));
         auto out = fmt::output_file(write_to(opt.output_dir, "table2.csv"));
         out.print("{}", csv);
         fmt::print("wrote {}\n", write_to(opt.output_dir, "table2.csv"));

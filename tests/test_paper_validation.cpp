@@ -8,6 +8,7 @@
 
 #include "demmat/sim/time_step.hpp"
 #include "demmat/validation/paper_tests.hpp"
+#include "demmat/validation/released_reading.hpp"
 
 using namespace demmat;
 using namespace demmat::validation;
@@ -158,4 +159,33 @@ TEST(HertzTheory, ContactDurationAndMaximumOverlap) {
             EXPECT_NEAR(res.max_overlap / h_max, 1.0, tol);
         }
     }
+}
+
+// The second reading of Table 2 (validation/released_reading.hpp). Its reference first: the
+// undamped Hertz impact keeps its speed (e = 1) and lasts the closed-form T_c = 2.868 (m_ij^2 /
+// (k^2 v0))^(1/5) (k = 4/3 E* sqrt(R_ij)), which table1_collision_time gives.
+TEST(ReleasedReading, ReferenceIsTheHertzImpact) {
+    const ReleasedReference elastic(1);
+    EXPECT_NEAR(elastic.rebound_speed(), Table1::speed, 1e-9);
+    const double tc = table1_collision_time(NormalModel::hertz, Partner::particle);
+    EXPECT_NEAR((elastic.contact_end() - elastic.contact_start()) / tc, 1.0, 1e-6);
+    EXPECT_NEAR(elastic.contact_start(), kReleaseGap / Table1::speed, 1e-15);
+    const ReleasedReference damped(2);
+    EXPECT_LT(damped.rebound_speed(), 0.95 * Table1::speed);
+}
+
+// Test 1 under this reading against Table 2 as printed: within 30 % for every scheme at both
+// steps (measured: Gear 22.2 and 1.81 um against 18 and 2, Verlet 162 and 19.0 against 179 and
+// 21, Taylor 6370 and 1850 against 6101 and 2079; the paper's 2 um is rounded to one digit, so
+// 25 % is its own uncertainty there). Tests 2 and 3 are not reproduced by this reading (nor by
+// any tried; docs/validation.md): not asserted.
+TEST(ReleasedReading, Test1MatchesTable2WithinThirtyPercent) {
+    const double paper[3][2] = {{0.000018, 0.000002}, {0.000179, 0.000021}, {0.006101, 0.002079}};
+    const IntegratorKind schemes[3] = {kGear, kVerlet, kTaylor};
+    for (int s = 0; s < 3; ++s)
+        for (int k = 0; k < 2; ++k) {
+            const double n = k == 0 ? 10 : 30;
+            const double error = run_released_test(1, schemes[s], n).error;
+            EXPECT_NEAR(error / paper[s][k], 1.0, 0.3) << to_string(schemes[s]) << " at T_c/" << n;
+        }
 }
