@@ -501,6 +501,28 @@ def test_cli(tmp, d1, d2):
     check(rc != 0 and "sail" in se, f"plot_keel.py: empty stage -> clear error: '{se.strip()}'")
 
 
+def test_keel_force_report(tmp):
+    # bench/keel_force_report.py on a summary whose paired differences are known: demmat's
+    # spring-direction rows are LAMMPS's x (1.1, 0.9, 1.0) (mean 0 %, sd 10 %: t = 0, not
+    # significant), the paper's rule LAMMPS's x (0.5, 0.51, 0.49) (-50 +- 1 %: significant)
+    path = os.path.join(tmp, "keel_force.csv")
+    with open(path, "w") as fh:
+        fh.write("seed,E,code,rule,mean_keel_fy_N,samples,wall_s\n")
+        for seed, (f, cs, paper) in enumerate(((2.0, 1.1, 0.5), (3.0, 0.9, 0.51), (4.0, 1.0, 0.49)), start=1):
+            fh.write(f"{seed},1e8,lammps,spring_direction,{f},10,1\n")
+            fh.write(f"{seed},1e8,demmat,spring_direction,{f * cs},10,1\n")
+            fh.write(f"{seed},1e8,demmat,slip_velocity,{f * paper},10,1\n")
+    script = os.path.join(os.path.dirname(HERE), "bench", "keel_force_report.py")
+    p = subprocess.run([sys.executable, script, path], capture_output=True, text=True)
+    lines = p.stdout.splitlines()
+    cs_line = next((l for l in lines if "spring_direction (LAMMPS" in l), "")
+    paper_line = next((l for l in lines if "slip_velocity" in l), "")
+    check(p.returncode == 0 and "+0.0 +- 10.0 %" in cs_line and "not significant" in cs_line,
+          f"keel_force_report.py: paired difference of the spring-direction rule: '{cs_line}' {p.stderr}")
+    check("-50.0 +- 1.0 %" in paper_line and "(t = -86.60, significant" in paper_line,
+          f"keel_force_report.py: paired difference of the paper's rule: '{paper_line}'")
+
+
 def main():
     keep = "--keep" in sys.argv[1:]
     test_constant()
@@ -517,6 +539,7 @@ def main():
         make_outdir(d2, 2.0, 0.01)
         test_keel_summary(d1, d2)
         test_cli(tmp, d1, d2)
+        test_keel_force_report(tmp)
     finally:
         if keep:
             print(f"synthetic runs and PNGs kept in {tmp}")
