@@ -77,4 +77,14 @@ grep -q "particle id" "$work/err.txt" || fail "diagnostic names the particle"
 "$demmat" run "$work/drop.toml" -o "$work/out" > "$work/log.txt" 2>&1 || { cat "$work/log.txt"; fail "run"; }
 grep -q "particle-steps/s" "$work/log.txt" || fail "summary"
 /usr/bin/python3 "$src/tests/check_run_output.py" "$work/out" || fail "run output read-back"
+# check: EPSD rolling resistance at a large mu_r with dt > T_c/40 is warned of, the per-pair
+# values are printed, and a refused law combination names its key
+"$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.5 \
+  --set simulation.dt=0.0006 > "$work/epsd.txt" 2>&1 || fail "check with epsd"
+grep -q 'warning: .*epsd.* mu_r = 0.5 needs dt <= T_c/40' "$work/epsd.txt" || { cat "$work/epsd.txt"; fail "no EPSD step warning"; }
+grep -q 'ball-ball: mu_r = 0.5, eta_r = 0' "$work/epsd.txt" || fail "check does not print the pair's mu_r"
+"$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.1 \
+  --set simulation.dt=0.0006 2>&1 | grep -q "T_c/40" && fail "EPSD step warning at mu_r = 0.1"
+"$demmat" check "$src/examples/box_fig6b.toml" --set contact.cohesion=jkr --set contact.normal=hooke > "$work/jkr.txt" 2>&1
+[ $? -eq 2 ] && grep -q 'contact.cohesion: .*needs contact.normal = "hertz"' "$work/jkr.txt" || { cat "$work/jkr.txt"; fail "JKR with Hooke not refused by key"; }
 echo "PASS"
