@@ -7,7 +7,8 @@ paired relative difference (demmat - LAMMPS) / LAMMPS as mean +- standard deviat
 beds, its t statistic and whether it is significant at 5 % (two-sided Student t, n - 1 degrees
 of freedom), and the difference the sliding rule makes. Rows with rule
 spring_direction_two_walls (bench/keel_force_split.sh: the keel's flanks as two walls, as
-LAMMPS's two region fixes are) get their own comparison. Usage: keel_force_report.py SUMMARY.csv"""
+LAMMPS's two region fixes are) and spring_direction_lammps_keel (bench/keel_force_prism.sh:
+LAMMPS's two prisms as two STL walls) get their own comparisons. Usage: keel_force_report.py SUMMARY.csv"""
 import csv
 import math
 import statistics
@@ -31,15 +32,18 @@ moduli = sorted({k[0] for k in by})
 for E in moduli:
     lammps = by.get((E, "lammps", "spring_direction"), {})
     print(f"E = {E:g} Pa: mean keel F_y (N) per bed")
-    print(f"{'seed':>5} {'LAMMPS':>10} {'demmat CS':>10} {'demmat paper':>13} {'CS two walls':>13}")
+    print(f"{'seed':>5} {'LAMMPS':>10} {'demmat CS':>10} {'demmat paper':>13} {'CS two walls':>13} "
+          f"{'CS LAMMPS keel':>15}")
     cs = by.get((E, "demmat", "spring_direction"), {})
     paper = by.get((E, "demmat", "slip_velocity"), {})
     two = by.get((E, "demmat", "spring_direction_two_walls"), {})
+    shape = by.get((E, "demmat", "spring_direction_lammps_keel"), {})
     for seed in sorted(lammps):
         print(f"{seed:>5} {lammps[seed]:10.4f} {cs.get(seed, math.nan):10.4f} {paper.get(seed, math.nan):13.4f} "
-              f"{two.get(seed, math.nan):13.4f}")
+              f"{two.get(seed, math.nan):13.4f} {shape.get(seed, math.nan):15.4f}")
     for name, demmat in (("spring_direction (LAMMPS's rule)", cs), ("slip_velocity (the paper's rule)", paper),
-                         ("spring_direction, the flanks as two walls", two)):
+                         ("spring_direction, the flanks as two walls", two),
+                         ("spring_direction, LAMMPS's keel (two prisms)", shape)):
         seeds = sorted(set(lammps) & set(demmat))
         if len(seeds) < 2:
             continue
