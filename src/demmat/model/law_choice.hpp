@@ -97,34 +97,59 @@ LawParameters law_parameters(const LawChoice& choice);
 // How the choice turns a restitution into damping (none: the materials' gamma_n).
 LawParameters::Restitution restitution_rule(const LawChoice& choice);
 
+// The three families of laws, each instantiated by its own translation unit (sim/force_pass_*.cpp)
+// so that the force loop's 49 instantiations compile in parallel: Hertz's (the paper's and its
+// damping and rolling variants), Hooke's, and the cohesive ones (DMT, JKR).
+enum class LawFamily { hertz, hooke, cohesive };
+inline LawFamily law_family(const LawChoice& c) {
+    if (c.cohesion != CohesionModel::none) return LawFamily::cohesive;
+    return c.normal == NormalModel::hooke ? LawFamily::hooke : LawFamily::hertz;
+}
+
+// Calls fn(ContactLaw<N, D, T, R>{}) for the tangential law and rolling model of `choice`.
+template <class N, class D, class Fn>
+decltype(auto) with_tangential_law(const LawChoice& choice, Fn&& fn) {
+    if (choice.tangential == TangentialModel::none) return fn(ContactLaw<N, D, NoTangential>{});
+    auto with_rolling = [&](auto tangential) -> decltype(auto) {
+        using T = decltype(tangential);
+        if (choice.rolling == RollingModel::constant) return fn(ContactLaw<N, D, T, ConstantTorqueRolling>{});
+        if (choice.rolling == RollingModel::epsd) return fn(ContactLaw<N, D, T, EpsdRolling>{});
+        return fn(ContactLaw<N, D, T>{});
+    };
+    if (choice.sliding == SlidingRule::spring_direction)
+        return with_rolling(SpringCoulombTangential<SpringDirectionSliding>{});
+    return with_rolling(KohringMindlinTangential{});
+}
+
+// fn(Law{}) for a choice of each family (law_family(choice) must be it).
+template <class Fn>
+decltype(auto) with_cohesive_law(const LawChoice& choice, Fn&& fn) {
+    if (choice.cohesion == CohesionModel::jkr) return with_tangential_law<JkrNormal, ViscousNormalDamping>(choice, fn);
+    return with_tangential_law<DmtNormal, ViscousNormalDamping>(choice, fn);
+}
+template <class Fn>
+decltype(auto) with_hooke_law(const LawChoice& choice, Fn&& fn) {
+    if (restitution_rule(choice) == LawParameters::Restitution::none)
+        return with_tangential_law<HookeNormal, ViscousNormalDamping>(choice, fn);
+    return with_tangential_law<HookeNormal, TsujiNormalDamping>(choice, fn);
+}
+template <class Fn>
+decltype(auto) with_hertz_law(const LawChoice& choice, Fn&& fn) {
+    using R = LawParameters::Restitution;
+    const R rule = restitution_rule(choice);
+    if (rule == R::tsuji) return with_tangential_law<HertzNormal, TsujiNormalDamping>(choice, fn);
+    if (rule == R::hertz_viscous) return with_tangential_law<HertzNormal, CalibratedViscousDamping>(choice, fn);
+    return with_tangential_law<HertzNormal, ViscousNormalDamping>(choice, fn);
+}
+
 // Calls fn(Law{}) with the ContactLaw type that `choice` names (a valid choice: validate()).
 template <class Fn>
 decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
-    auto with_tangential = [&](auto normal, auto damping) -> decltype(auto) {
-        using N = decltype(normal);
-        using D = decltype(damping);
-        if (choice.tangential == TangentialModel::none) return fn(ContactLaw<N, D, NoTangential>{});
-        auto with_rolling = [&](auto tangential) -> decltype(auto) {
-            using T = decltype(tangential);
-            if (choice.rolling == RollingModel::constant) return fn(ContactLaw<N, D, T, ConstantTorqueRolling>{});
-            if (choice.rolling == RollingModel::epsd) return fn(ContactLaw<N, D, T, EpsdRolling>{});
-            return fn(ContactLaw<N, D, T>{});
-        };
-        if (choice.sliding == SlidingRule::spring_direction)
-            return with_rolling(SpringCoulombTangential<SpringDirectionSliding>{});
-        return with_rolling(KohringMindlinTangential{});
-    };
-    if (choice.cohesion == CohesionModel::dmt) return with_tangential(DmtNormal{}, ViscousNormalDamping{});
-    if (choice.cohesion == CohesionModel::jkr) return with_tangential(JkrNormal{}, ViscousNormalDamping{});
-    using R = LawParameters::Restitution;
-    const R rule = restitution_rule(choice);
-    if (choice.normal == NormalModel::hooke) {
-        if (rule == R::none) return with_tangential(HookeNormal{}, ViscousNormalDamping{});
-        return with_tangential(HookeNormal{}, TsujiNormalDamping{});
+    switch (law_family(choice)) {
+        case LawFamily::cohesive: return with_cohesive_law(choice, fn);
+        case LawFamily::hooke: return with_hooke_law(choice, fn);
+        default: return with_hertz_law(choice, fn);
     }
-    if (rule == R::tsuji) return with_tangential(HertzNormal{}, TsujiNormalDamping{});
-    if (rule == R::hertz_viscous) return with_tangential(HertzNormal{}, CalibratedViscousDamping{});
-    return with_tangential(HertzNormal{}, ViscousNormalDamping{});
 }
 
 }  // namespace demmat

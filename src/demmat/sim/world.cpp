@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "demmat/neighbor/spatial_order.hpp"
+#include "demmat/sim/force_pass.hpp"
 #include "demmat/sim/time_step.hpp"
 
 namespace demmat {
@@ -160,10 +161,8 @@ void World::evaluate_forces(double t, double history_dt) {
     });
     search_.update(particles_, walls_);
     particles_.clear_forces(config_.threads);
-    stats_ = with_law(config_.law, [&](auto law) {
-        return accumulate_contacts<decltype(law)>(particles_, materials_, search_, walls_, history_dt, config_.threads,
-                                                  scratch_, config_.energy_budget);
-    });
+    stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
+                                      config_.energy_budget});
     for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
 }
 
@@ -397,9 +396,7 @@ EnergyReport World::energies() {
     }
     for (const auto& f : body_forces_) e.gravitational += f->potential_energy(p);
     search_.update(particles_, walls_);
-    const StoredEnergy stored = with_law(config_.law, [&](auto law) {
-        return stored_energy<decltype(law)>(particles_, materials_, search_, walls_);
-    });
+    const StoredEnergy stored = stored_energies(config_.law, particles_, materials_, search_, walls_);
     e.elastic = stored.normal;
     e.tangential_spring = stored.tangential;
     e.rolling_spring = stored.rolling;
