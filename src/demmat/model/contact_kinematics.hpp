@@ -2,6 +2,9 @@
 // What the contact geometry hands to a contact law: everything a law may use about one contact,
 // for a particle pair and a particle-wall contact alike (a wall is the partner j with infinite
 // radius and mass, so r_eff = R_i and m_eff = m_i there).
+#include <cmath>
+
+#include "demmat/core/inline.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -22,5 +25,18 @@ struct ContactKinematics {
     Vec3 relative_spin;
     double rolling_inertia = 0;
 };
+
+// Turns a spring stored in a contact's history (delta_t, the EPSD rolling spring) into the
+// current tangent plane with its length kept, before each increment (where the paper is
+// silent: eq 16 integrates in a fixed frame, in which a rotating contact's spring would acquire
+// a normal part; LAMMPS and LIGGGHTS do the same).
+DEMMAT_ALWAYS_INLINE void turn_into_tangent_plane(Vec3& spring, const Vec3& n) {
+    const double off_plane = dot(spring, n);
+    if (off_plane == 0.0) return;
+    const double length2 = norm2(spring);
+    spring -= off_plane * n;
+    const double in_plane2 = norm2(spring);
+    if (in_plane2 > 0.0) spring *= std::sqrt(length2 / in_plane2);
+}
 
 }  // namespace demmat

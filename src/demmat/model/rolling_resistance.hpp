@@ -75,14 +75,7 @@ struct EpsdRolling {
     // spring_before2: |M_k|^2 before this step's increment, for the energy budget
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double k_n, Vec3& spring,
                        double dt, double& power, double& spring_before2) {
-        const Vec3& n = c.normal;
-        const double off_plane = dot(spring, n);
-        if (off_plane != 0.0) {
-            const double length2 = norm2(spring);
-            spring -= off_plane * n;
-            const double in_plane2 = norm2(spring);
-            if (in_plane2 > 0.0) spring *= std::sqrt(length2 / in_plane2);
-        }
+        turn_into_tangent_plane(spring, c.normal);
         const Vec3 wr = rolling_velocity(c);
         const double kr = 2.25 * k_n * p.rolling_friction * p.rolling_friction * c.r_eff * c.r_eff;
         const Vec3 before = spring;

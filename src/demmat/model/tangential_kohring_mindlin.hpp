@@ -76,14 +76,7 @@ struct SpringCoulombTangential {
     DEMMAT_ALWAYS_INLINE static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
                       Vec3& delta_t, double dt, bool& sliding, Vec3& viscous_out, double& friction_power,
                       double& spring_before2) {
-        const Vec3& n = c.normal;
-        const double off_plane = dot(delta_t, n);
-        if (off_plane != 0.0) {
-            const double length2 = norm2(delta_t);
-            delta_t -= off_plane * n;
-            const double in_plane2 = norm2(delta_t);
-            if (in_plane2 > 0.0) delta_t *= std::sqrt(length2 / in_plane2);
-        }
+        turn_into_tangent_plane(delta_t, c.normal);
         delta_t += vt * dt;
 
         const double kt = p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant;  // stiffness(), a given

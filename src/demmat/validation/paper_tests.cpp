@@ -9,8 +9,6 @@
 
 namespace demmat::validation {
 
-namespace {
-
 MaterialDef table1_material(bool damped) {
     MaterialDef m;
     m.name = "table1";
@@ -20,6 +18,8 @@ MaterialDef table1_material(bool damped) {
     m.density = Table1::mass / (4.0 / 3.0 * M_PI * std::pow(Table1::radius, 3));
     return m;
 }
+
+namespace {
 
 PairParams table1_pair() {
     MaterialTable t;

@@ -52,6 +52,9 @@ struct Table1 {
                             gamma_n = 10.0, speed = 1.0, gravity = 9.81;
 };
 
+// Table 1's material (particle and wall alike), with its gamma_n or undamped.
+MaterialDef table1_material(bool damped);
+
 // The undamped collision time of Table 1's pair at the impact speed v0. Under Hooke's law it
 // is the same for the wall and particle cases (m_ij and R_ij both halve); under Hertz's law the
 // particle pair's is 2^(-1/5) of the wall's.

@@ -10,16 +10,6 @@ namespace demmat::validation {
 
 namespace {
 
-MaterialDef table1_material(bool damped) {
-    MaterialDef m;
-    m.name = "table1";
-    m.youngs_modulus = Table1::youngs_modulus;
-    m.poisson_ratio = Table1::poisson_ratio;
-    m.gamma_n = damped ? Table1::gamma_n : 0.0;
-    m.density = Table1::mass / (4.0 / 3.0 * M_PI * std::pow(Table1::radius, 3));
-    return m;
-}
-
 double pair_e_star() {
     MaterialTable t;
     t.add(table1_material(false));
