@@ -12,6 +12,7 @@ option(DEMMAT_NATIVE "Optimise for the build machine (-march=native); off keeps 
 option(DEMMAT_TESTS "Build the test suite" ON)
 option(DEMMAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEMMAT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+option(DEMMAT_MPI "Build with MPI (Open MPI from Debian), so that `mpirun -np N demmat run` runs distributed" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
@@ -39,6 +40,12 @@ add_library(demmat_engine ${DEMMAT_SOURCES})
 target_include_directories(demmat_engine PUBLIC src)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(demmat_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+if(DEMMAT_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  # only parallel/comm.cpp includes <mpi.h>; the rest of the engine sees demmat::Comm
+  target_link_libraries(demmat_engine PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(demmat_engine PRIVATE DEMMAT_HAVE_MPI)
+endif()
 
 add_executable(demmat app/main.cpp app/validate_command.cpp app/run_command.cpp app/output_dir.cpp
                app/resume_file.cpp)

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(g++ cmake make libfmt-dev libcli11-dev libtomlplusplus-dev libgtest-dev libgmock-dev
-          python3-matplotlib python3-numpy python3-vtk9)
+          libopenmpi-dev openmpi-bin python3-matplotlib python3-numpy python3-vtk9)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

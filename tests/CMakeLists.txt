@@ -42,6 +42,11 @@ set_tests_properties(bad_input PROPERTIES TIMEOUT 120)
 add_test(NAME postprocessing COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_postprocessing.py)
 set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)
 
+# Periodic boundaries on one process (ghost images through parallel/halo.hpp).
+add_executable(demmat_periodic_tests test_periodic.cpp)
+target_link_libraries(demmat_periodic_tests PRIVATE demmat_engine GTest::gtest_main)
+gtest_discover_tests(demmat_periodic_tests DISCOVERY_TIMEOUT 60)
+
 # Determinism across repeated runs and thread counts.
 add_executable(demmat_determinism_tests test_determinism.cpp)
 target_link_libraries(demmat_determinism_tests PRIVATE demmat_engine GTest::gtest_main)
@@ -101,3 +106,17 @@ gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)
 add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp)
 target_link_libraries(demmat_model_tests PRIVATE demmat_engine GTest::gtest_main)
 gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
+
+# Distributed runs against the serial program, under mpirun on 2, 3 and 4 ranks (the CI machine
+# has 2 cores: oversubscribed, one OpenMP thread per rank).
+if(DEMMAT_MPI)
+  add_executable(demmat_mpi_tests test_mpi_world.cpp)
+  target_link_libraries(demmat_mpi_tests PRIVATE demmat_engine GTest::gtest)
+  foreach(ranks 2 3 4)
+    add_test(NAME mpi_world_np${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                     $<TARGET_FILE:demmat_mpi_tests>)
+    set_tests_properties(mpi_world_np${ranks} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1"
+                         LABELS mpi)
+  endforeach()
+endif()

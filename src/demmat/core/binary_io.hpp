@@ -47,6 +47,7 @@ public:
         put<std::uint64_t>(v.size());
         write(reinterpret_cast<const unsigned char*>(v.data()), v.size() * sizeof(T));
     }
+    void put_raw(const void* data, std::size_t n) { write(static_cast<const unsigned char*>(data), n); }
     void put_string(const std::string& s) {
         put<std::uint64_t>(s.size());
         write(reinterpret_cast<const unsigned char*>(s.data()), s.size());

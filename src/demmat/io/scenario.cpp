@@ -46,6 +46,16 @@ void read_simulation(TomlReader r, Scenario& s) {
         s.world.stop_on_leaving = domain->string("on_leaving", "remove", {"remove", "stop"}) == "stop";
         domain->finish();
     }
+    // periodic axes, by name: space wraps over the domain's extent along each
+    for (const std::string& axis : r.string_list("periodic", std::vector<std::string>{})) {
+        const auto a = std::string_view("xyz").find(axis);
+        if (axis.size() != 1 || a == std::string_view::npos)
+            r.fail("periodic", fmt::format("expected axis names \"x\", \"y\" or \"z\", got \"{}\"", axis));
+        if (s.world.periodic[a]) r.fail("periodic", fmt::format("names axis {} twice", axis));
+        if (!r.has_table("domain"))
+            r.fail("periodic", "needs [simulation.domain]: its min and max along a periodic axis are the period");
+        s.world.periodic[a] = true;
+    }
     r.finish();
 }
 

@@ -11,7 +11,7 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
     if (!valid_ || position_at_build_.size() != p.size() || wall_placement_at_build_.size() != walls.size())
         return true;
     double dp2 = 0;
-    const std::size_t n = p.size();
+    const std::size_t n = p.owned;  // ghosts move with their owners
     const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
     bool finite = true;
 #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= kParallelMinimum) schedule(static) \
@@ -34,7 +34,12 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     if (!needs_rebuild(p, walls)) return false;
     double max_radius = 0;
     for (double r : p.radius) max_radius = std::max(max_radius, r);
-    const double reach = reach_coefficient_ > 0.0 ? reach_coefficient_ * std::cbrt(max_radius) : 0.0;
+    rebuild(p, walls, max_radius);
+    return true;
+}
+
+void NeighborSearch::rebuild(const ParticleStore& p, const std::vector<Wall>& walls, double max_radius) {
+    const double reach = reach_for(max_radius);
     grid_.build(p.position, p.size(), 2.0 * max_radius + skin_ + reach);
     pairs_.build(p, grid_, skin_, threads_, reach);
     walls_.build(p, grid_, walls, skin_, max_radius, threads_, reach);
@@ -45,7 +50,10 @@ bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& wal
     for (const auto& w : walls) wall_placement_at_build_.push_back(w.placement());
     valid_ = true;
     ++builds_;
-    return true;
+}
+
+double NeighborSearch::reach_for(double max_radius) const {
+    return reach_coefficient_ > 0.0 ? reach_coefficient_ * std::cbrt(max_radius) : 0.0;
 }
 
 }  // namespace demmat

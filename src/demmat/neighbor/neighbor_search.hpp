@@ -54,6 +54,19 @@ public:
 
     // Rebuilds the lists if needed; returns true when it did.
     bool update(const ParticleStore& particles, const std::vector<Wall>& walls);
+    // The skin rule alone (over the owned particles: ghosts move with their owners), and the
+    // rebuild alone, with the largest radius given: a distributed run decides both over all
+    // ranks, and moves particles between them in between (sim/world.cpp).
+    bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
+    void rebuild(const ParticleStore& particles, const std::vector<Wall>& walls, double max_radius);
+    // The cohesive reach the lists would get for a largest radius (0 for non-cohesive laws).
+    double reach_for(double max_radius) const;
+
+    // The build state, for checkpoints of runs with ghosts (sim/world.cpp).
+    bool valid() const { return valid_; }
+    const std::vector<Vec3>& positions_at_build() const { return position_at_build_; }
+    const std::vector<Wall::Placement>& wall_placements_at_build() const { return wall_placement_at_build_; }
+    void set_wall_placements_at_build(std::vector<Wall::Placement> p) { wall_placement_at_build_ = std::move(p); }
 
     PairList& pairs() { return pairs_; }
     const PairList& pairs() const { return pairs_; }
@@ -62,7 +75,6 @@ public:
     std::size_t builds() const { return builds_; }
 
 private:
-    bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
 
     double skin_;
     double reach_coefficient_ = 0.0, built_reach_coefficient_ = 0.0, built_reach_ = 0.0;

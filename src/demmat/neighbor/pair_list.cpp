@@ -8,13 +8,18 @@ namespace demmat {
 
 namespace {
 
-// Calls visit(j) for every j > i whose sphere lies within the skin of sphere i.
+// Calls visit(j) for every j > i whose sphere lies within the skin of sphere i. Slots from
+// `owned` on are ghosts (parallel/halo.hpp): a pair with one is listed where the owned particle
+// has the lower id, so that of the two ranks (or the two images) that see the pair one
+// evaluates it; pairs of two ghosts are evaluated by their owners.
 template <class Visit>
 void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double skin, std::size_t i, Visit&& visit) {
     // skin: the skin plus any contact reach
     const auto& sorted = grid.sorted();
     const Vec3& xi = p.position[i];
     const double ri = p.radius[i] + skin;
+    const std::size_t owned = p.owned;
+    if (i >= owned) return;
     const int cx = grid.coord(xi.x, 0), cy = grid.coord(xi.y, 1), cz = grid.coord(xi.z, 2);
     for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, grid.dim(2) - 1); ++z)
         for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, grid.dim(1) - 1); ++y)
@@ -22,7 +27,7 @@ void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double ski
                 const std::size_t c = grid.cell_index(x, y, z);
                 for (std::uint32_t k = grid.begin(c); k < grid.end(c); ++k) {
                     const std::uint32_t j = sorted[k];
-                    if (j <= i) continue;
+                    if (j <= i || (j >= owned && !(p.id[i] < p.id[j]))) continue;
                     const double reach = ri + p.radius[j];
                     if (norm2(xi - p.position[j]) < reach * reach) visit(j);
                 }

@@ -32,7 +32,8 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
         std::vector<std::uint32_t>& mine = per_wall_[w];
         mine.clear();
         if (!wall.is_bounded()) {
-            for (std::uint32_t i = 0; i < p.size(); ++i)
+            // owned particles only: a ghost's wall contacts are its owner's
+            for (std::uint32_t i = 0; i < p.owned; ++i)
                 if (near(wall, i)) mine.push_back(i);
         } else {
             Vec3 lo, hi;
@@ -49,7 +50,7 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
                     for (int x = c0[0]; x <= c1[0]; ++x) {
                         const std::size_t c = grid.cell_index(x, y, z);
                         for (std::uint32_t k = grid.begin(c); k < grid.end(c); ++k)
-                            if (near(wall, sorted[k])) mine.push_back(sorted[k]);
+                            if (sorted[k] < p.owned && near(wall, sorted[k])) mine.push_back(sorted[k]);
                     }
             std::sort(mine.begin(), mine.end());
         }

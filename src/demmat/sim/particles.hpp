@@ -2,8 +2,9 @@
 // Particle storage: one array per field (structure of arrays), indexed by storage slot.
 // Global ids are kept apart from slots: slots may be reordered (spatial sorting) or particles
 // moved to another storage (domain decomposition), ids never change. Slots [0, owned) are
-// particles this storage integrates; slots [owned, size) are reserved for ghost copies of
-// particles owned elsewhere (none yet: single domain).
+// particles this storage integrates; slots [owned, size) hold ghosts: copies of particles
+// owned by another rank, or images across a periodic boundary (parallel/halo.hpp), which the
+// force pass reads and whose forces go back to their owners.
 #include <cstdint>
 #include <vector>
 
@@ -64,6 +65,17 @@ struct ParticleStore {
     // Room for n particles in every array, so that appending them one by one leaves no slack
     // (growth by doubling could otherwise leave arrays up to twice as large as needed).
     void reserve(std::size_t n);
+    // Appends a ghost (after every owned particle and earlier ghost); returns its slot.
+    std::size_t append_ghost(ParticleId pid, double r, double m, int mat, const Vec3& x, const Vec3& v, const Vec3& w) {
+        const std::size_t keep = owned, slot = append(pid, r, m, mat, x, v, w);
+        owned = keep;
+        return slot;
+    }
+    // Forgets every ghost: the arrays shrink to the owned particles.
+    void drop_ghosts() {
+        const std::size_t n = owned;
+        for_each_array([n](auto& a) { a.resize(n); });
+    }
     // Removes slot i by moving the last particle into it (O(1); changes one slot).
     void swap_remove(std::size_t i);
     // Reorders so that new slot k holds old slot order[k].

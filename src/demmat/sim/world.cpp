@@ -45,6 +45,9 @@ double World::checked_mass(const ParticleDef& def) const {
 
 ParticleId World::add_particle(const ParticleDef& def) {
     const double mass = checked_mass(def);
+    if (halo_ && config_.comm.distributed())
+        throw std::invalid_argument("particle: adding particles to a running distributed world is not supported yet");
+    detach_ghosts();
     const ParticleId pid = def.id >= 0 ? def.id : next_id_;
     // ids at or above next_id_ are unused: files that number their particles in order are read in
     // linear time, and only an id below the highest so far is searched for
@@ -71,6 +74,10 @@ void World::add_particles(const std::vector<ParticleDef>& defs) {
     if (const auto twin = std::adjacent_find(all.begin(), all.end()); twin != all.end())
         throw std::invalid_argument(fmt::format("particle: id {} is used more than once", *twin));
     all = {};
+    if (halo_ && config_.comm.distributed() && !defs.empty())
+        throw std::invalid_argument(
+            "particle: adding particles to a running distributed world (pouring) is not supported yet; run it on one rank");
+    detach_ghosts();
     particles_.reserve(particles_.size() + defs.size());
     for (std::size_t k = 0; k < defs.size(); ++k) {
         const ParticleDef& d = defs[k];
@@ -108,8 +115,141 @@ void World::set_drag(double rate) {
 }
 
 std::ptrdiff_t World::find(ParticleId pid) const {
-    const auto it = std::find(particles_.id.begin(), particles_.id.end(), pid);
-    return it == particles_.id.end() ? -1 : it - particles_.id.begin();
+    const auto end = particles_.id.begin() + static_cast<std::ptrdiff_t>(particles_.owned);
+    const auto it = std::find(particles_.id.begin(), end, pid);
+    return it == end ? -1 : it - particles_.id.begin();
+}
+
+std::size_t World::particle_count() const {
+    return config_.comm.distributed() ? static_cast<std::size_t>(config_.comm.sum(std::uint64_t{particles_.owned}))
+                                      : particles_.owned;
+}
+
+double World::imbalance() const { return Decomposition::imbalance(config_.comm, particles_.owned); }
+
+bool World::uses_halo() const {
+    return config_.comm.distributed() || config_.periodic[0] || config_.periodic[1] || config_.periodic[2];
+}
+
+// Every rank holds the whole bed here (each built the same world): the decomposition is chosen
+// from it, and each rank keeps the particles of its own sub-box.
+void World::set_up_decomposition() {
+    const Comm& comm = config_.comm;
+    const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
+    ParticleStore& p = particles_;
+    const char* axis = "xyz";
+    for (int a = 0; a < 3; ++a)
+        if (config_.periodic[a] && !(lo[a] < hi[a]))
+            throw std::invalid_argument(fmt::format(
+                "periodic along {} needs the domain's bounds along {} (lower < upper): they are the period", axis[a],
+                axis[a]));
+    // periodic coordinates into [lo, hi)
+    for (std::size_t i = 0; i < p.owned; ++i)
+        for (int a = 0; a < 3; ++a) {
+            if (!config_.periodic[a]) continue;
+            double& x = a == 0 ? p.position[i].x : (a == 1 ? p.position[i].y : p.position[i].z);
+            const double period = hi[a] - lo[a];
+            if (!std::isfinite(x)) continue;
+            x -= period * std::floor((x - lo[a]) / period);
+            if (x >= hi[a]) x -= period;
+            if (x < lo[a]) x += period;
+        }
+    Vec3 bed_lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, bed_hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double rmax = 0;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        bed_lo = {std::min(bed_lo.x, p.position[i].x), std::min(bed_lo.y, p.position[i].y), std::min(bed_lo.z, p.position[i].z)};
+        bed_hi = {std::max(bed_hi.x, p.position[i].x), std::max(bed_hi.y, p.position[i].y), std::max(bed_hi.z, p.position[i].z)};
+        rmax = std::max(rmax, p.radius[i]);
+    }
+    Vec3 extent = p.owned ? bed_hi - bed_lo : Vec3{1, 1, 1};
+    if (config_.periodic[0]) extent.x = hi.x - lo.x;
+    if (config_.periodic[1]) extent.y = hi.y - lo.y;
+    if (config_.periodic[2]) extent.z = hi.z - lo.z;
+    const std::array<int, 3> dims = comm.distributed() ? Decomposition::choose_dims(comm.size(), extent)
+                                                       : std::array<int, 3>{1, 1, 1};
+    Decomposition d(comm, config_.periodic, lo, hi, dims);
+    const double reach = 2 * rmax + std::max(config_.skin, 0.0) + search_.reach_for(rmax);
+    if (comm.distributed()) {
+        // every rank counts its share of the (identical) bed, so the sums count each particle once
+        std::vector<Vec3> share;
+        for (std::size_t i = static_cast<std::size_t>(comm.rank()); i < p.owned; i += static_cast<std::size_t>(comm.size()))
+            share.push_back(p.position[i]);
+        d.balance(comm, share.data(), share.size(), reach);
+        // keep the particles of this sub-box, in their order
+        std::vector<std::size_t> keep;
+        for (std::size_t i = 0; i < p.owned; ++i) {
+            bool mine = true;
+            for (int a = 0; a < 3; ++a) mine = mine && p.position[i][a] >= d.lower(a) && p.position[i][a] < d.upper(a);
+            if (mine) keep.push_back(i);
+        }
+        p.permute(keep);
+        p.owned = keep.size();
+        p.drop_ghosts();
+    } else {
+        d.check_width(reach);
+    }
+    halo_ = std::make_unique<Halo>(comm, std::move(d));
+    search_.discard();
+}
+
+void World::detach_ghosts() {
+    if (!halo_ || particles_.size() == particles_.owned) return;
+    if (!pending_) pending_ = collect_histories();
+    particles_.drop_ghosts();
+    search_.discard();
+}
+
+void World::refresh_lists() {
+    if (!halo_) {
+        search_.update(particles_, walls_);
+        return;
+    }
+    const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_));
+    if (rebuild) rebuild_with_halo(false);
+    else halo_->forward(particles_);
+}
+
+void World::rebuild_with_halo(bool rebalance) {
+    Histories h = pending_ ? std::move(*pending_) : collect_histories();
+    pending_.reset();
+    particles_.drop_ghosts();
+    const Comm& comm = config_.comm;
+    double rmax = 0;
+    for (std::size_t i = 0; i < particles_.owned; ++i) rmax = std::max(rmax, particles_.radius[i]);
+    max_radius_ = comm.max(rmax);
+    const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
+    Decomposition& d = halo_->decomposition();
+    if (rebalance) d.balance(comm, particles_.position.data(), particles_.owned, reach);
+    do halo_->exchange(particles_, h.contacts, h.mesh);
+    while (!halo_->settled(particles_));
+    d.check_width(reach);
+    halo_->borders(particles_, reach);
+    search_.discard();
+    search_.rebuild(particles_, walls_, max_radius_);
+    restore_histories(h, false);
+}
+
+void World::reduce_contact_sums() {
+    const Comm& comm = config_.comm;
+    std::vector<double> v{static_cast<double>(stats_.pair_contacts), static_cast<double>(stats_.wall_contacts),
+                          static_cast<double>(stats_.sliding), stats_.power.normal_damping,
+                          stats_.power.tangential_damping, stats_.power.friction, stats_.power.rolling,
+                          stats_.power.wall, stats_.power.stiffening};
+    for (const auto& w : walls_)
+        for (const Vec3& f : {w.force, w.torque}) v.insert(v.end(), {f.x, f.y, f.z});
+    comm.sum(v);
+    stats_.pair_contacts = static_cast<std::size_t>(v[0]);
+    stats_.wall_contacts = static_cast<std::size_t>(v[1]);
+    stats_.sliding = static_cast<std::size_t>(v[2]);
+    stats_.power = {v[3], v[4], v[5], v[6], v[7], v[8]};
+    std::size_t k = 9;
+    for (auto& w : walls_) {
+        w.force = {v[k], v[k + 1], v[k + 2]};
+        w.torque = {v[k + 3], v[k + 4], v[k + 5]};
+        k += 6;
+    }
+    local_max_overlap_ratio_ = stats_.max_overlap_ratio;
+    stats_.max_overlap_ratio = comm.max(stats_.max_overlap_ratio);
 }
 
 void World::state_changed() {
@@ -128,11 +268,13 @@ void World::set_dt(double dt) {
 }
 
 void World::ensure_ready() {
-    if (ready_) return;
+    if (ready_ && (halo_ || !uses_halo())) return;
     // an empty world (one that is poured into) waits for its first particles to fix the skin
     if (config_.skin < 0 && !particles_.radius.empty())
         config_.skin = 0.3 * *std::min_element(particles_.radius.begin(), particles_.radius.end());
     if (config_.skin >= 0 && search_.skin() != config_.skin) search_.set_skin(config_.skin);
+    if (!halo_ && uses_halo() && config_.skin >= 0) set_up_decomposition();
+    if (ready_) return;
     integrator_->prepare(particles_);
     if (integrator_->needs_initial_forces()) {
         evaluate_forces(time_, 0.0);
@@ -141,11 +283,7 @@ void World::ensure_ready() {
     ready_ = true;
 }
 
-void World::evaluate_forces(double t, double history_dt) {
-    for (auto& w : walls_) {
-        w.move_to(t);
-        w.force = w.torque = Vec3{};
-    }
+void World::update_contact_reach() {
     with_law(config_.law, [&](auto law) {
         // JKR contacts outlast touching: the lists must reach the largest pull-off separation,
         // 3/4 (pi^2 w^2 R / E*^2)^(1/3) <= k R_max^(1/3) (R_ij <= R_max; k the largest over
@@ -159,16 +297,33 @@ void World::evaluate_forces(double t, double history_dt) {
             search_.set_contact_reach_coefficient(k);
         }
     });
-    search_.update(particles_, walls_);
+}
+
+void World::evaluate_forces(double t, double history_dt) {
+    for (auto& w : walls_) {
+        w.move_to(t);
+        w.force = w.torque = Vec3{};
+    }
+    update_contact_reach();
+    refresh_lists();
     particles_.clear_forces(config_.threads);
     stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
                                       config_.energy_budget});
+    local_max_overlap_ratio_ = stats_.max_overlap_ratio;
+    if (halo_) {
+        halo_->reverse(particles_);  // the ghosts' forces to their owners
+        if (config_.comm.distributed()) reduce_contact_sums();
+    }
     for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
 }
 
 void World::step() {
     ensure_ready();
     if (config_.sort_interval > 0 && steps_ > 0 && steps_ % config_.sort_interval == 0) sort_spatially();
+    // the cuts between ranks, at the same steps on every rank (and in a restarted run)
+    if (halo_ && config_.comm.distributed() && config_.balance_interval > 0 && steps_ > 0 &&
+        steps_ % config_.balance_interval == 0 && imbalance() > config_.balance_threshold)
+        rebuild_with_halo(true);
     const double dt = config_.dt;
     integrator_->begin_step(particles_, dt);
     evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
@@ -190,9 +345,14 @@ void World::step() {
 }
 
 void World::remove_escaped() {
-    const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
+    Vec3 lo = config_.domain_min, hi = config_.domain_max;
     if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return;
+    // along a periodic axis the domain is the period, which nothing leaves
+    if (config_.periodic[0]) lo.x = -HUGE_VAL, hi.x = HUGE_VAL;
+    if (config_.periodic[1]) lo.y = -HUGE_VAL, hi.y = HUGE_VAL;
+    if (config_.periodic[2]) lo.z = -HUGE_VAL, hi.z = HUGE_VAL;
     const ParticleStore& p = particles_;
+    const Comm& comm = config_.comm;
     const auto outside = [&](std::size_t i) {
         const Vec3& x = p.position[i];
         return x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z;
@@ -203,19 +363,26 @@ void World::remove_escaped() {
 #pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
     reduction(|| : any)
     for (std::size_t i = 0; i < p.owned; ++i) any = any || outside(i);
-    if (!any) return;
+    if (!comm.any(any)) return;
     std::vector<std::size_t> out;
     for (std::size_t i = 0; i < p.owned; ++i)
         if (outside(i)) out.push_back(i);
+    const std::uint64_t leaving = comm.sum(std::uint64_t{out.size()});
     if (config_.stop_on_leaving) {
-        const auto i = out.front();
-        throw SimulationUnstable(fmt::format(
-            "at step {} (t = {:.6g} s): particle id {} left the domain at ({:.6g}, {:.6g}, {:.6g}) with velocity "
-            "({:.4g}, {:.4g}, {:.4g}) m/s ({} particle(s) left this step)",
-            steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
-            p.velocity[i].y, p.velocity[i].z, out.size()));
+        // named by the lowest rank that has one, the same message on every rank
+        std::string message;
+        if (!out.empty()) {
+            const auto i = out.front();
+            message = fmt::format(
+                "at step {} (t = {:.6g} s): particle id {} left the domain at ({:.6g}, {:.6g}, {:.6g}) with velocity "
+                "({:.4g}, {:.4g}, {:.4g}) m/s ({} particle(s) left this step)",
+                steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
+                p.velocity[i].y, p.velocity[i].z, leaving);
+        }
+        comm.broadcast(message, comm.first_with(!out.empty()));
+        throw SimulationUnstable(message);
     }
-    removed_ += out.size();
+    removed_ += leaving;
     remove_slots(std::move(out));
 }
 
@@ -271,27 +438,54 @@ World::Histories World::collect_histories() const {
 }
 
 void World::restore_histories(const Histories& histories, bool require_all) {
-    search_.update(particles_, walls_);
-    // slot of an id: (id, slot) sorted by id and searched, 16 bytes a particle where a hash
-    // map's nodes and buckets took about 50
+    if (!halo_) search_.update(particles_, walls_);
+    // slots of an id: (id, slot) sorted and searched, 16 bytes a particle where a hash map's
+    // nodes and buckets took about 50. With ghosts one id can have several slots (its owned one
+    // and images across a periodic face, or ghosts of another rank's particle); the owned slot
+    // comes first.
     std::vector<std::pair<ParticleId, std::uint32_t>> by_id(particles_.size());
     for (std::size_t i = 0; i < particles_.size(); ++i) by_id[i] = {particles_.id[i], static_cast<std::uint32_t>(i)};
     std::sort(by_id.begin(), by_id.end());
-    const auto slot_of = [&](ParticleId id) -> std::ptrdiff_t {
-        const auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, std::uint32_t>{id, 0});
-        return it != by_id.end() && it->first == id ? static_cast<std::ptrdiff_t>(it->second) : -1;
+    const auto slots_of = [&](ParticleId id) {
+        const auto first = std::lower_bound(by_id.begin(), by_id.end(), std::pair<ParticleId, std::uint32_t>{id, 0});
+        auto last = first;
+        while (last != by_id.end() && last->first == id) ++last;
+        return std::pair{first, last};
+    };
+    const std::size_t owned = particles_.owned;
+    const auto slot_of = [&](ParticleId id) -> std::ptrdiff_t {  // the owned slot
+        const auto [first, last] = slots_of(id);
+        return first != last && first->second < owned ? static_cast<std::ptrdiff_t>(first->second) : -1;
+    };
+    // The listed entry of a pair, whichever of its images (at most one is within reach), and
+    // whether the list now has the pair the other way round (the record was written for row
+    // `a`, its row is now b's: the slots have been reordered).
+    const auto pair_entry = [&](ParticleId a, ParticleId b, bool& reversed) -> std::ptrdiff_t {
+        const auto [a0, a1] = slots_of(a);
+        const auto [b0, b1] = slots_of(b);
+        for (auto i = a0; i != a1; ++i)
+            for (auto j = b0; j != b1; ++j) {
+                if (i->second >= owned && j->second >= owned) continue;
+                const std::ptrdiff_t e = search_.pairs().find(std::min(i->second, j->second), std::max(i->second, j->second));
+                reversed = i->second > j->second;
+                if (e >= 0) return e;
+            }
+        return -1;
     };
     // a removed particle's contacts go with it; a checkpoint's must all be found
     const auto missing = [&] {
         if (require_all) throw std::runtime_error("checkpoint: a contact with history is not in the rebuilt neighbour list");
     };
     for (const auto& k : histories.contacts) {
-        const std::ptrdiff_t a = slot_of(k.particle), b = k.partner >= 0 ? slot_of(k.partner) : -1;
         std::ptrdiff_t e = -1;
-        if (a >= 0 && k.partner < 0)
-            e = search_.wall_contacts().find(static_cast<std::size_t>(-1 - k.partner), static_cast<std::uint32_t>(a));
-        else if (a >= 0 && b >= 0)
-            e = search_.pairs().find(static_cast<std::uint32_t>(std::min(a, b)), static_cast<std::uint32_t>(std::max(a, b)));
+        bool reversed = false;
+        if (k.partner < 0) {
+            const std::ptrdiff_t a = slot_of(k.particle);
+            if (a >= 0)
+                e = search_.wall_contacts().find(static_cast<std::size_t>(-1 - k.partner), static_cast<std::uint32_t>(a));
+        } else {
+            e = pair_entry(k.particle, k.partner, reversed);
+        }
         if (e < 0) {
             missing();
             continue;
@@ -299,6 +493,10 @@ void World::restore_histories(const Histories& histories, bool require_all) {
         Vec3* h = k.partner < 0 ? search_.wall_contacts().record(static_cast<std::uint32_t>(e))
                                 : search_.pairs().record(static_cast<std::uint32_t>(e));
         std::copy_n(k.history, history_width(), h);
+        // delta_t and the rolling spring are i's relative to j: seen from j they change sign (a
+        // cohesive contact's state, the third vector, is the pair's)
+        if (reversed)
+            for (std::size_t v = 0; v < std::min<std::size_t>(history_width(), 2); ++v) h[v] = -h[v];
     }
     WallList& list = search_.wall_contacts();
     for (const auto& k : histories.mesh) {
@@ -317,8 +515,14 @@ void World::restore_histories(const Histories& histories, bool require_all) {
 }
 
 void World::remove_slots(std::vector<std::size_t> slots) {
-    const auto histories = collect_histories();  // by global ids, which survive the change of slots
     std::sort(slots.begin(), slots.end(), std::greater<>());
+    if (halo_) {  // the histories wait for the next (collective) rebuild
+        detach_ghosts();
+        for (std::size_t i : slots) particles_.swap_remove(i);
+        search_.discard();
+        return;
+    }
+    const auto histories = collect_histories();  // by global ids, which survive the change of slots
     for (std::size_t i : slots) particles_.swap_remove(i);
     search_.invalidate();
     restore_histories(histories, false);
@@ -329,6 +533,9 @@ void World::remove_slots(std::vector<std::size_t> slots) {
 // current state (positions, radii, skin), never on when the lists were last built, so a run
 // restarted from a checkpoint sorts exactly as the uninterrupted run did.
 void World::sort_spatially() {
+    // with ghosts: the owned particles are sorted, and the ghosts made again (the same steps on
+    // every rank, so a distributed run rebuilds together)
+    if (halo_) detach_ghosts();
     const std::size_t n = particles_.size();
     if (n < 2) return;
     double max_radius = 0;
@@ -338,6 +545,11 @@ void World::sort_spatially() {
     bool sorted = true;
     for (std::size_t k = 0; k < n && sorted; ++k) sorted = order[k] == k;
     if (sorted) return;
+    if (halo_) {
+        particles_.permute(order);
+        search_.discard();
+        return;
+    }
     const auto histories = collect_histories();
     particles_.permute(order);
     search_.discard();
@@ -349,6 +561,21 @@ void World::run(std::uint64_t steps) {
 }
 
 void World::check_stability() const {
+    if (!config_.comm.distributed()) {
+        const std::string message = local_instability();
+        if (!message.empty()) throw SimulationUnstable(message);
+        return;
+    }
+    // one rank's unstable particle stops every rank, with that rank's message
+    const Comm& comm = config_.comm;
+    std::string message = local_instability();
+    const int first = comm.first_with(!message.empty());
+    if (first < 0) return;
+    comm.broadcast(message, first);
+    throw SimulationUnstable(message);
+}
+
+std::string World::local_instability() const {
     const auto advice = [&] {
         const auto a = advise_time_step(*this, 1.0);
         return fmt::format("dt = {:.3g} s; T_c/30 of the stiffest pair at 1 m/s is {:.3g} s", config_.dt,
@@ -366,24 +593,25 @@ void World::check_stability() const {
     for (std::size_t i = 0; i < p.owned; ++i) finite = finite && state_is_finite(i);
     for (std::size_t i = 0; i < p.owned && !finite; ++i) {
         if (state_is_finite(i)) continue;
-        throw SimulationUnstable(fmt::format(
+        return (fmt::format(
             "unstable at step {} (t = {:.6g} s): particle id {} has a non-finite state (x = ({}, {}, {}), "
             "v = ({}, {}, {})); {}",
             steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
             p.velocity[i].y, p.velocity[i].z, advice()));
     }
-    if (stats_.max_overlap_ratio > config_.max_overlap_ratio) {
+    if (local_max_overlap_ratio_ > config_.max_overlap_ratio) {
         const auto i = static_cast<std::size_t>(stats_.worst_particle);
         const std::string partner =
             stats_.worst_partner >= 0
                 ? fmt::format("particle id {}", p.id[static_cast<std::size_t>(stats_.worst_partner)])
                 : fmt::format("wall '{}'", walls_[static_cast<std::size_t>(-1 - stats_.worst_partner)].name());
-        throw SimulationUnstable(fmt::format(
+        return (fmt::format(
             "unstable at step {} (t = {:.6g} s): particle id {} at ({:.6g}, {:.6g}, {:.6g}) overlaps {} by {:.3g} "
             "of its radius (limit {:.3g}); {}",
             steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, partner,
-            stats_.max_overlap_ratio, config_.max_overlap_ratio, advice()));
+            local_max_overlap_ratio_, config_.max_overlap_ratio, advice()));
     }
+    return {};
 }
 
 EnergyReport World::energies() {
@@ -395,11 +623,16 @@ EnergyReport World::energies() {
         e.rotational += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
     }
     for (const auto& f : body_forces_) e.gravitational += f->potential_energy(p);
-    search_.update(particles_, walls_);
+    refresh_lists();
     const StoredEnergy stored = stored_energies(config_.law, particles_, materials_, search_, walls_);
     e.elastic = stored.normal;
     e.tangential_spring = stored.tangential;
     e.rolling_spring = stored.rolling;
+    if (config_.comm.distributed()) {
+        std::vector<double> v{e.kinetic, e.rotational, e.gravitational, e.elastic, e.tangential_spring, e.rolling_spring};
+        config_.comm.sum(v);
+        e = {v[0], v[1], v[2], v[3], v[4], v[5]};
+    }
     return e;
 }
 
@@ -468,10 +701,44 @@ Wall::MotionState get_motion_state(BinaryReader& in) {
 
 }  // namespace
 
+namespace {
+
+// Each rank's bytes, in rank order, as one array of `element` byte records: written at the root
+// as put_vector would write their concatenation (other ranks write nothing; their writer is
+// not a file).
+void put_gathered(BinaryWriter& out, const Comm& comm, const Bytes& mine, std::size_t element) {
+    const std::vector<Bytes> all = comm.gather(mine);
+    if (!comm.is_root()) return;
+    std::uint64_t bytes = 0;
+    for (const Bytes& b : all) bytes += b.size();
+    out.put<std::uint64_t>(bytes / element);
+    for (const Bytes& b : all) out.put_raw(b.data(), b.size());
+}
+
+template <class T>
+Bytes bytes_of(const T* data, std::size_t n) {
+    const auto* c = reinterpret_cast<const char*>(data);
+    return Bytes(c, c + n * sizeof(T));
+}
+
+template <class T>
+void append_bytes(Bytes& b, const T& v) {
+    const auto* c = reinterpret_cast<const char*>(&v);
+    b.insert(b.end(), c, c + sizeof(T));
+}
+
+}  // namespace
+
 void World::save_state(BinaryWriter& out) const {
-    out.put<std::uint64_t>(particles_.size());
+    // With ghosts (periodic, or distributed) the owned particles only, every rank's in rank
+    // order (gathered at the root, which writes), and a block at the end that lets a run on the
+    // same ranks continue bitwise (flag 2 of the third field says it is there).
+    const bool halo = halo_ != nullptr;
+    const Comm& comm = config_.comm;
+    const std::size_t owned = particles_.owned;
+    out.put<std::uint64_t>(halo ? comm.sum(std::uint64_t{owned}) : particles_.size());
     out.put<std::uint64_t>(walls_.size());
-    out.put<std::uint8_t>(particles_.has_gear_state());
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 2 : 0));
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -482,32 +749,58 @@ void World::save_state(BinaryWriter& out) const {
     out.put(materials_.shear_stiffness_scale());
     out.put(drag());
     out.put<std::uint8_t>(ready_);
-    const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
+    if (halo)
+        const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) {
+            using T = typename std::decay_t<decltype(a)>::value_type;
+            put_gathered(out, comm, bytes_of(a.data(), owned), sizeof(T));
+        });
+    else
+        const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
     for (const auto& w : walls_) put_motion_state(out, w.motion_state());
-    // the layout of put_vector(collect_histories().contacts) and then of .mesh (a mesh wall's
-    // contact slots), streamed without collecting them
-    std::uint64_t count = 0;
-    for_each_history([&](const KeyedHistory&) { ++count; });
-    out.put(count);
     // each record as its ids and history_width vectors (one: the layout of earlier versions)
     const std::size_t width = history_width();
-    for_each_history([&](const KeyedHistory& k) {
-        out.put(k.particle);
-        out.put(k.partner);
-        for (std::size_t v = 0; v < width; ++v) out.put(k.history[v]);
-    });
-    count = 0;
-    for_each_mesh_slot([&](const KeyedMeshSlot&) { ++count; });
-    out.put(count);
-    for_each_mesh_slot([&](const KeyedMeshSlot& k) {
-        out.put(k.particle);
-        out.put(k.wall);
-        out.put(k.slot);
-        out.put(k.state.history[0]);
-        out.put(k.state.normal);
-        for (std::size_t v = 1; v < width; ++v) out.put(k.state.history[v]);
-    });
+    if (halo) {
+        const Histories h = pending_ ? *pending_ : collect_histories();
+        Bytes contacts, mesh;
+        for (const auto& k : h.contacts) {
+            append_bytes(contacts, k.particle);
+            append_bytes(contacts, k.partner);
+            for (std::size_t v = 0; v < width; ++v) append_bytes(contacts, k.history[v]);
+        }
+        for (const auto& k : h.mesh) {
+            append_bytes(mesh, k.particle);
+            append_bytes(mesh, k.wall);
+            append_bytes(mesh, k.slot);
+            append_bytes(mesh, k.state.history[0]);
+            append_bytes(mesh, k.state.normal);
+            for (std::size_t v = 1; v < width; ++v) append_bytes(mesh, k.state.history[v]);
+        }
+        put_gathered(out, comm, contacts, 16 + 24 * width);
+        put_gathered(out, comm, mesh, 24 + 24 * (width + 1));
+    } else {
+        // the layout of put_vector(collect_histories().contacts) and then of .mesh (a mesh wall's
+        // contact slots), streamed without collecting them
+        std::uint64_t count = 0;
+        for_each_history([&](const KeyedHistory&) { ++count; });
+        out.put(count);
+        for_each_history([&](const KeyedHistory& k) {
+            out.put(k.particle);
+            out.put(k.partner);
+            for (std::size_t v = 0; v < width; ++v) out.put(k.history[v]);
+        });
+        count = 0;
+        for_each_mesh_slot([&](const KeyedMeshSlot&) { ++count; });
+        out.put(count);
+        for_each_mesh_slot([&](const KeyedMeshSlot& k) {
+            out.put(k.particle);
+            out.put(k.wall);
+            out.put(k.slot);
+            out.put(k.state.history[0]);
+            out.put(k.state.normal);
+            for (std::size_t v = 1; v < width; ++v) out.put(k.state.history[v]);
+        });
+    }
     // appended for insertion: the next free id (poured particles take ids above every other)
     // and the inserted counts
     out.put(next_id_);
@@ -517,16 +810,34 @@ void World::save_state(BinaryWriter& out) const {
     for (double x : {budget_.normal_damping, budget_.tangential_damping, budget_.friction, budget_.rolling,
                      budget_.wall_work, budget_.stiffening})
         out.put(x);
+    if (!halo) return;
+    // the decomposition and the lists' build state: each rank's count, the cuts, the positions at
+    // the last build and the walls' placements then (a run on as many ranks rebuilds from them
+    // the same ghosts and lists, and rebuilds again when the uninterrupted run would)
+    const Decomposition& d = halo_->decomposition();
+    const bool lists = !pending_ && search_.valid() && particles_.size() == search_.positions_at_build().size();
+    out.put<std::uint64_t>(static_cast<std::uint64_t>(comm.size()));
+    const std::uint64_t mine = owned;
+    put_gathered(out, comm, bytes_of(&mine, 1), sizeof mine);
+    for (int a = 0; a < 3; ++a) out.put<std::int64_t>(d.dims(a));
+    for (int a = 0; a < 3; ++a) out.put_vector(d.cuts(a));
+    out.put<std::uint8_t>(comm.sum(std::uint64_t{lists ? 0u : 1u}) == 0);
+    out.put(max_radius_);
+    put_gathered(out, comm, lists ? bytes_of(search_.positions_at_build().data(), owned) : Bytes(owned * sizeof(Vec3)),
+                 sizeof(Vec3));
+    out.put_vector(search_.wall_placements_at_build());
 }
 
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
-    const bool gear = in.get<std::uint8_t>() != 0;
+    const auto flags = in.get<std::uint8_t>();
+    if (flags > 3) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    const bool gear = (flags & 1) != 0, halo_block = (flags & 2) != 0;
     // fewer or more particles than the scenario builds is fine: some left the domain, some
     // were poured in (the scenario's hash has made sure that it is the same scenario)
     if (nw != walls_.size())
         throw std::runtime_error(fmt::format("checkpoint holds {} particles and {} walls, the scenario builds {} and {}",
-                                             n, nw, particles_.size(), walls_.size()));
+                                             n, nw, particle_count(), walls_.size()));
     integrator_->prepare(particles_);
     if (gear != particles_.has_gear_state())
         throw std::runtime_error("checkpoint was written with another integrator");
@@ -540,6 +851,9 @@ void World::load_state(BinaryReader& in) {
     materials_.set_stiffness_scale(e_scale, in.get<double>());
     set_drag(in.get<double>());
     const bool was_ready = in.get<std::uint8_t>() != 0;
+    halo_.reset();
+    pending_.reset();
+    particles_.drop_ghosts();
     particles_.for_each_array([&](auto& a) {
         in.get_vector(a);
         if (a.size() != n) throw std::runtime_error("checkpoint: a particle array has the wrong length");
@@ -576,8 +890,78 @@ void World::load_state(BinaryReader& in) {
                       &budget_.wall_work, &budget_.stiffening})
         *x = in.get<double>();
     if (config_.skin >= 0) search_.set_skin(config_.skin);
-    restore_histories(histories, true);
     ready_ = was_ready;
+    // the decomposition it was written with, if any
+    std::uint64_t ranks = 0;
+    std::vector<std::uint64_t> counts;
+    std::array<int, 3> dims{1, 1, 1};
+    std::vector<double> cuts[3];
+    bool lists = false;
+    std::vector<Vec3> built;
+    std::vector<Wall::Placement> placements;
+    if (halo_block) {
+        ranks = in.get<std::uint64_t>();
+        in.get_vector(counts);
+        for (auto& d : dims) d = static_cast<int>(in.get<std::int64_t>());
+        for (auto& c : cuts) in.get_vector(c);
+        lists = in.get<std::uint8_t>() != 0;
+        max_radius_ = in.get<double>();
+        in.get_vector(built);
+        in.get_vector(placements);
+        std::uint64_t sum = 0;
+        for (auto c : counts) sum += c;
+        if (counts.size() != ranks || sum != n || built.size() != n || placements.size() != walls_.size())
+            throw std::runtime_error("checkpoint: corrupt decomposition block");
+    }
+    if (!uses_halo()) {  // one process, no periodic axis: every particle here
+        restore_histories(histories, true);
+        return;
+    }
+    const Comm& comm = config_.comm;
+    const bool same_ranks = halo_block && ranks == static_cast<std::uint64_t>(comm.size()) &&
+                            dims[0] * dims[1] * dims[2] == comm.size();
+    if (!same_ranks) {
+        // on another number of ranks: the decomposition is made afresh at the first step, from
+        // the whole bed every rank now holds, and the histories follow at its first rebuild
+        pending_ = std::move(histories);
+        search_.discard();
+        return;
+    }
+    // as many ranks: this rank's particles in their saved order, the saved cuts
+    std::uint64_t first = 0;
+    for (int r = 0; r < comm.rank(); ++r) first += counts[static_cast<std::size_t>(r)];
+    const std::uint64_t mine = counts[static_cast<std::size_t>(comm.rank())];
+    std::vector<std::size_t> order(mine);
+    for (std::size_t k = 0; k < mine; ++k) order[k] = static_cast<std::size_t>(first + k);
+    particles_.permute(order);
+    particles_.owned = mine;
+    particles_.drop_ghosts();
+    Decomposition d(comm, config_.periodic, config_.domain_min, config_.domain_max, dims);
+    for (int a = 0; a < 3; ++a) {
+        if (cuts[a].size() != static_cast<std::size_t>(dims[a]) + 1)
+            throw std::runtime_error("checkpoint: corrupt decomposition cuts");
+        d.set_cuts(a, cuts[a]);
+    }
+    halo_ = std::make_unique<Halo>(comm, std::move(d));
+    if (!lists) {
+        pending_ = std::move(histories);
+        search_.discard();
+        return;
+    }
+    // the ghosts and lists the uninterrupted run has: made from the positions at its last
+    // build, then given the current positions
+    update_contact_reach();
+    std::vector<Vec3> now(built.begin() + static_cast<std::ptrdiff_t>(first),
+                          built.begin() + static_cast<std::ptrdiff_t>(first + mine));
+    std::swap_ranges(now.begin(), now.end(), particles_.position.begin());
+    const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
+    halo_->borders(particles_, reach);
+    search_.discard();
+    search_.rebuild(particles_, walls_, max_radius_);
+    search_.set_wall_placements_at_build(placements);
+    restore_histories(histories, false);  // the file holds every rank's: this rank finds its own
+    std::swap_ranges(now.begin(), now.end(), particles_.position.begin());
+    halo_->forward(particles_);
 }
 
 }  // namespace demmat

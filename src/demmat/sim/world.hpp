@@ -5,7 +5,9 @@
 //   contact and body forces -> correct/kick -> t += dt.
 // Built from plain definition structs (add_material, add_particle, add_wall), stepped, read:
 // that is the whole public surface, which a Python binding can mirror one to one.
+#include <array>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,7 +17,10 @@
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/law_choice.hpp"
 #include "demmat/model/material.hpp"
+#include "demmat/neighbor/keyed_history.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
+#include "demmat/parallel/comm.hpp"
+#include "demmat/parallel/halo.hpp"
 #include "demmat/sim/body_force.hpp"
 #include "demmat/sim/contact_pass.hpp"
 #include "demmat/sim/particles.hpp"
@@ -40,6 +45,19 @@ struct WorldConfig {
     // Integrate the energy budget (EnergyBudget): the force pass then measures the rate of each
     // dissipation and of the walls' work (off: they are not measured, and cost nothing).
     bool energy_budget = false;
+    // Periodic axes: space wraps over [domain_min, domain_max) along them (which must then be
+    // set on that axis), through ghost images of the particles near the faces (parallel/halo.hpp);
+    // no particle leaves the domain along a periodic axis.
+    std::array<bool, 3> periodic{false, false, false};
+    // The ranks this world is distributed over (parallel/comm.hpp): every rank builds the same
+    // world, and the first step keeps on each rank the particles of its sub-box. One process:
+    // the serial program.
+    Comm comm;
+    // Every balance_interval steps (0: only at the start) the cut planes between ranks are moved
+    // to equalise the particle counts, when the most loaded rank holds more than
+    // balance_threshold x the least loaded one's.
+    std::uint64_t balance_interval = 1000;
+    double balance_threshold = 1.1;
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -110,8 +128,17 @@ public:
     std::uint64_t insertion_shortfall() const { return insertion_shortfall_; }
     void set_insertion_shortfall(std::uint64_t n) { insertion_shortfall_ = n; }
 
-    // Slot of a particle id, or -1.
+    // Slot of a particle id among the owned ones, or -1.
     std::ptrdiff_t find(ParticleId id) const;
+    // Particles in the whole world (over all ranks; particles().owned is this rank's share).
+    // Collective when distributed.
+    std::size_t particle_count() const;
+    const Comm& comm() const { return config_.comm; }
+    // The ghosts and the decomposition, when the world has either (periodic axes, or more than
+    // one rank); null otherwise.
+    const Halo* halo() const { return halo_.get(); }
+    // The most over the least particle count of the ranks (1 on one rank). Collective.
+    double imbalance() const;
     // Call after editing positions or velocities directly: accelerations are recomputed before
     // the next step and the neighbour lists rebuilt.
     void state_changed();
@@ -139,11 +166,13 @@ public:
     void load_state(BinaryReader& in);
 
     // Calls fn(slot_i, partner, const ContactGeometry&, const ContactForce&) for each current
-    // contact; partner is a slot, or -1 - wall index. For output, not for the step.
+    // contact; partner is a slot, or -1 - wall index. For output, not for the step. Distributed:
+    // each rank visits the contacts it evaluates (each contact on one rank; partner may be a
+    // ghost slot, >= particles().owned). Collective.
     template <class Fn>
     void for_each_contact(Fn&& fn) {
         ensure_ready();
-        search_.update(particles_, walls_);
+        refresh_lists();
         with_law(config_.law, [&](auto law) {
             visit_contacts<decltype(law)>(particles_, materials_, search_, walls_, fn);
         });
@@ -153,6 +182,17 @@ private:
     double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument
     void ensure_ready();
     void evaluate_forces(double t, double history_dt);
+    void update_contact_reach();  // a cohesive law's reach for the lists, from the current stiffness
+    // With ghosts (periodic or distributed): the decomposition at the first step; the collective
+    // rebuild (migration, ghosts, lists) when the skin is used up; the ghosts' refresh; forces
+    // and the global sums after the force pass.
+    bool uses_halo() const;
+    void set_up_decomposition();
+    void refresh_lists();  // search_.update, or its collective form with ghosts
+    void rebuild_with_halo(bool rebalance);
+    void sync_ghosts();    // the ghosts' positions and velocities as their owners' now
+    void detach_ghosts();  // keeps their histories aside (pending_) and drops them
+    void reduce_contact_sums();
     std::size_t history_width() const { return search_.pairs().history_width(); }
     void check_stability() const;
     void remove_escaped();
@@ -162,20 +202,9 @@ private:
     // positions, keeping every contact's history.
     void sort_spatially();
 
-    // Non-zero contact histories keyed by global ids (partner < 0: wall -1 - partner), the form
-    // in which they survive a change of slots (removal) or a rebuild from a checkpoint.
-    // The record is history_width vectors (the checkpoint holds those only).
-    struct KeyedHistory {
-        ParticleId particle, partner;
-        Vec3 history[kMaxHistoryWidth];
-    };
-    // A mesh wall's contact slot in use (neighbor/wall_list.hpp), by global id: all 8-byte
-    // fields, so that a checkpoint holds no padding bytes.
-    struct KeyedMeshSlot {
-        ParticleId particle;
-        std::int64_t wall, slot;
-        MeshSlot state;
-    };
+    // Non-zero contact histories keyed by global ids (neighbor/keyed_history.hpp), the form
+    // in which they survive a change of slots (removal, sorting, migration) or a rebuild from a
+    // checkpoint. The record is history_width vectors (the checkpoint holds those only).
     struct Histories {
         std::vector<KeyedHistory> contacts;
         std::vector<KeyedMeshSlot> mesh;
@@ -210,6 +239,11 @@ private:
     EnergyBudget budget_;
     ParticleId next_id_ = 0;
     bool ready_ = false;
+    std::unique_ptr<Halo> halo_;
+    std::optional<Histories> pending_;  // histories kept while the ghosts are dropped
+    double max_radius_ = 0;             // the largest over all ranks, at the last rebuild
+    double local_max_overlap_ratio_ = 0;  // this rank's, whose worst pair stats_ names
+    std::string local_instability() const;  // what check_stability would report here, or 
 };
 
 }  // namespace demmat

@@ -1,0 +1,252 @@
+// Distributed runs (parallel/halo.hpp, sim/world.cpp) against the serial program, run by CTest
+// under `mpirun -np N` for N = 2, 3, 4 (on a 2-core machine, oversubscribed). Each rank builds
+// the distributed world and, for comparison, the same world on its own (a Comm of one).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "demmat/io/scenario.hpp"
+#include "demmat/parallel/comm.hpp"
+
+using namespace demmat;
+
+namespace {
+
+struct State {
+    Vec3 position, velocity, angular_velocity;
+};
+
+// Every particle's state by id, on every rank (gathered at the root and broadcast).
+std::map<ParticleId, State> gather_state(const World& w) {
+    const Comm& comm = w.comm();
+    const ParticleStore& p = w.particles();
+    Bytes mine;
+    for (std::size_t i = 0; i < p.owned; ++i) {
+        const ParticleId id = p.id[i];
+        const State s{p.position[i], p.velocity[i], p.angular_velocity[i]};
+        mine.insert(mine.end(), reinterpret_cast<const char*>(&id), reinterpret_cast<const char*>(&id) + sizeof id);
+        mine.insert(mine.end(), reinterpret_cast<const char*>(&s), reinterpret_cast<const char*>(&s) + sizeof s);
+    }
+    Bytes all;
+    for (const Bytes& b : comm.gather(mine)) all.insert(all.end(), b.begin(), b.end());
+    comm.broadcast(all);
+    std::map<ParticleId, State> out;
+    for (std::size_t at = 0; at < all.size(); at += sizeof(ParticleId) + sizeof(State)) {
+        ParticleId id;
+        State s;
+        std::memcpy(&id, all.data() + at, sizeof id);
+        std::memcpy(&s, all.data() + at + sizeof id, sizeof s);
+        out[id] = s;
+    }
+    return out;
+}
+
+std::unique_ptr<World> make(const std::string& text, bool distributed) {
+    io::Scenario s = io::parse_scenario(text, "mpi.toml");
+    if (distributed) s.world.comm = Comm::world();
+    return io::build_world(s);
+}
+
+const char* kMaterial = R"(
+[materials.glass]
+E = 1e7
+nu = 0.3
+gamma_n = 100.0
+gamma_t = 50.0
+mu = 0.5
+density = 2500.0
+)";
+
+// A dense box of spheres settling under gravity with friction: a floor and four side walls.
+std::string bed(const std::string& integrator, int sort_interval = 1000) {
+    std::string s = fmt::format(R"(
+[simulation]
+integrator = "{}"
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+skin = 0.0003
+duration = 1.0
+sort_interval = {}
+)", integrator, sort_interval);
+    s += kMaterial;
+    s += R"(
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = { min = [0.0, 0.0, 0.0], max = [0.024, 0.012, 0.016] }
+radius = { distribution = "uniform", min = 0.0009, max = 0.001 }
+spacing = 0.00201
+velocity_jitter = 0.3
+)";
+    for (const char* w : {R"(point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0])", R"(point = [0.0, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0])", R"(point = [0.024, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0])", R"(point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0])", R"(point = [0.0, 0.012, 0.0]
+normal = [0.0, -1.0, 0.0])"})
+        s += fmt::format("[[walls]]\nname = \"w{}\"\ntype = \"plane\"\n{}\nmaterial = \"glass\"\n", s.size(), w);
+    return s;
+}
+
+double worst_difference(const std::map<ParticleId, State>& a, const std::map<ParticleId, State>& b) {
+    double worst = 0;
+    for (const auto& [id, s] : a) worst = std::max(worst, std::sqrt(norm2(s.position - b.at(id).position)));
+    return worst;
+}
+
+}  // namespace
+
+TEST(Distributed, DenseBedAgreesWithSerial) {
+    for (const char* integrator : {"gear5", "verlet"}) {
+        auto dist = make(bed(integrator, 500), true);
+        auto serial = make(bed(integrator, 500), false);
+        const std::size_t n = serial->particles().size();
+        double worst_force = 0;
+        for (int step = 0; step < 1500; ++step) {
+            dist->step();
+            serial->step();
+            // the floor's reaction, the sum over every rank's contacts with it
+            const Vec3 fd = dist->walls()[0].force, fs = serial->walls()[0].force;
+            worst_force = std::max(worst_force, std::sqrt(norm2(fd - fs)) / std::max(std::sqrt(norm2(fs)), 1e-3));
+        }
+        EXPECT_EQ(dist->particle_count(), n);
+        const auto a = gather_state(*dist), b = gather_state(*serial);
+        ASSERT_EQ(a.size(), n);
+        // The ranks add each sphere's contact forces in another order than one process does, so
+        // the two runs part at the last bit from the first contact on; over 1500 steps of a
+        // settling bed that grows (measured: about 1e-13 m on 2-4 ranks) but stays far below
+        // what one missed or doubled contact would cause (a sphere moves 1e-5 m a step at the
+        // start). Bound: 1e-9 m, a millionth of a radius.
+        EXPECT_LT(worst_difference(a, b), 1e-9) << integrator;
+        EXPECT_LT(worst_force, 1e-6) << integrator << ": floor force, relative";
+        const auto e_d = dist->energies(), e_s = serial->energies();
+        EXPECT_NEAR(e_d.total(), e_s.total(), 1e-9 * std::abs(e_s.total())) << integrator;
+        EXPECT_EQ(dist->contact_stats().pair_contacts + dist->contact_stats().wall_contacts,
+                  serial->contact_stats().pair_contacts + serial->contact_stats().wall_contacts)
+            << integrator;
+    }
+}
+
+TEST(Distributed, SameRanksTwiceGiveTheSameBits) {
+    auto one = make(bed("gear5", 200), true), two = make(bed("gear5", 200), true);
+    one->run(600);
+    two->run(600);
+    const auto a = gather_state(*one), b = gather_state(*two);
+    for (const auto& [id, s] : a) {
+        ASSERT_EQ(0, std::memcmp(&s, &b.at(id), sizeof(State))) << "id " << id;
+    }
+}
+
+TEST(Distributed, SlidingPairAcrossARankBoundaryKeepsItsSpring) {
+    // spheres A and B touching across x = 0, A sliding along y on B; five spectators far on each
+    // side put the cut of two ranks between A and B
+    std::string s = R"(
+[simulation]
+integrator = "verlet"
+dt = 1e-6
+gravity = [0.0, 0.0, 0.0]
+skin = 0.0002
+duration = 1.0
+sort_interval = 0
+)";
+    s += kMaterial;
+    const auto sphere = [&](double x, double y, double vy) {
+        s += fmt::format("[[particles]]\nkind = \"list\"\npositions = [[{}, {}, 0.0]]\nvelocity = [0.0, {}, 0.0]\n"
+                         "radius = 0.001\nmaterial = \"glass\"\nallow_overlap = true\n", x, y, vy);
+    };
+    for (int k = 0; k < 5; ++k) sphere(-0.05, 0.003 * k, 0.0);
+    sphere(-0.000999, 0.0, 0.05);   // A
+    sphere(0.000999, 0.0, -0.05);   // B: overlap 2 um, sliding at 0.1 m/s
+    for (int k = 0; k < 5; ++k) sphere(0.05, 0.003 * k, 0.0);
+    auto dist = make(s, true), serial = make(s, false);
+    const Comm& comm = dist->comm();
+    dist->step();
+    serial->step();
+    // with two ranks, A and B are owned by different ones
+    if (comm.size() == 2) {
+        const bool a_here = dist->find(5) >= 0, b_here = dist->find(6) >= 0;
+        EXPECT_NE(a_here, b_here) << "rank " << comm.rank();
+    }
+    double worst = 0, largest = 0;
+    for (int step = 0; step < 2000; ++step) {
+        dist->step();
+        serial->step();
+        const auto a = gather_state(*dist), b = gather_state(*serial);
+        for (ParticleId id : {5, 6}) {
+            const Vec3 va = a.at(id).velocity, vb = b.at(id).velocity;
+            worst = std::max(worst, std::sqrt(norm2(va - vb)));
+            largest = std::max(largest, std::sqrt(norm2(vb)));
+        }
+    }
+    // the pair is evaluated once, by one rank, with the same inputs in the same order as one
+    // process: the histories agree to 1e-12 relative (the issue's bound)
+    EXPECT_LT(worst, 1e-12 * largest);
+}
+
+TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
+    const std::string text = bed("gear5", 150);
+    auto straight = make(text, true);
+    straight->run(200);
+    std::vector<unsigned char> saved;
+    BinaryWriter w([&](const unsigned char* d, std::size_t n) { saved.insert(saved.end(), d, d + n); });
+    straight->save_state(w);
+    w.flush();
+    // the root holds the checkpoint; every rank reads it
+    Bytes bytes(saved.begin(), saved.end());
+    straight->comm().broadcast(bytes);
+    straight->run(300);
+    const auto read = [&](World& world) {
+        std::size_t at = 0;
+        BinaryReader r(
+            [&](unsigned char* d, std::size_t n) {
+                std::memcpy(d, bytes.data() + at, n);
+                at += n;
+            },
+            bytes.size());
+        world.load_state(r);
+    };
+    auto resumed = make(text, true);
+    read(*resumed);
+    resumed->run(300);
+    const auto a = gather_state(*straight), b = gather_state(*resumed);
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [id, s] : a) ASSERT_EQ(0, std::memcmp(&s, &b.at(id), sizeof(State))) << "id " << id;
+    // on one process: the same run to round-off (another order of the force sums)
+    auto alone = make(text, false);
+    read(*alone);
+    alone->run(300);
+    EXPECT_LT(worst_difference(a, gather_state(*alone)), 1e-9);
+}
+
+TEST(Distributed, OneRanksUnstableParticleStopsEveryRank) {
+    std::string text = bed("verlet");
+    // far too long a step: a contact overlaps beyond the limit somewhere
+    text.replace(text.find("dt = 1e-5"), 9, "dt = 2e-3");
+    auto dist = make(text, true);
+    try {
+        dist->run(200);
+        FAIL() << "the run did not stop";
+    } catch (const SimulationUnstable& e) {
+        // every rank has the same message, naming the particle
+        std::string message = e.what();
+        std::string root = message;
+        dist->comm().broadcast(root);
+        EXPECT_EQ(message, root);
+        EXPECT_NE(message.find("particle id"), std::string::npos) << message;
+    }
+}
+
+int main(int argc, char** argv) {
+    MpiSession mpi(argc, argv);
+    ::testing::InitGoogleTest(&argc, argv);
+    // only the root reports (every rank runs every test: they are collective)
+    if (!Comm::world().is_root()) {
+        auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+        delete listeners.Release(listeners.default_result_printer());
+    }
+    return RUN_ALL_TESTS();
+}

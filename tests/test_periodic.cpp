@@ -1,0 +1,258 @@
+// Periodic boundaries (simulation.periodic, parallel/halo.hpp) on one process: a contact that
+// crosses the seam keeps its spring; a periodic bed evolves as the middle copy of three side by
+// side without the boundary; a restart continues bitwise; bad set-ups are refused with the key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "demmat/io/scenario.hpp"
+
+using namespace demmat;
+
+namespace {
+
+const char* kMaterial = R"(
+[materials.glass]
+E = 1e7
+nu = 0.3
+gamma_n = 100.0
+gamma_t = 50.0
+mu = 0.5
+density = 2500.0
+)";
+
+// Two spheres stacked between a floor and a ceiling that press them together, the upper one
+// 0.3 mm ahead along x, so that the pair straddles x = 0.01, moving along +x across it, the upper
+// one sliding on the lower (it is faster). Overlaps 1 um at the walls
+// and 1.26 um between the spheres (2^(1/3) more: about equal Hertz forces with R_ij = R / 2).
+std::string stack(bool periodic) {
+    std::string s = R"(
+[simulation]
+integrator = "verlet"
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+skin = 0.0003
+duration = 1.0
+sort_interval = 0
+)";
+    if (periodic) s += "periodic = [\"x\"]\ndomain = { min = [0.0, -1.0, -1.0], max = [0.01, 1.0, 1.0] }\n";
+    s += kMaterial;
+    s += R"(
+[[particles]]
+kind = "list"
+positions = [[0.0099, 0.005, 0.000999], [0.0102, 0.005, 0.0029751]]
+velocities = [[0.3, 0.0, 0.0], [0.32, 0.0, 0.0]]
+allow_overlap = true
+radius = 0.001
+material = "glass"
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+[[walls]]
+name = "ceiling"
+type = "plane"
+point = [0.0, 0.0, 0.0039741]
+normal = [0.0, 0.0, -1.0]
+material = "glass"
+)";
+    return s;
+}
+
+struct PairForce {
+    bool found = false;
+    Vec3 normal_force, tangential_force;
+};
+
+PairForce pair_force(World& w) {
+    PairForce out;
+    w.for_each_contact([&](std::size_t, std::ptrdiff_t partner, const ContactGeometry& g, const ContactForce& f) {
+        if (partner < 0) return;
+        out.found = true;
+        out.normal_force = f.normal * g.kin.normal;
+        out.tangential_force = f.force - out.normal_force;
+    });
+    return out;
+}
+
+double rel(const Vec3& a, const Vec3& b) { return std::sqrt(norm2(a - b)) / std::max(std::sqrt(norm2(b)), 1e-300); }
+
+}  // namespace
+
+TEST(Periodic, ContactCrossingTheSeamKeepsItsSpring) {
+    auto periodic = io::build_world(io::parse_scenario(stack(true), "stack.toml"));
+    auto open = io::build_world(io::parse_scenario(stack(false), "stack.toml"));
+    bool crossed = false, straddled = false;
+    for (int step = 0; step < 90; ++step) {
+        periodic->step();
+        open->step();
+        const PairForce p = pair_force(*periodic), o = pair_force(*open);
+        ASSERT_EQ(p.found, o.found) << "step " << step;
+        ASSERT_TRUE(o.found) << "the stack came apart at step " << step;
+        // the same force to round-off: wrapping a coordinate by the period (0.01 m) rounds it
+        // at 1e-18 m, against overlaps of 1e-7 m: 1e-11 of the force, asserted at 1e-8
+        EXPECT_LT(rel(p.normal_force, o.normal_force), 1e-8) << "step " << step;
+        EXPECT_LT(rel(p.tangential_force, o.tangential_force), 1e-8) << "step " << step;
+        const auto& x = periodic->particles().position;
+        const bool a_wrapped = x[0].x < 0.005 || x[1].x < 0.005;
+        straddled = straddled || (x[0].x < 0.005) != (x[1].x < 0.005);
+        crossed = crossed || a_wrapped;
+    }
+    EXPECT_TRUE(straddled) << "the pair never straddled the seam";
+    EXPECT_TRUE(crossed);
+    const PairForce p = pair_force(*periodic);
+    EXPECT_GT(std::sqrt(norm2(p.tangential_force)), 0.0);
+    for (std::size_t i = 0; i < periodic->particles().owned; ++i) {
+        const double x = periodic->particles().position[i].x;
+        EXPECT_TRUE(x > -0.001 && x < 0.011) << "periodic coordinate " << x;
+    }
+}
+
+namespace {
+
+// A granular gas of spheres at 1 m/s in a slab of [0, L) x [0, 0.01] x [0, 0.01] (walls in
+// y and z), periodic along x; or `copies` copies side by side along x, open.
+std::string gas(int copies, bool periodic) {
+    const double L = 0.012;
+    std::string s = R"(
+[simulation]
+integrator = "gear5"
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+skin = 0.0002
+duration = 1.0
+sort_interval = 50
+seed = 7
+)";
+    if (periodic) s += "periodic = [\"x\"]\ndomain = { min = [0.0, -1.0, -1.0], max = [0.012, 1.0, 1.0] }\n";
+    s += kMaterial;
+    for (int c = 0; c < copies; ++c) {
+        const double x0 = (c - (copies - 1) / 2) * L;
+        s += fmt::format(R"(
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = {{ min = [{}, 0.0, 0.0], max = [{}, 0.01, 0.01] }}
+radius = 0.0009
+spacing = 0.002
+velocity_jitter = 1.0
+)", x0, x0 + L);
+    }
+    for (const char* w : {"floor\"\nnormal = [0.0, 0.0, 1.0]", "front\"\nnormal = [0.0, 1.0, 0.0]"})
+        s += fmt::format("[[walls]]\nname = \"{}\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nmaterial = \"glass\"\n", w);
+    s += "[[walls]]\nname = \"top\"\ntype = \"plane\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, 0.0, -1.0]\nmaterial = \"glass\"\n";
+    s += "[[walls]]\nname = \"back\"\ntype = \"plane\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, -1.0, 0.0]\nmaterial = \"glass\"\n";
+    return s;
+}
+
+}  // namespace
+
+TEST(Periodic, BedEqualsTheMiddleOfAWiderOpenBed) {
+    auto periodic = io::build_world(io::parse_scenario(gas(1, true), "gas.toml"));
+    // five copies: what the open ends change travels along the contacts at several m/s (a
+    // copy's length in about 170 steps, measured), and must not reach the middle copy's
+    // neighbours within the window
+    auto wide = io::build_world(io::parse_scenario(gas(5, false), "gas.toml"));
+    const std::size_t n = periodic->particles().size();
+    ASSERT_EQ(wide->particles().size(), 5 * n);
+    // copy c's particle k is id c n + k; each copy drew its own jitter: give every copy the
+    // periodic bed's positions (shifted) and velocities
+    {
+        auto& wp = wide->particles();
+        const auto& pp = periodic->particles();
+        for (std::size_t i = 0; i < wp.size(); ++i) {
+            wp.velocity[i] = pp.velocity[i % n];
+            wp.position[i] = pp.position[i % n] + Vec3{(static_cast<double>(i / n) - 2.0) * 0.012, 0, 0};
+        }
+        wide->state_changed();
+    }
+    std::size_t seam_contacts = 0;
+    for (int step = 0; step < 90; ++step) {
+        periodic->step();
+        wide->step();
+        if (step % 50 == 0)
+            periodic->for_each_contact([&](std::size_t, std::ptrdiff_t j, const ContactGeometry&, const ContactForce&) {
+                seam_contacts += j >= static_cast<std::ptrdiff_t>(periodic->particles().owned);
+            });
+    }
+    EXPECT_GT(seam_contacts, 0u) << "no contact across the seam: the test would show nothing";
+    // the middle copy (ids 2n .. 3n-1) against the periodic bed, coordinates taken modulo L
+    std::map<ParticleId, Vec3> wide_x;
+    const auto& wp = wide->particles();
+    for (std::size_t i = 0; i < wp.owned; ++i) wide_x[wp.id[i]] = wp.position[i];
+    const auto& pp = periodic->particles();
+    double worst = 0;
+    ParticleId worst_id = -1;
+    Vec3 where;
+    for (std::size_t i = 0; i < pp.owned; ++i) {
+        Vec3 d = pp.position[i] - wide_x.at(pp.id[i] + 2 * static_cast<ParticleId>(n));
+        d.x -= 0.012 * std::round(d.x / 0.012);
+        if (std::sqrt(norm2(d)) > worst) worst = std::sqrt(norm2(d)), worst_id = pp.id[i], where = pp.position[i];
+    }
+    // round-off only: positions differ at 1e-18 m where the copies' coordinates carry the offset,
+    // and collisions amplify that; 1e-9 m (1e-6 of a radius) leaves room for that growth while
+    // any missed or doubled contact moves a sphere by far more (its speed x dt = 1e-5 m a step)
+    EXPECT_LT(worst, 1e-9) << "largest position difference, m, of id " << worst_id << " at (" << where.x << ", "
+                           << where.y << ", " << where.z << ")";
+}
+
+TEST(Periodic, RestartContinuesBitwise) {
+    const auto scenario = io::parse_scenario(gas(1, true), "gas.toml");
+    auto straight = io::build_world(scenario);
+    straight->run(120);
+    std::vector<unsigned char> saved;
+    BinaryWriter w([&](const unsigned char* d, std::size_t n) { saved.insert(saved.end(), d, d + n); });
+    straight->save_state(w);
+    w.flush();
+    straight->run(180);
+    auto resumed = io::build_world(scenario);
+    std::size_t at = 0;
+    BinaryReader r(
+        [&](unsigned char* d, std::size_t n) {
+            std::memcpy(d, saved.data() + at, n);
+            at += n;
+        },
+        saved.size());
+    resumed->load_state(r);
+    resumed->run(180);
+    const auto &a = straight->particles(), &b = resumed->particles();
+    ASSERT_EQ(a.owned, b.owned);
+    for (std::size_t i = 0; i < a.owned; ++i) {
+        ASSERT_EQ(a.id[i], b.id[i]);
+        EXPECT_EQ(0, std::memcmp(&a.position[i], &b.position[i], sizeof(Vec3))) << "id " << a.id[i];
+        EXPECT_EQ(0, std::memcmp(&a.velocity[i], &b.velocity[i], sizeof(Vec3))) << "id " << a.id[i];
+        EXPECT_EQ(0, std::memcmp(&a.angular_velocity[i], &b.angular_velocity[i], sizeof(Vec3))) << "id " << a.id[i];
+    }
+}
+
+TEST(Periodic, BadSetUpsAreRefusedWithTheKey) {
+    std::string no_domain = stack(false);
+    no_domain.replace(no_domain.find("sort_interval = 0"), 17, "sort_interval = 0\nperiodic = [\"x\"]");
+    try {
+        io::parse_scenario(no_domain, "stack.toml");
+        FAIL() << "periodic without a domain was accepted";
+    } catch (const io::ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("simulation.periodic"), std::string::npos) << e.what();
+    }
+    std::string bad_axis = stack(true);
+    bad_axis.replace(bad_axis.find("periodic = [\"x\"]"), 16, "periodic = [\"w\"]");
+    EXPECT_THROW(io::parse_scenario(bad_axis, "stack.toml"), io::ScenarioError);
+    // a period shorter than twice the ghost reach (2 R_max + skin = 2.3 mm): refused at the start
+    std::string narrow = stack(true);
+    narrow.replace(narrow.find("max = [0.01,"), 12, "max = [0.004,");
+    narrow.replace(narrow.find("0.0099, 0.005, 0.000999"), 6, "0.0016");
+    narrow.replace(narrow.find("0.0102, 0.005, 0.0029751"), 6, "0.0016");
+    auto world = io::build_world(io::parse_scenario(narrow, "stack.toml"));
+    try {
+        world->step();
+        FAIL() << "a period of 4 mm with a ghost reach of 2.3 mm was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("periodic x"), std::string::npos) << e.what();
+    }
+}
