@@ -10,6 +10,7 @@
 
 #include "app/run_command.hpp"
 #include "app/validate_command.hpp"
+#include "demmat/parallel/comm.hpp"
 
 // glibc serves a large block from the heap of the thread that asks once a block of that size
 // has been freed (its mmap threshold rises to the largest size freed, up to 32 MiB). The step
@@ -50,6 +51,10 @@ CLI::Validator thread_count() {
 }
 
 int main(int argc, char** argv) {
+    // under mpirun: MPI is started (and finalised on return); run plainly: nothing happens
+    demmat::MpiSession mpi(argc, argv);
+    // only the root rank prints to stdout (progress and errors: app/run_command.cpp's eprint)
+    if (!demmat::Comm::world().is_root() && !std::freopen("/dev/null", "w", stdout)) return 1;
     keep_large_blocks_mapped();
     CLI::App app{"demmat: discrete element simulations of visco-elastic granular media"};
     app.set_version_flag("--version", std::string("demmat ") + DEMMAT_VERSION);

@@ -20,7 +20,9 @@ public:
         : quiet_(quiet), tty_(isatty(fileno(stderr)) != 0), last_steps_(first_step) {}
 
     // remaining: the steps left in the run (an upper bound when a stage may end by its condition).
-    void update(const std::string& stage, double t, std::uint64_t steps, StageRunner::Remaining remaining) {
+    // ranks: a distributed run's ranks and load imbalance ("4 ranks, imbalance 1.02"), else empty
+    void update(const std::string& stage, double t, std::uint64_t steps, StageRunner::Remaining remaining,
+                const std::string& ranks = {}) {
         if (quiet_) return;
         const auto now = std::chrono::steady_clock::now();
         const double since = std::chrono::duration<double>(now - last_).count();
@@ -34,12 +36,13 @@ public:
         const double frac = static_cast<double>(steps) / std::max(1.0, static_cast<double>(steps) + left);
         if (tty_) {
             const int width = 30, filled = static_cast<int>(frac * width);
-            fmt::print(stderr, "\r[{}{}] {:5.1f}% {} t = {:.4g} s, {:.0f} steps/s, ETA {}   ",
+            fmt::print(stderr, "\r[{}{}] {:5.1f}% {} t = {:.4g} s, {:.0f} steps/s, ETA {}{}   ",
                        std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
-                       100 * frac, stage, t, rate, eta);
+                       100 * frac, stage, t, rate, eta, ranks.empty() ? "" : ", " + ranks);
         } else {
-            fmt::print(stderr, "progress: stage {} t = {:.6g} s, step {} ({} more{}), {:.0f} steps/s, ETA {}\n", stage,
-                       t, steps, remaining.steps, remaining.at_most ? " at most" : "", rate, eta);
+            fmt::print(stderr, "progress: stage {} t = {:.6g} s, step {} ({} more{}), {:.0f} steps/s, ETA {}{}\n", stage,
+                       t, steps, remaining.steps, remaining.at_most ? " at most" : "", rate, eta,
+                       ranks.empty() ? "" : ", " + ranks);
         }
     }
     void done() {

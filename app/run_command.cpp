@@ -20,6 +20,7 @@
 #include "demmat/io/checkpoint.hpp"
 #include "demmat/io/run_output.hpp"
 #include "demmat/io/scenario.hpp"
+#include "demmat/parallel/comm.hpp"
 #include "demmat/sim/stage_runner.hpp"
 #include "demmat/sim/time_step.hpp"
 
@@ -30,6 +31,24 @@ namespace fs = std::filesystem;
 namespace {
 
 std::atomic<int> g_stop_signal{0};
+
+// Only the root rank speaks: the ranks of a distributed run meet the same bad input and the same
+// end, and one message is enough (stdout of the others goes to /dev/null, main.cpp). A failure
+// that only one rank meets is reported by that rank (fail_alone).
+bool speaks() { return Comm::world().is_root(); }
+
+template <class... A>
+void eprint(fmt::format_string<A...> format, A&&... args) {
+    if (speaks()) fmt::print(stderr, format, std::forward<A>(args)...);
+}
+
+// An error on one rank that the others cannot know about (they wait in the next exchange): it
+// is printed with the rank and every rank is stopped (MPI_Abort), as LAMMPS's error->one does.
+[[noreturn]] void fail_alone(const std::string& message, int code) {
+    fmt::print(stderr, "demmat: error on rank {}: {}\n", Comm::world().rank(), message);
+    std::fflush(stderr);
+    MpiSession::abort(code);
+}
 
 extern "C" void on_signal(int sig) {
     if (g_stop_signal.exchange(sig) != 0) std::_Exit(128 + sig);  // a second signal stops at once
@@ -271,16 +290,38 @@ std::uint64_t scenario_hash(const io::Scenario& s) {
     return io::fnv1a64(reinterpret_cast<const unsigned char*>(t.data()), t.size());
 }
 
+// How the world is spread over the ranks, measured collectively (so before the root alone
+// writes run.json with it).
+struct Spread {
+    std::size_t particles = 0;
+    int ranks = 1;
+    double imbalance = 1.0;
+    std::string decomposition = "1 rank";
+    std::uint64_t ghosts = 0;  // over all ranks
+};
+
+Spread spread_of(const World& world) {
+    Spread s;
+    s.particles = world.particle_count();
+    s.ranks = world.comm().size();
+    s.imbalance = world.imbalance();
+    if (const Halo* h = world.halo()) {
+        s.decomposition = h->decomposition().describe();
+        s.ghosts = world.comm().sum(std::uint64_t{h->ghosts()});
+    }
+    return s;
+}
+
 void write_run_json(const std::string& dir, const io::Scenario& s, const toml::table& derived, const std::string& status,
                     const std::string& message, const std::vector<StageRecord>& stages, double wall_seconds,
-                    const World& world, const std::vector<Attempt>& attempts) {
+                    const World& world, const std::vector<Attempt>& attempts, const Spread& spread) {
     toml::array stage_list;
     for (const auto& r : stages)
         stage_list.push_back(toml::table{{"name", r.name}, {"start_s", r.start}, {"end_s", r.end},
                                          {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason},
                                          {"wall_time_s", r.wall_seconds}});
-    const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
-    const double peak = peak_memory_bytes();
+    const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(spread.particles);
+    const double peak = peak_memory_bytes();  // this (the root) rank's
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"threads", world.config().threads},
                      {"wall_time_s", wall_seconds},
@@ -288,7 +329,11 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
                      {"peak_memory_bytes", peak},
                      {"peak_memory_per_particle_bytes",
-                      peak / static_cast<double>(std::max<std::size_t>(world.particles().size(), 1))}};
+                      peak / static_cast<double>(std::max<std::size_t>(world.particles().owned, 1))},
+                     {"ranks", spread.ranks},
+                     {"decomposition", spread.decomposition},
+                     {"load_imbalance", spread.imbalance},
+                     {"ghosts", static_cast<std::int64_t>(spread.ghosts)}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"attempts", attempts_array(attempts)},
@@ -310,17 +355,24 @@ public:
     bool after_step(World& world, std::size_t, const StageSpec&) override {
         out_.after_step(world);
         const std::uint64_t step = world.step_count();
-        if ((step & 63) == 0) progress_.update(stage_, world.time(), step, runner_.remaining());
+        const Comm& comm = world.comm();
+        if ((step & 63) == 0) {
+            std::string ranks;
+            if (comm.distributed()) ranks = fmt::format("{} ranks, imbalance {:.2f}", comm.size(), world.imbalance());
+            progress_.update(stage_, world.time(), step, runner_.remaining(), ranks);
+        }
         if (options_.kill_at_step && step == options_.kill_at_step) std::_Exit(137);  // as if SIGKILLed
         const bool by_steps = options_.checkpoint_every && step % options_.checkpoint_every == 0;
+        // by the root's clock: every rank checkpoints at the same step
         const bool by_time = options_.checkpoint_minutes > 0 && (step & 255) == 0 &&
-                             std::chrono::steady_clock::now() - last_ >
-                                 std::chrono::duration<double>(60.0 * options_.checkpoint_minutes);
+                             comm.any(comm.is_root() && std::chrono::steady_clock::now() - last_ >
+                                                            std::chrono::duration<double>(60.0 * options_.checkpoint_minutes));
         if (by_steps || by_time) {
             checkpoint_();
             last_ = std::chrono::steady_clock::now();
         }
-        return g_stop_signal.load() == 0;
+        // distributed: every rank stops after the same step, the first at which any saw a signal
+        return comm.distributed() ? !comm.any(g_stop_signal.load() != 0) : g_stop_signal.load() == 0;
     }
 
 private:
@@ -345,6 +397,7 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         Prepared p;
         p.scenario = io::load_scenario(o.scenario, o.overrides);
         p.scenario.world.threads = o.threads > 0 ? o.threads : 1;
+        p.scenario.world.comm = Comm::world();  // under mpirun: every rank builds the whole world
         p.world = io::build_world(p.scenario);
         if (p.scenario.dt_fraction) {
             const auto a = advise_time_step(*p.world, p.scenario.impact_speed);
@@ -357,9 +410,9 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         std::vector<bool>().swap(p.scenario.overlap_allowed);
         return p;
     } catch (const io::ScenarioError& e) {
-        fmt::print(stderr, "demmat: error: {}\n", e.what());
+        eprint( "demmat: error: {}\n", e.what());
     } catch (const std::exception& e) {
-        fmt::print(stderr, "demmat: error: {}: {}\n", o.scenario, e.what());
+        eprint( "demmat: error: {}: {}\n", o.scenario, e.what());
     }
     return std::nullopt;
 }
@@ -379,6 +432,55 @@ int check_scenario(const RunOptions& o) {
 
 namespace {
 
+// Creates and locks OUTDIR (the root rank's part of taking it); 0, or the exit code after the
+// message.
+int take_output_dir(const RunOptions&, const std::string& dir, bool, std::optional<OutputDirLock>& lock) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+        eprint("demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
+        return 2;
+    }
+    std::string holder, lock_error;
+    try {
+        if (auto taken = OutputDirLock::acquire(dir, holder)) lock.emplace(std::move(*taken));
+    } catch (const std::exception& e) {
+        lock_error = e.what();
+    }
+    if (!lock) {
+        if (!lock_error.empty())
+            eprint("demmat: error: {}\n", lock_error);
+        else
+            eprint("demmat: error: the output directory {} is in use by {}; wait for that run to end, "
+                   "or stop it, or choose another directory with -o\n", dir, holder);
+        return 2;
+    }
+    return 0;
+}
+
+// A fresh run's part of taking OUTDIR (the root's): an unfinished run is refused unless
+// --overwrite, an earlier one removed whole. 0, or the exit code after the message.
+int clear_previous_run(const RunOptions& o, const std::string& dir) {
+    const PreviousRun previous = previous_run(dir);
+    if (previous == PreviousRun::unfinished && !o.overwrite) {
+        eprint("demmat: error: {} holds an unfinished run (it has a checkpoint): continue it with "
+               "`demmat resume {}`, or pass --overwrite to replace it\n", dir, dir);
+        return 2;
+    }
+    if (previous != PreviousRun::none) {
+        try {
+            const std::size_t n = remove_run_files(dir);
+            if (!o.quiet)
+                fmt::print("note: replacing the {} run in {} ({} files removed)\n",
+                           previous == PreviousRun::unfinished ? "unfinished" : "earlier", dir, n);
+        } catch (const std::exception& e) {
+            eprint("demmat: error: {}\n", e.what());
+            return 2;
+        }
+    }
+    return 0;
+}
+
 // The files of the run in OUTDIR, taken or continued. Before anything is written: the directory
 // is locked, an unfinished run in it is refused (unless --overwrite), a finished one removed
 // whole, and a checkpoint to continue from is read and checked completely. A refusal at any of
@@ -388,35 +490,24 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
     if (!p) return 2;
     auto& world = *p->world;
     const auto& s = p->scenario;
-    for (const auto& w : p->derived.warnings) fmt::print(stderr, "warning: {}\n", w);
+    for (const auto& w : p->derived.warnings) eprint( "warning: {}\n", w);
     if (!p->derived.refusals.empty()) {
-        for (const auto& r : p->derived.refusals) fmt::print(stderr, "{}: {}\n", o.force ? "warning" : "demmat: error", r);
+        for (const auto& r : p->derived.refusals) eprint( "{}: {}\n", o.force ? "warning" : "demmat: error", r);
         if (!o.force) return 2;
     }
     const std::string dir = o.output_dir.empty() ? (fs::path("out") / fs::path(o.scenario).stem()).string() : o.output_dir;
     const bool restart = !o.restart.empty();
+    const Comm comm = world.comm();
     std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) {
-        fmt::print(stderr, "demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
-        return 2;
-    }
-    std::string holder, lock_error;
-    std::optional<OutputDirLock> lock = [&]() -> std::optional<OutputDirLock> {
-        try {
-            return OutputDirLock::acquire(dir, holder);
-        } catch (const std::exception& e) {
-            lock_error = e.what();
-            return std::nullopt;
-        }
-    }();
-    if (!lock) {
-        if (!lock_error.empty())
-            fmt::print(stderr, "demmat: error: {}\n", lock_error);
-        else
-            fmt::print(stderr, "demmat: error: the output directory {} is in use by {}; wait for that run to end, "
-                               "or stop it, or choose another directory with -o\n", dir, holder);
-        return 2;
+    // the directory is the root's to take: the other ranks wait for its verdict
+    std::optional<OutputDirLock> lock;
+    const int taken = speaks() ? take_output_dir(o, dir, restart, lock) : 0;
+    if (comm.distributed()) {
+        std::string verdict = std::to_string(taken);
+        comm.broadcast(verdict);
+        if (std::stoi(verdict) != 0) return std::stoi(verdict);
+    } else if (taken != 0) {
+        return taken;
     }
 
     const toml::table derived = derived_table(world, p->derived);
@@ -425,6 +516,8 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
     StageRunner runner(world, s.stages, s.world.dt);
     std::optional<io::RunOutput> out;
     if (restart) {
+        // every rank reads the checkpoint (and finds the same in it); any failure stops all
+        std::string failure;
         try {
             out.emplace(dir, s, world, true);
             io::read_checkpoint(o.restart, hash, [&](BinaryReader& in) {
@@ -433,33 +526,27 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                 out->restore(in);
             });
         } catch (const std::exception& e) {
-            fmt::print(stderr, "demmat: error: cannot continue from {}: {}; {} is unchanged\n", o.restart, e.what(), dir);
+            failure = e.what();
+        }
+        const int failed = comm.first_with(!failure.empty());
+        if (failed >= 0) {
+            comm.broadcast(failure, failed);
+            eprint("demmat: error: cannot continue from {}: {}; {} is unchanged\n", o.restart, failure, dir);
             return 2;
         }
     } else {
-        const PreviousRun previous = previous_run(dir);
-        if (previous == PreviousRun::unfinished && !o.overwrite) {
-            fmt::print(stderr, "demmat: error: {} holds an unfinished run (it has a checkpoint): continue it with "
-                               "`demmat resume {}`, or pass --overwrite to replace it\n", dir, dir);
-            return 2;
-        }
-        if (previous != PreviousRun::none) {
-            try {
-                const std::size_t n = remove_run_files(dir);
-                if (!o.quiet)
-                    fmt::print("note: replacing the {} run in {} ({} files removed)\n",
-                               previous == PreviousRun::unfinished ? "unfinished" : "earlier", dir, n);
-            } catch (const std::exception& e) {
-                fmt::print(stderr, "demmat: error: {}\n", e.what());
-                return 2;
-            }
-        }
+        std::string verdict = std::to_string(speaks() ? clear_previous_run(o, dir) : 0);
+        comm.broadcast(verdict);
+        if (std::stoi(verdict) != 0) return std::stoi(verdict);
     }
 
     if (!o.quiet)
         fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
-                   DEMMAT_VERSION, world.particles().size(), world.walls().size(), world.dt(), s.stages.size(),
+                   DEMMAT_VERSION, world.particle_count(), world.walls().size(), world.dt(), s.stages.size(),
                    s.world.threads, s.world.threads > 1 ? "s" : "", dir);
+    if (!o.quiet && comm.distributed())
+        fmt::print("distributed over {} ranks of {} thread{} each (MPI); the decomposition is made at the first step\n",
+                   comm.size(), s.world.threads, s.world.threads > 1 ? "s" : "");
     if (!o.quiet && s.world.threads > 1 && world.particles().size() < kParallelMinimum)
         fmt::print("note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
                    kParallelMinimum);
@@ -478,59 +565,80 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
         }
     resume.attempts.push_back(this_process(command, world.step_count(), s.world.threads));
     // what the process records on its way out, whatever the way
+    Spread spread;  // measured where every rank passes (the last measure serves a lone failure)
     const auto record_end = [&](const std::string& status, const std::string& message) {
+        if (!speaks()) return;
         resume.attempts.back().status = status;
         resume.attempts.back().message = message;
         try {
             write_resume_file(dir, resume);
             write_run_json(dir, s, derived, status, message, records.empty() ? runner.records() : records, seconds(),
-                           world, resume.attempts);
+                           world, resume.attempts, spread);
         } catch (const std::exception& e) {
-            fmt::print(stderr, "demmat: error: could not record the run's end in {}: {}\n", dir, e.what());
+            eprint( "demmat: error: could not record the run's end in {}: {}\n", dir, e.what());
         }
     };
     int status = 0;
     try {
-        lock->record_holder(fmt::format("demmat {} {}", command, o.scenario));
-        remove_temporaries(dir);
+        if (lock) {
+            lock->record_holder(fmt::format("demmat {} {}", command, o.scenario));
+            remove_temporaries(dir);
+        }
         if (restart) {
             out->continue_files();
             if (!o.quiet) fmt::print("continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
         } else {
             out.emplace(dir, s, world, false);
         }
-        write_resume_file(dir, resume);
-        write_run_json(dir, s, derived, "running", "", records, 0, world, resume.attempts);
+        spread = spread_of(world);
+        if (speaks()) {
+            write_resume_file(dir, resume);
+            write_run_json(dir, s, derived, "running", "", records, 0, world, resume.attempts, spread);
+        }
         const auto checkpoint = [&] {
-            io::write_checkpoint(checkpoint_path, hash, [&](BinaryWriter& w) {
+            const auto payload = [&](BinaryWriter& w) {
                 world.save_state(w);
                 runner.save_state(w);
                 out->save_state(w);
-            });
+            };
+            // every rank takes part (the state is gathered); the root writes the file
+            if (speaks()) io::write_checkpoint(checkpoint_path, hash, payload);
+            else {
+                BinaryWriter discard([](const unsigned char*, std::size_t) {});
+                payload(discard);
+            }
         };
         Progress progress(o.quiet, world.step_count());
         RunObserver observer(*out, progress, runner, o, checkpoint);
         try {
             records = runner.run(observer);
-        } catch (const SimulationUnstable& e) {
+        } catch (const SimulationUnstable& e) {  // on every rank alike (World::check_stability)
             progress.done();
+            spread = spread_of(world);
             // the last complete frame and the last good checkpoint stay; nothing non-finite is written
             record_end("unstable", e.what());
-            fmt::print(stderr, "demmat: error: {}\n", e.what());
+            eprint( "demmat: error: {}\n", e.what());
             return 3;
         }
         progress.done();
-        const int sig = g_stop_signal.load();
+        // a signal to mpirun reaches every rank, but not at one step: the largest any rank saw
+        const int sig = comm.distributed() ? static_cast<int>(comm.max(static_cast<double>(g_stop_signal.load())))
+                                           : g_stop_signal.load();
         if (sig) checkpoint();  // before the last frame: its outputs are the checkpoint's
         out->finish(world);
+        spread = spread_of(world);
         if (sig) {
             status = 128 + sig;
-        } else {
+        } else if (speaks()) {
             fs::remove(checkpoint_path, ec);  // finished: nothing to continue
         }
         record_end(sig ? "stopped" : "completed", sig ? fmt::format("stopped by signal {}", sig) : "");
         const double wall = seconds();
-        const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(world.particles().size());
+        const std::size_t count = world.particle_count();
+        const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(count);
+        if (!o.quiet && comm.distributed())
+            fmt::print("      {}: load imbalance {:.3f} (most / least particles a rank), {} ghosts\n",
+                       spread.decomposition, spread.imbalance, spread.ghosts);
         if (!o.quiet) {
             fmt::print("done: {} steps, t = {:.6g} s in {:.2f} s wall time, {:.3g} particle-steps/s ({:.3g} us per "
                        "particle-step)\n",
@@ -544,14 +652,19 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                            "ended by {}\n",
                            r.name, r.start, r.end, r.steps, r.wall_seconds,
                            1e6 * r.wall_seconds / std::max(1.0, static_cast<double>(r.steps) *
-                                                                    static_cast<double>(world.particles().size())),
+                                                                    static_cast<double>(count)),
                            r.reason);
         }
         if (sig)
-            fmt::print(stderr, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there. "
+            eprint( "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there. "
                                "Continue with: demmat resume {}\n", sig, world.time(), dir);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "demmat: error: {}\n", e.what());
+        // distributed, the other ranks may be waiting in an exchange: stop them all
+        if (comm.distributed()) {
+            record_end("failed", e.what());
+            fail_alone(e.what(), 1);
+        }
+        eprint("demmat: error: {}\n", e.what());
         record_end("failed", e.what());
         return 1;
     }
@@ -577,7 +690,7 @@ int resume_run(const std::string& dir, RunOptions o) {
     try {
         info = read_resume_file(dir);
     } catch (const std::exception& e) {
-        fmt::print(stderr, "demmat: error: cannot read how the run in {} was started: {}\n", dir, e.what());
+        eprint( "demmat: error: cannot read how the run in {} was started: {}\n", dir, e.what());
         return 2;
     }
     o.scenario = info.scenario;
@@ -585,14 +698,14 @@ int resume_run(const std::string& dir, RunOptions o) {
     if (o.threads == 0) {
         o.threads = info.threads;
     } else if (o.threads != info.threads) {
-        fmt::print(stderr, "warning: the run was started with {} thread{} and continues with {}: the result is "
+        eprint( "warning: the run was started with {} thread{} and continues with {}: the result is "
                            "correct but no longer bitwise the same as an uninterrupted run's (the force sums are "
                            "made in another order)\n", info.threads, info.threads > 1 ? "s" : "", o.threads);
     }
     o.output_dir = dir;
     o.restart = (fs::path(dir) / "checkpoint.bin").string();
     if (!fs::exists(o.restart)) {
-        fmt::print(stderr, "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
+        eprint( "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
                    o.restart);
         return 2;
     }

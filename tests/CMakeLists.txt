@@ -119,4 +119,7 @@ if(DEMMAT_MPI)
     set_tests_properties(mpi_world_np${ranks} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1"
                          LABELS mpi)
   endforeach()
+  # the command line under mpirun: outputs, errors, kill / SIGTERM / rank death and resume
+  add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_cli.sh $<TARGET_FILE:demmat> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_cli PROPERTIES TIMEOUT 600 LABELS mpi)
 endif()

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -26,6 +27,7 @@ bool pours(const Scenario& s) {
 RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
     : dir_(std::move(directory)),
       scenario_(scenario),
+      comm_(world.comm()),
       particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
       walls_pvd_((fs::path(dir_) / "walls.pvd").string()),
       contacts_pvd_((fs::path(dir_) / "contacts.pvd").string()) {
@@ -61,6 +63,7 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         tracked_slot_.push_back(slot);
     }
     if (resume) return;  // restore() reopens the series where the checkpoint left it
+    if (!comm_.is_root()) return;
     const std::string path = (fs::path(dir_) / "series.csv").string();
     series_ = std::fopen(path.c_str(), "w");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
@@ -134,11 +137,16 @@ void RunOutput::finish(World& world) {
 }
 
 void RunOutput::write_series_row(World& world) {
+    world.prepare();  // distributed: each rank its own particles from here on
     const auto& p = world.particles();
     double ke = 0, re = 0;
     for (std::size_t i = 0; i < p.owned; ++i) {
         ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
         re += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
+    }
+    if (comm_.distributed()) {
+        ke = comm_.sum(ke);
+        re = comm_.sum(re);
     }
     const auto& st = world.contact_stats();
     std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
@@ -168,18 +176,27 @@ void RunOutput::write_series_row(World& world) {
         }
         put(f, t);
     }
+    // a tracked particle's state from the rank that owns it (a sum: the others add zeros)
+    std::vector<double> track(10 * tracked_.size(), 0.0);
     for (std::size_t k = 0; k < tracked_.size(); ++k) {
         auto& slot = tracked_slot_[k];
-        if (slot < 0 || static_cast<std::size_t>(slot) >= p.size() || p.id[static_cast<std::size_t>(slot)] != tracked_[k])
+        if (slot < 0 || static_cast<std::size_t>(slot) >= p.owned || p.id[static_cast<std::size_t>(slot)] != tracked_[k])
             slot = world.find(tracked_[k]);
-        if (slot < 0) {  // it left the domain
+        if (slot < 0) continue;  // elsewhere, or it left the domain
+        const auto i = static_cast<std::size_t>(slot);
+        const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
+        const double values[10] = {1.0, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z};
+        std::copy(values, values + 10, track.begin() + static_cast<std::ptrdiff_t>(10 * k));
+    }
+    comm_.sum(track);
+    for (std::size_t k = 0; k < tracked_.size(); ++k) {
+        const double* t = &track[10 * k];
+        if (t[0] == 0.0) {  // it left the domain
             row += ",nan,nan,nan,nan,nan,nan,nan,nan,nan";
             continue;
         }
-        const auto i = static_cast<std::size_t>(slot);
-        const Vec3 &x = p.position[i], &v = p.velocity[i], &w = p.angular_velocity[i];
-        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", x.x, x.y, x.z, v.x, v.y,
-                           v.z, w.x, w.y, w.z);
+        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", t[1], t[2], t[3], t[4],
+                           t[5], t[6], t[7], t[8], t[9]);
     }
     if (scenario_.output.energy_budget) {
         // 15 digits: the balance is read as its change, a small difference of large terms
@@ -191,7 +208,7 @@ void RunOutput::write_series_row(World& world) {
             row += fmt::format(",{:.15g}", x);
     }
     row += '\n';
-    if (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0)
+    if (comm_.is_root() && (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0))
         throw std::runtime_error(fmt::format("{}: cannot write the series file (disk full?)", dir_));
     series_bytes_ += row.size();
     last_row_time_ = world.time();
@@ -200,23 +217,45 @@ void RunOutput::write_series_row(World& world) {
 }
 
 void RunOutput::write_frame(World& world) {
+    world.prepare();
     const auto& p = world.particles();
     const double t = world.time();
     const std::string n = fmt::format("{:06d}", frames_);
-    const std::string pfile = "particles_" + n + ".vtu", wfile = "walls_" + n + ".vtp";
-    write_particles_vtu((fs::path(dir_) / pfile).string(), p, t);
-    particles_pvd_.add(t, pfile);
-    // planes are drawn across the particles' bounding box
+    const std::string wfile = "walls_" + n + ".vtp";
+    if (!comm_.distributed()) {
+        const std::string pfile = "particles_" + n + ".vtu";
+        write_particles_vtu((fs::path(dir_) / pfile).string(), p, t);
+        particles_pvd_.add(t, pfile);
+    } else {
+        // a piece a rank, then the root's .pvtu over them once all are written
+        const auto piece = [&](int r) { return fmt::format("particles_{}_r{}.vtu", n, r); };
+        write_particles_vtu((fs::path(dir_) / piece(comm_.rank())).string(), p, t);
+        comm_.barrier();
+        if (comm_.is_root()) {
+            std::vector<std::string> pieces;
+            for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
+            const std::string pfile = "particles_" + n + ".pvtu";
+            write_particles_pvtu((fs::path(dir_) / pfile).string(), pieces);
+            particles_pvd_.add(t, pfile);
+        }
+    }
+    // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t i = 0; i < p.owned; ++i) {
         const Vec3 &x = p.position[i];
         const double r = p.radius[i];
         lo = {std::min(lo.x, x.x - r), std::min(lo.y, x.y - r), std::min(lo.z, x.z - r)};
         hi = {std::max(hi.x, x.x + r), std::max(hi.y, x.y + r), std::max(hi.z, x.z + r)};
     }
-    if (p.size() == 0) lo = hi = {};
-    write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
-    walls_pvd_.add(t, wfile);
+    if (comm_.distributed()) {
+        lo = {comm_.min(lo.x), comm_.min(lo.y), comm_.min(lo.z)};
+        hi = {comm_.max(hi.x), comm_.max(hi.y), comm_.max(hi.z)};
+    }
+    if (world.particle_count() == 0) lo = hi = {};
+    if (comm_.is_root()) {
+        write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
+        walls_pvd_.add(t, wfile);
+    }
     if (scenario_.output.contacts) {
         // counted first and freed after the frame: at 10^6 particles the records (112 bytes a
         // contact) are a third of the run's memory, held only while a frame is written
@@ -234,9 +273,21 @@ void RunOutput::write_frame(World& world) {
             c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
             contacts.push_back(c);
         });
-        const std::string cfile = "contacts_" + n + ".vtp";
-        write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts, t);
-        contacts_pvd_.add(t, cfile);
+        if (comm_.distributed()) {  // gathered: the network is one set of lines
+            const auto* bytes = reinterpret_cast<const char*>(contacts.data());
+            const auto all = comm_.gather(Bytes(bytes, bytes + contacts.size() * sizeof(ContactRecord)));
+            contacts.clear();
+            for (const Bytes& b : all) {
+                const std::size_t k = contacts.size();
+                contacts.resize(k + b.size() / sizeof(ContactRecord));
+                std::memcpy(static_cast<void*>(contacts.data() + k), b.data(), b.size());
+            }
+        }
+        if (comm_.is_root()) {
+            const std::string cfile = "contacts_" + n + ".vtp";
+            write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts, t);
+            contacts_pvd_.add(t, cfile);
+        }
     }
     last_frame_time_ = t;
     ++frames_;
@@ -264,7 +315,7 @@ void get_entries(BinaryReader& in, PvdCollection& pvd) {
 }  // namespace
 
 void RunOutput::save_state(BinaryWriter& out) const {
-    std::fflush(series_);
+    if (series_) std::fflush(series_);
     out.put_string(stage_);
     for (double v : {frame_interval_, next_frame_, next_row_, last_frame_time_, last_row_time_}) out.put(v);
     out.put<std::uint64_t>(frames_);
@@ -290,6 +341,7 @@ void RunOutput::restore(BinaryReader& in) {
 }
 
 void RunOutput::continue_files() {
+    if (!comm_.is_root()) return;
     // the series as it was at the checkpoint: rows written after it are dropped. Checked before
     // anything is changed, so a refused continuation leaves the directory as it was.
     const std::string path = (fs::path(dir_) / "series.csv").string();

@@ -5,6 +5,7 @@
 //   contacts.pvd + contacts_NNNNNN.vtp     the contact network (when output.contacts = true)
 //   series.csv                             time series: energies, contacts, each wall's and
 //                                          wall group's force and torque, tracked particles
+// Distributed: particles_NNNNNN.pvtu over one particles_NNNNNN_rK.vtu piece a rank.
 // Frames are written every output interval of simulated time (the stage's, else the run's; 0
 // writes the first and the last), series rows every series interval (0: every 100 steps).
 #include <cstdio>
@@ -52,6 +53,9 @@ private:
 
     std::string dir_;
     const Scenario& scenario_;
+    // A distributed run: every rank computes each row and frame (the sums are collective) and
+    // writes its own piece of each frame; the root writes everything else.
+    Comm comm_;
     PvdCollection particles_pvd_, walls_pvd_, contacts_pvd_;
     std::FILE* series_ = nullptr;
     // series columns: walls grouped by their base name (an STL mesh's facets sum into one)

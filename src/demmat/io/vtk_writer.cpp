@@ -191,6 +191,34 @@ void write_particles_vtu(const std::string& path, const ParticleStore& p, double
     f.write(path);
 }
 
+void write_particles_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
+    // the arrays of write_particles_vtu, by type and components
+    std::string xml = fmt::format(
+        "<?xml version=\"1.0\"?>\n"
+        "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"{}\" header_type=\"UInt64\">\n"
+        "  <PUnstructuredGrid GhostLevel=\"0\">\n"
+        "    <PPointData Scalars=\"radius\" Vectors=\"velocity\">\n",
+        byte_order);
+    const auto array = [&](const char* type, const char* name, int components) {
+        xml += fmt::format("      <PDataArray type=\"{}\" Name=\"{}\"{}/>\n", type, name,
+                           components > 1 ? fmt::format(" NumberOfComponents=\"{}\"", components) : "");
+    };
+    array("Int64", "id", 1);
+    array("Float64", "radius", 1);
+    array("Float64", "velocity", 3);
+    array("Float64", "angular_velocity", 3);
+    array("Int32", "material", 1);
+    array("Float64", "force_sum", 1);
+    array("Int32", "contacts", 1);
+    array("Float64", "force", 3);
+    xml += "    </PPointData>\n    <PPoints>\n";
+    array("Float64", "Points", 3);
+    xml += "    </PPoints>\n";
+    for (const auto& piece : pieces) xml += fmt::format("    <Piece Source=\"{}\"/>\n", xml_escape(piece));
+    xml += "  </PUnstructuredGrid>\n</VTKFile>\n";
+    write_text_atomically(path, xml);
+}
+
 void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, const Vec3& lo, const Vec3& hi,
                      double time) {
     std::vector<Vec3> points;

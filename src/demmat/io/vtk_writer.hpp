@@ -33,6 +33,9 @@ struct ContactRecord {
 // contacts, force. Only the owned slots [0, p.owned) are written: ghost copies belong to
 // another storage's file.
 void write_particles_vtu(const std::string& path, const ParticleStore& p, double time);
+// A distributed run's frame: the pieces (one write_particles_vtu file a rank, paths relative
+// to the .pvtu's directory) as one data set, which ParaView opens as one.
+void write_particles_pvtu(const std::string& path, const std::vector<std::string>& pieces);
 
 // One polygon cell per wall, and per face of a mesh wall (each such cell carries the whole
 // mesh's wall_index, force and torque): a polygon from its current vertices; an infinite plane as a

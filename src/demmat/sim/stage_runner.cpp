@@ -45,26 +45,31 @@ void StageRunner::place_on_bed(const StageSpec& st) {
         for (const auto& n : st.place_on_bed)
             if (name == n || name.rfind(n + "#", 0) == 0) tool.push_back(w);
     }
+    // the owned particles (ghosts are copies); distributed, each extreme over all ranks
     const auto& p = world_.particles();
-    if (tool.empty() || p.size() == 0) return;
+    const Comm& comm = world_.comm();
+    if (tool.empty() || world_.particle_count() == 0) return;
     // The smallest gap between the tool and any particle surface if the tool were moved down by s.
     const auto clearance = [&](double s) {
         double c = std::numeric_limits<double>::infinity();
         for (std::size_t w : tool) {
             world_.wall(w).translate(-s * up);
-            for (std::size_t i = 0; i < p.size(); ++i)
+            for (std::size_t i = 0; i < p.owned; ++i)
                 c = std::min(c, world_.walls()[w].proximity(p.position[i]).distance - p.radius[i]);
             world_.wall(w).translate(s * up);
         }
-        return c;
+        return comm.min(c);
     };
     double highest_top = -std::numeric_limits<double>::infinity(), lowest_bottom = std::numeric_limits<double>::infinity();
     double rmin = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t i = 0; i < p.owned; ++i) {
         highest_top = std::max(highest_top, dot(p.position[i], up) + p.radius[i]);
         lowest_bottom = std::min(lowest_bottom, dot(p.position[i], up) - p.radius[i]);
         rmin = std::min(rmin, p.radius[i]);
     }
+    highest_top = comm.max(highest_top);
+    lowest_bottom = comm.min(lowest_bottom);
+    rmin = comm.min(rmin);
     double lowest_tool = std::numeric_limits<double>::infinity(), highest_tool = -lowest_tool;
     for (std::size_t w : tool)
         for (std::size_t k = 0; k < world_.walls()[w].vertex_count(); ++k) {
@@ -145,6 +150,7 @@ std::optional<std::string> StageRunner::end_reason(const StageSpec& st, std::uin
         double ke = 0;
         const auto& p = world_.particles();
         for (std::size_t i = 0; i < p.owned; ++i) ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
+        ke = world_.comm().sum(ke);  // over every rank
         if (ke < *st.kinetic_energy_below)
             return fmt::format("kinetic energy {:.3g} J below {:.3g} J", ke, *st.kinetic_energy_below);
     }

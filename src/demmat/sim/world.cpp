@@ -120,12 +120,16 @@ std::ptrdiff_t World::find(ParticleId pid) const {
     return it == end ? -1 : it - particles_.id.begin();
 }
 
+// Before the first step every rank holds the whole world (each built it): no sum then.
 std::size_t World::particle_count() const {
-    return config_.comm.distributed() ? static_cast<std::size_t>(config_.comm.sum(std::uint64_t{particles_.owned}))
-                                      : particles_.owned;
+    return config_.comm.distributed() && halo_
+               ? static_cast<std::size_t>(config_.comm.sum(std::uint64_t{particles_.owned}))
+               : particles_.owned;
 }
 
-double World::imbalance() const { return Decomposition::imbalance(config_.comm, particles_.owned); }
+double World::imbalance() const {
+    return config_.comm.distributed() && halo_ ? Decomposition::imbalance(config_.comm, particles_.owned) : 1.0;
+}
 
 bool World::uses_halo() const {
     return config_.comm.distributed() || config_.periodic[0] || config_.periodic[1] || config_.periodic[2];

@@ -105,6 +105,9 @@ public:
 
     void step();
     void run(std::uint64_t steps);
+    // What the first step does first (the decomposition over the ranks, the initial forces):
+    // for readers of the state before any step. Collective when distributed.
+    void prepare() { ensure_ready(); }
 
     double time() const { return time_; }
     std::uint64_t step_count() const { return steps_; }
@@ -131,7 +134,7 @@ public:
     // Slot of a particle id among the owned ones, or -1.
     std::ptrdiff_t find(ParticleId id) const;
     // Particles in the whole world (over all ranks; particles().owned is this rank's share).
-    // Collective when distributed.
+    // Collective when distributed and decomposed (before the first step every rank holds all).
     std::size_t particle_count() const;
     const Comm& comm() const { return config_.comm; }
     // The ghosts and the decomposition, when the world has either (periodic axes, or more than
