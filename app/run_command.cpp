@@ -333,7 +333,9 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                      {"ranks", spread.ranks},
                      {"decomposition", spread.decomposition},
                      {"load_imbalance", spread.imbalance},
-                     {"ghosts", static_cast<std::int64_t>(spread.ghosts)}};
+                     {"ghosts", static_cast<std::int64_t>(spread.ghosts)},
+                     {"halo_time_s", world.halo_seconds()},
+                     {"rebuild_time_s", world.rebuild_seconds()}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"attempts", attempts_array(attempts)},
@@ -371,8 +373,10 @@ public:
             checkpoint_();
             last_ = std::chrono::steady_clock::now();
         }
-        // distributed: every rank stops after the same step, the first at which any saw a signal
-        return comm.distributed() ? !comm.any(g_stop_signal.load() != 0) : g_stop_signal.load() == 0;
+        // distributed: every rank stops after the same step, the first multiple of 16 at which
+        // any has seen a signal (a sum over the ranks each step would cost more than the wait)
+        if (comm.distributed()) return (step & 15) != 0 || !comm.any(g_stop_signal.load() != 0);
+        return g_stop_signal.load() == 0;
     }
 
 private:

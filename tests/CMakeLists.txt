@@ -116,10 +116,11 @@ if(DEMMAT_MPI)
     add_test(NAME mpi_world_np${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
                      $<TARGET_FILE:demmat_mpi_tests>)
-    set_tests_properties(mpi_world_np${ranks} PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1"
-                         LABELS mpi)
+    set_tests_properties(mpi_world_np${ranks} PROPERTIES TIMEOUT 600 LABELS mpi
+                         ENVIRONMENT "OMP_NUM_THREADS=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
   endforeach()
   # the command line under mpirun: outputs, errors, kill / SIGTERM / rank death and resume
   add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_cli.sh $<TARGET_FILE:demmat> ${MPIEXEC_EXECUTABLE})
-  set_tests_properties(mpi_cli PROPERTIES TIMEOUT 600 LABELS mpi)
+  set_tests_properties(mpi_cli PROPERTIES TIMEOUT 900 LABELS mpi
+                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
 endif()

@@ -240,6 +240,54 @@ TEST(Distributed, OneRanksUnstableParticleStopsEveryRank) {
     }
 }
 
+TEST(Distributed, PeriodicGasAgreesWithSerial) {
+    // a granular gas periodic along x over 24 mm, walls in y and z: the ranks' layers wrap
+    // around the seam (with 2 ranks each has the other below and above)
+    std::string text = R"(
+[simulation]
+integrator = "gear5"
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+skin = 0.0002
+duration = 1.0
+sort_interval = 100
+seed = 3
+periodic = ["x"]
+domain = { min = [0.0, -1.0, -1.0], max = [0.024, 1.0, 1.0] }
+)";
+    text += kMaterial;
+    text += R"(
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = { min = [0.0, 0.0, 0.0], max = [0.024, 0.01, 0.01] }
+radius = 0.0009
+spacing = 0.002
+velocity_jitter = 1.0
+)";
+    for (const char* w : {"floor\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]",
+                          "front\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]",
+                          "top\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, 0.0, -1.0]",
+                          "back\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, -1.0, 0.0]"})
+        text += fmt::format("[[walls]]\nname = \"{}\ntype = \"plane\"\nmaterial = \"glass\"\n", w);
+    auto dist = make(text, true), serial = make(text, false);
+    for (int step = 0; step < 300; ++step) {
+        dist->step();
+        serial->step();
+    }
+    const auto a = gather_state(*dist), b = gather_state(*serial);
+    ASSERT_EQ(a.size(), serial->particles().owned);
+    double worst = 0;
+    for (const auto& [id, st] : a) {
+        Vec3 d = st.position - b.at(id).position;
+        d.x -= 0.024 * std::round(d.x / 0.024);  // either side of the seam
+        worst = std::max(worst, std::sqrt(norm2(d)));
+    }
+    // another order of the force sums (bound as for the dense bed)
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_GT(dist->halo()->ghosts(), 0u);  // images across the seam, or the next rank's particles
+}
+
 int main(int argc, char** argv) {
     MpiSession mpi(argc, argv);
     ::testing::InitGoogleTest(&argc, argv);

@@ -104,6 +104,24 @@ void Comm::exchange(int to, const Bytes& out, int from, Bytes& in) const {
     MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
 }
 
+void Comm::exchange_known(int to, const void* out, std::size_t out_bytes, int from, void* in,
+                          std::size_t in_bytes) const {
+    if (!mpi_ || (to == rank_ && from == rank_)) {
+        if (in_bytes) std::memcpy(in, out, in_bytes);
+        return;
+    }
+    constexpr std::size_t chunk = std::size_t{1} << 30;
+    if (out_bytes <= chunk && in_bytes <= chunk) {
+        MPI_Sendrecv(out, static_cast<int>(out_bytes), MPI_BYTE, to < 0 ? MPI_PROC_NULL : to, 5, in,
+                     static_cast<int>(in_bytes), MPI_BYTE, from < 0 ? MPI_PROC_NULL : from, 5, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE);
+        return;
+    }
+    Bytes o(static_cast<const char*>(out), static_cast<const char*>(out) + out_bytes), i;
+    exchange(to, o, from, i);
+    std::memcpy(in, i.data(), std::min(in_bytes, i.size()));
+}
+
 void Comm::broadcast(Bytes& data, int root) const {
     if (!mpi_) return;
     std::uint64_t n = data.size();
@@ -192,6 +210,9 @@ int Comm::first_with(bool flag) const { return flag ? 0 : -1; }
 void Comm::exchange(int to, const Bytes& out, int from, Bytes& in) const {
     if (to == 0 && from == 0) in = out;
     else in.clear();
+}
+void Comm::exchange_known(int to, const void* out, std::size_t out_bytes, int from, void* in, std::size_t in_bytes) const {
+    if (to == 0 && from == 0 && in_bytes) std::memcpy(in, out, std::min(in_bytes, out_bytes));
 }
 void Comm::broadcast(Bytes&, int) const {}
 void Comm::broadcast(std::string&, int) const {}

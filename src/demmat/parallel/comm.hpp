@@ -42,6 +42,9 @@ public:
     // Sends `out` to rank `to` and receives what rank `from` sends to this rank into `in`
     // (sizes travel with the data). to == from == rank(): a copy.
     void exchange(int to, const Bytes& out, int from, Bytes& in) const;
+    // The same with both sizes known to both sides (the ghost refresh of every step: the
+    // counts were fixed at the last rebuild): one message each way, no size before it.
+    void exchange_known(int to, const void* out, std::size_t out_bytes, int from, void* in, std::size_t in_bytes) const;
     // Root's bytes to every rank.
     void broadcast(Bytes& data, int root = 0) const;
     void broadcast(std::string& text, int root = 0) const;

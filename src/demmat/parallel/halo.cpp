@@ -44,16 +44,6 @@ struct GhostState {
     Vec3 position, velocity, angular_velocity;
 };
 
-struct Motion {
-    Vec3 position, velocity, angular_velocity;
-};
-
-struct Load {
-    Vec3 force, torque;
-    double force_sum;
-    std::int64_t contact_count;
-};
-
 }  // namespace
 
 bool Halo::settled(const ParticleStore& p) const {
@@ -194,26 +184,33 @@ void Halo::borders(ParticleStore& p, double reach) {
 
 void Halo::forward(ParticleStore& p) const {
     for (const Swap& s : swaps_) {
-        const auto motion_of = [&](std::uint32_t i) {
-            Motion m{p.position[i], p.velocity[i], p.angular_velocity[i]};
-            component(m.position, s.axis) += s.shift;
-            return m;
-        };
-        const auto set = [&](std::size_t g, const Motion& m) {
-            p.position[g] = m.position;
-            p.velocity[g] = m.velocity;
-            p.angular_velocity[g] = m.angular_velocity;
-        };
-        if (s.self) {
-            for (std::size_t k = 0; k < s.send.size(); ++k) set(s.first + k, motion_of(s.send[k]));
+        if (s.self) {  // images of this rank's own particles: a shifted copy
+            for (std::size_t k = 0; k < s.send.size(); ++k) {
+                const std::uint32_t i = s.send[k];
+                const std::size_t g = s.first + k;
+                p.position[g] = p.position[i];
+                component(p.position[g], s.axis) += s.shift;
+                p.velocity[g] = p.velocity[i];
+                p.angular_velocity[g] = p.angular_velocity[i];
+            }
             continue;
         }
-        Bytes out, in;
-        out.reserve(s.send.size() * sizeof(Motion));
-        for (std::uint32_t i : s.send) put(out, motion_of(i));
-        comm_.exchange(s.to, out, s.from, in);
-        std::size_t at = 0;
-        for (std::size_t k = 0; k < s.count; ++k) set(s.first + k, take<Motion>(in, at));
+        motion_out_.resize(s.send.size());
+        motion_in_.resize(s.count);
+        Motion* out = motion_out_.data();
+        for (std::size_t k = 0; k < s.send.size(); ++k) {
+            const std::uint32_t i = s.send[k];
+            out[k] = Motion{p.position[i], p.velocity[i], p.angular_velocity[i]};
+            component(out[k].position, s.axis) += s.shift;
+        }
+        comm_.exchange_known(s.to, out, motion_out_.size() * sizeof(Motion), s.from, motion_in_.data(),
+                             motion_in_.size() * sizeof(Motion));
+        const Motion* in = motion_in_.data();
+        for (std::size_t k = 0; k < s.count; ++k) {
+            p.position[s.first + k] = in[k].position;
+            p.velocity[s.first + k] = in[k].velocity;
+            p.angular_velocity[s.first + k] = in[k].angular_velocity;
+        }
     }
 }
 
@@ -233,12 +230,14 @@ void Halo::reverse(ParticleStore& p) const {
             for (std::size_t k = 0; k < s.send.size(); ++k) add(s.send[k], load_of(s.first + k));
             continue;
         }
-        Bytes out, in;
-        out.reserve(s.count * sizeof(Load));
-        for (std::size_t k = 0; k < s.count; ++k) put(out, load_of(s.first + k));
-        comm_.exchange(s.from, out, s.to, in);
-        std::size_t at = 0;
-        for (std::uint32_t i : s.send) add(i, take<Load>(in, at));
+        load_out_.resize(s.count);
+        load_in_.resize(s.send.size());
+        Load* out = load_out_.data();
+        for (std::size_t k = 0; k < s.count; ++k) out[k] = load_of(s.first + k);
+        comm_.exchange_known(s.from, out, load_out_.size() * sizeof(Load), s.to, load_in_.data(),
+                             load_in_.size() * sizeof(Load));
+        const Load* in = load_in_.data();
+        for (std::size_t k = 0; k < s.send.size(); ++k) add(s.send[k], in[k]);
     }
 }
 

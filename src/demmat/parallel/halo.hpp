@@ -68,6 +68,18 @@ private:
     Comm comm_;
     Decomposition dec_;
     std::vector<Swap> swaps_;
+    // what a ghost's refresh carries each step, and what goes back to its owner
+    struct Motion {
+        Vec3 position, velocity, angular_velocity;
+    };
+    struct Load {
+        Vec3 force, torque;
+        double force_sum;
+        std::int64_t contact_count;
+    };
+    // the every-step buffers, kept to reuse their memory
+    mutable std::vector<Motion> motion_out_, motion_in_;
+    mutable std::vector<Load> load_out_, load_in_;
     std::size_t ghosts_ = 0;
 };
 

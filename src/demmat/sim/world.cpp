@@ -1,6 +1,7 @@
 #include "demmat/sim/world.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -208,9 +209,12 @@ void World::refresh_lists() {
         search_.update(particles_, walls_);
         return;
     }
+    const auto start = std::chrono::steady_clock::now();
     const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_));
     if (rebuild) rebuild_with_halo(false);
     else halo_->forward(particles_);
+    (rebuild ? rebuild_seconds_ : halo_seconds_) +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void World::rebuild_with_halo(bool rebalance) {
@@ -315,8 +319,10 @@ void World::evaluate_forces(double t, double history_dt) {
                                       config_.energy_budget});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
     if (halo_) {
+        const auto start = std::chrono::steady_clock::now();
         halo_->reverse(particles_);  // the ghosts' forces to their owners
         if (config_.comm.distributed()) reduce_contact_sums();
+        halo_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
 }

@@ -142,6 +142,10 @@ public:
     const Halo* halo() const { return halo_.get(); }
     // The most over the least particle count of the ranks (1 on one rank). Collective.
     double imbalance() const;
+    // Wall-clock seconds this rank has spent in ghost communication (refresh, reverse forces,
+    // the global sums) and in the rebuilds with migration, for the performance report.
+    double halo_seconds() const { return halo_seconds_; }
+    double rebuild_seconds() const { return rebuild_seconds_; }
     // Call after editing positions or velocities directly: accelerations are recomputed before
     // the next step and the neighbour lists rebuilt.
     void state_changed();
@@ -246,6 +250,7 @@ private:
     std::optional<Histories> pending_;  // histories kept while the ghosts are dropped
     double max_radius_ = 0;             // the largest over all ranks, at the last rebuild
     double local_max_overlap_ratio_ = 0;  // this rank's, whose worst pair stats_ names
+    double halo_seconds_ = 0, rebuild_seconds_ = 0;
     std::string local_instability() const;  // what check_stability would report here, or 
 };
 
