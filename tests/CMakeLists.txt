@@ -110,6 +110,11 @@ gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS v
 # Distributed runs against the serial program, under mpirun on 2, 3 and 4 ranks (the CI machine
 # has 2 cores: oversubscribed, one OpenMP thread per rank).
 if(DEMMAT_MPI)
+  # Under LeakSanitizer (scripts/sanitize.sh; ignored otherwise): Open MPI keeps allocations for
+  # the life of the process, in plug-ins it unloads at MPI_Finalize and in libraries built
+  # without frame pointers. The plug-ins stay loaded (disable_dlclose) and stacks are unwound
+  # in full (fast_unwind_on_malloc=0), so that the suppressions (lsan_mpi.supp) can name them.
+  set(DEMMAT_MPI_TEST_ENV "OMPI_MCA_mca_base_component_disable_dlclose=1;PMIX_MCA_mca_base_component_disable_dlclose=1;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
   add_executable(demmat_mpi_tests test_mpi_world.cpp)
   target_link_libraries(demmat_mpi_tests PRIVATE demmat_engine GTest::gtest)
   foreach(ranks 2 3 4)
@@ -117,10 +122,10 @@ if(DEMMAT_MPI)
              COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
                      $<TARGET_FILE:demmat_mpi_tests>)
     set_tests_properties(mpi_world_np${ranks} PROPERTIES TIMEOUT 600 LABELS mpi
-                         ENVIRONMENT "OMP_NUM_THREADS=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
+                         ENVIRONMENT "OMP_NUM_THREADS=1;${DEMMAT_MPI_TEST_ENV}")
   endforeach()
   # the command line under mpirun: outputs, errors, kill / SIGTERM / rank death and resume
   add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_cli.sh $<TARGET_FILE:demmat> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_cli PROPERTIES TIMEOUT 900 LABELS mpi
-                       ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
+                       ENVIRONMENT "${DEMMAT_MPI_TEST_ENV}")
 endif()

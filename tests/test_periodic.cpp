@@ -118,8 +118,7 @@ namespace {
 
 // A granular gas of spheres at 1 m/s in a slab of [0, L) x [0, 0.01] x [0, 0.01] (walls in
 // y and z), periodic along x; or `copies` copies side by side along x, open.
-std::string gas(int copies, bool periodic) {
-    const double L = 0.012;
+std::string gas(int copies, bool periodic, double L = 0.012) {
     std::string s = R"(
 [simulation]
 integrator = "gear5"
@@ -130,7 +129,7 @@ duration = 1.0
 sort_interval = 50
 seed = 7
 )";
-    if (periodic) s += "periodic = [\"x\"]\ndomain = { min = [0.0, -1.0, -1.0], max = [0.012, 1.0, 1.0] }\n";
+    if (periodic) s += fmt::format("periodic = [\"x\"]\ndomain = {{ min = [0.0, -1.0, -1.0], max = [{}, 1.0, 1.0] }}\n", L);
     s += kMaterial;
     for (int c = 0; c < copies; ++c) {
         const double x0 = (c - (copies - 1) / 2) * L;
@@ -229,6 +228,34 @@ TEST(Periodic, RestartContinuesBitwise) {
         EXPECT_EQ(0, std::memcmp(&a.velocity[i], &b.velocity[i], sizeof(Vec3))) << "id " << a.id[i];
         EXPECT_EQ(0, std::memcmp(&a.angular_velocity[i], &b.angular_velocity[i], sizeof(Vec3))) << "id " << a.id[i];
     }
+}
+
+TEST(Periodic, ThreadsAgreeWithOneThreadAndWithThemselves) {
+    // 1250 spheres (above the size at which the loops go parallel): the threads' force bands
+    // reach into the ghost slots, whose sums go back to their owners
+    auto scenario = io::parse_scenario(gas(1, true, 0.1), "gas.toml");
+    ASSERT_GE(scenario.particles.size(), 1024u);
+    scenario.world.threads = 2;
+    auto two = io::build_world(scenario), again = io::build_world(scenario);
+    scenario.world.threads = 1;
+    auto one = io::build_world(scenario);
+    for (int step = 0; step < 200; ++step) {
+        two->step();
+        again->step();
+        one->step();
+    }
+    std::map<ParticleId, Vec3> x1;
+    for (std::size_t i = 0; i < one->particles().owned; ++i) x1[one->particles().id[i]] = one->particles().position[i];
+    double worst = 0;
+    const auto &a = two->particles(), &b = again->particles();
+    ASSERT_EQ(a.owned, b.owned);
+    for (std::size_t i = 0; i < a.owned; ++i) {
+        ASSERT_EQ(0, std::memcmp(&a.position[i], &b.position[i], sizeof(Vec3))) << "id " << a.id[i];
+        Vec3 d = a.position[i] - x1.at(a.id[i]);
+        d.x -= 0.1 * std::round(d.x / 0.1);
+        worst = std::max(worst, std::sqrt(norm2(d)));
+    }
+    EXPECT_LT(worst, 1e-9);  // another order of the force sums, as in test_determinism
 }
 
 TEST(Periodic, BadSetUpsAreRefusedWithTheKey) {

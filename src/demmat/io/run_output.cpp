@@ -278,6 +278,7 @@ void RunOutput::write_frame(World& world) {
             const auto all = comm_.gather(Bytes(bytes, bytes + contacts.size() * sizeof(ContactRecord)));
             contacts.clear();
             for (const Bytes& b : all) {
+                if (b.empty()) continue;  // a rank without contacts (memcpy wants real pointers)
                 const std::size_t k = contacts.size();
                 contacts.resize(k + b.size() / sizeof(ContactRecord));
                 std::memcpy(static_cast<void*>(contacts.data() + k), b.data(), b.size());
