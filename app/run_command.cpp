@@ -70,6 +70,7 @@ Derived derive(World& world, const io::Scenario& s) {
     d.advice = advise_time_step(world, s.impact_speed);
     d.dt = world.dt();
     for (double m : world.particles().mass) d.total_mass += m;
+    d.total_mass = world.comm().sum(d.total_mass);
     double max_e = 0;
     for (int m = 0; m < world.materials().size(); ++m) max_e = std::max(max_e, world.materials()[m].def.youngs_modulus);
     const auto check = [&](const std::string& where, double dt, double scale) {
@@ -112,7 +113,7 @@ Derived derive(World& world, const io::Scenario& s) {
     // per particle: the fields of ParticleStore plus about 8 list entries with their history
     const std::size_t per_particle = 5 * 8 + 8 + 4 + 4 + 8 + 9 * 24 +
                                      (world.integrator().kind() == IntegratorKind::gear5 ? 6 * 24 : 0) + 8 * 28 + 24;
-    d.memory_bytes = per_particle * world.particles().size();
+    d.memory_bytes = per_particle * world.particle_count();
     return d;
 }
 
@@ -137,6 +138,8 @@ std::vector<PairDamping> pair_damping(const World& world) {
         rmin = std::min(rmin, r);
         rmax = std::max(rmax, r);
     }
+    rmin = world.comm().min(rmin);
+    rmax = world.comm().max(rmax);
     const auto gamma_at = [&](const PairParams& p, double rho_a, double rho_b, double r) {
         const double va = 4.0 / 3.0 * M_PI * r * r * r;
         if (rho_a <= 0 && rho_b <= 0) return -1.0;
@@ -176,8 +179,11 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
         rmin = std::min(rmin, r);
         rmax = std::max(rmax, r);
     }
+    rmin = world.comm().min(rmin);
+    rmax = world.comm().max(rmax);
+    const std::size_t count = world.particle_count();
     fmt::print("scenario: {}\n", s.file);
-    fmt::print("particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", p.size(), rmin, rmax, d.total_mass);
+    fmt::print("particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", count, rmin, rmax, d.total_mass);
     fmt::print("walls: {}\n", world.walls().size());
     fmt::print("contact law: {}; integrator {}\n", describe(s.world.law), to_string(s.world.integrator));
     fmt::print("materials:\n");
@@ -243,12 +249,12 @@ void print_derived(const World& world, const io::Scenario& s, const Derived& d) 
                    st.stiffness_cap ? fmt::format(", stiffness capped at E = {:.3g} Pa", *st.stiffness_cap) : "",
                    st.stiffness_ramp ? ", stiffness ramped" : "");
     fmt::print("estimated steps: {} ({:.3g} particle-steps), memory about {:.1f} MB\n", d.estimated_steps,
-               static_cast<double>(d.estimated_steps) * static_cast<double>(p.size()),
+               static_cast<double>(d.estimated_steps) * static_cast<double>(count),
                static_cast<double>(d.memory_bytes) / 1e6);
 }
 
 toml::table derived_table(const World& world, const Derived& d) {
-    toml::table t{{"particles", static_cast<std::int64_t>(world.particles().size())},
+    toml::table t{{"particles", static_cast<std::int64_t>(world.particle_count())},
                        {"walls", static_cast<std::int64_t>(world.walls().size())},
                        {"total_mass_kg", d.total_mass},
                        {"dt_s", d.dt},
@@ -399,9 +405,9 @@ struct Prepared {
 std::optional<Prepared> prepare(const RunOptions& o) {
     try {
         Prepared p;
-        p.scenario = io::load_scenario(o.scenario, o.overrides);
+        // under mpirun every rank reads the scenario and keeps its share of the bed
+        p.scenario = io::load_scenario(o.scenario, o.overrides, Comm::world());
         p.scenario.world.threads = o.threads > 0 ? o.threads : 1;
-        p.scenario.world.comm = Comm::world();  // under mpirun: every rank builds the whole world
         p.world = io::build_world(p.scenario);
         if (p.scenario.dt_fraction) {
             const auto a = advise_time_step(*p.world, p.scenario.impact_speed);

@@ -16,7 +16,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 mpi() { local n=$1; shift; OMP_NUM_THREADS=1 "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$@"; }
 
 same_files() {  # DIR_A DIR_B WHAT
-  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd *.pvtu 2> /dev/null); do
+  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd *.pvtu *.pvtp 2> /dev/null); do
     cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs"
   done
   [ "$(ls "$1")" = "$(ls "$2")" ] || { ls "$1" "$2"; fail "$3: different sets of files"; }
@@ -96,6 +96,21 @@ for f in files:
     s.SetFileName(serial + '/' + f.replace('.pvtu', '.vtu'))
     s.Update()
     assert len(ids) == s.GetOutput().GetNumberOfPoints() == len(set(ids)), (f, len(ids))
+# the contact network: a .pvtp over a piece a rank, each pair once (the early frames, before
+# round-off has parted the runs, hold the serial run's pairs)
+cfiles = [e.get('file') for e in ET.parse(dist + '/contacts.pvd').getroot().iter('DataSet')]
+assert all(f.endswith('.pvtp') for f in cfiles), cfiles
+def pairs(reader, f):
+    reader.SetFileName(f)
+    reader.Update()
+    d = reader.GetOutput().GetCellData()
+    a, b = vtk_to_numpy(d.GetArray('id_a')), vtk_to_numpy(d.GetArray('id_b'))
+    return sorted((min(x, y), max(x, y)) if y >= 0 else (x, y) for x, y in zip(a.tolist(), b.tolist()))
+for f in cfiles[2:4]:  # the first two frames, the lattice falling, have none
+    pd = pairs(vtk.vtkXMLPPolyDataReader(), dist + '/' + f)
+    ps = pairs(vtk.vtkXMLPolyDataReader(), serial + '/' + f.replace('.pvtp', '.vtp'))
+    assert len(pd) == len(set(pd)) and len(pd) > 0, (f, len(pd))
+    assert pd == ps, (f, len(pd), len(ps))
 # the tracked particle and the pusher's force follow the serial run (chaos parts them slowly)
 h = rows[0]
 k = h.index('pusher_fx')

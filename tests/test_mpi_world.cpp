@@ -32,7 +32,7 @@ std::map<ParticleId, State> gather_state(const World& w) {
         mine.insert(mine.end(), reinterpret_cast<const char*>(&s), reinterpret_cast<const char*>(&s) + sizeof s);
     }
     Bytes all;
-    for (const Bytes& b : comm.gather(mine)) all.insert(all.end(), b.begin(), b.end());
+    comm.gather(mine, [&](int, const Bytes& b) { all.insert(all.end(), b.begin(), b.end()); });
     comm.broadcast(all);
     std::map<ParticleId, State> out;
     for (std::size_t at = 0; at < all.size(); at += sizeof(ParticleId) + sizeof(State)) {
@@ -46,9 +46,8 @@ std::map<ParticleId, State> gather_state(const World& w) {
 }
 
 std::unique_ptr<World> make(const std::string& text, bool distributed) {
-    io::Scenario s = io::parse_scenario(text, "mpi.toml");
-    if (distributed) s.world.comm = Comm::world();
-    return io::build_world(s);
+    // distributed: each rank keeps its share of the bed, as `demmat run` under mpirun does
+    return io::build_world(io::parse_scenario(text, "mpi.toml", {}, {}, distributed ? Comm::world() : Comm{}));
 }
 
 const char* kMaterial = R"(
@@ -221,6 +220,50 @@ TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
     read(*alone);
     alone->run(300);
     EXPECT_LT(worst_difference(a, gather_state(*alone)), 1e-9);
+}
+
+// Item 6 of the issue: no rank holds the whole bed, neither after reading the scenario nor after
+// reading a checkpoint written elsewhere; each holds a share (at most ceil(N / ranks)), the
+// shares together are the bed once, and the first step sends every particle to its owner.
+TEST(Distributed, NoRankHoldsTheWholeBed) {
+    const std::string text = bed("verlet");
+    const Comm comm = Comm::world();
+    const io::Scenario s = io::parse_scenario(text, "mpi.toml", {}, {}, comm);
+    const std::size_t n = s.bed_size, ranks = static_cast<std::size_t>(comm.size());
+    const std::size_t most = (n + ranks - 1) / ranks;
+    ASSERT_GT(n, 100u);
+    EXPECT_LE(s.particles.size(), most);
+    auto dist = io::build_world(s);
+    const auto held = [&](const World& w) {
+        EXPECT_LE(w.particles().size(), most) << "rank " << comm.rank();
+        std::uint64_t ids = 0;
+        for (std::size_t i = 0; i < w.particles().owned; ++i) ids += static_cast<std::uint64_t>(w.particles().id[i]);
+        EXPECT_EQ(comm.sum(std::uint64_t{w.particles().owned}), n);
+        EXPECT_EQ(comm.sum(ids), std::uint64_t{n * (n - 1) / 2});  // ids 0 .. n-1, each once
+    };
+    held(*dist);
+    dist->run(50);
+    EXPECT_EQ(dist->particle_count(), n);
+    // a checkpoint of one process, read on every rank: each keeps an even slice
+    auto alone = io::build_world(io::parse_scenario(text, "mpi.toml"));
+    alone->run(50);
+    std::vector<unsigned char> saved;
+    BinaryWriter w([&](const unsigned char* d, std::size_t k) { saved.insert(saved.end(), d, d + k); });
+    alone->save_state(w);
+    w.flush();
+    auto resumed = io::build_world(s);
+    std::size_t at = 0;
+    BinaryReader r(
+        [&](unsigned char* d, std::size_t k) {
+            std::memcpy(d, saved.data() + at, k);
+            at += k;
+        },
+        saved.size());
+    resumed->load_state(r);
+    held(*resumed);
+    resumed->run(50);
+    alone->run(50);
+    EXPECT_LT(worst_difference(gather_state(*alone), gather_state(*resumed)), 1e-9);
 }
 
 TEST(Distributed, OneRanksUnstableParticleStopsEveryRank) {

@@ -4,6 +4,7 @@
 // particles (hundreds of MB) is never held in memory a second time beside the world it
 // describes. Values are written in the machine's byte order; the checkpoint header records it
 // and refuses a file from a machine of the other order.
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <functional>
@@ -100,6 +101,27 @@ public:
         if (n > (size_ - at_) / sizeof(T)) throw std::runtime_error("checkpoint: truncated or corrupt array");
         v.resize(static_cast<std::size_t>(n));
         read(reinterpret_cast<unsigned char*>(v.data()), v.size() * sizeof(T));
+    }
+    // The elements [first, first + count) of an array put_vector wrote, the others read past
+    // (a rank takes its slice of a checkpoint's particles without holding the whole array).
+    template <class T>
+    void get_vector_slice(std::vector<T>& v, std::uint64_t first, std::uint64_t count) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const auto n = get<std::uint64_t>();
+        if (n > (size_ - at_) / sizeof(T) || first > n || count > n - first)
+            throw std::runtime_error("checkpoint: truncated or corrupt array");
+        skip(first * sizeof(T));
+        v.resize(static_cast<std::size_t>(count));
+        read(reinterpret_cast<unsigned char*>(v.data()), v.size() * sizeof(T));
+        skip((n - first - count) * sizeof(T));
+    }
+    void skip(std::uint64_t n) {
+        unsigned char scratch[1 << 14];
+        while (n > 0) {
+            const auto k = static_cast<std::size_t>(std::min<std::uint64_t>(n, sizeof scratch));
+            read(scratch, k);
+            n -= k;
+        }
     }
     std::string get_string() {
         const auto n = get<std::uint64_t>();

@@ -14,9 +14,9 @@
 namespace demmat::io {
 
 
-std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
-                                      int material, Rng& rng, std::size_t max_count, double jitter, int up,
-                                      std::size_t limit) {
+std::size_t lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
+                         int material, Rng& rng, std::size_t max_count, double jitter, int up, const ParticleSink& emit,
+                         std::size_t limit) {
     const double rmax = radius.largest();
     std::size_t n[3];
     double first[3];
@@ -34,11 +34,11 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
                                              sites, limit));
     // fill along the up axis last, so a count limit leaves complete lower layers
     const int a0 = (up + 1) % 3, a1 = (up + 2) % 3;
-    std::vector<ParticleDef> out;
+    std::size_t made = 0;
     for (std::size_t k = 0; k < n[up]; ++k)
         for (std::size_t j = 0; j < n[a1]; ++j)
             for (std::size_t i = 0; i < n[a0]; ++i) {
-                if (max_count && out.size() >= max_count) return out;
+                if (max_count && made >= max_count) return made;
                 double c[3];
                 c[a0] = first[a0] + static_cast<double>(i) * spacing;
                 c[a1] = first[a1] + static_cast<double>(j) * spacing;
@@ -48,9 +48,10 @@ std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const Radi
                 d.radius = radius.sample(rng);
                 d.material = material;
                 d.velocity = {rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter)};
-                out.push_back(d);
+                emit(d);
+                ++made;
             }
-    return out;
+    return made;
 }
 
 std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t count,
@@ -127,7 +128,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 
 }  // namespace
 
-std::vector<ParticleDef> read_particle_csv(const std::string& path, int material) {
+std::size_t read_particle_csv(const std::string& path, int material, const ParticleSink& emit) {
     if (exists_but_not_regular(path))
         throw std::runtime_error(fmt::format("{}: not a regular file", path));
     std::ifstream in(path);
@@ -146,7 +147,7 @@ std::vector<ParticleDef> read_particle_csv(const std::string& path, int material
         if (!col.count(required))
             throw std::runtime_error(fmt::format("{}:{}: the header must name the column '{}' (x, y, z, radius required; "
                                                  "vx, vy, vz, wx, wy, wz, id optional)", path, lineno, required));
-    std::vector<ParticleDef> out;
+    std::size_t made = 0;
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line[0] == '#') continue;
@@ -173,10 +174,11 @@ std::vector<ParticleDef> read_particle_csv(const std::string& path, int material
         d.angular_velocity = {value("wx", 0), value("wy", 0), value("wz", 0)};
         d.id = static_cast<ParticleId>(value("id", -1));
         d.material = material;
-        out.push_back(d);
+        emit(d);
+        ++made;
     }
-    if (out.empty()) throw std::runtime_error(fmt::format("{}: no particles in the file", path));
-    return out;
+    if (made == 0) throw std::runtime_error(fmt::format("{}: no particles in the file", path));
+    return made;
 }
 
 }  // namespace demmat::io

@@ -5,6 +5,7 @@
 // standard distributions, whose algorithms differ between library implementations: the same
 // seed gives the same bed on any platform.
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -26,14 +27,19 @@ struct GenerationLimits {
 inline constexpr std::size_t kMaxGeneratedParticles = GenerationLimits{}.max_particles;
 
 
+// Receives the definitions a generator makes, one at a time and in order, so that a caller
+// can keep part of a bed it never holds whole (a distributed run keeps its rank's share).
+using ParticleSink = std::function<void(const ParticleDef&)>;
+
 // Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
 // the region so that every sphere lies inside it; at most max_count particles (0: no limit;
 // more than `limit` sites throws std::runtime_error),
 // filled layer by layer from the low end of the `up` axis (0, 1, 2 = x, y, z).
-// Each particle gets a random velocity of components uniform in [-jitter, jitter].
-std::vector<ParticleDef> lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
-                                      int material, Rng& rng, std::size_t max_count, double jitter, int up_axis,
-                                      std::size_t limit = kMaxGeneratedParticles);
+// Each particle gets a random velocity of components uniform in [-jitter, jitter]. Returns how
+// many it gave to `emit`.
+std::size_t lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistribution& radius, double spacing,
+                         int material, Rng& rng, std::size_t max_count, double jitter, int up_axis,
+                         const ParticleSink& emit, std::size_t limit = kMaxGeneratedParticles);
 
 // count spheres at random positions inside the region, none overlapping another; throws
 // std::runtime_error when attempts * count tries (at most limits.max_insertion_tries) do not
@@ -43,7 +49,8 @@ std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t
                                      const GenerationLimits& limits = {});
 
 // CSV with a header naming at least x, y, z, radius (m); optional vx, vy, vz (m/s),
-// wx, wy, wz (rad/s), id. Throws std::runtime_error naming the file and line.
-std::vector<ParticleDef> read_particle_csv(const std::string& path, int material);
+// wx, wy, wz (rad/s), id; each row given to `emit` as it is read (the file is never held
+// whole). Returns the count. Throws std::runtime_error naming the file and line.
+std::size_t read_particle_csv(const std::string& path, int material, const ParticleSink& emit);
 
 }  // namespace demmat::io

@@ -57,8 +57,10 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         groups_.emplace_back(group, idx);
     }
     for (ParticleId id : scenario.output.track) {
+        // distributed, the particle is on one rank (found there at the first row)
         const auto slot = world.find(id);
-        if (slot < 0) throw std::invalid_argument(fmt::format("output.track: no particle with id {}", id));
+        if (comm_.sum(std::uint64_t{slot >= 0}) == 0)
+            throw std::invalid_argument(fmt::format("output.track: no particle with id {}", id));
         tracked_.push_back(id);
         tracked_slot_.push_back(slot);
     }
@@ -273,21 +275,23 @@ void RunOutput::write_frame(World& world) {
             c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
             contacts.push_back(c);
         });
-        if (comm_.distributed()) {  // gathered: the network is one set of lines
-            const auto* bytes = reinterpret_cast<const char*>(contacts.data());
-            const auto all = comm_.gather(Bytes(bytes, bytes + contacts.size() * sizeof(ContactRecord)));
-            contacts.clear();
-            for (const Bytes& b : all) {
-                if (b.empty()) continue;  // a rank without contacts (memcpy wants real pointers)
-                const std::size_t k = contacts.size();
-                contacts.resize(k + b.size() / sizeof(ContactRecord));
-                std::memcpy(static_cast<void*>(contacts.data() + k), b.data(), b.size());
-            }
-        }
-        if (comm_.is_root()) {
+        if (!comm_.distributed()) {
             const std::string cfile = "contacts_" + n + ".vtp";
             write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts, t);
             contacts_pvd_.add(t, cfile);
+        } else {
+            // a piece a rank, as for the particles: each pair is listed on one rank only (its
+            // lower id's owner), so the pieces together are the network once
+            const auto piece = [&](int r) { return fmt::format("contacts_{}_r{}.vtp", n, r); };
+            write_contacts_vtp((fs::path(dir_) / piece(comm_.rank())).string(), contacts, t);
+            comm_.barrier();
+            if (comm_.is_root()) {
+                std::vector<std::string> pieces;
+                for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
+                const std::string cfile = "contacts_" + n + ".pvtp";
+                write_contacts_pvtp((fs::path(dir_) / cfile).string(), pieces);
+                contacts_pvd_.add(t, cfile);
+            }
         }
     }
     last_frame_time_ = t;

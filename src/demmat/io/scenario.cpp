@@ -233,69 +233,138 @@ void read_region(TomlReader& r, Vec3& lo, Vec3& hi) {
     g.finish();
 }
 
-void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, std::vector<bool>& explicit_source,
-                    const GenerationLimits& limits) {
+// Thrown by the bed builder when a rank's share would pass the generation limit (caught
+// around each generator, which must not take it for its own runtime_error).
+struct BedLimitReached {};
+
+// The bed as the generators make it, definition by definition: each given its id (its own,
+// else the next above every id so far: World::add_particles's rule), the ids seen kept as
+// ranges (for output.track and repeated ids), and only this rank's share kept, every size-th
+// definition from the rank-th (one process keeps all). Every rank sees every definition (the
+// generators and their random numbers run alike on all), so the bed's size and ids are known
+// everywhere without a message.
+class BedBuilder {
+public:
+    BedBuilder(Scenario& s, const Comm& comm, std::vector<bool>& explicit_source,
+               std::vector<std::size_t>& explicit_index, const GenerationLimits& limits)
+        : s_(s), explicit_source_(explicit_source), explicit_index_(explicit_index), limits_(limits),
+          rank_(static_cast<std::size_t>(comm.rank())), ranks_(static_cast<std::size_t>(comm.size())) {}
+
+    // the most a generator may still make (over all ranks' shares)
+    std::size_t room() const { return limits_.max_particles * ranks_ - std::min(limits_.max_particles * ranks_, seen_); }
+    std::size_t limit() const { return limits_.max_particles * ranks_; }
+    std::size_t seen() const { return seen_; }
+    const GenerationLimits& limits() const { return limits_; }
+
+    void add(ParticleDef d, bool explicit_source, bool allowed) {
+        d.id = d.id >= 0 ? d.id : next_;
+        next_ = std::max(next_, d.id + 1);
+        if (!ids_.empty() && ids_.back().second + 1 == d.id) ids_.back().second = d.id;
+        else ids_.emplace_back(d.id, d.id);
+        if (seen_ % ranks_ == rank_) {
+            if (s_.particles.size() >= limits_.max_particles) throw BedLimitReached{};
+            s_.particles.push_back(d);
+            s_.overlap_allowed.push_back(allowed);
+            explicit_source_.push_back(explicit_source);
+            explicit_index_.push_back(seen_);
+        }
+        ++seen_;
+    }
+
+    // the bed's ids as sorted ranges; a repeated id is an error of `where`
+    void finish(TomlReader& where) {
+        std::sort(ids_.begin(), ids_.end());
+        for (std::size_t k = 1; k < ids_.size(); ++k)
+            if (ids_[k].first <= ids_[k - 1].second)
+                where.fail("", fmt::format("particle: id {} is used more than once", ids_[k].first));
+        s_.bed_size = seen_;
+        s_.bed_ids = std::move(ids_);
+    }
+
+private:
+    Scenario& s_;
+    std::vector<bool>& explicit_source_;
+    std::vector<std::size_t>& explicit_index_;  // each kept definition's place in the whole bed
+    GenerationLimits limits_;
+    std::size_t rank_, ranks_, seen_ = 0;
+    ParticleId next_ = 0;
+    std::vector<std::pair<ParticleId, ParticleId>> ids_;
+};
+
+void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, BedBuilder& bed) {
     for (auto& r : entries) {
         const auto kind = r.string("kind", std::nullopt, {"list", "csv", "lattice", "random"});
         const int mat = material_index(s, r, "material");
-        std::vector<ParticleDef> made;
-        const std::size_t room = limits.max_particles - std::min(limits.max_particles, s.particles.size());
-        if (kind == "list") {
-            const auto pos = r.vec3_list("positions");
-            std::vector<double> radii;
-            if (r.has("radii")) radii = r.number_list("radii", Range::positive());
-            else radii.assign(pos.size(), r.number("radius", std::nullopt, Range::positive(), "m"));
-            if (radii.size() != pos.size())
-                r.fail("radii", fmt::format("has {} entries for {} positions", radii.size(), pos.size()));
-            std::vector<Vec3> vel(pos.size()), spin(pos.size());
-            if (r.has("velocities")) vel = r.vec3_list("velocities");
-            if (r.has("angular_velocities")) spin = r.vec3_list("angular_velocities");
-            if (vel.size() != pos.size()) r.fail("velocities", "needs one entry per position");
-            if (spin.size() != pos.size()) r.fail("angular_velocities", "needs one entry per position");
-            const Vec3 v_all = r.vec3("velocity", Vec3{});
-            for (std::size_t k = 0; k < pos.size(); ++k)
-                made.push_back({pos[k], vel[k] + v_all, spin[k], radii[k], mat, -1, 0.0});
-        } else if (kind == "csv") {
-            const auto path = resolve_path(s.file, r.string("file", std::nullopt));
-            try {
-                made = read_particle_csv(path, mat);
-            } catch (const std::runtime_error& e) {
-                r.fail("file", e.what());
-            }
-        } else {
-            Vec3 lo, hi;
-            read_region(r, lo, hi);
-            const auto radius = read_radius(r);
-            try {
-                if (kind == "lattice") {
-                    const double spacing = r.number("spacing", 2.02 * radius.largest(),
-                                                    Range{2 * radius.largest(), 1e300, false, false}, "m");
-                    const auto count = static_cast<std::size_t>(r.integer("count", 0, 0, 100000000));
-                    const double jitter = r.number("velocity_jitter", 0.0, Range::non_negative(), "m/s");
-                    const int up = static_cast<int>(r.integer("up_axis", 2, 0, 2));
-                    made = lattice_fill(lo, hi, radius, spacing, mat, rng, count, jitter, up, room);
-                } else {
-                    const auto count = static_cast<std::size_t>(r.integer("count", std::nullopt, 1, 100000000));
-                    const auto attempts = static_cast<std::size_t>(r.integer("attempts", 100, 1, 1000000));
-                    made = random_fill(lo, hi, count, radius, mat, rng, attempts,
-                                       {room, limits.max_insertion_tries});
-                }
-            } catch (const std::runtime_error& e) {
-                r.fail("region", e.what());
-            }
-            const Vec3 v = r.vec3("velocity", Vec3{});
-            for (auto& d : made) d.velocity += v;
-        }
-        if (made.size() > room)
-            r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}",
-                                       s.particles.size() + made.size(), limits.max_particles));
+        const std::size_t room = bed.room();
         // a bed saved from an earlier run overlaps where its contacts are: allow_overlap says so
         const bool allowed = (kind == "list" || kind == "csv") && r.boolean("allow_overlap", false);
+        const bool placed = (kind == "list" || kind == "csv") && !allowed;
+        Vec3 v_all;
+        const auto emit = [&](const ParticleDef& d) {
+            ParticleDef e = d;
+            e.velocity += v_all;
+            bed.add(e, placed, allowed);
+        };
+        const std::size_t before = bed.seen();
+        try {
+            if (kind == "list") {
+                const auto pos = r.vec3_list("positions");
+                std::vector<double> radii;
+                if (r.has("radii")) radii = r.number_list("radii", Range::positive());
+                else radii.assign(pos.size(), r.number("radius", std::nullopt, Range::positive(), "m"));
+                if (radii.size() != pos.size())
+                    r.fail("radii", fmt::format("has {} entries for {} positions", radii.size(), pos.size()));
+                std::vector<Vec3> vel(pos.size()), spin(pos.size());
+                if (r.has("velocities")) vel = r.vec3_list("velocities");
+                if (r.has("angular_velocities")) spin = r.vec3_list("angular_velocities");
+                if (vel.size() != pos.size()) r.fail("velocities", "needs one entry per position");
+                if (spin.size() != pos.size()) r.fail("angular_velocities", "needs one entry per position");
+                v_all = r.vec3("velocity", Vec3{});
+                if (pos.size() > room)
+                    r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}",
+                                               bed.seen() + pos.size(), bed.limit()));
+                for (std::size_t k = 0; k < pos.size(); ++k) emit({pos[k], vel[k], spin[k], radii[k], mat, -1, 0.0});
+            } else if (kind == "csv") {
+                const auto path = resolve_path(s.file, r.string("file", std::nullopt));
+                try {
+                    read_particle_csv(path, mat, emit);
+                } catch (const std::runtime_error& e) {
+                    r.fail("file", e.what());
+                }
+            } else {
+                Vec3 lo, hi;
+                read_region(r, lo, hi);
+                const auto radius = read_radius(r);
+                v_all = r.vec3("velocity", Vec3{});
+                try {
+                    if (kind == "lattice") {
+                        const double spacing = r.number("spacing", 2.02 * radius.largest(),
+                                                        Range{2 * radius.largest(), 1e300, false, false}, "m");
+                        const auto count = static_cast<std::size_t>(r.integer("count", 0, 0, 100000000));
+                        const double jitter = r.number("velocity_jitter", 0.0, Range::non_negative(), "m/s");
+                        const int up = static_cast<int>(r.integer("up_axis", 2, 0, 2));
+                        lattice_fill(lo, hi, radius, spacing, mat, rng, count, jitter, up, emit, room);
+                    } else {
+                        // random insertion tests each sphere against all before it: every rank
+                        // makes the whole entry (bounded by the limit on one rank), then keeps its share
+                        const auto count = static_cast<std::size_t>(r.integer("count", std::nullopt, 1, 100000000));
+                        const auto attempts = static_cast<std::size_t>(r.integer("attempts", 100, 1, 1000000));
+                        const auto made = random_fill(lo, hi, count, radius, mat, rng, attempts,
+                                                      {std::min(room, bed.limits().max_particles),
+                                                       bed.limits().max_insertion_tries});
+                        for (const auto& d : made) emit(d);
+                    }
+                } catch (const std::runtime_error& e) {
+                    r.fail("region", e.what());
+                }
+            }
+        } catch (const BedLimitReached&) {
+            r.fail("kind", fmt::format("brings the scenario to more than {} particles, the limit", bed.limit()));
+        }
+        if (bed.seen() - before > room)
+            r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}", bed.seen(),
+                                       bed.limit()));
         r.finish();
-        explicit_source.insert(explicit_source.end(), made.size(), (kind == "list" || kind == "csv") && !allowed);
-        s.overlap_allowed.insert(s.overlap_allowed.end(), made.size(), allowed);
-        if (s.particles.empty()) s.particles = std::move(made);  // no second copy of a large bed
-        else s.particles.insert(s.particles.end(), made.begin(), made.end());
     }
 }
 
@@ -626,10 +695,8 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
     }
 }
 
-// output.track: integer ids, each once, each the id of a particle. The ids are those the world
-// will give the particles (World::add_particles: a particle's own id, else the next one above
-// every id so far), found in one pass over the definitions with the tracked ids sorted, so a
-// bed of millions costs no second copy.
+// output.track: integer ids, each once, each the id of a particle of the bed (its ids as
+// ranges: Scenario::bed_ids, whatever share this rank holds).
 void read_track(TomlReader& r, Scenario& s) {
     if (!r.has("track")) return;
     const auto values = r.number_list("track", Range::non_negative());
@@ -642,24 +709,17 @@ void read_track(TomlReader& r, Scenario& s) {
     std::sort(sorted.begin(), sorted.end());
     if (const auto twin = std::adjacent_find(sorted.begin(), sorted.end()); twin != sorted.end())
         r.fail("track", fmt::format("particle id {} is given twice", *twin));
-    std::vector<bool> found(sorted.size(), false);
-    ParticleId next = 0, lo = std::numeric_limits<ParticleId>::max(), hi = -1;
-    for (const auto& d : s.particles) {
-        const ParticleId id = d.id >= 0 ? d.id : next;
-        next = std::max(next, id + 1);
-        lo = std::min(lo, id);
-        hi = std::max(hi, id);
-        if (const auto it = std::lower_bound(sorted.begin(), sorted.end(), id); it != sorted.end() && *it == id)
-            found[static_cast<std::size_t>(it - sorted.begin())] = true;
-    }
+    const auto& ids = s.bed_ids;
     for (std::size_t k = 0; k < s.output.track.size(); ++k) {
         const ParticleId id = s.output.track[k];
-        const auto at = static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), id) - sorted.begin());
-        if (found[at]) continue;
-        const bool dense = hi - lo + 1 == static_cast<ParticleId>(s.particles.size());
-        const auto ids = dense ? fmt::format("{} to {}", lo, hi) : fmt::format("between {} and {}, with gaps", lo, hi);
+        // the last range starting at or below id
+        const auto it = std::upper_bound(ids.begin(), ids.end(), std::pair<ParticleId, ParticleId>{id, std::numeric_limits<ParticleId>::max()});
+        if (it != ids.begin() && std::prev(it)->second >= id) continue;
+        const ParticleId lo = ids.empty() ? 0 : ids.front().first, hi = ids.empty() ? -1 : ids.back().second;
+        const bool dense = ids.size() == 1;
+        const auto range = dense ? fmt::format("{} to {}", lo, hi) : fmt::format("between {} and {}, with gaps", lo, hi);
         r.fail("track", fmt::format("entry {}: no particle has id {} (the scenario's {} particle{} ids {})", k, id,
-                                    s.particles.size(), s.particles.size() == 1 ? " has" : "s have", ids));
+                                    s.bed_size, s.bed_size == 1 ? " has" : "s have", range));
     }
 }
 
@@ -694,7 +754,18 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     r->finish();
 }
 
-Scenario parse_table(toml::table& root, const std::string& name, const GenerationLimits& limits) {
+// A check that saw only this rank's share of the bed: the lowest rank that failed tells the
+// others, and every rank throws its error (one message, exit 2, no rank left waiting).
+void agree_on(const Comm& comm, const std::optional<ScenarioError>& mine) {
+    const int who = comm.first_with(mine.has_value());
+    if (who < 0) return;
+    std::string file = mine ? mine->file() : "", key = mine ? mine->key() : "", message = mine ? mine->message() : "";
+    std::string line = mine ? std::to_string(mine->line()) : "";
+    for (std::string* t : {&file, &key, &message, &line}) comm.broadcast(*t, who);
+    throw ScenarioError(file, std::stoi(line), key, message);
+}
+
+Scenario parse_table(toml::table& root, const std::string& name, const GenerationLimits& limits, const Comm& comm) {
     Scenario s;
     s.file = name;
     auto file = std::make_shared<const std::string>(name);
@@ -707,47 +778,55 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     // a cohesive law refuses a restitution given in the materials, known only now
     if (auto err = validate(s.world.law); !err.empty()) r.table("contact").fail("cohesion", err);
     Rng rng(s.seed);
+    s.world.comm = comm;
     std::vector<bool> explicit_source;
-    read_particles(r.table_array("particles"), s, rng, explicit_source, limits);
+    std::vector<std::size_t> bed_index;
+    BedBuilder bed(s, comm, explicit_source, bed_index, limits);
+    read_particles(r.table_array("particles"), s, rng, bed);
+    bed.finish(r);
     read_walls(r.table_array("walls"), s);
     read_stages(r.table_array("stages"), duration, r, s, limits);
     // a world may start empty when a stage pours particles into it
-    if (s.particles.empty() && std::none_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); }))
+    if (s.bed_size == 0 && std::none_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); }))
         r.fail("particles", "define at least one [[particles]] entry (or pour them in: a stage's [[stages.insert]])");
     read_output(r.optional_table("output"), s);
     r.finish();
 
-    // explicitly placed particles must not overlap one another
-    std::vector<std::size_t> placed;
-    for (std::size_t k = 0; k < s.particles.size(); ++k)
-        if (explicit_source[k]) placed.push_back(k);
-    if (placed.size() > 1) {
+    // explicitly placed particles must not overlap one another: a world of them alone (as
+    // distributed as the run, each rank holding its share) finds their contacts
+    std::optional<ScenarioError> overlap;
+    std::uint64_t placed = 0;
+    for (bool e : explicit_source) placed += e;
+    if (comm.sum(placed) > 1) {
         WorldConfig cfg;
         cfg.law = s.world.law;  // the materials may give e, which only a law reading it accepts
+        cfg.comm = comm;
         World probe(cfg);
         for (const auto& m : s.materials) probe.add_material(m);
-        for (std::size_t k : placed) {
+        for (std::size_t k = 0; k < s.particles.size(); ++k) {
+            if (!explicit_source[k]) continue;
             auto d = s.particles[k];
-            d.id = static_cast<ParticleId>(k);
+            d.id = static_cast<ParticleId>(bed_index[k]);
             d.mass = 1.0;
             probe.add_particle(d);
         }
         probe.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce&) {
-            if (j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
-            throw ScenarioError(name, 0, "particles",
-                                fmt::format("particles {} and {} overlap by {:.3g} m: explicitly placed particles must "
-                                            "not overlap (a bed saved from a run: set allow_overlap = true on "
-                                            "its [[particles]] entry)", probe.particles().id[i],
-                                            probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap));
+            if (overlap || j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
+            overlap.emplace(name, 0, "particles",
+                            fmt::format("particles {} and {} overlap by {:.3g} m: explicitly placed particles must "
+                                        "not overlap (a bed saved from a run: set allow_overlap = true on "
+                                        "its [[particles]] entry)", probe.particles().id[i],
+                                        probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap));
         });
     }
+    agree_on(comm, overlap);
     return s;
 }
 
 }  // namespace
 
 Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides,
-                        const GenerationLimits& limits) {
+                        const GenerationLimits& limits, const Comm& comm) {
     toml::table root;
     try {
         root = toml::parse(text, name);
@@ -756,10 +835,10 @@ Scenario parse_scenario(std::string_view text, const std::string& name, const st
                             fmt::format("TOML syntax error: {}", clipped(e.description(), 300)));
     }
     for (const auto& o : overrides) apply_override(root, o);
-    return parse_table(root, name, limits);
+    return parse_table(root, name, limits, comm);
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, const Comm& comm) {
     std::string text;
     try {
         text = read_regular_file(path, kMaxScenarioBytes);
@@ -767,38 +846,43 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
         throw ScenarioError(path, 0, "", fmt::format("{} (a scenario must be a regular TOML file of at most {})",
                                                      e.reason(), describe_size(kMaxScenarioBytes)));
     }
-    return parse_scenario(text, path, overrides);
+    return parse_scenario(text, path, overrides, {}, comm);
 }
 
 std::unique_ptr<World> build_world(const Scenario& s) {
     auto world = std::make_unique<World>(s.world);
     for (const auto& m : s.materials) world->add_material(m);
-    // what the world refuses (a material without density for a particle without mass, a
-    // repeated id) is an error in this scenario file
-    try {
-        world->add_particles(s.particles);
-    } catch (const std::invalid_argument& e) {
-        throw ScenarioError(s.file, 0, "particles", e.what());
-    }
     try {
         for (const auto& w : s.walls) world->add_wall(w);
     } catch (const std::invalid_argument& e) {
         throw ScenarioError(s.file, 0, "walls", e.what());
     }
-    // particles must start inside the walls: clear of them, or, from a saved bed
-    // (allow_overlap), at least with their centres inside
-    const auto& p = world->particles();
-    for (const auto& w : world->walls())
-        for (std::size_t i = 0; i < p.size(); ++i) {
-            const double d = w.proximity(p.position[i]).distance;
-            const bool allowed = i < s.overlap_allowed.size() && s.overlap_allowed[i];
-            if (allowed ? !(d > 0) : d < p.radius[i] * (1 - 1e-9))
-                throw ScenarioError(s.file, 0, "particles",
-                                    fmt::format("particle id {} at ({:.6g}, {:.6g}, {:.6g}) with radius {:.4g} m starts "
-                                                "{} wall '{}' (distance {:.4g} m): particles must start clear of the walls",
-                                                p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.radius[i],
-                                                d < 0 ? "beyond" : "overlapping", clipped(w.name()), d));
-        }
+    // what the world refuses (a material without density for a particle without mass, a
+    // repeated id) is an error in this scenario file; each rank checks its share
+    std::optional<ScenarioError> error;
+    try {
+        world->add_particles(s.particles);
+        // particles must start inside the walls: clear of them, or, from a saved bed
+        // (allow_overlap), at least with their centres inside
+        const auto& p = world->particles();
+        for (const auto& w : world->walls())
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                const double d = w.proximity(p.position[i]).distance;
+                const bool allowed = i < s.overlap_allowed.size() && s.overlap_allowed[i];
+                if (allowed ? !(d > 0) : d < p.radius[i] * (1 - 1e-9))
+                    throw ScenarioError(
+                        s.file, 0, "particles",
+                        fmt::format("particle id {} at ({:.6g}, {:.6g}, {:.6g}) with radius {:.4g} m starts "
+                                    "{} wall '{}' (distance {:.4g} m): particles must start clear of the walls",
+                                    p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.radius[i],
+                                    d < 0 ? "beyond" : "overlapping", clipped(w.name()), d));
+            }
+    } catch (const std::invalid_argument& e) {
+        error.emplace(s.file, 0, "particles", e.what());
+    } catch (const ScenarioError& e) {
+        error = e;
+    }
+    agree_on(s.world.comm, error);
     return world;
 }
 

@@ -34,8 +34,13 @@ struct Scenario {
     std::optional<double> dt_fraction;   // dt = T_c / dt_fraction when set
     std::uint64_t seed = 1;
     std::vector<MaterialDef> materials;
+    // The bed's definitions, ids given. A distributed run's ranks each keep a share of them (every
+    // size-th from the rank-th; World sends them to their owners at the first step), so that no
+    // rank ever holds the whole bed; one process keeps all.
     std::vector<ParticleDef> particles;
     std::vector<bool> overlap_allowed;  // per particle: from an entry with allow_overlap = true
+    std::size_t bed_size = 0;           // the whole bed's, over every rank's share
+    std::vector<std::pair<ParticleId, ParticleId>> bed_ids;  // the whole bed's ids: sorted disjoint [first, last]
     std::vector<WallDef> walls;
     std::vector<StageSpec> stages;
     OutputSpec output;
@@ -49,11 +54,15 @@ inline constexpr std::uintmax_t kMaxScenarioBytes = std::uintmax_t{64} << 20;
 // Reads and validates a scenario file, with "key=value" overrides applied first. The file must
 // be a regular file of at most kMaxScenarioBytes (a FIFO or device is refused unopened).
 // Throws ScenarioError (file, line, key, what was expected).
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+// Under mpirun (comm over several ranks) every rank reads the file and keeps its share of the
+// bed; the checks that see only a share agree over the ranks, so all throw the same error.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {},
+                       const Comm& comm = {});
 Scenario parse_scenario(std::string_view text, const std::string& name, const std::vector<std::string>& overrides = {},
-                        const GenerationLimits& limits = {});
+                        const GenerationLimits& limits = {}, const Comm& comm = {});
 
-// Builds the world a scenario describes (its dt resolved, T_c checks done by the caller).
+// Builds the world a scenario describes (its dt resolved, T_c checks done by the caller), with
+// s.world.comm: collective when that is distributed.
 std::unique_ptr<World> build_world(const Scenario& s);
 
 }  // namespace demmat::io

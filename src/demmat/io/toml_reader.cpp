@@ -16,6 +16,7 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
                                      message)),
       file_(file),
       key_(key),
+      message_(message),
       line_(line) {}
 
 bool Range::contains(double v) const {

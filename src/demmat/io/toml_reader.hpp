@@ -25,9 +25,10 @@ public:
     const std::string& file() const { return file_; }
     int line() const { return line_; }
     const std::string& key() const { return key_; }
+    const std::string& message() const { return message_; }  // what was expected, without the place
 
 private:
-    std::string file_, key_;
+    std::string file_, key_, message_;
     int line_;
 };
 

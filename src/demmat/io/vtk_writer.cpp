@@ -191,32 +191,63 @@ void write_particles_vtu(const std::string& path, const ParticleStore& p, double
     f.write(path);
 }
 
-void write_particles_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
-    // the arrays of write_particles_vtu, by type and components
+namespace {
+
+struct IndexArray {
+    const char* type;
+    const char* name;
+    int components;
+};
+
+// The .pvtu or .pvtp over the pieces of one frame: the arrays each piece holds (by type and
+// components) and the pieces' file names.
+void write_parallel_index(const std::string& path, std::string_view kind, std::string_view data, std::string_view points_attributes,
+                          const std::vector<IndexArray>& arrays, const std::vector<std::string>& pieces) {
     std::string xml = fmt::format(
         "<?xml version=\"1.0\"?>\n"
-        "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"{}\" header_type=\"UInt64\">\n"
-        "  <PUnstructuredGrid GhostLevel=\"0\">\n"
-        "    <PPointData Scalars=\"radius\" Vectors=\"velocity\">\n",
-        byte_order);
-    const auto array = [&](const char* type, const char* name, int components) {
-        xml += fmt::format("      <PDataArray type=\"{}\" Name=\"{}\"{}/>\n", type, name,
-                           components > 1 ? fmt::format(" NumberOfComponents=\"{}\"", components) : "");
+        "<VTKFile type=\"P{0}\" version=\"1.0\" byte_order=\"{1}\" header_type=\"UInt64\">\n"
+        "  <P{0} GhostLevel=\"0\">\n"
+        "    <P{2}{3}>\n",
+        kind, byte_order, data, points_attributes);
+    const auto array = [&](const IndexArray& a) {
+        xml += fmt::format("      <PDataArray type=\"{}\" Name=\"{}\"{}/>\n", a.type, a.name,
+                           a.components > 1 ? fmt::format(" NumberOfComponents=\"{}\"", a.components) : "");
     };
-    array("Int64", "id", 1);
-    array("Float64", "radius", 1);
-    array("Float64", "velocity", 3);
-    array("Float64", "angular_velocity", 3);
-    array("Int32", "material", 1);
-    array("Float64", "force_sum", 1);
-    array("Int32", "contacts", 1);
-    array("Float64", "force", 3);
-    xml += "    </PPointData>\n    <PPoints>\n";
-    array("Float64", "Points", 3);
+    for (const auto& a : arrays) array(a);
+    xml += fmt::format("    </P{}>\n    <PPoints>\n", data);
+    array({"Float64", "Points", 3});
     xml += "    </PPoints>\n";
     for (const auto& piece : pieces) xml += fmt::format("    <Piece Source=\"{}\"/>\n", xml_escape(piece));
-    xml += "  </PUnstructuredGrid>\n</VTKFile>\n";
+    xml += fmt::format("  </P{}>\n</VTKFile>\n", kind);
     write_text_atomically(path, xml);
+}
+
+}  // namespace
+
+void write_particles_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
+    // the arrays of write_particles_vtu
+    write_parallel_index(path, "UnstructuredGrid", "PointData", " Scalars=\"radius\" Vectors=\"velocity\"",
+                         {{"Int64", "id", 1},
+                          {"Float64", "radius", 1},
+                          {"Float64", "velocity", 3},
+                          {"Float64", "angular_velocity", 3},
+                          {"Int32", "material", 1},
+                          {"Float64", "force_sum", 1},
+                          {"Int32", "contacts", 1},
+                          {"Float64", "force", 3}},
+                         pieces);
+}
+
+void write_contacts_pvtp(const std::string& path, const std::vector<std::string>& pieces) {
+    // the arrays of write_contacts_vtp
+    write_parallel_index(path, "PolyData", "CellData",
+                         " Scalars=\"normal_force_magnitude\" Vectors=\"normal_force\"",
+                         {{"Float64", "normal_force", 3},
+                          {"Float64", "tangential_force", 3},
+                          {"Float64", "normal_force_magnitude", 1},
+                          {"Int64", "id_a", 1},
+                          {"Int64", "id_b", 1}},
+                         pieces);
 }
 
 void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, const Vec3& lo, const Vec3& hi,

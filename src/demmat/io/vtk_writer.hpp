@@ -49,6 +49,8 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
 // One VTK line cell a -> b per contact. Cell data: normal_force, tangential_force,
 // normal_force_magnitude, id_a, id_b.
 void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time);
+// A distributed run's contact frame: one write_contacts_vtp piece a rank as one data set.
+void write_contacts_pvtp(const std::string& path, const std::vector<std::string>& pieces);
 
 // A .pvd time series. The file is (re)written at construction, empty, replacing any earlier
 // series at that path, and rewritten whole by each add(): it only lists files the caller has

@@ -139,37 +139,34 @@ void Comm::broadcast(std::string& text, int root) const {
     text.assign(b.begin(), b.end());
 }
 
-std::vector<Bytes> Comm::gather(const Bytes& mine, int root) const {
-    std::vector<Bytes> all;
+void Comm::gather(const Bytes& mine, const std::function<void(int, const Bytes&)>& at_root, int root) const {
     if (!mpi_) {
-        all.push_back(mine);
-        return all;
+        at_root(0, mine);
+        return;
     }
     // point to point, one rank at a time: no counts array or displacement limited to int
+    constexpr std::uint64_t chunk = 1u << 30;
     if (rank_ == root) {
-        all.resize(static_cast<std::size_t>(size_));
+        Bytes b;
         for (int r = 0; r < size_; ++r) {
             if (r == root) {
-                all[static_cast<std::size_t>(r)] = mine;
+                at_root(r, mine);
                 continue;
             }
             std::uint64_t n = 0;
             MPI_Recv(&n, 1, MPI_UINT64_T, r, 3, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-            Bytes& b = all[static_cast<std::size_t>(r)];
             b.resize(n);
-            constexpr std::uint64_t chunk = 1u << 30;
             for (std::uint64_t off = 0; off < n; off += chunk)
                 MPI_Recv(b.data() + off, static_cast<int>(std::min(chunk, n - off)), MPI_BYTE, r, 4, MPI_COMM_WORLD,
                          MPI_STATUS_IGNORE);
+            at_root(r, b);
         }
     } else {
         std::uint64_t n = mine.size();
         MPI_Send(&n, 1, MPI_UINT64_T, root, 3, MPI_COMM_WORLD);
-        constexpr std::uint64_t chunk = 1u << 30;
         for (std::uint64_t off = 0; off < n; off += chunk)
             MPI_Send(mine.data() + off, static_cast<int>(std::min(chunk, n - off)), MPI_BYTE, root, 4, MPI_COMM_WORLD);
     }
-    return all;
 }
 
 void Comm::barrier() const {
@@ -216,7 +213,9 @@ void Comm::exchange_known(int to, const void* out, std::size_t out_bytes, int fr
 }
 void Comm::broadcast(Bytes&, int) const {}
 void Comm::broadcast(std::string&, int) const {}
-std::vector<Bytes> Comm::gather(const Bytes& mine, int) const { return {mine}; }
+void Comm::gather(const Bytes& mine, const std::function<void(int, const Bytes&)>& at_root, int) const {
+    at_root(0, mine);
+}
 void Comm::barrier() const {}
 MpiSession::MpiSession(int&, char**&) {}
 MpiSession::~MpiSession() = default;

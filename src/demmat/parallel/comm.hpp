@@ -9,6 +9,7 @@
 // the others, so callers take the same branches on every rank (decided by values that are
 // already global, such as a reduced flag).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,8 +49,10 @@ public:
     // Root's bytes to every rank.
     void broadcast(Bytes& data, int root = 0) const;
     void broadcast(std::string& text, int root = 0) const;
-    // Every rank's bytes at root (rank order); empty elsewhere.
-    std::vector<Bytes> gather(const Bytes& mine, int root = 0) const;
+    // Every rank's bytes at root, in rank order, handed to at_root(rank, bytes) there one rank
+    // at a time, so the root never holds more than its own and one other rank's (a checkpoint
+    // of 10^8 spheres streams through it); at_root is not called elsewhere.
+    void gather(const Bytes& mine, const std::function<void(int, const Bytes&)>& at_root, int root = 0) const;
     void barrier() const;
 
 private:

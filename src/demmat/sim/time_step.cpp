@@ -38,7 +38,7 @@ double collision_time(NormalModel law, const PairParams& p, double r_eff, double
                                      : hertz_collision_time(p, r_eff, m_eff, v);
 }
 
-TimeStepAdvice advise_time_step(const World& world, double v) {
+TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_only) {
     const auto& mats = world.materials();
     const auto& p = world.particles();
     const double inf = std::numeric_limits<double>::infinity();
@@ -46,11 +46,17 @@ TimeStepAdvice advise_time_step(const World& world, double v) {
     std::vector<double> rmin(static_cast<std::size_t>(mats.size()), inf), mmin(rmin.size(), inf);
     for (std::size_t i = 0; i < p.size(); ++i) {
         const auto m = static_cast<std::size_t>(p.material[i]);
-        if (p.radius[i] < rmin[m]) {
+        if (p.radius[i] < rmin[m] || (p.radius[i] == rmin[m] && p.mass[i] < mmin[m])) {
             rmin[m] = p.radius[i];
             mmin[m] = p.mass[i];
         }
     }
+    if (const Comm& comm = world.comm(); comm.distributed() && !this_rank_only)
+        for (std::size_t m = 0; m < rmin.size(); ++m) {
+            const double r = comm.min(rmin[m]);
+            mmin[m] = comm.min(rmin[m] == r ? mmin[m] : inf);
+            rmin[m] = r;
+        }
     TimeStepAdvice a;
     a.impact_speed = v;
     a.collision_time = inf;

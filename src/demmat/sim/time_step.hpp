@@ -37,8 +37,10 @@ struct TimeStepAdvice {
 };
 
 // Looks at every material pair present (particle-particle and particle-wall, with the smallest
-// particle of each material, which has the shortest T_c under both laws).
-TimeStepAdvice advise_time_step(const World& world, double impact_speed);
+// particle of each material, which has the shortest T_c under both laws; of several alike, the
+// lightest). In a distributed world it looks at every rank's particles and is collective;
+// this_rank_only looks at this rank's alone (for a message one rank writes).
+TimeStepAdvice advise_time_step(const World& world, double impact_speed, bool this_rank_only = false);
 
 // A warning with the numbers when dt exceeds T_c/30 of the stiffest pair; nothing otherwise.
 std::optional<std::string> time_step_warning(const World& world, double dt, double impact_speed);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <fmt/format.h>
 
 #include "demmat/neighbor/spatial_order.hpp"
@@ -123,7 +124,7 @@ std::ptrdiff_t World::find(ParticleId pid) const {
 
 // Before the first step every rank holds the whole world (each built it): no sum then.
 std::size_t World::particle_count() const {
-    return config_.comm.distributed() && halo_
+    return config_.comm.distributed()
                ? static_cast<std::size_t>(config_.comm.sum(std::uint64_t{particles_.owned}))
                : particles_.owned;
 }
@@ -136,8 +137,10 @@ bool World::uses_halo() const {
     return config_.comm.distributed() || config_.periodic[0] || config_.periodic[1] || config_.periodic[2];
 }
 
-// Every rank holds the whole bed here (each built the same world): the decomposition is chosen
-// from it, and each rank keeps the particles of its own sub-box.
+// Each rank holds a share of the bed here (any share: the scenario's every size-th particle, or a
+// checkpoint's slice): the decomposition is chosen from the whole bed's extent and counts, and
+// the particles go to their owners (with the histories they carry) by the exchange of a
+// rebuild, repeated until every one is home.
 void World::set_up_decomposition() {
     const Comm& comm = config_.comm;
     const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
@@ -166,7 +169,13 @@ void World::set_up_decomposition() {
         bed_hi = {std::max(bed_hi.x, p.position[i].x), std::max(bed_hi.y, p.position[i].y), std::max(bed_hi.z, p.position[i].z)};
         rmax = std::max(rmax, p.radius[i]);
     }
-    Vec3 extent = p.owned ? bed_hi - bed_lo : Vec3{1, 1, 1};
+    if (comm.distributed()) {
+        bed_lo = {comm.min(bed_lo.x), comm.min(bed_lo.y), comm.min(bed_lo.z)};
+        bed_hi = {comm.max(bed_hi.x), comm.max(bed_hi.y), comm.max(bed_hi.z)};
+        rmax = comm.max(rmax);
+        next_id_ = static_cast<ParticleId>(comm.max(static_cast<std::uint64_t>(next_id_)));
+    }
+    Vec3 extent = bed_lo.x <= bed_hi.x ? bed_hi - bed_lo : Vec3{1, 1, 1};
     if (config_.periodic[0]) extent.x = hi.x - lo.x;
     if (config_.periodic[1]) extent.y = hi.y - lo.y;
     if (config_.periodic[2]) extent.z = hi.z - lo.z;
@@ -175,25 +184,22 @@ void World::set_up_decomposition() {
     Decomposition d(comm, config_.periodic, lo, hi, dims);
     const double reach = 2 * rmax + std::max(config_.skin, 0.0) + search_.reach_for(rmax);
     if (comm.distributed()) {
-        // every rank counts its share of the (identical) bed, so the sums count each particle once
-        std::vector<Vec3> share;
-        for (std::size_t i = static_cast<std::size_t>(comm.rank()); i < p.owned; i += static_cast<std::size_t>(comm.size()))
-            share.push_back(p.position[i]);
-        d.balance(comm, share.data(), share.size(), reach);
-        // keep the particles of this sub-box, in their order
-        std::vector<std::size_t> keep;
-        for (std::size_t i = 0; i < p.owned; ++i) {
-            bool mine = true;
-            for (int a = 0; a < 3; ++a) mine = mine && p.position[i][a] >= d.lower(a) && p.position[i][a] < d.upper(a);
-            if (mine) keep.push_back(i);
-        }
-        p.permute(keep);
-        p.owned = keep.size();
+        d.balance(comm, p.position.data(), p.owned, reach);
+        halo_ = std::make_unique<Halo>(comm, std::move(d));
+        Histories h = pending_ ? std::move(*pending_) : Histories{};
+        pending_.reset();
+        while (!halo_->settled(p)) halo_->exchange(p, h.contacts, h.mesh);
+        // in the order of their ids (the bed's order, whichever share each came from)
+        std::vector<std::size_t> order(p.owned);
+        std::iota(order.begin(), order.end(), std::size_t{0});
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+        p.permute(order);
         p.drop_ghosts();
+        if (!h.contacts.empty() || !h.mesh.empty()) pending_ = std::move(h);
     } else {
         d.check_width(reach);
+        halo_ = std::make_unique<Halo>(comm, std::move(d));
     }
-    halo_ = std::make_unique<Halo>(comm, std::move(d));
     search_.discard();
 }
 
@@ -277,9 +283,14 @@ void World::set_dt(double dt) {
 
 void World::ensure_ready() {
     if (ready_ && (halo_ || !uses_halo())) return;
-    // an empty world (one that is poured into) waits for its first particles to fix the skin
-    if (config_.skin < 0 && !particles_.radius.empty())
-        config_.skin = 0.3 * *std::min_element(particles_.radius.begin(), particles_.radius.end());
+    // an empty world (one that is poured into) waits for its first particles to fix the skin;
+    // distributed, from the whole bed's smallest (every rank's share is another)
+    if (config_.skin < 0) {
+        double rmin = particles_.radius.empty() ? HUGE_VAL
+                                                : *std::min_element(particles_.radius.begin(), particles_.radius.end());
+        if (config_.comm.distributed()) rmin = config_.comm.min(rmin);
+        if (rmin < HUGE_VAL) config_.skin = 0.3 * rmin;
+    }
     if (config_.skin >= 0 && search_.skin() != config_.skin) search_.set_skin(config_.skin);
     if (!halo_ && uses_halo() && config_.skin >= 0) set_up_decomposition();
     if (ready_) return;
@@ -587,7 +598,7 @@ void World::check_stability() const {
 
 std::string World::local_instability() const {
     const auto advice = [&] {
-        const auto a = advise_time_step(*this, 1.0);
+        const auto a = advise_time_step(*this, 1.0, true);
         return fmt::format("dt = {:.3g} s; T_c/30 of the stiffest pair at 1 m/s is {:.3g} s", config_.dt,
                            a.collision_time / 30.0);
     };
@@ -717,12 +728,9 @@ namespace {
 // as put_vector would write their concatenation (other ranks write nothing; their writer is
 // not a file).
 void put_gathered(BinaryWriter& out, const Comm& comm, const Bytes& mine, std::size_t element) {
-    const std::vector<Bytes> all = comm.gather(mine);
-    if (!comm.is_root()) return;
-    std::uint64_t bytes = 0;
-    for (const Bytes& b : all) bytes += b.size();
-    out.put<std::uint64_t>(bytes / element);
-    for (const Bytes& b : all) out.put_raw(b.data(), b.size());
+    const std::uint64_t bytes = comm.sum(std::uint64_t{mine.size()});
+    if (comm.is_root()) out.put<std::uint64_t>(bytes / element);
+    comm.gather(mine, [&](int, const Bytes& b) { out.put_raw(b.data(), b.size()); });
 }
 
 template <class T>
@@ -748,7 +756,9 @@ void World::save_state(BinaryWriter& out) const {
     const std::size_t owned = particles_.owned;
     out.put<std::uint64_t>(halo ? comm.sum(std::uint64_t{owned}) : particles_.size());
     out.put<std::uint64_t>(walls_.size());
-    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 2 : 0));
+    // flag 4 with 2: the ranks' counts come before the arrays (a checkpoint of the first
+    // distributed format, 2 alone, is refused)
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0));
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -759,6 +769,11 @@ void World::save_state(BinaryWriter& out) const {
     out.put(materials_.shear_stiffness_scale());
     out.put(drag());
     out.put<std::uint8_t>(ready_);
+    if (halo) {  // each rank's count: a rank resuming takes its slice of every array by it
+        out.put<std::uint64_t>(static_cast<std::uint64_t>(comm.size()));
+        const std::uint64_t mine = owned;
+        put_gathered(out, comm, bytes_of(&mine, 1), sizeof mine);
+    }
     if (halo)
         const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) {
             using T = typename std::decay_t<decltype(a)>::value_type;
@@ -821,14 +836,11 @@ void World::save_state(BinaryWriter& out) const {
                      budget_.wall_work, budget_.stiffening})
         out.put(x);
     if (!halo) return;
-    // the decomposition and the lists' build state: each rank's count, the cuts, the positions at
-    // the last build and the walls' placements then (a run on as many ranks rebuilds from them
-    // the same ghosts and lists, and rebuilds again when the uninterrupted run would)
+    // the decomposition and the lists' build state: the cuts, the positions at the last build
+    // and the walls' placements then (a run on as many ranks rebuilds from them the same ghosts
+    // and lists, and rebuilds again when the uninterrupted run would)
     const Decomposition& d = halo_->decomposition();
     const bool lists = !pending_ && search_.valid() && particles_.size() == search_.positions_at_build().size();
-    out.put<std::uint64_t>(static_cast<std::uint64_t>(comm.size()));
-    const std::uint64_t mine = owned;
-    put_gathered(out, comm, bytes_of(&mine, 1), sizeof mine);
     for (int a = 0; a < 3; ++a) out.put<std::int64_t>(d.dims(a));
     for (int a = 0; a < 3; ++a) out.put_vector(d.cuts(a));
     out.put<std::uint8_t>(comm.sum(std::uint64_t{lists ? 0u : 1u}) == 0);
@@ -841,7 +853,10 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const auto flags = in.get<std::uint8_t>();
-    if (flags > 3) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if (flags > 7 || (flags & 6) == 4) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if ((flags & 6) == 2)
+        throw std::runtime_error("checkpoint: written by an earlier demmat's distributed run (the first format, "
+                                 "before each rank read its own slice); resume it with that version");
     const bool gear = (flags & 1) != 0, halo_block = (flags & 2) != 0;
     // fewer or more particles than the scenario builds is fine: some left the domain, some
     // were poured in (the scenario's hash has made sure that it is the same scenario)
@@ -861,16 +876,40 @@ void World::load_state(BinaryReader& in) {
     materials_.set_stiffness_scale(e_scale, in.get<double>());
     set_drag(in.get<double>());
     const bool was_ready = in.get<std::uint8_t>() != 0;
+    // the ranks it was written on, with their counts
+    std::uint64_t ranks = 0;
+    std::vector<std::uint64_t> counts;
+    if (halo_block) {
+        ranks = in.get<std::uint64_t>();
+        in.get_vector(counts);
+        std::uint64_t sum = 0;
+        for (auto c : counts) sum += c;
+        if (ranks == 0 || counts.size() != ranks || sum != n)
+            throw std::runtime_error("checkpoint: corrupt decomposition block");
+    }
+    // This rank's slice of the particles: on as many ranks as wrote it, the particles it had
+    // then; else an even share, which the first step sends to the owners. No rank reads the
+    // others' into memory. One process without ghosts: all.
+    const Comm& comm = config_.comm;
+    const bool same_ranks = halo_block && ranks == static_cast<std::uint64_t>(comm.size());
+    const auto r = static_cast<std::uint64_t>(comm.rank()), size = static_cast<std::uint64_t>(comm.size());
+    std::uint64_t first = n * r / size, mine = n * (r + 1) / size - first;
+    if (same_ranks) {
+        first = 0;
+        for (std::uint64_t k = 0; k < r; ++k) first += counts[static_cast<std::size_t>(k)];
+        mine = counts[static_cast<std::size_t>(r)];
+    }
     halo_.reset();
     pending_.reset();
     particles_.drop_ghosts();
-    particles_.for_each_array([&](auto& a) {
-        in.get_vector(a);
-        if (a.size() != n) throw std::runtime_error("checkpoint: a particle array has the wrong length");
-    });
-    particles_.owned = static_cast<std::size_t>(n);
+    particles_.for_each_array([&](auto& a) { in.get_vector_slice(a, first, mine); });
+    particles_.owned = static_cast<std::size_t>(mine);
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(get_motion_state(in), time_);
+    // the histories carried by this slice's particles (keyed_history.hpp: a pair's by its lower id)
+    std::vector<ParticleId> ids(particles_.id.begin(), particles_.id.end());
+    std::sort(ids.begin(), ids.end());
+    const auto here = [&](ParticleId id) { return mine == n || std::binary_search(ids.begin(), ids.end(), id); };
     Histories histories;
     const std::size_t width = history_width();
     const auto count = [&](std::size_t record_bytes) {
@@ -878,20 +917,22 @@ void World::load_state(BinaryReader& in) {
         if (c > in.remaining() / record_bytes) throw std::runtime_error("checkpoint: corrupt contact history count");
         return static_cast<std::size_t>(c);
     };
-    histories.contacts.resize(count(16 + 24 * width));
-    for (auto& k : histories.contacts) {
+    for (std::size_t c = count(16 + 24 * width); c > 0; --c) {
+        KeyedHistory k;
         k.particle = in.get<ParticleId>();
         k.partner = in.get<ParticleId>();
         for (std::size_t v = 0; v < width; ++v) k.history[v] = in.get<Vec3>();
+        if (here(k.carrier())) histories.contacts.push_back(k);
     }
-    histories.mesh.resize(count(24 + 24 * (width + 1)));
-    for (auto& k : histories.mesh) {
+    for (std::size_t c = count(24 + 24 * (width + 1)); c > 0; --c) {
+        KeyedMeshSlot k;
         k.particle = in.get<ParticleId>();
         k.wall = in.get<std::int64_t>();
         k.slot = in.get<std::int64_t>();
         k.state.history[0] = in.get<Vec3>();
         k.state.normal = in.get<Vec3>();
         for (std::size_t v = 1; v < width; ++v) k.state.history[v] = in.get<Vec3>();
+        if (here(k.carrier())) histories.mesh.push_back(k);
     }
     next_id_ = in.get<ParticleId>();
     inserted_ = in.get<std::uint64_t>();
@@ -902,50 +943,33 @@ void World::load_state(BinaryReader& in) {
     if (config_.skin >= 0) search_.set_skin(config_.skin);
     ready_ = was_ready;
     // the decomposition it was written with, if any
-    std::uint64_t ranks = 0;
-    std::vector<std::uint64_t> counts;
     std::array<int, 3> dims{1, 1, 1};
     std::vector<double> cuts[3];
     bool lists = false;
     std::vector<Vec3> built;
     std::vector<Wall::Placement> placements;
     if (halo_block) {
-        ranks = in.get<std::uint64_t>();
-        in.get_vector(counts);
         for (auto& d : dims) d = static_cast<int>(in.get<std::int64_t>());
         for (auto& c : cuts) in.get_vector(c);
         lists = in.get<std::uint8_t>() != 0;
         max_radius_ = in.get<double>();
-        in.get_vector(built);
+        in.get_vector_slice(built, first, mine);
         in.get_vector(placements);
-        std::uint64_t sum = 0;
-        for (auto c : counts) sum += c;
-        if (counts.size() != ranks || sum != n || built.size() != n || placements.size() != walls_.size())
+        if (placements.size() != walls_.size() || static_cast<std::uint64_t>(dims[0]) * dims[1] * dims[2] != ranks)
             throw std::runtime_error("checkpoint: corrupt decomposition block");
     }
     if (!uses_halo()) {  // one process, no periodic axis: every particle here
         restore_histories(histories, true);
         return;
     }
-    const Comm& comm = config_.comm;
-    const bool same_ranks = halo_block && ranks == static_cast<std::uint64_t>(comm.size()) &&
-                            dims[0] * dims[1] * dims[2] == comm.size();
     if (!same_ranks) {
-        // on another number of ranks: the decomposition is made afresh at the first step, from
-        // the whole bed every rank now holds, and the histories follow at its first rebuild
+        // on another number of ranks: the decomposition is made afresh at the first step, and
+        // the particles go to their owners with the histories they carry
         pending_ = std::move(histories);
         search_.discard();
         return;
     }
     // as many ranks: this rank's particles in their saved order, the saved cuts
-    std::uint64_t first = 0;
-    for (int r = 0; r < comm.rank(); ++r) first += counts[static_cast<std::size_t>(r)];
-    const std::uint64_t mine = counts[static_cast<std::size_t>(comm.rank())];
-    std::vector<std::size_t> order(mine);
-    for (std::size_t k = 0; k < mine; ++k) order[k] = static_cast<std::size_t>(first + k);
-    particles_.permute(order);
-    particles_.owned = mine;
-    particles_.drop_ghosts();
     Decomposition d(comm, config_.periodic, config_.domain_min, config_.domain_max, dims);
     for (int a = 0; a < 3; ++a) {
         if (cuts[a].size() != static_cast<std::size_t>(dims[a]) + 1)
@@ -961,16 +985,14 @@ void World::load_state(BinaryReader& in) {
     // the ghosts and lists the uninterrupted run has: made from the positions at its last
     // build, then given the current positions
     update_contact_reach();
-    std::vector<Vec3> now(built.begin() + static_cast<std::ptrdiff_t>(first),
-                          built.begin() + static_cast<std::ptrdiff_t>(first + mine));
-    std::swap_ranges(now.begin(), now.end(), particles_.position.begin());
+    std::swap_ranges(built.begin(), built.end(), particles_.position.begin());
     const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
     halo_->borders(particles_, reach);
     search_.discard();
     search_.rebuild(particles_, walls_, max_radius_);
     search_.set_wall_placements_at_build(placements);
-    restore_histories(histories, false);  // the file holds every rank's: this rank finds its own
-    std::swap_ranges(now.begin(), now.end(), particles_.position.begin());
+    restore_histories(histories, false);
+    std::swap_ranges(built.begin(), built.end(), particles_.position.begin());
     halo_->forward(particles_);
 }
 

@@ -49,9 +49,10 @@ struct WorldConfig {
     // set on that axis), through ghost images of the particles near the faces (parallel/halo.hpp);
     // no particle leaves the domain along a periodic axis.
     std::array<bool, 3> periodic{false, false, false};
-    // The ranks this world is distributed over (parallel/comm.hpp): every rank builds the same
-    // world, and the first step keeps on each rank the particles of its sub-box. One process:
-    // the serial program.
+    // The ranks this world is distributed over (parallel/comm.hpp): each rank adds its share of
+    // the bed (any share, the ids given and unique over all: io::Scenario keeps every size-th
+    // definition), and the first step sends every particle to the rank of its sub-box. One
+    // process: the serial program.
     Comm comm;
     // Every balance_interval steps (0: only at the start) the cut planes between ranks are moved
     // to equalise the particle counts, when the most loaded rank holds more than
