@@ -182,6 +182,42 @@ TEST(Inserter, NewParticlesOverlapNothing) {
     EXPECT_GT(checked, 1000u);
 }
 
+// A particle poured in elsewhere leaves every contact's history as it was: a sphere sliding on
+// the floor and a pair in contact keep their tangential springs (the lists' carry by slot
+// covers slots appended after the old ones; it once dropped every history at each insertion).
+TEST(Inserter, InsertingKeepsEveryContactsSpring) {
+    const auto run = [](bool insert) {
+        auto world = empty_box(-9.81);
+        const auto sphere = [&](Vec3 x, Vec3 v) {
+            world->add_particle({.position = x, .velocity = v, .angular_velocity = {}, .radius = 0.002, .material = 0,
+                                 .id = -1, .mass = 0});
+        };
+        sphere({0.05, 0.05, 0.00199}, {0.05, 0, -0.1});             // sliding on the floor
+        sphere({0.02, 0.05, 0.01}, {0.05, 0, 0});            // a pair in the air, overlapping by
+        sphere({0.02, 0.05 - 0.00399, 0.01}, {-0.05, 0, 0});  //   10 um, sliding past each other
+        std::vector<Vec3> tangential;
+        for (int n = 0; n < 40; ++n) {
+            if (insert && n % 10 == 5)
+                world->insert_particles({{.position = {0.08, 0.08, 0.08 - 0.005 * n / 10}, .velocity = {},
+                                          .angular_velocity = {}, .radius = 0.002, .material = 0, .id = -1, .mass = 0}});
+            world->step();
+            world->for_each_contact([&](std::size_t i, std::ptrdiff_t, const ContactGeometry& g, const ContactForce& f) {
+                if (i < 3) tangential.push_back(f.force - dot(f.force, g.kin.normal) * g.kin.normal);
+            });
+        }
+        return tangential;
+    };
+    const auto with = run(true), without = run(false);
+    ASSERT_EQ(with.size(), without.size());
+    ASSERT_GT(without.size(), 60u);  // both contacts, every step
+    // a lost spring starts again from zero (it was 1 % of the kept one at the next step); what
+    // remains is the re-evaluation of the forces when the particle set changes (velocity
+    // Verlet's a(t) from the full-step velocity's damping, not the half-step's): about 1e-9
+    for (std::size_t k = 0; k < with.size(); ++k)
+        EXPECT_LT(norm(with[k] - without[k]), 1e-6 * norm(without[k]))
+            << "record " << k << ": " << with[k].x << " " << without[k].x;
+}
+
 // A region that holds a few dozen particles, nothing moving them out: the pour stops short,
 // says by how much, and every step returns.
 TEST(Inserter, FullRegionReportsAShortfall) {

@@ -11,6 +11,7 @@
 
 #include "demmat/io/scenario.hpp"
 #include "demmat/parallel/comm.hpp"
+#include "demmat/sim/inserter.hpp"
 
 using namespace demmat;
 
@@ -264,6 +265,59 @@ TEST(Distributed, NoRankHoldsTheWholeBed) {
     resumed->run(50);
     alone->run(50);
     EXPECT_LT(worst_difference(gather_state(*alone), gather_state(*resumed)), 1e-9);
+}
+
+// Pouring (sim/inserter.hpp) on every rank alike: the same particles, with the same ids, go in
+// where one process puts them, into an empty box and then onto the pile they make (the free-
+// space test sees every rank's spheres near the region).
+TEST(Distributed, PouringAgreesWithSerial) {
+    const auto box = [](bool distributed) {
+        WorldConfig c;
+        c.dt = 1e-5;
+        c.gravity = {0, 0, -9.81};
+        if (distributed) c.comm = Comm::world();
+        auto world = std::make_unique<World>(c);
+        MaterialDef m;
+        m.name = "grain";
+        m.youngs_modulus = 1e7;
+        m.density = 2500;
+        m.gamma_n = 100;
+        m.friction = 0.3;
+        world->add_material(m);
+        world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 0, 1}));
+        world->add_wall(WallDef::plane_through({0, 0, 0}, {1, 0, 0}));
+        world->add_wall(WallDef::plane_through({0.06, 0, 0}, {-1, 0, 0}));
+        world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 1, 0}));
+        world->add_wall(WallDef::plane_through({0, 0.03, 0}, {0, -1, 0}));
+        return world;
+    };
+    InsertSpec spec;
+    spec.region_min = {0, 0, 0.0};  // down to the floor: later particles go in among the first
+    spec.region_max = {0.06, 0.03, 0.03};
+    spec.density = 2500;
+    spec.radius.kind = RadiusDistribution::Kind::uniform;
+    spec.radius.min = 0.002;
+    spec.radius.max = 0.0025;
+    spec.count_rate = 40000;
+    spec.velocity = {0, 0, -0.3};
+    spec.velocity_jitter = 0.1;
+    spec.seed = 11;
+    auto dist = box(true), serial = box(false);
+    Inserter a(spec, 0, 0), b(spec, 0, 0);
+    for (std::uint64_t n = 0; n < 2000; ++n) {
+        a.before_step(*dist, n);
+        b.before_step(*serial, n);
+        dist->step();
+        serial->step();
+    }
+    EXPECT_EQ(a.inserted(), b.inserted());
+    EXPECT_EQ(dist->inserted(), serial->inserted());
+    EXPECT_GT(b.inserted(), 200u);
+    EXPECT_GT(b.shortfall(), 0u);  // the region filled: the free-space test decided
+    const auto x = gather_state(*dist), y = gather_state(*serial);
+    ASSERT_EQ(x.size(), y.size());
+    for (const auto& [id, st] : y) ASSERT_EQ(x.count(id), 1u) << "id " << id;
+    EXPECT_LT(worst_difference(x, y), 1e-9);
 }
 
 TEST(Distributed, OneRanksUnstableParticleStopsEveryRank) {

@@ -13,6 +13,7 @@ struct Vec3 {
     constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
     constexpr Vec3& operator/=(double s) { x /= s; y /= s; z /= s; return *this; }
     constexpr double operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
+    constexpr double& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
     friend constexpr bool operator==(const Vec3&, const Vec3&) = default;
 };
 

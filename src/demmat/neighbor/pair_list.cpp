@@ -52,7 +52,10 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     std::swap(partner_, old_partner_);
     std::swap(history_, old_history_);
     const std::size_t n = p.size();
-    const bool carry = old_offsets_.size() == n + 1;  // same storage: slots still name the same particles
+    // the same slots, or particles appended after them (a pour): the old rows still name the same
+    // particles (a permutation discards the lists first: neighbor_search.hpp)
+    const std::size_t old_rows = old_offsets_.empty() ? 0 : old_offsets_.size() - 1;
+    const bool carry = old_rows > 0 && old_rows <= n;
     offsets_.assign(n + 1, 0);
     if (threads <= 1 || n < kParallelMinimum) {
         partner_.clear();
@@ -64,7 +67,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
         }
         refill_discarding(history_, partner_.size() * width_, Vec3{});
         if (carry)
-            for (std::size_t i = 0; i < n; ++i) carry_history(i);
+            for (std::size_t i = 0; i < old_rows; ++i) carry_history(i);
         return;
     }
     // in parallel: count each row, lay the rows out, then fill them (the search runs twice, but
@@ -88,7 +91,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             std::uint32_t e = offsets_[i];
             for_each_candidate(p, grid, skin, i, [&](std::uint32_t j) { partner_[e++] = j; });
             std::sort(partner_.begin() + offsets_[i], partner_.begin() + offsets_[i + 1]);
-            if (carry) carry_history(i);
+            if (carry && i < old_rows) carry_history(i);
         }
     }
 }

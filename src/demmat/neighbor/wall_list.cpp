@@ -13,7 +13,9 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     std::swap(history_, old_history_);
     std::swap(slot_base_, old_slot_base_);
     std::swap(mesh_slots_, old_mesh_slots_);
-    const bool carry = old_offsets_.size() == walls.size() + 1 && old_particle_count_ == p.size();
+    // the same slots, or particles appended after them (a pour): an old entry's slot still names
+    // the same particle
+    const bool carry = old_offsets_.size() == walls.size() + 1 && old_particle_count_ <= p.size();
     old_particle_count_ = p.size();
 
     // each wall's candidates in a list of its own, walls shared among the threads (an infinite

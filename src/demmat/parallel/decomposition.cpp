@@ -96,24 +96,32 @@ void Decomposition::balance(const Comm& comm, const Vec3* x, std::size_t n, doub
     check_width(w);
 }
 
-void Decomposition::check_width(double w) const {
+// What makes the layers too thin for the width w, or nothing.
+std::string Decomposition::width_problem(double w) const {
     for (int a = 0; a < 3; ++a) {
         if (periodic_[a] && !(period(a) >= 2 * w))
-            throw std::runtime_error(fmt::format(
+            return fmt::format(
                 "periodic {}: the period {:.4g} m is shorter than twice the ghost reach {:.4g} m (2 R_max + skin); "
                 "widen the box along {}",
-                kAxis[a], period(a), w, kAxis[a]));
+                kAxis[a], period(a), w, kAxis[a]);
         const auto& c = cuts_[a];
         for (int k = 0; k < dims_[a]; ++k) {
             const bool open = !std::isfinite(c[k]) || !std::isfinite(c[k + 1]);
             if (!open && !(c[k + 1] - c[k] >= w * (1 - 1e-12)))
-                throw std::runtime_error(fmt::format(
+                return fmt::format(
                     "{} ranks along {}: a layer would be {:.4g} m thick, thinner than the ghost reach {:.4g} m "
                     "(2 R_max + skin); run on fewer ranks",
-                    dims_[a], kAxis[a], c[k + 1] - c[k], w));
+                    dims_[a], kAxis[a], c[k + 1] - c[k], w);
         }
     }
+    return {};
 }
+
+void Decomposition::check_width(double w) const {
+    if (auto problem = width_problem(w); !problem.empty()) throw std::runtime_error(problem);
+}
+
+bool Decomposition::wide_enough(double w) const { return width_problem(w).empty(); }
 
 int Decomposition::neighbor(int axis, int dir) const {
     std::array<int, 3> c = coord_;

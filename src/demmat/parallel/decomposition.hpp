@@ -42,6 +42,7 @@ public:
     // Throws std::runtime_error if any layer is thinner than width, or a periodic axis shorter
     // than twice it (a particle would then meet two images of one neighbour).
     void check_width(double width) const;
+    bool wide_enough(double width) const;  // check_width without the throw
 
     bool periodic(int axis) const { return periodic_[axis]; }
     bool any_periodic() const { return periodic_[0] || periodic_[1] || periodic_[2]; }
@@ -69,6 +70,8 @@ public:
     std::string describe() const;  // "2 x 1 x 1 ranks; periodic x"
 
 private:
+    std::string width_problem(double width) const;
+
     std::array<bool, 3> periodic_{};
     Vec3 lo_, hi_;
     std::array<int, 3> dims_{1, 1, 1}, coord_{0, 0, 0};

@@ -8,7 +8,6 @@ namespace demmat {
 
 namespace {
 
-double& component(Vec3& v, int axis) { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
 
 template <class T>
 void put(Bytes& b, const T& v) {
@@ -63,7 +62,7 @@ void Halo::exchange(ParticleStore& p, std::vector<KeyedHistory>& contacts, std::
         if (dec_.dims(a) == 1) {  // periodic onto itself: wrap in place
             const double period = dec_.period(a);
             for (std::size_t i = 0; i < p.owned; ++i) {
-                double& x = component(p.position[i], a);
+                double& x = p.position[i][a];
                 if (x < lo) x += period;
                 else if (x >= hi) x -= period;
             }
@@ -85,7 +84,7 @@ void Halo::exchange(ParticleStore& p, std::vector<KeyedHistory>& contacts, std::
         for (std::size_t k = 0; k < slots.size(); ++k) {
             const std::size_t i = slots[k];
             const int dir = leaving[k].second;
-            component(p.position[i], a) += dec_.shift(a, dir);
+            p.position[i][a] += dec_.shift(a, dir);
             put_particle(out[dir], p, i);
             ++n_out[dir];
         }
@@ -162,7 +161,7 @@ void Halo::borders(ParticleStore& p, double reach) {
             const auto state_of = [&](std::uint32_t i) {
                 GhostState g{p.id[i], p.radius[i], p.mass[i], p.material[i], p.position[i], p.velocity[i],
                              p.angular_velocity[i]};
-                component(g.position, a) += s.shift;
+                g.position[a] += s.shift;
                 return g;
             };
             if (s.self) {
@@ -189,7 +188,7 @@ void Halo::forward(ParticleStore& p) const {
                 const std::uint32_t i = s.send[k];
                 const std::size_t g = s.first + k;
                 p.position[g] = p.position[i];
-                component(p.position[g], s.axis) += s.shift;
+                p.position[g][s.axis] += s.shift;
                 p.velocity[g] = p.velocity[i];
                 p.angular_velocity[g] = p.angular_velocity[i];
             }
@@ -201,7 +200,7 @@ void Halo::forward(ParticleStore& p) const {
         for (std::size_t k = 0; k < s.send.size(); ++k) {
             const std::uint32_t i = s.send[k];
             out[k] = Motion{p.position[i], p.velocity[i], p.angular_velocity[i]};
-            component(out[k].position, s.axis) += s.shift;
+            out[k].position[s.axis] += s.shift;
         }
         comm_.exchange_known(s.to, out, motion_out_.size() * sizeof(Motion), s.from, motion_in_.data(),
                              motion_in_.size() * sizeof(Motion));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -67,6 +68,11 @@ private:
     std::vector<double> radius_;
 };
 
+struct Sphere {
+    Vec3 centre;
+    double radius;
+};
+
 }  // namespace
 
 Inserter::Inserter(const InsertSpec& spec, std::uint64_t stage, std::uint64_t entry)
@@ -105,15 +111,47 @@ void Inserter::before_step(World& world, std::uint64_t stage_step) {
 
     const Vec3 lo = spec_.region_min, hi = spec_.region_max;
     const auto& p = world.particles();
-    double reach = 2 * spec_.radius.largest();
-    for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, p.radius[i] + spec_.radius.largest());
+    const Comm& comm = world.comm();
+    double largest = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) largest = std::max(largest, p.radius[i]);
+    const double reach = std::max(2 * spec_.radius.largest(), comm.max(largest) + spec_.radius.largest());
     LocalGrid grid(lo, hi, reach);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3& x = p.position[i];
-        const double m = p.radius[i] + spec_.radius.largest();
-        if (x.x > lo.x - m && x.x < hi.x + m && x.y > lo.y - m && x.y < hi.y + m && x.z > lo.z - m && x.z < hi.z + m)
-            grid.add(x, p.radius[i]);
+    // the spheres near the region, every rank's when distributed, so that every rank draws and
+    // places the same particles: owned ones only (a ghost's position is the one of the last
+    // force evaluation, behind its owner's after a corrector), with their images across the
+    // periodic faces made here
+    const WorldConfig& config = world.config();
+    std::vector<Sphere> near;
+    const double margin = largest + spec_.radius.largest();
+    const auto add_if_near = [&](const Vec3& x, double r) {
+        if (x.x > lo.x - margin && x.x < hi.x + margin && x.y > lo.y - margin && x.y < hi.y + margin &&
+            x.z > lo.z - margin && x.z < hi.z + margin)
+            near.push_back({x, r});
+    };
+    for (std::size_t i = 0; i < p.owned; ++i)
+        for (int sx = -1; sx <= 1; ++sx)
+            for (int sy = -1; sy <= 1; ++sy)
+                for (int sz = -1; sz <= 1; ++sz) {
+                    const int shift[3] = {sx, sy, sz};
+                    Vec3 x = p.position[i];
+                    bool image = true;
+                    for (int a = 0; a < 3 && image; ++a) {
+                        if (shift[a] == 0) continue;
+                        image = config.periodic[a];
+                        x[a] += shift[a] * (config.domain_max[a] - config.domain_min[a]);
+                    }
+                    if (image) add_if_near(x, p.radius[i]);
+                }
+    if (comm.distributed()) {
+        const auto* bytes = reinterpret_cast<const char*>(near.data());
+        Bytes all;
+        comm.gather(Bytes(bytes, bytes + near.size() * sizeof(Sphere)),
+                    [&](int, const Bytes& b) { all.insert(all.end(), b.begin(), b.end()); });
+        comm.broadcast(all);
+        near.resize(all.size() / sizeof(Sphere));
+        if (!all.empty()) std::memcpy(static_cast<void*>(near.data()), all.data(), all.size());
     }
+    for (const Sphere& q : near) grid.add(q.centre, q.radius);
     const auto walls_clear = [&](const Vec3& x, double r) {
         for (const auto& w : world.walls())
             if (w.proximity(x).distance < r) return false;

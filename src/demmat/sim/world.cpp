@@ -48,7 +48,7 @@ double World::checked_mass(const ParticleDef& def) const {
 ParticleId World::add_particle(const ParticleDef& def) {
     const double mass = checked_mass(def);
     if (halo_ && config_.comm.distributed())
-        throw std::invalid_argument("particle: adding particles to a running distributed world is not supported yet");
+        throw std::invalid_argument("particle: adding particles to a running distributed world is collective: use insert_particles");
     detach_ghosts();
     const ParticleId pid = def.id >= 0 ? def.id : next_id_;
     // ids at or above next_id_ are unused: files that number their particles in order are read in
@@ -61,6 +61,13 @@ ParticleId World::add_particle(const ParticleDef& def) {
 }
 
 void World::add_particles(const std::vector<ParticleDef>& defs) {
+    if (halo_ && config_.comm.distributed() && !defs.empty())
+        throw std::invalid_argument(
+            "particle: adding particles to a running distributed world is collective: use insert_particles");
+    append_particles(defs);
+}
+
+void World::append_particles(const std::vector<ParticleDef>& defs) {
     std::vector<double> mass(defs.size());
     std::vector<ParticleId> ids(defs.size());
     ParticleId next = next_id_;
@@ -76,9 +83,6 @@ void World::add_particles(const std::vector<ParticleDef>& defs) {
     if (const auto twin = std::adjacent_find(all.begin(), all.end()); twin != all.end())
         throw std::invalid_argument(fmt::format("particle: id {} is used more than once", *twin));
     all = {};
-    if (halo_ && config_.comm.distributed() && !defs.empty())
-        throw std::invalid_argument(
-            "particle: adding particles to a running distributed world (pouring) is not supported yet; run it on one rank");
     detach_ghosts();
     particles_.reserve(particles_.size() + defs.size());
     for (std::size_t k = 0; k < defs.size(); ++k) {
@@ -90,7 +94,25 @@ void World::add_particles(const std::vector<ParticleDef>& defs) {
 }
 
 void World::insert_particles(const std::vector<ParticleDef>& defs) {
-    add_particles(defs);
+    const Comm& comm = config_.comm;
+    if (!comm.distributed()) {
+        add_particles(defs);
+    } else {
+        // every rank the same list: the ids of the whole list (next_id_ is the same on every
+        // rank), this rank's every size-th definition; the ghosts go on every rank alike, so the
+        // next step rebuilds everywhere and its exchange takes the new ones home
+        std::vector<ParticleDef> share;
+        ParticleId next = next_id_;
+        for (std::size_t k = 0; k < defs.size(); ++k) {
+            ParticleDef d = defs[k];
+            d.id = d.id >= 0 ? d.id : next;
+            next = std::max(next, d.id + 1);
+            if (k % static_cast<std::size_t>(comm.size()) == static_cast<std::size_t>(comm.rank())) share.push_back(d);
+        }
+        detach_ghosts();
+        append_particles(share);
+        next_id_ = next;
+    }
     inserted_ += defs.size();
 }
 
@@ -155,7 +177,7 @@ void World::set_up_decomposition() {
     for (std::size_t i = 0; i < p.owned; ++i)
         for (int a = 0; a < 3; ++a) {
             if (!config_.periodic[a]) continue;
-            double& x = a == 0 ? p.position[i].x : (a == 1 ? p.position[i].y : p.position[i].z);
+            double& x = p.position[i][a];
             const double period = hi[a] - lo[a];
             if (!std::isfinite(x)) continue;
             x -= period * std::floor((x - lo[a]) / period);
@@ -203,8 +225,10 @@ void World::set_up_decomposition() {
     search_.discard();
 }
 
+// Before the particle set changes (added, removed): the histories are kept by id for the next
+// rebuild, even on a rank without ghosts (its lists are about to be invalid all the same).
 void World::detach_ghosts() {
-    if (!halo_ || particles_.size() == particles_.owned) return;
+    if (!halo_) return;
     if (!pending_) pending_ = collect_histories();
     particles_.drop_ghosts();
     search_.discard();
@@ -233,7 +257,9 @@ void World::rebuild_with_halo(bool rebalance) {
     max_radius_ = comm.max(rmax);
     const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
     Decomposition& d = halo_->decomposition();
-    if (rebalance) d.balance(comm, particles_.position.data(), particles_.owned, reach);
+    // the cuts move at the balancing cadence, and when the reach has grown past a layer's width
+    // (larger particles poured in than the bed had)
+    if (rebalance || !d.wide_enough(reach)) d.balance(comm, particles_.position.data(), particles_.owned, reach);
     do halo_->exchange(particles_, h.contacts, h.mesh);
     while (!halo_->settled(particles_));
     d.check_width(reach);

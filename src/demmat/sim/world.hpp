@@ -97,9 +97,12 @@ public:
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
     // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
     // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.
+    // Distributed, this rank's share only (not collective): give every id, unique over all ranks.
     void add_particles(const std::vector<ParticleDef>& defs);
     // add_particles for particles poured in during the run (sim/inserter.hpp), counted apart
-    // (inserted(), the series' `inserted` column).
+    // (inserted(), the series' `inserted` column). Distributed, it is collective: every rank
+    // passes the same list, keeps every size-th definition, and the next step's rebuild sends
+    // them to their owners; ids are given by the rule above from the bed's highest.
     void insert_particles(const std::vector<ParticleDef>& defs);
     std::size_t add_wall(const WallDef& def);         // throws std::invalid_argument
     void add_body_force(std::unique_ptr<BodyForce> force);
@@ -222,6 +225,7 @@ private:
     template <class Fn>
     void for_each_mesh_slot(Fn&& fn) const;  // fn(const KeyedMeshSlot&) for each slot in use
     Histories collect_histories() const;
+    void append_particles(const std::vector<ParticleDef>& defs);  // add_particles without its guard
     // Rebuilds the lists and puts the histories back; require_all throws if one is not listed.
     void restore_histories(const Histories& histories, bool require_all);
 
