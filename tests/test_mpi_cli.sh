@@ -124,6 +124,35 @@ rc=$?
 [ $rc -eq 2 ] || fail "bad input on 2 ranks exited $rc"
 [ "$(grep -c 'demmat: error' "$work/bad.err")" -eq 1 ] || { cat "$work/bad.err"; fail "bad input: not one message"; }
 
+# a period too short for the ghost reach (2 R_max + skin = 5.3 mm; 2 ranks along y would make
+# layers of 4 mm): refused before the run, exit 2 and one message, by `check` too
+cat > "$work/narrow.toml" <<'TOML'
+[simulation]
+integrator = "verlet"
+dt = 1e-5
+duration = 0.001
+periodic = ["y"]
+domain = { min = [-1.0, 0.0, -1.0], max = [1.0, 0.008, 1.0] }
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 20.0
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.06, 0.008, 0.02] }
+radius = { distribution = "uniform", min = 0.0018, max = 0.0024 }
+TOML
+for cmd in run check; do
+  if [ $cmd = run ]; then out=(-q -o "$work/narrow"); else out=(); fi
+  mpi 2 "$demmat" $cmd "$work/narrow.toml" "${out[@]}" 2> "$work/narrow.err" > /dev/null
+  rc=$?
+  [ $rc -eq 2 ] || { cat "$work/narrow.err"; fail "$cmd: a period too short on 2 ranks exited $rc"; }
+  [ "$(grep -c 'demmat: error' "$work/narrow.err")" -eq 1 ] || { cat "$work/narrow.err"; fail "$cmd: too short a period: not one message"; }
+  grep -q 'periodic\|ranks along' "$work/narrow.err" || { cat "$work/narrow.err"; fail "$cmd: the message names no axis"; }
+done
+
 # instability: exit 3, one message naming the particle
 mpi 2 "$demmat" run "$work/push.toml" -q -o "$work/unstable" --set simulation.dt=2e-3 --force 2> "$work/unstable.err"
 rc=$?

@@ -276,6 +276,9 @@ TEST(Periodic, BadSetUpsAreRefusedWithTheKey) {
     narrow.replace(narrow.find("0.0099, 0.005, 0.000999"), 6, "0.0016");
     narrow.replace(narrow.find("0.0102, 0.005, 0.0029751"), 6, "0.0016");
     auto world = io::build_world(io::parse_scenario(narrow, "stack.toml"));
+    // found by decompose() (what `demmat check` and a run call before the first step: exit 2)
+    EXPECT_THROW(world->decompose(), std::runtime_error);
+    world = io::build_world(io::parse_scenario(narrow, "stack.toml"));
     try {
         world->step();
         FAIL() << "a period of 4 mm with a ghost reach of 2.3 mm was accepted";

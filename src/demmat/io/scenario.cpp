@@ -36,6 +36,11 @@ void read_simulation(TomlReader r, Scenario& s) {
     s.world.skin = r.number("skin", -1.0, Range::any(), "m; < 0: 0.3 x smallest radius");
     s.world.sort_interval = static_cast<std::uint64_t>(r.integer("sort_interval", 1000, 0, std::numeric_limits<std::int64_t>::max()));
     s.world.max_overlap_ratio = r.number("max_overlap", 1.0, Range::positive(), "fraction of a radius");
+    // under mpirun: how often the cut planes between ranks may move, and past what imbalance
+    s.world.balance_interval = static_cast<std::uint64_t>(
+        r.integer("balance_interval", 1000, 0, std::numeric_limits<std::int64_t>::max()));
+    s.world.balance_threshold = r.number("balance_threshold", 1.1, Range{1.0, 1e300, true, false},
+                                         "most loaded rank's particles over the least loaded's");
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
     if (auto domain = r.optional_table("domain")) {
         s.world.domain_min = domain->vec3("min", std::nullopt);

@@ -307,8 +307,7 @@ void World::set_dt(double dt) {
     origin_step_ = steps_;
 }
 
-void World::ensure_ready() {
-    if (ready_ && (halo_ || !uses_halo())) return;
+void World::decompose() {
     // an empty world (one that is poured into) waits for its first particles to fix the skin;
     // distributed, from the whole bed's smallest (every rank's share is another)
     if (config_.skin < 0) {
@@ -319,6 +318,11 @@ void World::ensure_ready() {
     }
     if (config_.skin >= 0 && search_.skin() != config_.skin) search_.set_skin(config_.skin);
     if (!halo_ && uses_halo() && config_.skin >= 0) set_up_decomposition();
+}
+
+void World::ensure_ready() {
+    if (ready_ && (halo_ || !uses_halo())) return;
+    decompose();
     if (ready_) return;
     integrator_->prepare(particles_);
     if (integrator_->needs_initial_forces()) {

@@ -112,6 +112,10 @@ public:
     // What the first step does first (the decomposition over the ranks, the initial forces):
     // for readers of the state before any step. Collective when distributed.
     void prepare() { ensure_ready(); }
+    // Decomposes a distributed or periodic world now rather than at its first step (collective),
+    // so that a bed too thin for its ranks or a period too short for the ghost reach is found
+    // before a run starts: throws std::runtime_error saying which axis. Nothing else changes.
+    void decompose();
 
     double time() const { return time_; }
     std::uint64_t step_count() const { return steps_; }
