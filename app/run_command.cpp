@@ -415,12 +415,12 @@ std::optional<Prepared> prepare(const RunOptions& o) {
             p.world->set_dt(p.scenario.world.dt);
         }
         p.derived = derive(*p.world, p.scenario);
-        // the ranks' sub-boxes and the periodic images, so that `check` and the run refuse a
-        // layer or period too thin for the ghost reach here (exit 2), not at the first step
-        p.world->decompose();
         // the world holds the particles now: drop the scenario's definitions (88 bytes each)
         std::vector<ParticleDef>().swap(p.scenario.particles);
         std::vector<bool>().swap(p.scenario.overlap_allowed);
+        // the ranks' sub-boxes and the periodic images, so that `check` and the run refuse a
+        // layer or period too thin for the ghost reach here (exit 2), not at the first step
+        p.world->decompose();
         return p;
     } catch (const io::ScenarioError& e) {
         eprint( "demmat: error: {}\n", e.what());
