@@ -4,7 +4,7 @@
 # piece a rank that VTK reads as one data set), bad input and instability (one message, exit 2
 # and 3), a run killed and resumed on as many ranks (every output byte for byte the same as the
 # uninterrupted run's), resumed on another number of ranks (completes, every particle kept),
-# SIGTERM to mpirun (every rank stops after the same step, with a checkpoint, exit 143) and
+# SIGTERM to mpirun (every rank stops after the same step, with a checkpoint; mpirun non-zero) and
 # SIGKILL of one rank (the run dies; resumed from its last checkpoint it ends as the
 # uninterrupted one). Usage: test_mpi_cli.sh DEMMAT MPIEXEC
 set -u

@@ -92,9 +92,16 @@ normal = [0.0, -1.0, 0.0])"})
     return s;
 }
 
-double worst_difference(const std::map<ParticleId, State>& a, const std::map<ParticleId, State>& b) {
+// The largest distance between a sphere's two positions; period_x > 0: either side of a seam
+// at x (a coordinate wrapped in one run and not yet in the other).
+double worst_difference(const std::map<ParticleId, State>& a, const std::map<ParticleId, State>& b,
+                        double period_x = 0) {
     double worst = 0;
-    for (const auto& [id, s] : a) worst = std::max(worst, std::sqrt(norm2(s.position - b.at(id).position)));
+    for (const auto& [id, s] : a) {
+        Vec3 d = s.position - b.at(id).position;
+        if (period_x > 0) d.x -= period_x * std::round(d.x / period_x);
+        worst = std::max(worst, std::sqrt(norm2(d)));
+    }
     return worst;
 }
 
@@ -130,6 +137,37 @@ TEST(Distributed, DenseBedAgreesWithSerial) {
                   serial->contact_stats().pair_contacts + serial->contact_stats().wall_contacts)
             << integrator;
     }
+}
+
+// Hybrid: ranks x OpenMP threads (2 a rank; a rank's loops use them from 1024 particles, so on
+// 2 ranks each rank's 1391 do) against one process on one thread, and against itself.
+TEST(Distributed, RanksTimesThreadsAgreeWithSerial) {
+    // beyond 2 ranks each rank holds fewer than 1024 (one thread), and 4 x 2 threads on the
+    // test machine's 2 cores spin against each other for 20 s
+    if (Comm::world().size() > 2) GTEST_SKIP() << "ranks x threads is tested on 1 and 2 ranks";
+    std::string text = bed("verlet", 100);
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"max = [0.024, 0.012, 0.016]", "max = [0.048, 0.024, 0.024]"},
+                                   {"point = [0.024, 0.0, 0.0]", "point = [0.048, 0.0, 0.0]"},
+                                   {"point = [0.0, 0.012, 0.0]", "point = [0.0, 0.024, 0.0]"}}) {
+        ASSERT_NE(text.find(from), std::string::npos) << from;
+        text.replace(text.find(from), from.size(), to);
+    }
+    const auto build = [&](bool distributed, int threads) {
+        io::Scenario s = io::parse_scenario(text, "mpi.toml", {}, {}, distributed ? Comm::world() : Comm{});
+        s.world.threads = threads;
+        return io::build_world(s);
+    };
+    auto hybrid = build(true, 2), again = build(true, 2), serial = build(false, 1);
+    for (int step = 0; step < 400; ++step) {
+        hybrid->step();
+        again->step();
+        serial->step();
+    }
+    const auto a = gather_state(*hybrid), b = gather_state(*serial), c = gather_state(*again);
+    ASSERT_GE(a.size(), 2 * 1024u);  // 2783
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_LT(worst_difference(a, b), 1e-9);  // the bound of DenseBedAgreesWithSerial, and why
+    for (const auto& [id, st] : a) ASSERT_EQ(0, std::memcmp(&st, &c.at(id), sizeof(State))) << "id " << id;
 }
 
 TEST(Distributed, SameRanksTwiceGiveTheSameBits) {
@@ -188,8 +226,42 @@ sort_interval = 0
     EXPECT_LT(worst, 1e-12 * largest);
 }
 
+// A granular gas periodic along x over 24 mm, walls in y and z: the ranks' layers wrap around
+// the seam (with 2 ranks each has the other below and above).
+std::string periodic_gas() {
+    std::string text = R"(
+[simulation]
+integrator = "gear5"
+dt = 1e-5
+gravity = [0.0, 0.0, 0.0]
+skin = 0.0002
+duration = 1.0
+sort_interval = 100
+seed = 3
+periodic = ["x"]
+domain = { min = [0.0, -1.0, -1.0], max = [0.024, 1.0, 1.0] }
+)";
+    text += kMaterial;
+    text += R"(
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = { min = [0.0, 0.0, 0.0], max = [0.024, 0.01, 0.01] }
+radius = 0.0009
+spacing = 0.002
+velocity_jitter = 1.0
+)";
+    for (const char* w : {"floor\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]",
+                          "front\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]",
+                          "top\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, 0.0, -1.0]",
+                          "back\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, -1.0, 0.0]"})
+        text += fmt::format("[[walls]]\nname = \"{}\ntype = \"plane\"\nmaterial = \"glass\"\n", w);
+    return text;
+}
+
 TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
-    const std::string text = bed("gear5", 150);
+  // a dense bed, and a periodic gas (its images and the particles across the seam come back)
+  for (const std::string& text : {bed("gear5", 150), periodic_gas()}) {
     auto straight = make(text, true);
     straight->run(200);
     std::vector<unsigned char> saved;
@@ -220,7 +292,8 @@ TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
     auto alone = make(text, false);
     read(*alone);
     alone->run(300);
-    EXPECT_LT(worst_difference(a, gather_state(*alone)), 1e-9);
+    EXPECT_LT(worst_difference(a, gather_state(*alone), text == periodic_gas() ? 0.024 : 0.0), 1e-9);
+  }
 }
 
 // Item 6 of the issue: no rank holds the whole bed, neither after reading the scenario nor after
@@ -339,35 +412,7 @@ TEST(Distributed, OneRanksUnstableParticleStopsEveryRank) {
 }
 
 TEST(Distributed, PeriodicGasAgreesWithSerial) {
-    // a granular gas periodic along x over 24 mm, walls in y and z: the ranks' layers wrap
-    // around the seam (with 2 ranks each has the other below and above)
-    std::string text = R"(
-[simulation]
-integrator = "gear5"
-dt = 1e-5
-gravity = [0.0, 0.0, 0.0]
-skin = 0.0002
-duration = 1.0
-sort_interval = 100
-seed = 3
-periodic = ["x"]
-domain = { min = [0.0, -1.0, -1.0], max = [0.024, 1.0, 1.0] }
-)";
-    text += kMaterial;
-    text += R"(
-[[particles]]
-kind = "lattice"
-material = "glass"
-region = { min = [0.0, 0.0, 0.0], max = [0.024, 0.01, 0.01] }
-radius = 0.0009
-spacing = 0.002
-velocity_jitter = 1.0
-)";
-    for (const char* w : {"floor\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]",
-                          "front\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]",
-                          "top\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, 0.0, -1.0]",
-                          "back\"\npoint = [0.0, 0.01, 0.01]\nnormal = [0.0, -1.0, 0.0]"})
-        text += fmt::format("[[walls]]\nname = \"{}\ntype = \"plane\"\nmaterial = \"glass\"\n", w);
+    const std::string text = periodic_gas();
     auto dist = make(text, true), serial = make(text, false);
     for (int step = 0; step < 300; ++step) {
         dist->step();
