@@ -84,5 +84,17 @@ for t, r in rows.items():
           f"{r['ghosts']:9.3f} {r['imbalance']:9.3f} {100*r['halo']:5.1f}% {100*r['rebuild']:6.1f}%")
 s, p1, p2 = rows["serial"], rows["r1"], rows["r2"]
 print(f"\nMPI build on 1 rank / serial build: settle {p1['settle']/s['settle']:.3f}, dense {p1['dense']/s['dense']:.3f}")
-print(f"2 ranks speed-up over 1 rank: settle {p1['settle']/p2['settle']:.2f}, dense {p1['dense']/p2['dense']:.2f}")
+print(f"2 ranks speed-up over 1 rank (ratio of medians): settle {p1['settle']/p2['settle']:.2f}, dense {p1['dense']/p2['dense']:.2f}")
+# the runs of one repeat follow each other within minutes: their ratios are steadier than the
+# medians on a machine whose speed drifts by 30 % between runs
+def per_step(tag, rep, ph):
+    r = json.load(open(f"{work}/demmat_{tag}.r{rep}/run.json"))
+    s = next(s for s in r["stages"] if s["name"] == ph)
+    return s["wall_time_s"] / s["steps"]
+reps = range(1, rows["serial"]["runs"] + 1)
+for a, b, what in (("r1", "r2", "2 ranks over mpirun -np 1"), ("serial", "r2", "2 ranks over the serial build"),
+                   ("serial", "r1", "serial build over mpirun -np 1")):
+    ratios = {ph: [per_step(a, k, ph) / per_step(b, k, ph) for k in reps] for ph in ("settle", "dense")}
+    print(f"{what}, per repeat: " + ", ".join(f"{x:.2f} / {y:.2f}" for x, y in zip(ratios['settle'], ratios['dense'])) +
+          f"; median {statistics.median(ratios['settle']):.2f} / {statistics.median(ratios['dense']):.2f}")
 PY

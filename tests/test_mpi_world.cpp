@@ -46,6 +46,28 @@ std::map<ParticleId, State> gather_state(const World& w) {
     return out;
 }
 
+// A world's checkpoint state on every rank (a distributed world's is written by the root: it is
+// broadcast, as every rank reads the file), and a world read from it.
+Bytes state_of(const World& w) {
+    Bytes out;
+    BinaryWriter writer([&](const unsigned char* d, std::size_t n) { out.insert(out.end(), d, d + n); });
+    w.save_state(writer);
+    writer.flush();
+    w.comm().broadcast(out);
+    return out;
+}
+
+void load(World& w, const Bytes& bytes) {
+    std::size_t at = 0;
+    BinaryReader reader(
+        [&](unsigned char* d, std::size_t n) {
+            std::memcpy(d, bytes.data() + at, n);
+            at += n;
+        },
+        bytes.size());
+    w.load_state(reader);
+}
+
 std::unique_ptr<World> make(const std::string& text, bool distributed) {
     // distributed: each rank keeps its share of the bed, as `demmat run` under mpirun does
     return io::build_world(io::parse_scenario(text, "mpi.toml", {}, {}, distributed ? Comm::world() : Comm{}));
@@ -264,33 +286,17 @@ TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
   for (const std::string& text : {bed("gear5", 150), periodic_gas()}) {
     auto straight = make(text, true);
     straight->run(200);
-    std::vector<unsigned char> saved;
-    BinaryWriter w([&](const unsigned char* d, std::size_t n) { saved.insert(saved.end(), d, d + n); });
-    straight->save_state(w);
-    w.flush();
-    // the root holds the checkpoint; every rank reads it
-    Bytes bytes(saved.begin(), saved.end());
-    straight->comm().broadcast(bytes);
+    const Bytes bytes = state_of(*straight);
     straight->run(300);
-    const auto read = [&](World& world) {
-        std::size_t at = 0;
-        BinaryReader r(
-            [&](unsigned char* d, std::size_t n) {
-                std::memcpy(d, bytes.data() + at, n);
-                at += n;
-            },
-            bytes.size());
-        world.load_state(r);
-    };
     auto resumed = make(text, true);
-    read(*resumed);
+    load(*resumed, bytes);
     resumed->run(300);
     const auto a = gather_state(*straight), b = gather_state(*resumed);
     ASSERT_EQ(a.size(), b.size());
     for (const auto& [id, s] : a) ASSERT_EQ(0, std::memcmp(&s, &b.at(id), sizeof(State))) << "id " << id;
     // on one process: the same run to round-off (another order of the force sums)
     auto alone = make(text, false);
-    read(*alone);
+    load(*alone, bytes);
     alone->run(300);
     EXPECT_LT(worst_difference(a, gather_state(*alone), text == periodic_gas() ? 0.024 : 0.0), 1e-9);
   }
@@ -321,19 +327,8 @@ TEST(Distributed, NoRankHoldsTheWholeBed) {
     // a checkpoint of one process, read on every rank: each keeps an even slice
     auto alone = io::build_world(io::parse_scenario(text, "mpi.toml"));
     alone->run(50);
-    std::vector<unsigned char> saved;
-    BinaryWriter w([&](const unsigned char* d, std::size_t k) { saved.insert(saved.end(), d, d + k); });
-    alone->save_state(w);
-    w.flush();
     auto resumed = io::build_world(s);
-    std::size_t at = 0;
-    BinaryReader r(
-        [&](unsigned char* d, std::size_t k) {
-            std::memcpy(d, saved.data() + at, k);
-            at += k;
-        },
-        saved.size());
-    resumed->load_state(r);
+    load(*resumed, state_of(*alone));
     held(*resumed);
     resumed->run(50);
     alone->run(50);

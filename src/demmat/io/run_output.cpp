@@ -218,29 +218,37 @@ void RunOutput::write_series_row(World& world) {
     ++rows_;
 }
 
+
+// One frame of one kind: on one process NAME_NNNNNN.EXT; distributed, a piece a rank
+// (NAME_NNNNNN_rK.EXT) and, once every rank has written its own, the root's index over them
+// (NAME_NNNNNN.PEXT), which the .pvd lists.
+void RunOutput::write_frame(const std::string& name, const std::string& ext, const std::string& pext, double t,
+                            PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
+                            void (*write_index)(const std::string&, const std::vector<std::string>&)) {
+    const std::string stem = fmt::format("{}_{:06d}", name, frames_);
+    if (!comm_.distributed()) {
+        write_piece((fs::path(dir_) / (stem + "." + ext)).string());
+        pvd.add(t, stem + "." + ext);
+        return;
+    }
+    const auto piece = [&](int r) { return fmt::format("{}_r{}.{}", stem, r, ext); };
+    write_piece((fs::path(dir_) / piece(comm_.rank())).string());
+    comm_.barrier();
+    if (!comm_.is_root()) return;
+    std::vector<std::string> pieces;
+    for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
+    write_index((fs::path(dir_) / (stem + "." + pext)).string(), pieces);
+    pvd.add(t, stem + "." + pext);
+}
+
 void RunOutput::write_frame(World& world) {
     world.prepare();
     const auto& p = world.particles();
     const double t = world.time();
     const std::string n = fmt::format("{:06d}", frames_);
     const std::string wfile = "walls_" + n + ".vtp";
-    if (!comm_.distributed()) {
-        const std::string pfile = "particles_" + n + ".vtu";
-        write_particles_vtu((fs::path(dir_) / pfile).string(), p, t);
-        particles_pvd_.add(t, pfile);
-    } else {
-        // a piece a rank, then the root's .pvtu over them once all are written
-        const auto piece = [&](int r) { return fmt::format("particles_{}_r{}.vtu", n, r); };
-        write_particles_vtu((fs::path(dir_) / piece(comm_.rank())).string(), p, t);
-        comm_.barrier();
-        if (comm_.is_root()) {
-            std::vector<std::string> pieces;
-            for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
-            const std::string pfile = "particles_" + n + ".pvtu";
-            write_particles_pvtu((fs::path(dir_) / pfile).string(), pieces);
-            particles_pvd_.add(t, pfile);
-        }
-    }
+    write_frame("particles", "vtu", "pvtu", t, particles_pvd_, [&](const std::string& path) { write_particles_vtu(path, p, t); },
+                write_particles_pvtu);
     // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (std::size_t i = 0; i < p.owned; ++i) {
@@ -275,24 +283,10 @@ void RunOutput::write_frame(World& world) {
             c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
             contacts.push_back(c);
         });
-        if (!comm_.distributed()) {
-            const std::string cfile = "contacts_" + n + ".vtp";
-            write_contacts_vtp((fs::path(dir_) / cfile).string(), contacts, t);
-            contacts_pvd_.add(t, cfile);
-        } else {
-            // a piece a rank, as for the particles: each pair is listed on one rank only (its
-            // lower id's owner), so the pieces together are the network once
-            const auto piece = [&](int r) { return fmt::format("contacts_{}_r{}.vtp", n, r); };
-            write_contacts_vtp((fs::path(dir_) / piece(comm_.rank())).string(), contacts, t);
-            comm_.barrier();
-            if (comm_.is_root()) {
-                std::vector<std::string> pieces;
-                for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
-                const std::string cfile = "contacts_" + n + ".pvtp";
-                write_contacts_pvtp((fs::path(dir_) / cfile).string(), pieces);
-                contacts_pvd_.add(t, cfile);
-            }
-        }
+        // distributed, each pair is listed on one rank only (its lower id's owner), so the
+        // pieces together are the network once
+        write_frame("contacts", "vtp", "pvtp", t, contacts_pvd_,
+                    [&](const std::string& path) { write_contacts_vtp(path, contacts, t); }, write_contacts_pvtp);
     }
     last_frame_time_ = t;
     ++frames_;

@@ -9,6 +9,7 @@
 // Frames are written every output interval of simulated time (the stage's, else the run's; 0
 // writes the first and the last), series rows every series interval (0: every 100 steps).
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -48,6 +49,9 @@ public:
     std::size_t series_rows() const { return rows_; }
 
 private:
+    void write_frame(const std::string& name, const std::string& ext, const std::string& pext, double time,
+                     PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
+                     void (*write_index)(const std::string&, const std::vector<std::string>&));
     void write_frame(World& world);
     void write_series_row(World& world);
 
