@@ -366,7 +366,9 @@ public:
         const Comm& comm = world.comm();
         if ((step & 63) == 0) {
             std::string ranks;
-            if (comm.distributed()) ranks = fmt::format("{} ranks, imbalance {:.2f}", comm.size(), world.imbalance());
+            // (two reductions: only where the line is printed; -q is known alike on every rank)
+            if (comm.distributed() && !options_.quiet)
+                ranks = fmt::format("{} ranks, imbalance {:.2f}", comm.size(), world.imbalance());
             progress_.update(stage_, world.time(), step, runner_.remaining(), ranks);
         }
         if (options_.kill_at_step && step == options_.kill_at_step) std::_Exit(137);  // as if SIGKILLed
