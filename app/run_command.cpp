@@ -560,8 +560,9 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                    DEMMAT_VERSION, world.particle_count(), world.walls().size(), world.dt(), s.stages.size(),
                    s.world.threads, s.world.threads > 1 ? "s" : "", dir);
     if (!o.quiet && comm.distributed())
-        fmt::print("distributed over {} ranks of {} thread{} each (MPI); the decomposition is made at the first step\n",
-                   comm.size(), s.world.threads, s.world.threads > 1 ? "s" : "");
+        fmt::print("distributed over {} ranks of {} thread{} each (MPI): {}\n", comm.size(), s.world.threads,
+                   s.world.threads > 1 ? "s" : "",
+                   world.halo() ? world.halo()->decomposition().describe() : std::string("decomposed at the first step"));
     if (!o.quiet && s.world.threads > 1 && world.particles().size() < kParallelMinimum)
         fmt::print("note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
                    kParallelMinimum);

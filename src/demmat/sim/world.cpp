@@ -932,6 +932,7 @@ void World::load_state(BinaryReader& in) {
     halo_.reset();
     pending_.reset();
     particles_.drop_ghosts();
+    search_.discard();  // the lists name the slots of the world before: none of theirs carries over
     particles_.for_each_array([&](auto& a) { in.get_vector_slice(a, first, mine); });
     particles_.owned = static_cast<std::size_t>(mine);
     removed_ = in.get<std::uint64_t>();
