@@ -262,8 +262,7 @@ public:
     const GenerationLimits& limits() const { return limits_; }
 
     void add(ParticleDef d, bool explicit_source, bool allowed) {
-        d.id = d.id >= 0 ? d.id : next_;
-        next_ = std::max(next_, d.id + 1);
+        d.id = take_id(d, next_);
         if (!ids_.empty() && ids_.back().second + 1 == d.id) ids_.back().second = d.id;
         else ids_.emplace_back(d.id, d.id);
         if (seen_ % ranks_ == rank_) {

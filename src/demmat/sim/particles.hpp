@@ -5,6 +5,7 @@
 // particles this storage integrates; slots [owned, size) hold ghosts: copies of particles
 // owned by another rank, or images across a periodic boundary (parallel/halo.hpp), which the
 // force pass reads and whose forces go back to their owners.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +24,15 @@ struct ParticleDef {
     ParticleId id = -1;   // -1: the world assigns the next free id
     double mass = 0.0;    // <= 0: rho 4/3 pi R^3 from the material's density
 };
+
+// The id a definition gets: its own, else `next`; `next` then lies above every id given so far.
+// One rule for the world (World::add_particles), a pour's collective insertion and the scenario
+// reader, which gives a distributed bed's ids before any rank holds it.
+inline ParticleId take_id(const ParticleDef& def, ParticleId& next) {
+    const ParticleId id = def.id >= 0 ? def.id : next;
+    next = std::max(next, id + 1);
+    return id;
+}
 
 struct ParticleStore {
     // identity and constants

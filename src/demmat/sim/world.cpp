@@ -73,8 +73,7 @@ void World::append_particles(const std::vector<ParticleDef>& defs) {
     ParticleId next = next_id_;
     for (std::size_t k = 0; k < defs.size(); ++k) {
         mass[k] = checked_mass(defs[k]);
-        ids[k] = defs[k].id >= 0 ? defs[k].id : next;
-        next = std::max(next, ids[k] + 1);
+        ids[k] = take_id(defs[k], next);
     }
     // a repeated id, among the new ones or with one already here: sorted, equal ids are adjacent
     std::vector<ParticleId> all(particles_.id.begin(), particles_.id.end());
@@ -105,8 +104,7 @@ void World::insert_particles(const std::vector<ParticleDef>& defs) {
         ParticleId next = next_id_;
         for (std::size_t k = 0; k < defs.size(); ++k) {
             ParticleDef d = defs[k];
-            d.id = d.id >= 0 ? d.id : next;
-            next = std::max(next, d.id + 1);
+            d.id = take_id(d, next);
             if (k % static_cast<std::size_t>(comm.size()) == static_cast<std::size_t>(comm.rank())) share.push_back(d);
         }
         detach_ghosts();
