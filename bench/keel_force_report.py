@@ -11,16 +11,12 @@ LAMMPS's two region fixes are) and spring_direction_lammps_keel (bench/keel_forc
 LAMMPS's two prisms as two STL walls) get their own comparisons. Usage: keel_force_report.py SUMMARY.csv"""
 import csv
 import math
+import os
 import statistics
 import sys
 
-# two-sided 5 % critical values of Student's t, by degrees of freedom
-T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
-       11: 2.201, 12: 2.179, 13: 2.160, 14: 2.145, 15: 2.131, 20: 2.086, 25: 2.060, 30: 2.042}
-
-
-def t_critical(df):
-    return T95.get(df) or T95[min((k for k in T95 if k >= df), default=30)]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts", "post"))
+from stats import t_critical  # noqa: E402
 
 
 rows = list(csv.DictReader(open(sys.argv[1])))

@@ -1,12 +1,18 @@
-"""Writes docs/reproduction.md from the keel study's runs (scripts/keel_study.py report).
+"""Writes docs/reproduction.md from docs/keel_study.csv (scripts/keel_study.py report).
 
-For every case and seed: the mean filtered vertical keel reaction F_ky (eqs 45, 47, tau =
-0.01 s) over the penetration after first contact, the mean and oscillation (standard
-deviation) of the filtered horizontal reaction F_kx (eq 46), and the run's wall time. Ratios
-of F_ky to E = 1e6 are formed per seed (the same seed settles the same bed at E = 1e6
-stiffness) and given as mean and spread over the seeds, for both readings of Table 3's G.
+Per run the CSV holds the mean filtered vertical keel reaction F_ky (eqs 45, 47, tau = 0.01 s)
+over the penetration after first contact and, for E > 1e6, two metrics against the E = 1e6 run
+of the same reading and seed (the same lattice and velocities):
+  - ratio: the ratio of the two means;
+  - rel_p10 .. rel_p90: percentiles of the relative curve of the paper's Fig 13, filtered
+    F_ky(E)(t) / F_ky(1e6)(t), over t >= 0.05 s of the penetration.
+Here they are taken over the seeds: mean, standard deviation and the 95 % confidence interval
+of the mean ratio (Student's t), set against the paper's ranges. A reading agrees with the
+paper at an E when that interval overlaps the paper's range; the closest reading is the one
+whose mean ratio lies nearest the ranges (in log distance, 0 inside), summed over the moduli
+it was run at.
 """
-import json
+import csv
 import math
 import os
 import subprocess
@@ -14,75 +20,195 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "post"))
-from plot_keel import keel_summary  # noqa: E402
+from stats import confidence_interval, mean_std, t_critical  # noqa: E402
 
-FIRST_CONTACT = 0.011  # s after the stage start: the keel starts 1 mm above the bed at 0.1 m/s
-PAPER = {"E1e8": (1.9, 2.9), "E1e11": (2.2, 4.3)}
-
-
-def mean_std(values):
-    if not values:
-        return float("nan"), float("nan")
-    m = sum(values) / len(values)
-    s = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else float("nan")
-    return m, s
+PAPER = {"1e8": (1.9, 2.9), "1e11": (2.2, 4.3)}
+BASELINE = ("paper", "0.3E", "radii", "stiffened")
 
 
-def fmt_ms(values, digits=3):
-    m, s = mean_std(values)
+def fnum(x, digits=3):
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}g}"
+
+
+def ms(values, digits=3):
     if not values:
         return "-"
-    return f"{m:.{digits}g} ± {s:.{digits}g} (n = {len(values)})" if len(values) > 1 else f"{m:.{digits}g} (n = 1)"
+    m, s = mean_std(values)
+    return f"{fnum(m, digits)} ± {fnum(s, digits)}" if len(values) > 1 else fnum(m, digits)
 
 
-def collect(study, cases):
-    runs = {}
-    for case in cases:
-        for name in sorted(os.listdir(study)) if os.path.isdir(study) else []:
-            if not name.startswith(case + "_s"):
+def label(reading):
+    rule, g, grains, bed = reading
+    return (f"{'paper (eq 17)' if rule == 'paper' else 'spring direction'}, "
+            f"{'G = 0.3e6 Pa' if g == 'printed' else 'G = 0.3 E'}, {grains}, {bed}")
+
+
+class Study:
+    """The CSV's rows, grouped: reading x E -> rows by seed, and the E = 1e6 references."""
+
+    def __init__(self, rows):
+        self.ref = {}
+        self.cases = {}
+        for r in rows:
+            if r["E"] == "1e6":
+                self.ref[(r["rule"], r["grains"], r["bed"], int(r["seed"]))] = r
+            else:
+                key = ((r["rule"], r["G"], r["grains"], r["bed"]), r["E"])
+                self.cases.setdefault(key, {})[int(r["seed"])] = r
+
+    def readings(self):
+        return sorted({k[0] for k in self.cases}, key=lambda rd: (rd != BASELINE, rd))
+
+    def metric(self, reading, e, key):
+        rows = self.cases.get((reading, e), {})
+        return [float(r[key]) for s, r in sorted(rows.items()) if r.get(key)]
+
+    def reference(self, reading, key="mean_fy"):
+        rule, _, grains, bed = reading
+        seeds = sorted(self.cases.get((reading, "1e8"), {}) or self.cases.get((reading, "1e11"), {}))
+        return [float(self.ref[(rule, grains, bed, s)][key]) for s in seeds if (rule, grains, bed, s) in self.ref]
+
+    def verdict(self, reading, e):
+        ratios = self.metric(reading, e, "ratio")
+        lo, hi = PAPER[e]
+        if len(ratios) < 2:
+            return "-", math.inf
+        a, b = confidence_interval(ratios)
+        m = mean_std(ratios)[0]
+        distance = 0.0 if lo <= m <= hi else min(abs(math.log(m / lo)), abs(math.log(m / hi)))
+        if b < lo:
+            return "below", distance
+        if a > hi:
+            return "above", distance
+        return "agrees", distance
+
+    def closest(self):
+        best = None
+        for rd in self.readings():
+            moduli = [e for e in PAPER if (rd, e) in self.cases and len(self.metric(rd, e, "ratio")) >= 2]
+            if not moduli:
                 continue
-            d = os.path.join(study, name)
-            try:
-                info = json.load(open(os.path.join(d, "run.json")))
-            except (OSError, ValueError):
-                continue
-            if info.get("status") != "completed":
-                continue
-            seed = int(name.rsplit("_s", 1)[1])
-            s = keel_summary(d, group="keel", tau=0.01, stage="penetrate", t_from=FIRST_CONTACT)
-            runs[(case, seed)] = {"dir": d, "summary": s, "wall": info["performance"]["wall_time_s"],
-                                  "steps": info["performance"]["steps"], "particles": info["derived"]["particles"],
-                                  "stages": info["stages"]}
-    return runs
+            # a reading run at both moduli is judged on both; one run at 1e8 only on that
+            score = (-len(moduli), sum(self.verdict(rd, e)[1] for e in moduli) / len(moduli))
+            if best is None or score < best[0]:
+                best = (score, rd)
+        return best[1] if best else None
 
 
-def figures(root, runs, cases):
+def readings_table(st):
+    L = ["| reading (sliding rule, G, grains, bed) | E (Pa) | seeds | mean F_ky at 1e6 (N) | mean F_ky at E (N) "
+         "| ratio of means ± sd | 95 % CI | per seed | Fig 13 curve p10-p90 (median) | seeds in the paper's range "
+         "| paper | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in PAPER:
+        for rd in st.readings():
+            if (rd, e) not in st.cases:
+                continue
+            ratios = st.metric(rd, e, "ratio")
+            p10, p50, p90 = (st.metric(rd, e, k) for k in ("rel_p10", "rel_p50", "rel_p90"))
+            lo, hi = PAPER[e]
+            a, b = confidence_interval(ratios) if len(ratios) > 1 else (math.nan, math.nan)
+            band = (f"{fnum(mean_std(p10)[0])}-{fnum(mean_std(p90)[0])} ({fnum(mean_std(p50)[0])})"
+                    if p10 else "-")
+            L.append(f"| {label(rd)} | {e} | {len(ratios)} | {ms(st.reference(rd))} | {ms(st.metric(rd, e, 'mean_fy'))} "
+                     f"| {ms(ratios)} | {fnum(a)}-{fnum(b)} | {', '.join(f'{r:.2f}' for r in ratios)} | {band} "
+                     f"| {sum(lo <= r <= hi for r in ratios)} of {len(ratios)} | {lo}-{hi} | {st.verdict(rd, e)[0]} |")
+    return L
+
+
+def bed_table(st):
+    L = ["| sliding rule, grains, bed | G | E (Pa) | seeds | floor load / weight as the keel starts | settle stage (s) "
+         "| mean filtered F_kx (N) | std of filtered F_kx (N) | max filtered F_ky (N) |",
+         "|---|---|---|---|---|---|---|---|---|"]
+    beds = sorted({k[:3] for k in st.ref})
+    for rule, grains, bed in beds:
+        blocks = [("any", "1e6", [st.ref[k] for k in sorted(st.ref) if k[:3] == (rule, grains, bed)])]
+        for (rd, e), rows in sorted(st.cases.items(), key=lambda kv: (float(kv[0][1]), kv[0][0])):
+            if (rd[0], rd[2], rd[3]) == (rule, grains, bed):
+                blocks.append(("0.3e6 Pa" if rd[1] == "printed" else "0.3 E", e, [rows[k] for k in sorted(rows)]))
+        for g, e, rows in blocks:
+            def col(k):
+                return [float(r[k]) for r in rows if r.get(k)]
+            L.append(f"| {rule}, {grains}, {bed} | {g} | {e} | {len(rows)} | {ms(col('floor_load'))} "
+                     f"| {ms(col('settle_s'))} | {ms(col('mean_fx'))} | {ms(col('std_fx'))} | {ms(col('max_fy'))} |")
+    return L
+
+
+def lammps_section(root):
+    path = os.path.join(root, "docs", "keel_lammps_force.csv")
+    if not os.path.exists(path):
+        return []
+    by = {}
+    for r in csv.DictReader(open(path)):
+        by.setdefault((r["E"], r["code"], r["rule"]), {})[int(r["seed"])] = float(r["mean_keel_fy_N"])
+    L = ["## The LAMMPS cross-check", "",
+         "docs/keel_lammps.md (bench/keel_force.sh, LAMMPS 20220106 against demmat on the same 10 beds, relaxed "
+         "under a light drag, G = E / 2.4, velocity Verlet, mean keel F_y over 0.1-0.4 s). From its CSV, "
+         "docs/keel_lammps_force.csv:", "",
+         "| E (Pa) | demmat, its own keel / LAMMPS | paired difference | demmat, LAMMPS's keel / LAMMPS "
+         "| paired difference | paper's rule against LAMMPS's, demmat's keel |", "|---|---|---|---|---|---|"]
+
+    def paired(a, b):
+        seeds = sorted(set(a) & set(b))
+        rel = [(a[s] - b[s]) / b[s] for s in seeds]
+        m, sd = mean_std(rel)
+        t = m / (sd / math.sqrt(len(rel))) if sd > 0 else math.inf
+        sig = "significant" if abs(t) > t_critical(len(rel) - 1) else "not significant"
+        ratio = sum(a[s] for s in seeds) / sum(b[s] for s in seeds)
+        return ratio, f"{100 * m:+.0f} ± {100 * sd:.0f} % (n = {len(rel)}, t = {t:.1f}, {sig})"
+    for e in ("1e6", "1e8"):
+        lammps = by.get((e, "lammps", "spring_direction"), {})
+        own = by.get((e, "demmat", "spring_direction"), {})
+        keel = by.get((e, "demmat", "spring_direction_lammps_keel"), {})
+        slip = by.get((e, "demmat", "slip_velocity"), {})
+        if not (lammps and own and keel and slip):
+            continue
+        r1, d1 = paired(own, lammps)
+        r2, d2 = paired(keel, lammps)
+        _, d3 = paired(slip, own)
+        L.append(f"| {e} | {r1:.2f} | {d1} | {r2:.2f} | {d2} | {d3} |")
+    L.append("")
+    rows = []
+    for code, rule, name in (("lammps", "spring_direction", "LAMMPS"),
+                             ("demmat", "spring_direction_lammps_keel", "demmat, LAMMPS's keel"),
+                             ("demmat", "spring_direction", "demmat, its own keel, spring-direction rule"),
+                             ("demmat", "slip_velocity", "demmat, its own keel, the paper's rule")):
+        a, b = by.get(("1e8", code, rule), {}), by.get(("1e6", code, rule), {})
+        ratios = [a[s] / b[s] for s in sorted(set(a) & set(b))]
+        if len(ratios) > 1:
+            lo, hi = confidence_interval(ratios)
+            rows.append(f"{name}: {ms(ratios)} (95 % CI {fnum(lo)}-{fnum(hi)}, n = {len(ratios)})")
+    if rows:
+        L += ["On those relaxed beds, with G = E / 2.4 (about 0.42 E) and 0.1-0.4 s, the ratio of E = 1e8 to "
+              "E = 1e6 per bed is:", ""] + [f"- {r}" for r in rows] + [""]
+    return L
+
+
+def figures(root, study, reading):
+    """Figs 9-13 for one reading's seed 1, from its runs on disk (None where they are gone)."""
     img = os.path.join(root, "docs", "img", "keel")
     os.makedirs(img, exist_ok=True)
     py = sys.executable
-    made = {}
-    for case in cases:
-        if (case, 1) not in runs:
+    rd = dict(zip(("rule", "G", "grains", "bed"), reading))
+    made, dirs = {}, []
+    for e in (1e6, 1e8, 1e11):
+        d = study.run_dir(rd, e, 1)
+        if not study.completed(d):
             continue
-        d = runs[(case, 1)]["dir"]
+        name = study.e_name(e)
+        dirs.append((name, d))
         for t in (0.0, 0.4):
-            out = os.path.join(img, f"bed_{case}_t{t:.1f}.png")
+            out = os.path.join(img, f"bed_E{name}_t{t:.1f}.png")
             subprocess.run([py, os.path.join(HERE, "post", "plot_bed.py"), d, "--stage", "penetrate", "--time", str(t),
-                            "--title", f"{cases[case][3]}, t = {t:.1f} s after the keel starts", "-o", out],
+                            "--title", f"E = {name} Pa, t = {t:.1f} s after the keel starts", "-o", out],
                            check=True, capture_output=True)
-            made[(case, t)] = os.path.relpath(out, os.path.join(root, "docs"))
-    for reading in ("Gfixed", "G03E"):
-        group = ["E1e6", f"E1e8_{reading}", f"E1e11_{reading}"]
-        have = [c for c in group if (c, 1) in runs]
-        if len(have) < 2:
-            continue
-        absolute = os.path.join(img, f"keel_force_{reading}_absolute.png")
-        relative = os.path.join(img, f"keel_force_{reading}_relative.png")
-        subprocess.run([py, os.path.join(HERE, "post", "plot_keel.py"), *[runs[(c, 1)]["dir"] for c in have],
-                        "--labels", *[cases[c][3] for c in have], "--tau", "0.01", "--stage", "penetrate",
+            made[(name, t)] = os.path.relpath(out, os.path.join(root, "docs"))
+    if len(dirs) >= 2:
+        absolute, relative = os.path.join(img, "keel_force_absolute.png"), os.path.join(img, "keel_force_relative.png")
+        subprocess.run([py, os.path.join(HERE, "post", "plot_keel.py"), *[d for _, d in dirs],
+                        "--labels", *[f"E = {n} Pa" for n, _ in dirs], "--tau", "0.01", "--stage", "penetrate",
                         "-o", absolute, "--relative", relative], check=True, capture_output=True)
-        made[reading] = (os.path.relpath(absolute, os.path.join(root, "docs")),
-                         os.path.relpath(relative, os.path.join(root, "docs")))
+        made["curves"] = (os.path.relpath(absolute, os.path.join(root, "docs")),
+                          os.path.relpath(relative, os.path.join(root, "docs")))
     return made
 
 
@@ -113,123 +239,119 @@ def small_figures(root):
     return made
 
 
-def write_report(root, study, cases):
-    runs = collect(study, cases)
-    if not runs:
-        sys.exit(f"no completed runs in {study}: run 'scripts/keel_study.py run' first")
-    made = figures(root, runs, cases)
-    L = []
-    L += ["# Keel penetration: the paper's section 5 reproduced", "",
-          "Generated by `/usr/bin/python3 scripts/keel_study.py report` from the runs of "
-          "`scripts/keel_study.py run` (examples/keel.toml with `--set` overrides for E, dt, G and the seed). "
-          "Do not edit by hand.", ""]
-    L += ["## Set-up", "",
-          "- Slab: width 0.25 m (x), gravity along -y, thickness a = 2 R_max = 10 mm (z) between front and back "
-          "walls; floor and side walls are planes; every wall of the grain material.",
-          "- Grains (Table 3): radius uniform in 3-5 mm, density 2000 kg/m^3, nu = 0.2, gamma_n = gamma_t = 10 1/s, "
-          "mu = 0.3, Hertz normal force, Kohring-Mindlin tangential force, Gear 5th-order integrator.",
-          "- Particle count: 2000 spheres of radius 3-5 mm do not fit one sphere thick in 0.25 m x 0.15 m "
-          "(they would need a bed about 0.5 m deep). We keep the radii and the box and pour 600 spheres, "
-          "which settle to a bed about 0.14 m deep. (If Table 3's 3-5 mm were diameters, about 2000 would fill "
-          "the box; the paper does not say.)",
-          "- Keel: one rigid wall of two rectangles 80 mm long meeting at a tip, 60 degrees between them, "
-          "spanning the slab's thickness (a sphere at the tip has one contact with it, not one per flank); "
-          "lowered until its first contact is 1 mm away, then driven down at 0.1 m/s for 0.5 s.",
-          "- Bed: poured from a lattice with random velocities (seed = the run's seed); settled with contacts "
-          "capped at the E = 1e6 Pa material (E* scaled to E = 1e6 Pa, G* to G = 0.3e6 Pa), dt = 1e-5 s and a "
-          "background drag of 5 1/s until the kinetic energy is below 1e-6 J (at least 0.3 s), so that one seed "
-          "gives the same settled bed for every E and both G readings; then the stiffness ramped log-linearly to "
-          "the full E and G over 0.05 s at the run's dt under a drag of 1000 1/s, and relaxed at full stiffness "
-          "until the kinetic energy is below 1e-6 J; the penetration runs without any aid. (Without the strong "
-          "drag the E = 1e11 bed bursts while its overlaps relax: contacts fall from about 1800 to a handful and "
-          "the keel then meets a bed in flight.)",
-          "- Time steps (Table 3): 1e-5, 1e-6, 2e-7 s for E = 1e6, 1e8, 1e11 Pa.",
-          "- G: Table 3 prints G = 0.3e6 Pa for all E ('G fixed'); the reading G = 0.3 E is run too. At E = 1e6 "
-          "both are the same run.",
-          f"- Means are time-weighted over the penetration from first contact ({FIRST_CONTACT} s after the "
-          "stage start) to its end; the horizontal force's oscillation is the standard deviation of the filtered "
-          "F_kx over the same window.", ""]
-    L += ["## Keel reaction per case", "",
-          "| case | runs | mean filtered F_ky (N) | mean filtered F_kx (N) | std of filtered F_kx (N) | max raw F_ky (N) |",
-          "|---|---|---|---|---|---|"]
-    for case in cases:
-        sel = [runs[k]["summary"] for k in sorted(runs) if k[0] == case]
-        if not sel:
-            continue
-        L.append(f"| {cases[case][3]} | {len(sel)} | {fmt_ms([s['mean_fy'] for s in sel])} | "
-                 f"{fmt_ms([s['mean_fx'] for s in sel])} | {fmt_ms([s['std_fx'] for s in sel])} | "
-                 f"{fmt_ms([s['max_fy'] for s in sel])} |")
-    L += ["", "## Ratios to E = 1e6 Pa (mean filtered F_ky, paired by seed)", "",
-          "| ratio | G reading | demmat: mean ± std over seeds | per seed | paper |", "|---|---|---|---|---|"]
-    for e in ("E1e8", "E1e11"):
-        for reading, rname in (("Gfixed", "G = 0.3e6 Pa"), ("G03E", "G = 0.3 E")):
-            case = f"{e}_{reading}"
-            ratios = [runs[(case, s)]["summary"]["mean_fy"] / runs[("E1e6", s)]["summary"]["mean_fy"]
-                      for (c, s) in sorted(runs) if c == case and ("E1e6", s) in runs]
-            lo, hi = PAPER[e]
-            L.append(f"| {e[1:].replace('e', 'e')} / 1e6 | {rname} | {fmt_ms(ratios)} | "
-                     f"{', '.join(f'{r:.2f}' for r in ratios) or '-'} | {lo}-{hi} |")
-    def inside(case, lo, hi):
-        vals = [runs[(case, sd)]["summary"]["mean_fy"] / runs[("E1e6", sd)]["summary"]["mean_fy"]
-                for (c, sd) in sorted(runs) if c == case and ("E1e6", sd) in runs]
-        return f"{sum(lo <= v <= hi for v in vals)} of {len(vals)} seeds inside it"
+def run_times(st):
+    L = ["| sliding rule, grains, bed | G | E (Pa) | runs | particles | steps per run | wall time per run (s) "
+         "| us per particle-step |", "|---|---|---|---|---|---|---|---|"]
+    groups = {}
+    for (rule, grains, bed, _), r in st.ref.items():
+        groups.setdefault(("1e6", rule, grains, bed, "any"), []).append(r)
+    for (rd, e), rows in st.cases.items():
+        groups[(e, rd[0], rd[2], rd[3], "0.3e6 Pa" if rd[1] == "printed" else "0.3 E")] = list(rows.values())
+    for (e, rule, grains, bed, g), rows in sorted(groups.items(), key=lambda kv: (float(kv[0][0]), kv[0][1:])):
+        wall = [float(r["wall_s"]) for r in rows]
+        us = [1e6 * float(r["wall_s"]) / (float(r["steps"]) * float(r["particles"])) for r in rows]
+        L.append(f"| {rule}, {grains}, {bed} | {g} | {e} | {len(rows)} | {rows[0]['particles']} "
+                 f"| {ms([float(r['steps']) for r in rows], 6)} | {ms(wall)} | {ms(us)} |")
+    return L
 
-    def ratio_of(case):
-        vals = [runs[(case, sd)]["summary"]["mean_fy"] / runs[("E1e6", sd)]["summary"]["mean_fy"]
-                for (c, sd) in sorted(runs) if c == case and ("E1e6", sd) in runs]
-        return mean_std(vals)[0]
-    L += ["", "### What agrees with the paper and what does not", "",
-          f"- With G = 0.3 E, stiffening the grains raises the vertical keel reaction: E = 1e8 gives "
-          f"{ratio_of('E1e8_G03E'):.2f} times the E = 1e6 force, against the paper's 1.9-2.9 "
-          f"({inside('E1e8_G03E', 1.9, 2.9)}); E = 1e11 gives {ratio_of('E1e11_G03E'):.2f} times, below the paper's 2.2-4.3. The "
-          "paper's ranking of 1e8 and 1e11 does not reproduce: our E = 1e11 force is below the E = 1e8 one.",
-          f"- With G fixed at 0.3e6 Pa as printed, the ratios are {ratio_of('E1e8_Gfixed'):.2f} (E = 1e8) and "
-          f"{ratio_of('E1e11_Gfixed'):.2f} (E = 1e11): at E = 1e11 the tangential spring is about 1e-5 of the "
-          "normal one (k_t / k_n = 8 G* / 3 E*), friction is hardly mobilised during the short stiff contacts, "
-          "and the keel meets an almost frictionless bed. That reading cannot give the paper's increase; G = 0.3 E "
-          "comes much closer, which suggests the paper's G scaled with E.",
-          "- As in the paper, the mean horizontal reaction is close to zero (within its spread over seeds), and "
-          "the vertical reaction curves are irregular, more so at high E (Figs 12-13). The oscillation of the "
-          "horizontal reaction grows from E = 1e6 to E = 1e8; at E = 1e11 it grows with G = 0.3 E and falls "
-          "with G fixed.",
-          "- Force chains: at E = 1e6 f_i is spread over many grains; at high E it concentrates in a few chains "
-          "(Figs 9-11 below), as the paper describes.",
-          "- The spread over seeds is large (the keel force is dominated by a few chains under its tip), so a "
-          "single bed, as in the paper, can land anywhere within about +-30 % of these means.", ""]
-    L += ["", "## Figures", ""]
-    for case in cases:
-        if (case, 0.0) in made:
-            L.append(f"**{cases[case][3]}** (seed 1), f_i = sum_j |F_ij| (eq 44) in grey, at the keel's start and "
-                     "0.4 s later (the paper's Figs 9-11):")
-            L.append("")
-            L.append(f"![{case} t=0]({made[(case, 0.0)]}) ![{case} t=0.4]({made[(case, 0.4)]})")
-            L.append("")
-    for reading, rname in (("Gfixed", "G = 0.3e6 Pa"), ("G03E", "G = 0.3 E")):
-        if reading in made:
-            L.append(f"Filtered vertical keel reaction, seed 1, {rname}: absolute (Fig 12) and relative to "
-                     "E = 1e6 (Fig 13):")
-            L.append("")
-            L.append(f"![absolute]({made[reading][0]}) ![relative]({made[reading][1]})")
-            L.append("")
-    L += ["## Figs 6-7: the box and the elasticity test", "",
-          "examples/box_fig6{b,c,d}.toml (Table 1's sphere, density 1000 kg/m^3, mu = 0.5, in a 0.5 m x 0.5 m box, "
-          "dropped from 0.3 m with v0x = 0.5 m/s, and v0y = 0.5 m/s in d) and examples/elasticity_fig7.toml "
-          "(a grain of R = 4 mm hitting the floor at 0.5 m/s, E = 1e6, 1e8, 1e11 Pa): trajectory of the sphere's "
-          "centre. Stiffer grains rebound with a smaller overlap and a shorter contact, as in the paper's Fig 7.", ""]
-    for title, path in small_figures(root):
-        L += [f"{title}:", "", f"![{title}]({path})", ""]
-    L += ["## Run times", "",
-          "On this 2-core machine, two runs at a time (each on one core, sharing the machine):", "",
-          "| case | runs | steps per run | wall time per run (s) | us per particle-step |", "|---|---|---|---|---|"]
-    for case in cases:
-        sel = [runs[k] for k in sorted(runs) if k[0] == case]
-        if not sel:
-            continue
-        us = [1e6 * r["wall"] / (r["steps"] * r["particles"]) for r in sel]
-        L.append(f"| {cases[case][3]} | {len(sel)} | {fmt_ms([r['steps'] for r in sel], 7)} | "
-                 f"{fmt_ms([r['wall'] for r in sel])} | {fmt_ms(us)} |")
-    L.append("")
-    path = os.path.join(root, "docs", "reproduction.md")
-    with open(path, "w") as f:
+
+def write_report(root, study, out_path=None, with_figures=True):
+    rows = study.read_csv()
+    if not rows:
+        sys.exit(f"{study.CSV}: no runs recorded: run 'scripts/keel_study.py run' first")
+    st = Study(rows)
+    best = st.closest()
+    L = ["# Keel penetration: which reading of the paper reproduces its section 5", "",
+         "Generated by `/usr/bin/python3 scripts/keel_study.py report` from docs/keel_study.csv, the summary of the "
+         "runs of `scripts/keel_study.py run` (examples/keel.toml with `--set` overrides for each reading, E and "
+         "seed; the options are listed in the script's help). Do not edit by hand: the text between the tables "
+         "comes from scripts/keel_report.py.", ""]
+    L += FINDINGS(st, best)
+    L += ["## The readings", "",
+          "The paper leaves open four things that change the keel's reaction. Each reading answers all four:", "",
+          "- **Sliding rule** (`contact.sliding`): *paper*, friction against the slip velocity once a contact "
+          "slides (eq 17), the spring reset to it without its viscous part; *spring direction*, the trial "
+          "spring-dashpot force scaled back along its own direction and the spring stored with it "
+          "(Cundall-Strack, LAMMPS's rule).",
+          "- **G**: Table 3 prints G = 0.3e6 Pa for every E (*G = 0.3e6 Pa*); the reading *G = 0.3 E* scales it "
+          "with E. Both are the same at E = 1e6, where one run serves both.",
+          "- **Grains**: Table 3's \"3-5 mm\" as *radii* (600 spheres fill the 0.25 m x 0.15 m slab, one sphere "
+          "thick, a = 2 R_max = 10 mm) or as *diameters* (2000 spheres, the paper's \"about 2000\", a = 5 mm).",
+          "- **Bed**: *stiffened*, settled at the E = 1e6 stiffness (dt = 1e-5 s, drag 5 1/s, until the kinetic "
+          "energy is below 1e-6 J), stiffened log-linearly to the full E over 0.05 s and relaxed 0.05 s, both under "
+          "a drag of 1000 1/s (examples/keel.toml); *relaxed*, the same but relaxed under a light drag of 50 1/s "
+          "until the kinetic energy is below 1e-6 J (at most 0.3 s), as docs/keel_lammps.md's beds; *poured*, "
+          "settled at the full E and its own dt from the lattice, under the settling drag of 5 1/s only.",
+          "", "Common to all: the slab between front and back walls, floor and side walls, every wall of the "
+          "grain material; density 2000 kg/m^3, nu = 0.2, gamma_n = gamma_t = 10 1/s, mu = 0.3, Hertz normal "
+          "force, Kohring-Mindlin tangential stiffness 16/3 G* a (eq 26), Gear 5th order, Table 3's time steps "
+          "(1e-5, 1e-6, 2e-7 s for E = 1e6, 1e8, 1e11 Pa). The keel (two rectangles 80 mm long, 60 degrees "
+          "between them, one wall, so a sphere at its tip has one contact) is placed 1 mm above the bed and "
+          "driven down at 0.1 m/s for 0.5 s. A seed sets the lattice's random radii and velocities: the E = 1e6 "
+          "and stiffer runs of one seed start from the same spheres, and their ratio is formed per seed.",
+          "", "## Readings against the paper", "",
+          "Mean filtered F_ky (eq 47, tau = 0.01 s) over the penetration after first contact (0.011 s after the "
+          "keel starts). Ratio: the mean at E over the mean at 1e6, per seed; its mean, standard deviation and "
+          "95 % confidence interval over the seeds. Fig 13 curve: the percentiles of the relative curve "
+          "F_ky(E)(t) / F_ky(1e6)(t) over t >= 0.05 s, averaged over the seeds. Verdict: *agrees* where the "
+          "confidence interval overlaps the paper's range, *below* or *above* where it lies wholly outside.", ""]
+    L += readings_table(st) + [""]
+    L += ["## The beds", "",
+          "The floor's load over the bed's weight as the keel starts says whether the bed is at rest (about 1, "
+          "less where the side walls carry some weight by friction) or prestressed (above 1: it is expanding "
+          "when the keel arrives). Settle stage: how long the bed took to come below 1e-6 J.", ""]
+    L += bed_table(st) + [""]
+    L += lammps_section(root)
+    if best and with_figures:
+        made = figures(root, study, best)
+        L += ["## Figures", "",
+              f"The closest reading ({label(best)}), seed 1. f_i = sum_j |F_ij| (eq 44) in grey at the keel's "
+              "start and 0.4 s later (the paper's Figs 9-11):", ""]
+        for name in ("1e6", "1e8", "1e11"):
+            if (name, 0.0) in made:
+                L += [f"E = {name} Pa:", "", f"![E{name} t=0]({made[(name, 0.0)]}) ![E{name} t=0.4]({made[(name, 0.4)]})",
+                      ""]
+        if "curves" in made:
+            L += ["Filtered vertical keel reaction: absolute (Fig 12) and relative to E = 1e6 (Fig 13):", "",
+                  f"![absolute]({made['curves'][0]}) ![relative]({made['curves'][1]})", ""]
+        L += ["## Figs 6-7: the box and the elasticity test", "",
+              "examples/box_fig6{b,c,d}.toml (Table 1's sphere, density 1000 kg/m^3, mu = 0.5, in a 0.5 m x 0.5 m "
+              "box, dropped from 0.3 m with v0x = 0.5 m/s, and v0y = 0.5 m/s in d) and examples/elasticity_fig7.toml "
+              "(a grain of R = 4 mm hitting the floor at 0.5 m/s, E = 1e6, 1e8, 1e11 Pa): trajectory of the "
+              "sphere's centre. Stiffer grains rebound with a smaller overlap and a shorter contact, as in the "
+              "paper's Fig 7.", ""]
+        for title, path in small_figures(root):
+            L += [f"{title}:", "", f"![{title}]({path})", ""]
+    L += ["## Run times", "", "One thread a run, two runs at a time on this 2-core machine:", ""]
+    L += run_times(st) + [""]
+    path = out_path or os.path.join(root, "docs", "reproduction.md")
+    with open(path + ".tmp", "w") as f:
         f.write("\n".join(L) + "\n")
+    os.replace(path + ".tmp", path)
     print(f"wrote {path}")
+
+
+def FINDINGS(st, best):
+    """The answer, first: drawn from the numbers where it quotes them."""
+    L = ["## The answer", ""]
+    if best is None:
+        return L + ["Not enough runs yet (a reading needs at least two seeds at E = 1e8 or 1e11).", ""]
+    parts = []
+    for e in PAPER:
+        ratios = st.metric(best, e, "ratio")
+        if len(ratios) >= 2:
+            a, b = confidence_interval(ratios)
+            lo, hi = PAPER[e]
+            parts.append(f"{e} / 1e6 = {mean_std(ratios)[0]:.2f} (95 % CI {a:.2f}-{b:.2f}, {len(ratios)} seeds) "
+                         f"against the paper's {lo}-{hi}")
+    agrees = [e for e in PAPER if (best, e) in st.cases and st.verdict(best, e)[0] == "agrees"]
+    L.append(f"- Closest reading: **{label(best)}**: {'; '.join(parts)}. "
+             + ("It agrees with the paper at " + " and ".join(f"E = {e}" for e in agrees) + "."
+                if agrees else "It does not agree with the paper at any E run."))
+    others = [rd for rd in st.readings() if rd != best and (rd, "1e8") in st.cases]
+    for rd in others:
+        ratios = st.metric(rd, "1e8", "ratio")
+        if len(ratios) >= 2:
+            L.append(f"- {label(rd)}: 1e8 / 1e6 = {ms(ratios)} ({len(ratios)} seeds, {st.verdict(rd, '1e8')[0]}).")
+    L.append("")
+    return L

@@ -129,3 +129,7 @@ if(DEMMAT_MPI)
   set_tests_properties(mpi_cli PROPERTIES TIMEOUT 900 LABELS mpi
                        ENVIRONMENT "${DEMMAT_MPI_TEST_ENV}")
 endif()
+
+# The keel study's scripts at a small size (scripts/keel_study.py run, collect, report).
+add_test(NAME keel_study_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_keel_study.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
+set_tests_properties(keel_study_scripts PROPERTIES TIMEOUT 300)
