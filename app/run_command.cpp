@@ -290,10 +290,7 @@ double peak_memory_bytes() {
 }
 
 std::uint64_t scenario_hash(const io::Scenario& s) {
-    std::ostringstream text;
-    text << toml::toml_formatter{s.resolved};
-    const std::string t = text.str();
-    return io::fnv1a64(reinterpret_cast<const unsigned char*>(t.data()), t.size());
+    return io::fnv1a64(reinterpret_cast<const unsigned char*>(s.resolved.data()), s.resolved.size());
 }
 
 // How the world is spread over the ranks, measured collectively (so before the root alone
@@ -345,7 +342,7 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"attempts", attempts_array(attempts)},
-                     {"scenario", s.resolved}};
+                     {"scenario", toml::parse(s.resolved, s.file)}};
     std::ostringstream out;
     out << toml::json_formatter{root} << "\n";
     io::write_text_atomically((fs::path(dir) / "run.json").string(), out.str());

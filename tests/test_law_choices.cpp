@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <string>
+#include <toml++/toml.h>
 
 #include "demmat/io/scenario.hpp"
 #include "demmat/model/restitution.hpp"
@@ -426,7 +427,8 @@ radius = 0.005
     EXPECT_EQ(set.world.law.lever_arm, LeverArmRule::radius);
     EXPECT_EQ(set.world.law.tangential_stiffness, TangentialStiffness::constant);
     EXPECT_EQ(set.world.law.tangential_stiffness_value, 2500.0);
-    const auto* contact = set.resolved["contact"].as_table();
+    const toml::table set_resolved = toml::parse(set.resolved);
+    const auto* contact = set_resolved["contact"].as_table();
     ASSERT_NE(contact, nullptr);
     EXPECT_EQ(contact->get("sliding")->value<std::string>(), "spring_direction");
     EXPECT_EQ(contact->get("tangential")->value<std::string>(), "kohring_mindlin");  // defaults recorded too
@@ -692,7 +694,8 @@ e = 0.8
     ASSERT_EQ(s.materials[0].pair_restitution.size(), 1u);
     EXPECT_EQ(s.materials[0].pair_restitution[0].partner, "steel");
     // the resolved scenario holds e, not gamma_n, so that it parses again (resume)
-    const auto* glass = s.resolved["materials"]["glass"].as_table();
+    const toml::table resolved = toml::parse(s.resolved);
+    const auto* glass = resolved["materials"]["glass"].as_table();
     ASSERT_NE(glass, nullptr);
     EXPECT_TRUE(glass->contains("e"));
     EXPECT_FALSE(glass->contains("gamma_n"));

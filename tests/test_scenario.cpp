@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sys/stat.h>
+#include <toml++/toml.h>
 
 #include "demmat/io/input_file.hpp"
 #include "demmat/io/scenario.hpp"
@@ -93,10 +94,11 @@ TEST(Scenario, ValidFileBuildsTheWorld) {
     auto world = io::build_world(s);
     EXPECT_EQ(world->particles().size(), 2u);
     EXPECT_NEAR(world->particles().mass[0], 2500.0 * 4.0 / 3.0 * M_PI * 1.25e-7, 1e-15);
-    // defaults are recorded in the resolved table
-    EXPECT_EQ(s.resolved["contact"].as_table(), nullptr);
-    EXPECT_DOUBLE_EQ(*s.resolved["simulation"]["impact_speed"].value<double>(), 1.0);
-    EXPECT_DOUBLE_EQ(*s.resolved["materials"]["grain"]["gamma_t"].value<double>(), 0.0);
+    // defaults are recorded in the resolved scenario
+    const toml::table resolved = toml::parse(s.resolved);
+    EXPECT_EQ(resolved["contact"].as_table(), nullptr);
+    EXPECT_DOUBLE_EQ(*resolved["simulation"]["impact_speed"].value<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(*resolved["materials"]["grain"]["gamma_t"].value<double>(), 0.0);
 }
 
 TEST(Scenario, OverridesChangeValuesAndPickArrayEntriesByName) {

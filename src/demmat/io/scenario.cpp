@@ -6,10 +6,13 @@
 #include <fmt/format.h>
 #include <map>
 #include <set>
+#include <sstream>
+#include <toml++/toml.h>
 
 #include "demmat/io/input_file.hpp"
 #include "demmat/io/particle_sources.hpp"
 #include "demmat/io/stl_reader.hpp"
+#include "demmat/io/toml_reader.hpp"
 
 namespace demmat::io {
 
@@ -773,7 +776,8 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     Scenario s;
     s.file = name;
     auto file = std::make_shared<const std::string>(name);
-    TomlReader r(root, "", file, &s.resolved);
+    toml::table resolved;
+    TomlReader r(root, "", file, &resolved);
     auto sim = r.table("simulation");
     const auto duration = sim.optional_number("duration", Range::positive(), "s");
     read_simulation(std::move(sim), s);
@@ -795,6 +799,9 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
         r.fail("particles", "define at least one [[particles]] entry (or pour them in: a stage's [[stages.insert]])");
     read_output(r.optional_table("output"), s);
     r.finish();
+    std::ostringstream resolved_text;
+    resolved_text << toml::toml_formatter{resolved};
+    s.resolved = resolved_text.str();
 
     // explicitly placed particles must not overlap one another: a world of them alone (as
     // distributed as the run, each rank holding its share) finds their contacts

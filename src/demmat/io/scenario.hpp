@@ -7,12 +7,11 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "demmat/geometry/wall.hpp"
 #include "demmat/io/particle_sources.hpp"
-#include "demmat/io/toml_reader.hpp"
+#include "demmat/io/scenario_error.hpp"
 #include "demmat/sim/stage.hpp"
 #include "demmat/sim/world.hpp"
 
@@ -44,7 +43,9 @@ struct Scenario {
     std::vector<WallDef> walls;
     std::vector<StageSpec> stages;
     OutputSpec output;
-    toml::table resolved;  // every setting as used, defaults included
+    // every setting as used, defaults included, as TOML text (run.json records it; its hash
+    // ties a checkpoint to the scenario)
+    std::string resolved;
 };
 
 // The largest scenario file read (64 MiB): a scenario is settings and a few lists; beds of

@@ -16,21 +16,9 @@
 #include <vector>
 
 #include "demmat/core/vec3.hpp"
+#include "demmat/io/scenario_error.hpp"
 
 namespace demmat::io {
-
-class ScenarioError : public std::runtime_error {
-public:
-    ScenarioError(const std::string& file, int line, const std::string& key, const std::string& message);
-    const std::string& file() const { return file_; }
-    int line() const { return line_; }
-    const std::string& key() const { return key_; }
-    const std::string& message() const { return message_; }  // what was expected, without the place
-
-private:
-    std::string file_, key_, message_;
-    int line_;
-};
 
 struct Range {
     double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
