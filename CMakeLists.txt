@@ -47,8 +47,7 @@ if(DEMMAT_MPI)
   target_compile_definitions(demmat_engine PRIVATE DEMMAT_HAVE_MPI)
 endif()
 
-add_executable(demmat app/main.cpp app/validate_command.cpp app/run_command.cpp app/output_dir.cpp
-               app/resume_file.cpp)
+add_executable(demmat app/main.cpp app/validate_command.cpp)
 target_include_directories(demmat PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(demmat PRIVATE demmat_engine CLI11::CLI11)
 set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

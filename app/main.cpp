@@ -8,7 +8,7 @@
 #include <malloc.h>
 #endif
 
-#include "app/run_command.hpp"
+#include "demmat/run/driver.hpp"
 #include "app/validate_command.hpp"
 #include "demmat/parallel/comm.hpp"
 
@@ -53,7 +53,7 @@ CLI::Validator thread_count() {
 int main(int argc, char** argv) {
     // under mpirun: MPI is started (and finalised on return); run plainly: nothing happens
     demmat::MpiSession mpi(argc, argv);
-    // only the root rank prints to stdout (progress and errors: app/run_command.cpp's eprint)
+    // only the root rank prints to stdout (progress and errors: the run driver, demmat/run/driver.cpp)
     if (!demmat::Comm::world().is_root() && !std::freopen("/dev/null", "w", stdout)) return 1;
     keep_large_blocks_mapped();
     CLI::App app{"demmat: discrete element simulations of visco-elastic granular media"};
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
     auto* cmd_validate = app.add_subcommand("validate", "Run the paper's validation Tests 1-3 and print Table 2");
     cmd_validate->add_option("-o,--output", validate.output_dir, "Directory for table2.csv and the Fig 5 trajectories");
 
-    demmat::app::RunOptions run;
+    demmat::run::RunOptions run;
     auto* cmd_run = app.add_subcommand("run", "Run a scenario: outputs (VTK, CSV, run.json) go to OUTDIR");
     cmd_run->add_option("scenario", run.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
     cmd_run->add_option("-o,--output", run.output_dir, "Output directory (default: out/<scenario name>)");
@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
         ->group("");
 
-    demmat::app::RunOptions resume;
+    demmat::run::RunOptions resume;
     std::string resume_dir;
     auto* cmd_resume = app.add_subcommand("resume", "Continue a stopped or killed run from its last checkpoint");
     cmd_resume->add_option("outdir", resume_dir, "The run's output directory")->required()->check(CLI::ExistingDirectory);
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
     cmd_resume->add_flag("-q,--quiet", resume.quiet, "No progress or summary");
     cmd_resume->add_flag("--force", resume.force, "Run even when dt cannot resolve the stiffest collision");
 
-    demmat::app::RunOptions check;
+    demmat::run::RunOptions check;
     auto* cmd_check = app.add_subcommand("check", "Validate a scenario and print what it derives, without running it");
     cmd_check->add_option("scenario", check.scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
     cmd_check->add_option("--set", check.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
@@ -114,9 +114,9 @@ int main(int argc, char** argv) {
     }
     try {
         if (*cmd_validate) return demmat::app::run_validate(validate);
-        if (*cmd_run) return demmat::app::run_scenario(run);
-        if (*cmd_check) return demmat::app::check_scenario(check);
-        if (*cmd_resume) return demmat::app::resume_run(resume_dir, resume);
+        if (*cmd_run) return demmat::run::run_scenario(run);
+        if (*cmd_check) return demmat::run::check_scenario(check);
+        if (*cmd_resume) return demmat::run::resume_run(resume_dir, resume);
     } catch (const std::exception& e) {
         fmt::print(stderr, "demmat: error: {}\n", e.what());
         return 1;

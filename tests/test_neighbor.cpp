@@ -12,7 +12,7 @@
 #include "demmat/geometry/wall.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/neighbor/spatial_order.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 using namespace demmat;
 

@@ -21,7 +21,7 @@
 #include "demmat/io/atomic_file.hpp"
 #include "demmat/geometry/mesh.hpp"
 #include "demmat/io/vtk_writer.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 #ifndef DEMMAT_SOURCE_DIR
 #error "DEMMAT_SOURCE_DIR must name the source tree (tests/check_vtk_output.py is run from it)"

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "demmat/core/parallel.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -12,7 +12,7 @@
 
 #include "demmat/core/random.hpp"
 #include "demmat/core/vec3.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat::io {
 

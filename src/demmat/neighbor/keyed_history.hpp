@@ -7,7 +7,7 @@
 
 #include "demmat/core/vec3.hpp"
 #include "demmat/neighbor/wall_list.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -11,7 +11,7 @@
 #include "demmat/neighbor/cell_grid.hpp"
 #include "demmat/neighbor/pair_list.hpp"
 #include "demmat/neighbor/wall_list.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -11,7 +11,7 @@
 
 #include "demmat/core/vec3.hpp"
 #include "demmat/neighbor/cell_grid.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -28,7 +28,7 @@
 #include "demmat/neighbor/keyed_history.hpp"
 #include "demmat/parallel/comm.hpp"
 #include "demmat/parallel/decomposition.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

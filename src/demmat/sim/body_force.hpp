@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "demmat/core/vec3.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -21,7 +21,7 @@
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -11,7 +11,7 @@
 #include "demmat/model/material.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/sim/contact_pass.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

@@ -23,7 +23,7 @@
 #include "demmat/parallel/halo.hpp"
 #include "demmat/sim/body_force.hpp"
 #include "demmat/sim/contact_pass.hpp"
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 namespace demmat {
 

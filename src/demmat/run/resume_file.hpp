@@ -18,7 +18,7 @@
 
 #include <toml++/toml.h>
 
-namespace demmat::app {
+namespace demmat::run {
 
 struct Attempt {
     std::string command;  // "run", "resume" or "run --restart"
@@ -49,4 +49,4 @@ toml::array attempts_array(const std::vector<Attempt>& attempts);
 // An attempt for this process.
 Attempt this_process(const std::string& command, std::uint64_t from_step, int threads);
 
-}  // namespace demmat::app
+}  // namespace demmat::run

@@ -1,4 +1,4 @@
-#include "app/run_command.hpp"
+#include "demmat/run/driver.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -12,9 +12,10 @@
 #include <sys/resource.h>
 #include <toml++/toml.h>
 
-#include "app/output_dir.hpp"
-#include "app/progress.hpp"
-#include "app/resume_file.hpp"
+#include "demmat/run/output_dir.hpp"
+#include "demmat/run/progress.hpp"
+#include "demmat/run/assessment.hpp"
+#include "demmat/run/resume_file.hpp"
 #include "demmat/io/atomic_file.hpp"
 #include "demmat/core/parallel.hpp"
 #include "demmat/io/checkpoint.hpp"
@@ -24,7 +25,7 @@
 #include "demmat/sim/stage_runner.hpp"
 #include "demmat/sim/time_step.hpp"
 
-namespace demmat::app {
+namespace demmat::run {
 
 namespace fs = std::filesystem;
 
@@ -37,9 +38,20 @@ std::atomic<int> g_stop_signal{0};
 // that only one rank meets is reported by that rank (fail_alone).
 bool speaks() { return Comm::world().is_root(); }
 
+// Words for stderr (warnings, errors) and stdout (notes, the summary): the command line prints
+// them, another front end (Python) may take them (RunOptions::print_err, print_out).
 template <class... A>
-void eprint(fmt::format_string<A...> format, A&&... args) {
-    if (speaks()) fmt::print(stderr, format, std::forward<A>(args)...);
+void eprint(const RunOptions& o, fmt::format_string<A...> format, A&&... args) {
+    if (!speaks()) return;
+    if (o.print_err) o.print_err(fmt::format(format, std::forward<A>(args)...));
+    else fmt::print(stderr, format, std::forward<A>(args)...);
+}
+
+template <class... A>
+void oprint(const RunOptions& o, fmt::format_string<A...> format, A&&... args) {
+    if (!speaks()) return;
+    if (o.print_out) o.print_out(fmt::format(format, std::forward<A>(args)...));
+    else fmt::print(format, std::forward<A>(args)...);
 }
 
 // An error on one rank that the others cannot know about (they wait in the next exchange): it
@@ -54,206 +66,7 @@ extern "C" void on_signal(int sig) {
     if (g_stop_signal.exchange(sig) != 0) std::_Exit(128 + sig);  // a second signal stops at once
 }
 
-// What `check` prints and run.json records about the time step and the model.
-struct Derived {
-    TimeStepAdvice advice;
-    double dt = 0;
-    std::uint64_t estimated_steps = 0;
-    double total_mass = 0;
-    std::size_t memory_bytes = 0;
-    std::vector<std::string> warnings;
-    std::vector<std::string> refusals;  // a dt that cannot resolve a collision
-};
-
-Derived derive(World& world, const io::Scenario& s) {
-    Derived d;
-    d.advice = advise_time_step(world, s.impact_speed);
-    d.dt = world.dt();
-    for (double m : world.particles().mass) d.total_mass += m;
-    d.total_mass = world.comm().sum(d.total_mass);
-    double max_e = 0;
-    for (int m = 0; m < world.materials().size(); ++m) max_e = std::max(max_e, world.materials()[m].def.youngs_modulus);
-    const auto check = [&](const std::string& where, double dt, double scale) {
-        world.set_stiffness_scale(scale);
-        const auto a = advise_time_step(world, s.impact_speed);
-        world.set_stiffness_scale(1.0);
-        if (dt > a.collision_time / 5.0)
-            d.refusals.push_back(fmt::format(
-                "{}: dt = {:.4g} s is more than T_c/5 = {:.4g} s of the stiffest pair ({}, T_c = {:.4g} s at {:g} m/s): "
-                "fewer than 5 steps per collision cannot resolve contacts and is unstable "
-                "(Cundall-Strack critical step {:.4g} s); use dt <= T_c/30 = {:.4g} s, or --force",
-                where, dt, a.collision_time / 5.0, a.stiffest_pair, a.collision_time, s.impact_speed, a.critical_step,
-                a.recommended()));
-        else if (dt > a.recommended())
-            d.warnings.push_back(fmt::format(
-                "{}: dt = {:.4g} s exceeds T_c/30 = {:.4g} s of the stiffest pair ({}: T_c = {:.4g} s at an impact speed "
-                "of {:g} m/s); the paper finds dt <= T_c/30 needed for accuracy",
-                where, dt, a.recommended(), a.stiffest_pair, a.collision_time, s.impact_speed));
-        // EPSD's rolling spring and dashpot at large mu_r need a finer step than the normal
-        // spring (docs/models.md "Rolling resistance": measured in docs/pile_study.md)
-        if (s.world.law.rolling == RollingModel::epsd && dt > a.collision_time / 40.0) {
-            double mu_r = 0;
-            for (int m = 0; m < world.materials().size(); ++m)
-                for (int n = 0; n < world.materials().size(); ++n)
-                    mu_r = std::max(mu_r, world.materials().pair(m, n).rolling_friction);
-            if (mu_r >= 0.3)
-                d.warnings.push_back(fmt::format(
-                    "{}: contact.rolling = \"epsd\" with mu_r = {:g} needs dt <= T_c/40 = {:.4g} s (its spring and "
-                    "dashpot, explicit, act on the spheres' own inertia from every contact; at T_c/20 a pile "
-                    "never came to rest); dt = {:.4g} s",
-                    where, mu_r, a.collision_time / 40.0, dt));
-        }
-    };
-    for (const auto& st : s.stages) {
-        const double dt = st.dt.value_or(s.world.dt);
-        const double scale = st.stiffness_cap && !st.stiffness_ramp ? std::min(1.0, *st.stiffness_cap / max_e) : 1.0;
-        check(fmt::format("stage '{}'", st.name), dt, scale);
-        d.estimated_steps += static_cast<std::uint64_t>(std::llround(st.duration / dt));
-    }
-    // per particle: the fields of ParticleStore plus about 8 list entries with their history
-    const std::size_t per_particle = 5 * 8 + 8 + 4 + 4 + 8 + 9 * 24 +
-                                     (world.integrator().kind() == IntegratorKind::gear5 ? 6 * 24 : 0) + 8 * 28 + 24;
-    d.memory_bytes = per_particle * world.particle_count();
-    return d;
-}
-
-// The damping each material pair gets from its restitution e (docs/models.md "Restitution
-// input"), for `check` and run.json; empty when the run reads gamma_n. gamma_n depends on the
-// particles of a contact, so it is given for two spheres of the run's smallest and largest
-// radius (a sphere and the wall where one material has no density).
-struct PairDamping {
-    std::string pair, rule;
-    double e = 0, alpha = 0;
-    double gamma_small = -1, gamma_large = -1;  // 1/s; < 0 where it is not a constant (tsuji)
-};
-
-std::vector<PairDamping> pair_damping(const World& world) {
-    using R = LawParameters::Restitution;
-    const auto& t = world.materials();
-    const R rule = t.law_parameters().restitution;
-    std::vector<PairDamping> out;
-    if (rule == R::none) return out;
-    double rmin = 1e300, rmax = 0;
-    for (double r : world.particles().radius) {
-        rmin = std::min(rmin, r);
-        rmax = std::max(rmax, r);
-    }
-    rmin = world.comm().min(rmin);
-    rmax = world.comm().max(rmax);
-    const auto gamma_at = [&](const PairParams& p, double rho_a, double rho_b, double r) {
-        const double va = 4.0 / 3.0 * M_PI * r * r * r;
-        if (rho_a <= 0 && rho_b <= 0) return -1.0;
-        const bool wall = rho_a <= 0 || rho_b <= 0;
-        const double r_eff = wall ? r : 0.5 * r;
-        const double m_eff = wall ? std::max(rho_a, rho_b) * va : rho_a * rho_b * va / (rho_a + rho_b);
-        if (rule == R::hooke_scaled) return p.damping_alpha * std::sqrt(4.0 / 3.0 * p.e_eff * r_eff / m_eff);
-        if (rule == R::hertz_viscous)
-            return p.damping_alpha * std::pow(4.0 / 3.0 * p.e_eff * std::sqrt(r_eff) / m_eff, 0.4);
-        return -1.0;
-    };
-    for (int a = 0; a < t.size(); ++a)
-        for (int b = a; b < t.size(); ++b) {
-            const auto& p = t.pair(a, b);
-            PairDamping pd;
-            pd.pair = t[a].def.name + " - " + t[b].def.name;
-            pd.rule = rule == R::hooke_scaled    ? "hooke: gamma_n = alpha sqrt(k_n / m_ij), alpha = 2 zeta(e)"
-                      : rule == R::hertz_viscous ? fmt::format("hertz: gamma_n = alpha (K / m_ij)^(2/5), alpha = g(e) "
-                                                               "v^(1/5) at v = {:g} m/s",
-                                                               t.law_parameters().calibration_speed)
-                                                 : "tsuji: F_d = -alpha sqrt(m_ij F_e / h) v_n";
-            pd.e = p.restitution;
-            pd.alpha = p.damping_alpha;
-            if (rmax > 0) {
-                pd.gamma_small = gamma_at(p, t[a].def.density, t[b].def.density, rmin);
-                pd.gamma_large = gamma_at(p, t[a].def.density, t[b].def.density, rmax);
-            }
-            out.push_back(pd);
-        }
-    return out;
-}
-
-void print_derived(const World& world, const io::Scenario& s, const Derived& d) {
-    const auto& p = world.particles();
-    double rmin = 1e300, rmax = 0;
-    for (double r : p.radius) {
-        rmin = std::min(rmin, r);
-        rmax = std::max(rmax, r);
-    }
-    rmin = world.comm().min(rmin);
-    rmax = world.comm().max(rmax);
-    const std::size_t count = world.particle_count();
-    fmt::print("scenario: {}\n", s.file);
-    fmt::print("particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", count, rmin, rmax, d.total_mass);
-    fmt::print("walls: {}\n", world.walls().size());
-    fmt::print("contact law: {}; integrator {}\n", describe(s.world.law), to_string(s.world.integrator));
-    fmt::print("materials:\n");
-    for (int m = 0; m < world.materials().size(); ++m) {
-        const auto& mat = world.materials()[m];
-        const std::string damping = mat.def.restitution >= 0 ? fmt::format("e = {:g}", mat.def.restitution)
-                                                             : fmt::format("gamma_n = {:g} 1/s", mat.def.gamma_n);
-        fmt::print("  {}: E = {:.4g} Pa, nu = {:g}, G = {:.4g} Pa, {}, gamma_t = {:g} 1/s, mu = {:g}, "
-                   "density = {:g} kg/m^3\n",
-                   mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, damping,
-                   mat.def.gamma_t, mat.def.friction, mat.def.density);
-    }
-    // what the laws beyond the paper read, per pair (the smallest and largest particle's R_ij)
-    const auto& law = s.world.law;
-    if (law.rolling != RollingModel::none || law.cohesion != CohesionModel::none) {
-        fmt::print("{} per pair:\n", law.cohesion == CohesionModel::none ? "rolling resistance"
-                                      : law.rolling == RollingModel::none ? "cohesion"
-                                                                          : "rolling resistance and cohesion");
-        for (int a = 0; a < world.materials().size(); ++a)
-            for (int b = a; b < world.materials().size(); ++b) {
-                const PairParams& pp = world.materials().pair(a, b);
-                std::string line = fmt::format("  {}-{}:", world.materials()[a].def.name, world.materials()[b].def.name);
-                if (law.rolling != RollingModel::none) {
-                    line += fmt::format(" mu_r = {:g}", pp.rolling_friction);
-                    if (law.rolling == RollingModel::epsd) line += fmt::format(", eta_r = {:g}", pp.rolling_damping);
-                }
-                if (law.cohesion != CohesionModel::none) {
-                    const double r = 0.5 * rmin, big = 0.5 * rmax;  // R_ij of like spheres
-                    const bool jkr = law.cohesion == CohesionModel::jkr;
-                    const auto pulloff = [&](double rr) {
-                        return jkr ? JkrNormal::pulloff_force(pp, rr) : DmtNormal::pulloff_force(pp, rr);
-                    };
-                    line += fmt::format("{} surface energy {:g} J/m^2, pull-off force {:.4g} .. {:.4g} N",
-                                        law.rolling != RollingModel::none ? "," : "", pp.surface_energy, pulloff(r),
-                                        pulloff(big));
-                    if (jkr)
-                        line += fmt::format(", pull-off separation {:.4g} .. {:.4g} m", JkrNormal::pulloff_separation(pp, r),
-                                            JkrNormal::pulloff_separation(pp, big));
-                }
-                fmt::print("{}\n", line);
-            }
-    }
-    if (const auto damping = pair_damping(world); !damping.empty()) {
-        fmt::print("normal damping from restitution ({}):\n", damping.front().rule);
-        for (const auto& pd : damping)
-            fmt::print("  {}: e = {:g}, alpha = {:.6g}{}\n", pd.pair, pd.e, pd.alpha,
-                       pd.gamma_small >= 0 ? fmt::format(", gamma_n = {:.6g} 1/s (radius {:.4g} m) .. {:.6g} 1/s "
-                                                         "(radius {:.4g} m)",
-                                                         pd.gamma_small, *std::min_element(p.radius.begin(), p.radius.end()),
-                                                         pd.gamma_large, *std::max_element(p.radius.begin(), p.radius.end()))
-                                           : "");
-    }
-    fmt::print("stiffest pair: {}: T_c = {:.4g} s at {:g} m/s, Cundall-Strack critical step {:.4g} s, "
-               "Rayleigh step {:.4g} s\n",
-               d.advice.stiffest_pair, d.advice.collision_time, s.impact_speed, d.advice.critical_step,
-               d.advice.rayleigh_step);
-    fmt::print("dt = {:.4g} s ({:.1f} steps per T_c; T_c/30 = {:.4g} s)\n", d.dt, d.advice.collision_time / d.dt,
-               d.advice.recommended());
-    fmt::print("stages:\n");
-    for (const auto& st : s.stages)
-        fmt::print("  {}: up to {:g} s at dt = {:.4g} s{}{}{}\n", st.name, st.duration, st.dt.value_or(d.dt),
-                   st.drag > 0 ? fmt::format(", drag {:g} 1/s", st.drag) : "",
-                   st.stiffness_cap ? fmt::format(", stiffness capped at E = {:.3g} Pa", *st.stiffness_cap) : "",
-                   st.stiffness_ramp ? ", stiffness ramped" : "");
-    fmt::print("estimated steps: {} ({:.3g} particle-steps), memory about {:.1f} MB\n", d.estimated_steps,
-               static_cast<double>(d.estimated_steps) * static_cast<double>(count),
-               static_cast<double>(d.memory_bytes) / 1e6);
-}
-
-toml::table derived_table(const World& world, const Derived& d) {
+toml::table derived_table(const World& world, const RunAssessment& d) {
     toml::table t{{"particles", static_cast<std::int64_t>(world.particle_count())},
                        {"walls", static_cast<std::int64_t>(world.walls().size())},
                        {"total_mass_kg", d.total_mass},
@@ -397,7 +210,7 @@ private:
 struct Prepared {
     io::Scenario scenario;
     std::unique_ptr<World> world;
-    Derived derived;
+    RunAssessment derived;
 };
 
 // Loads, validates and derives; prints the error and returns nullopt on bad input.
@@ -408,12 +221,8 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         p.scenario = io::load_scenario(o.scenario, o.overrides, Comm::world());
         p.scenario.world.threads = o.threads > 0 ? o.threads : 1;
         p.world = io::build_world(p.scenario);
-        if (p.scenario.dt_fraction) {
-            const auto a = advise_time_step(*p.world, p.scenario.impact_speed);
-            p.scenario.world.dt = a.collision_time / *p.scenario.dt_fraction;
-            p.world->set_dt(p.scenario.world.dt);
-        }
-        p.derived = derive(*p.world, p.scenario);
+        resolve_time_step(*p.world, p.scenario);
+        p.derived = assess(*p.world, p.scenario);
         // the world holds the particles now: drop the scenario's definitions (88 bytes each)
         std::vector<ParticleDef>().swap(p.scenario.particles);
         std::vector<bool>().swap(p.scenario.overlap_allowed);
@@ -422,9 +231,9 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         p.world->decompose();
         return p;
     } catch (const io::ScenarioError& e) {
-        eprint( "demmat: error: {}\n", e.what());
+        eprint(o, "demmat: error: {}\n", e.what());
     } catch (const std::exception& e) {
-        eprint( "demmat: error: {}: {}\n", o.scenario, e.what());
+        eprint(o, "demmat: error: {}: {}\n", o.scenario, e.what());
     }
     return std::nullopt;
 }
@@ -434,11 +243,11 @@ std::optional<Prepared> prepare(const RunOptions& o) {
 int check_scenario(const RunOptions& o) {
     auto p = prepare(o);
     if (!p) return 2;
-    print_derived(*p->world, p->scenario, p->derived);
-    for (const auto& w : p->derived.warnings) fmt::print("warning: {}\n", w);
-    for (const auto& r : p->derived.refusals) fmt::print("error: {}\n", r);
+    oprint(o, "{}", check_report(*p->world, p->scenario, p->derived));
+    for (const auto& w : p->derived.warnings) oprint(o, "warning: {}\n", w);
+    for (const auto& r : p->derived.refusals) oprint(o, "error: {}\n", r);
     if (!p->derived.refusals.empty() && !o.force) return 2;
-    fmt::print("ok\n");
+    oprint(o, "ok\n");
     return 0;
 }
 
@@ -446,11 +255,11 @@ namespace {
 
 // Creates and locks OUTDIR (the root rank's part of taking it); 0, or the exit code after the
 // message.
-int take_output_dir(const RunOptions&, const std::string& dir, bool, std::optional<OutputDirLock>& lock) {
+int take_output_dir(const RunOptions& o, const std::string& dir, bool, std::optional<OutputDirLock>& lock) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) {
-        eprint("demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
+        eprint(o, "demmat: error: cannot create the output directory {}: {}\n", dir, ec.message());
         return 2;
     }
     std::string holder, lock_error;
@@ -461,9 +270,9 @@ int take_output_dir(const RunOptions&, const std::string& dir, bool, std::option
     }
     if (!lock) {
         if (!lock_error.empty())
-            eprint("demmat: error: {}\n", lock_error);
+            eprint(o, "demmat: error: {}\n", lock_error);
         else
-            eprint("demmat: error: the output directory {} is in use by {}; wait for that run to end, "
+            eprint(o, "demmat: error: the output directory {} is in use by {}; wait for that run to end, "
                    "or stop it, or choose another directory with -o\n", dir, holder);
         return 2;
     }
@@ -475,7 +284,7 @@ int take_output_dir(const RunOptions&, const std::string& dir, bool, std::option
 int clear_previous_run(const RunOptions& o, const std::string& dir) {
     const PreviousRun previous = previous_run(dir);
     if (previous == PreviousRun::unfinished && !o.overwrite) {
-        eprint("demmat: error: {} holds an unfinished run (it has a checkpoint): continue it with "
+        eprint(o, "demmat: error: {} holds an unfinished run (it has a checkpoint): continue it with "
                "`demmat resume {}`, or pass --overwrite to replace it\n", dir, dir);
         return 2;
     }
@@ -483,10 +292,10 @@ int clear_previous_run(const RunOptions& o, const std::string& dir) {
         try {
             const std::size_t n = remove_run_files(dir);
             if (!o.quiet)
-                fmt::print("note: replacing the {} run in {} ({} files removed)\n",
+                oprint(o, "note: replacing the {} run in {} ({} files removed)\n",
                            previous == PreviousRun::unfinished ? "unfinished" : "earlier", dir, n);
         } catch (const std::exception& e) {
-            eprint("demmat: error: {}\n", e.what());
+            eprint(o, "demmat: error: {}\n", e.what());
             return 2;
         }
     }
@@ -502,9 +311,9 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
     if (!p) return 2;
     auto& world = *p->world;
     const auto& s = p->scenario;
-    for (const auto& w : p->derived.warnings) eprint( "warning: {}\n", w);
+    for (const auto& w : p->derived.warnings) eprint(o, "warning: {}\n", w);
     if (!p->derived.refusals.empty()) {
-        for (const auto& r : p->derived.refusals) eprint( "{}: {}\n", o.force ? "warning" : "demmat: error", r);
+        for (const auto& r : p->derived.refusals) eprint(o, "{}: {}\n", o.force ? "warning" : "demmat: error", r);
         if (!o.force) return 2;
     }
     const std::string dir = o.output_dir.empty() ? (fs::path("out") / fs::path(o.scenario).stem()).string() : o.output_dir;
@@ -543,7 +352,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
         const int failed = comm.first_with(!failure.empty());
         if (failed >= 0) {
             comm.broadcast(failure, failed);
-            eprint("demmat: error: cannot continue from {}: {}; {} is unchanged\n", o.restart, failure, dir);
+            eprint(o, "demmat: error: cannot continue from {}: {}; {} is unchanged\n", o.restart, failure, dir);
             return 2;
         }
     } else {
@@ -553,19 +362,27 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
     }
 
     if (!o.quiet)
-        fmt::print("demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
+        oprint(o, "demmat {}: {} particles, {} walls, dt = {:.4g} s, {} stages, {} thread{}, output in {}\n",
                    DEMMAT_VERSION, world.particle_count(), world.walls().size(), world.dt(), s.stages.size(),
                    s.world.threads, s.world.threads > 1 ? "s" : "", dir);
     if (!o.quiet && comm.distributed())
-        fmt::print("distributed over {} ranks of {} thread{} each (MPI): {}\n", comm.size(), s.world.threads,
+        oprint(o, "distributed over {} ranks of {} thread{} each (MPI): {}\n", comm.size(), s.world.threads,
                    s.world.threads > 1 ? "s" : "",
                    world.halo() ? world.halo()->decomposition().describe() : std::string("decomposed at the first step"));
     if (!o.quiet && s.world.threads > 1 && world.particles().size() < kParallelMinimum)
-        fmt::print("note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
+        oprint(o, "note: below {} particles the steps run on one thread (a second one costs more than it saves)\n",
                    kParallelMinimum);
 
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    // the run's handlers while it lasts; the caller's (Python's) back afterwards
+    g_stop_signal.store(0);
+    struct Handlers {
+        void (*interrupt)(int) = std::signal(SIGINT, on_signal);
+        void (*terminate)(int) = std::signal(SIGTERM, on_signal);
+        ~Handlers() {
+            std::signal(SIGINT, interrupt);
+            std::signal(SIGTERM, terminate);
+        }
+    } handlers;
     const auto start = std::chrono::steady_clock::now();
     const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     std::vector<StageRecord> records;
@@ -588,7 +405,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
             write_run_json(dir, s, derived, status, message, records.empty() ? runner.records() : records, seconds(),
                            world, resume.attempts, spread);
         } catch (const std::exception& e) {
-            eprint( "demmat: error: could not record the run's end in {}: {}\n", dir, e.what());
+            eprint(o, "demmat: error: could not record the run's end in {}: {}\n", dir, e.what());
         }
     };
     int status = 0;
@@ -599,7 +416,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
         }
         if (restart) {
             out->continue_files();
-            if (!o.quiet) fmt::print("continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
+            if (!o.quiet) oprint(o, "continuing from {} at step {}, t = {:.6g} s\n", o.restart, world.step_count(), world.time());
         } else {
             out.emplace(dir, s, world, false);
         }
@@ -630,7 +447,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
             spread = spread_of(world);
             // the last complete frame and the last good checkpoint stay; nothing non-finite is written
             record_end("unstable", e.what());
-            eprint( "demmat: error: {}\n", e.what());
+            eprint(o, "demmat: error: {}\n", e.what());
             return 3;
         }
         progress.done();
@@ -650,18 +467,18 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
         const std::size_t count = world.particle_count();
         const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(count);
         if (!o.quiet && comm.distributed())
-            fmt::print("      {}: load imbalance {:.3f} (most / least particles a rank), {} ghosts\n",
+            oprint(o, "      {}: load imbalance {:.3f} (most / least particles a rank), {} ghosts\n",
                        spread.decomposition, spread.imbalance, spread.ghosts);
         if (!o.quiet) {
-            fmt::print("done: {} steps, t = {:.6g} s in {:.2f} s wall time, {:.3g} particle-steps/s ({:.3g} us per "
+            oprint(o, "done: {} steps, t = {:.6g} s in {:.2f} s wall time, {:.3g} particle-steps/s ({:.3g} us per "
                        "particle-step)\n",
                        world.step_count(), world.time(), wall, psteps / wall, 1e6 * wall / psteps);
-            fmt::print("      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
+            oprint(o, "      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
                        "{} frames, {} series rows, peak memory {:.1f} MB\n",
                        world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
                        world.neighbor_search().builds(), out->frames(), out->series_rows(), peak_memory_bytes() / 1e6);
             for (const auto& r : records)
-                fmt::print("      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
+                oprint(o, "      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
                            "ended by {}\n",
                            r.name, r.start, r.end, r.steps, r.wall_seconds,
                            1e6 * r.wall_seconds / std::max(1.0, static_cast<double>(r.steps) *
@@ -669,7 +486,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                            r.reason);
         }
         if (sig)
-            eprint( "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there. "
+            eprint(o, "demmat: stopped by signal {} at t = {:.6g} s; outputs are complete up to there. "
                                "Continue with: demmat resume {}\n", sig, world.time(), dir);
     } catch (const std::exception& e) {
         // distributed, the other ranks may be waiting in an exchange: stop them all
@@ -677,7 +494,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
             record_end("failed", e.what());
             fail_alone(e.what(), 1);
         }
-        eprint("demmat: error: {}\n", e.what());
+        eprint(o, "demmat: error: {}\n", e.what());
         record_end("failed", e.what());
         return 1;
     }
@@ -703,7 +520,7 @@ int resume_run(const std::string& dir, RunOptions o) {
     try {
         info = read_resume_file(dir);
     } catch (const std::exception& e) {
-        eprint( "demmat: error: cannot read how the run in {} was started: {}\n", dir, e.what());
+        eprint(o, "demmat: error: cannot read how the run in {} was started: {}\n", dir, e.what());
         return 2;
     }
     o.scenario = info.scenario;
@@ -711,18 +528,18 @@ int resume_run(const std::string& dir, RunOptions o) {
     if (o.threads == 0) {
         o.threads = info.threads;
     } else if (o.threads != info.threads) {
-        eprint( "warning: the run was started with {} thread{} and continues with {}: the result is "
+        eprint(o, "warning: the run was started with {} thread{} and continues with {}: the result is "
                            "correct but no longer bitwise the same as an uninterrupted run's (the force sums are "
                            "made in another order)\n", info.threads, info.threads > 1 ? "s" : "", o.threads);
     }
     o.output_dir = dir;
     o.restart = (fs::path(dir) / "checkpoint.bin").string();
     if (!fs::exists(o.restart)) {
-        eprint( "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
+        eprint(o, "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
                    o.restart);
         return 2;
     }
     return execute(o, "resume", std::move(info.attempts));
 }
 
-}  // namespace demmat::app
+}  // namespace demmat::run

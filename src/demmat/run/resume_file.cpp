@@ -1,4 +1,4 @@
-#include "app/resume_file.hpp"
+#include "demmat/run/resume_file.hpp"
 
 #include <filesystem>
 #include <fmt/format.h>
@@ -10,7 +10,7 @@
 #include "demmat/io/atomic_file.hpp"
 #include "demmat/io/input_file.hpp"
 
-namespace demmat::app {
+namespace demmat::run {
 
 namespace fs = std::filesystem;
 
@@ -98,4 +98,4 @@ Attempt this_process(const std::string& command, std::uint64_t from_step, int th
     return a;
 }
 
-}  // namespace demmat::app
+}  // namespace demmat::run

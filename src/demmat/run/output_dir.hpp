@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-namespace demmat::app {
+namespace demmat::run {
 
 class OutputDirLock {
 public:
@@ -50,4 +50,4 @@ std::size_t remove_run_files(const std::string& dir);
 // lock held, so none of them belongs to a live writer.
 std::size_t remove_temporaries(const std::string& dir);
 
-}  // namespace demmat::app
+}  // namespace demmat::run

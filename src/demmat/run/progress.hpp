@@ -11,7 +11,7 @@
 
 #include "demmat/sim/stage_runner.hpp"
 
-namespace demmat::app {
+namespace demmat::run {
 
 class Progress {
 public:
@@ -62,4 +62,4 @@ private:
     std::uint64_t last_steps_;
 };
 
-}  // namespace demmat::app
+}  // namespace demmat::run

@@ -1,4 +1,4 @@
-#include "demmat/sim/particles.hpp"
+#include "demmat/particles/particles.hpp"
 
 #include <algorithm>
 

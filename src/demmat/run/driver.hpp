@@ -3,10 +3,11 @@
 // the time step, and either report what it would do (check) or run it with outputs and
 // progress (run).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
-namespace demmat::app {
+namespace demmat::run {
 
 struct RunOptions {
     std::string scenario;
@@ -20,7 +21,16 @@ struct RunOptions {
     std::uint64_t checkpoint_every = 0;   // steps; 0: by wall time only
     double checkpoint_minutes = 10.0;     // wall-time interval; 0: off
     std::uint64_t kill_at_step = 0;       // testing: exit at once at this step, as if killed
+    // Where the run's words go, each a whole message ending in '\n'; unset: stderr (warnings,
+    // errors) and stdout (notes, the check report, the summary). Python collects them. Only the
+    // root rank speaks. The progress line goes to stderr unless quiet.
+    std::function<void(const std::string&)> print_err, print_out;
 };
+
+// Each returns the exit status of the command line: 0 done, 2 bad input or a refused start
+// (nothing written), 3 unstable (stopped with a diagnostic), 1 another failure, 128 + N stopped
+// by signal N (SIGINT, SIGTERM) with a checkpoint to resume from. A run takes SIGINT and SIGTERM
+// while it lasts and gives the previous handlers back when it ends.
 
 int run_scenario(const RunOptions& options);
 // Continues the run in OUTDIR from its checkpoint (OUTDIR/resume.toml names the scenario and
@@ -28,4 +38,4 @@ int run_scenario(const RunOptions& options);
 int resume_run(const std::string& output_dir, RunOptions options);
 int check_scenario(const RunOptions& options);
 
-}  // namespace demmat::app
+}  // namespace demmat::run

@@ -1,4 +1,4 @@
-#include "app/output_dir.hpp"
+#include "demmat/run/output_dir.hpp"
 
 #include <cerrno>
 #include <csignal>
@@ -16,7 +16,7 @@
 
 #include "demmat/io/atomic_file.hpp"
 
-namespace demmat::app {
+namespace demmat::run {
 
 namespace fs = std::filesystem;
 
@@ -120,4 +120,4 @@ std::size_t remove_run_files(const std::string& dir) {
 
 std::size_t remove_temporaries(const std::string& dir) { return remove_if(dir, is_temporary); }
 
-}  // namespace demmat::app
+}  // namespace demmat::run
