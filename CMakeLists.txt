@@ -12,12 +12,11 @@ option(DEMMAT_NATIVE "Optimise for the build machine (-march=native); off keeps 
 option(DEMMAT_TESTS "Build the test suite" ON)
 option(DEMMAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEMMAT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+option(DEMMAT_PYTHON "Build the Python module (pybind11 from Debian: pybind11-dev, python3-dev)" ON)
 option(DEMMAT_MPI "Build with MPI (Open MPI from Debian), so that `mpirun -np N demmat run` runs distributed" ON)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
-# sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
-# (the code never reads errno after a math call)
-add_compile_options(-fno-math-errno)
+# Build-wide modes (every target instrumented alike); warnings and the engine's flags are set per
+# target below.
 if(DEMMAT_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -30,28 +29,96 @@ if(DEMMAT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# The project's warnings, for its own targets (a consumer of the installed library gets none).
+function(demmat_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
+
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
-find_package(OpenMP REQUIRED)
+# without OpenMP the engine runs every loop on one thread (its parallel loops are pragmas only)
+find_package(OpenMP)
 
-file(GLOB_RECURSE DEMMAT_SOURCES CONFIGURE_DEPENDS src/demmat/*.cpp)
-add_library(demmat_engine ${DEMMAT_SOURCES})
-target_include_directories(demmat_engine PUBLIC src)
+# The engine: public headers under include/ (no third-party header among them; OpenMP pragmas only), sources and
+# private headers (TOML reading, the run driver's internals) under src/.
+set(DEMMAT_ENGINE_SOURCES
+  src/demmat/core/random.cpp
+  src/demmat/geometry/mesh.cpp src/demmat/geometry/mesh_builder.cpp src/demmat/geometry/wall.cpp
+  src/demmat/model/law_choice.cpp src/demmat/model/material.cpp src/demmat/model/restitution.cpp
+  src/demmat/particles/particles.cpp
+  src/demmat/neighbor/cell_grid.cpp src/demmat/neighbor/neighbor_search.cpp src/demmat/neighbor/pair_list.cpp
+  src/demmat/neighbor/spatial_order.cpp src/demmat/neighbor/wall_list.cpp
+  src/demmat/integrate/gear5.cpp src/demmat/integrate/integrator.cpp src/demmat/integrate/taylor.cpp
+  src/demmat/integrate/velocity_verlet.cpp
+  src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
+  src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
+  src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
+  src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
+  src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
+  src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
+  src/demmat/io/toml_reader.cpp src/demmat/io/vtk_writer.cpp
+  src/demmat/run/assessment.cpp src/demmat/run/driver.cpp src/demmat/run/output_dir.cpp
+  src/demmat/run/resume_file.cpp
+  src/demmat/validation/linear_contact_solution.cpp src/demmat/validation/paper_tests.cpp
+  src/demmat/validation/released_reading.cpp)
+add_library(demmat_engine ${DEMMAT_ENGINE_SOURCES})
+add_library(demmat::engine ALIAS demmat_engine)
+set_target_properties(demmat_engine PROPERTIES EXPORT_NAME engine OUTPUT_NAME demmat
+                      POSITION_INDEPENDENT_CODE ON)  # the Python module links it
+target_include_directories(demmat_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                                         PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_compile_features(demmat_engine PUBLIC cxx_std_20)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
-target_link_libraries(demmat_engine PUBLIC fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+# sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
+# (the code never reads errno after a math call)
+target_compile_options(demmat_engine PRIVATE -fno-math-errno)
+demmat_warnings(demmat_engine)
+target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+if(OpenMP_CXX_FOUND)
+  # public: the force loop's template (sim/contact_pass.hpp) carries its pragmas into the code
+  # that instantiates it
+  target_link_libraries(demmat_engine PUBLIC OpenMP::OpenMP_CXX)
+endif()
 if(DEMMAT_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   # only parallel/comm.cpp includes <mpi.h>; the rest of the engine sees demmat::Comm
-  target_link_libraries(demmat_engine PUBLIC MPI::MPI_CXX)
+  target_link_libraries(demmat_engine PRIVATE MPI::MPI_CXX)
   target_compile_definitions(demmat_engine PRIVATE DEMMAT_HAVE_MPI)
 endif()
 
+# What the project's own tests and tools see beyond the public API: the private headers and the
+# libraries they include.
+add_library(demmat_engine_internal INTERFACE)
+target_link_libraries(demmat_engine_internal INTERFACE demmat_engine fmt::fmt tomlplusplus::tomlplusplus)
+target_include_directories(demmat_engine_internal INTERFACE ${CMAKE_SOURCE_DIR}/src)
+
 add_executable(demmat app/main.cpp app/validate_command.cpp)
 target_include_directories(demmat PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(demmat PRIVATE demmat_engine CLI11::CLI11)
+target_link_libraries(demmat PRIVATE demmat_engine_internal CLI11::CLI11)
+demmat_warnings(demmat)
 set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# `cmake --install build --prefix P`: the demmat command, the engine as demmat::engine with its
+# headers, and P/lib/cmake/demmat/ for find_package(demmat) (docs/library.md).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS demmat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS demmat_engine EXPORT demmatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/demmat DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT demmatTargets NAMESPACE demmat:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demmat)
+set(DEMMAT_CONFIG_MPI ${DEMMAT_MPI})
+set(DEMMAT_CONFIG_OPENMP ${OpenMP_CXX_FOUND})
+configure_package_config_file(cmake/demmatConfig.cmake.in ${CMAKE_BINARY_DIR}/demmatConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demmat)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/demmatConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/demmatConfig.cmake ${CMAKE_BINARY_DIR}/demmatConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/demmat)
+
+if(DEMMAT_PYTHON)
+  add_subdirectory(python)
+endif()
 if(DEMMAT_TESTS)
   enable_testing()
   add_subdirectory(tests)

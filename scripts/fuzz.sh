@@ -14,7 +14,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
-      -DDEMMAT_FUZZ=ON -DDEMMAT_TESTS=OFF > /dev/null
+      -DDEMMAT_FUZZ=ON -DDEMMAT_TESTS=OFF -DDEMMAT_PYTHON=OFF > /dev/null
 cmake --build build-fuzz -j "$(nproc)" --target fuzz_scenario fuzz_stl
 mkdir -p out/fuzz/corpus_scenario out/fuzz/corpus_stl
 cp examples/*.toml bench/*.toml out/fuzz/corpus_scenario/

@@ -5,28 +5,28 @@ include(GoogleTest)
 add_executable(demmat_unit_tests
   test_materials.cpp test_contact_law.cpp test_walls.cpp test_neighbor.cpp test_world.cpp test_time_step.cpp
   test_stage_runner.cpp)
-target_link_libraries(demmat_unit_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_unit_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_unit_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(demmat_validation_tests test_paper_validation.cpp test_linear_solution.cpp)
-target_link_libraries(demmat_validation_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_validation_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_validation_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # ParaView output, read back through VTK (tests/check_vtk_output.py, needs python3-vtk9), and
 # checkpoint files.
 add_executable(demmat_io_tests test_vtk_output.cpp test_checkpoint.cpp)
-target_link_libraries(demmat_io_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_io_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 target_compile_definitions(demmat_io_tests PRIVATE DEMMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(demmat_io_tests DISCOVERY_TIMEOUT 60)
 
 # STL mesh reader: ASCII/binary detection, error messages, walls, random-bytes robustness.
 add_executable(demmat_stl_tests test_stl_reader.cpp)
-target_link_libraries(demmat_stl_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_stl_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_stl_tests DISCOVERY_TIMEOUT 60)
 
 # Scenario files: parsing, overrides, generators and bad input.
 add_executable(demmat_scenario_tests test_scenario.cpp)
-target_link_libraries(demmat_scenario_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_scenario_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_scenario_tests DISCOVERY_TIMEOUT 60)
 
 # The command line end to end (exit codes, refusals, outputs read back with VTK).
@@ -44,17 +44,17 @@ set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)
 
 # Periodic boundaries on one process (ghost images through parallel/halo.hpp).
 add_executable(demmat_periodic_tests test_periodic.cpp)
-target_link_libraries(demmat_periodic_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_periodic_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_periodic_tests DISCOVERY_TIMEOUT 60)
 
 # Determinism across repeated runs and thread counts.
 add_executable(demmat_determinism_tests test_determinism.cpp)
-target_link_libraries(demmat_determinism_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_determinism_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_determinism_tests DISCOVERY_TIMEOUT 60)
 
 # Friction benchmarks with rigid-body closed forms (incline rolling/sliding, oblique impact).
 add_executable(demmat_friction_tests test_friction_benchmarks.cpp)
-target_link_libraries(demmat_friction_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_friction_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_friction_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # Checkpoints: bitwise-exact restart for each integrator, graceful SIGINT, corrupt checkpoints.
@@ -63,7 +63,7 @@ set_tests_properties(restart_exact PROPERTIES TIMEOUT 300)
 
 # Integrator orders on a smooth damped contact and one Gear step against eqs 33-41.
 add_executable(demmat_integrator_tests test_integrator_orders.cpp)
-target_link_libraries(demmat_integrator_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_integrator_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_integrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # Outputs never corrupt: SIGKILL at random moments, every file left behind parses.
@@ -72,7 +72,7 @@ set_tests_properties(kill_leaves_valid_outputs PROPERTIES TIMEOUT 300)
 
 # Particles leaving the domain.
 add_executable(demmat_domain_tests test_domain.cpp)
-target_link_libraries(demmat_domain_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_domain_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_domain_tests DISCOVERY_TIMEOUT 60)
 
 # The output directory: CLI errors exit 2, one process at a time, unfinished runs refused,
@@ -82,29 +82,29 @@ set_tests_properties(run_directory PROPERTIES TIMEOUT 300)
 
 # Mesh walls: a mesh or a tool of several faces is one wall, contacts per closest feature.
 add_executable(demmat_mesh_tests test_mesh_wall.cpp)
-target_link_libraries(demmat_mesh_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_mesh_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_mesh_tests DISCOVERY_TIMEOUT 60)
 
 # Walls that turn and move along profiles: closed forms, omega x r, axis torque, a drum.
 add_executable(demmat_wall_motion_tests test_wall_motion.cpp)
-target_link_libraries(demmat_wall_motion_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_wall_motion_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_wall_motion_tests DISCOVERY_TIMEOUT 60)
 
 # The contact law's choices beyond the paper (sliding rule, normal force clipping, lever arm,
 # tangential stiffness) against closed forms and independent re-implementations.
 add_executable(demmat_law_tests test_law_choices.cpp)
-target_link_libraries(demmat_law_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_law_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_law_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # Insertion during a run: counts and masses by time t, no overlap at insertion, a full region's
 # shortfall, same seed same bits, a restore mid-pour bitwise.
 add_executable(demmat_insertion_tests test_insertion.cpp)
-target_link_libraries(demmat_insertion_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_insertion_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)
 
 # Rolling resistance and cohesion against closed forms; the energy budget's balance.
 add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp)
-target_link_libraries(demmat_model_tests PRIVATE demmat_engine GTest::gtest_main)
+target_link_libraries(demmat_model_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # Distributed runs against the serial program, under mpirun on 2, 3 and 4 ranks (the CI machine
@@ -116,7 +116,7 @@ if(DEMMAT_MPI)
   # in full (fast_unwind_on_malloc=0), so that the suppressions (lsan_mpi.supp) can name them.
   set(DEMMAT_MPI_TEST_ENV "OMPI_MCA_mca_base_component_disable_dlclose=1;PMIX_MCA_mca_base_component_disable_dlclose=1;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_mpi.supp:print_suppressions=0")
   add_executable(demmat_mpi_tests test_mpi_world.cpp)
-  target_link_libraries(demmat_mpi_tests PRIVATE demmat_engine GTest::gtest)
+  target_link_libraries(demmat_mpi_tests PRIVATE demmat_engine_internal GTest::gtest)
   foreach(ranks 2 3 4)
     add_test(NAME mpi_world_np${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
@@ -133,3 +133,19 @@ endif()
 # The keel study's scripts at a small size (scripts/keel_study.py run, collect, report).
 add_test(NAME keel_study_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_keel_study.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
 set_tests_properties(keel_study_scripts PROPERTIES TIMEOUT 300)
+
+# The Python module (tests/python, pytest from Debian): scenarios, runs against the command line
+# byte for byte, views, exceptions, Ctrl-C, checkpoints, reference counting; and its examples.
+if(DEMMAT_PYTHON)
+  add_test(NAME python_module COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 900
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMMAT_EXE=$<TARGET_FILE:demmat>")
+  add_test(NAME python_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python_examples.sh ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python_examples PROPERTIES TIMEOUT 600 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
+# The installed library from outside: `cmake --install` into a temporary prefix, then
+# examples/cpp built against it with find_package(demmat) and run.
+add_test(NAME library_out_of_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_library.sh ${CMAKE_BINARY_DIR}
+                                          ${CMAKE_SOURCE_DIR} $<TARGET_FILE:demmat>)
+set_tests_properties(library_out_of_tree PROPERTIES TIMEOUT 600)

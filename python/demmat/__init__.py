@@ -1,0 +1,74 @@
+"""demmat: discrete element simulation of granular media, from Python (docs/python.md).
+
+    import demmat
+    demmat.run("examples/keel.toml", "out/keel_e8", overrides=["materials.grain.E=1e8",
+                                                               "simulation.dt=1e-6"])
+    s = demmat.load_scenario("examples/keel.toml")
+    print(s.check()["dt_s"])
+    w = s.build_world()
+    w.step(1000)
+    print(w.positions[:3], w.walls[0].force)
+
+A whole run (run, resume) is the command line's `demmat run` / `demmat resume`: the same
+files in the output directory, bit for bit, for the same inputs and thread count.
+"""
+import signal as _signal
+
+from ._demmat import (RunError, Scenario, ScenarioError, Unstable, Wall, World, __version__,  # noqa: F401
+                      load_scenario, run_stages, scenario_from_dict, scenario_to_toml)
+from ._demmat import _run
+
+__all__ = ["RunError", "Scenario", "ScenarioError", "Unstable", "Wall", "World", "__version__", "load_scenario",
+           "run_stages", "scenario_from_dict", "scenario_to_toml", "run", "resume", "RunResult"]
+
+
+class RunResult:
+    """What a finished run() or resume() reports: the output directory, the warnings, and the
+    summary the command line prints (empty when quiet)."""
+
+    def __init__(self, output_dir, warnings, summary):
+        self.output_dir = output_dir
+        self.warnings = warnings
+        self.summary = summary
+
+    def __repr__(self):
+        return f"<demmat.RunResult {self.output_dir}: {len(self.warnings)} warnings>"
+
+
+def _finish(status, out, err, output_dir):
+    lines = [line for line in err.splitlines() if line]
+    warnings = [line[len("warning: "):] for line in lines if line.startswith("warning: ")]
+    errors = [line for line in lines if not line.startswith("warning: ")]
+    message = "\n".join(line[len("demmat: error: "):] if line.startswith("demmat: error: ") else line
+                        for line in errors) or f"exit status {status}"
+    if status == 0:
+        return RunResult(output_dir, warnings, out)
+    if status == 2:
+        raise ScenarioError(message)
+    if status == 3:
+        raise Unstable(message)
+    if status == 128 + _signal.SIGINT:
+        raise KeyboardInterrupt(message)
+    raise RunError(message)
+
+
+def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=False, quiet=True,
+        checkpoint_every=0):
+    """Runs a scenario file as `demmat run SCENARIO -o OUTPUT_DIR --set ... --threads N` does.
+
+    Raises ScenarioError (bad input, nothing written), Unstable (the run stopped with its
+    diagnostic; the last good checkpoint and frames stay), KeyboardInterrupt (Ctrl-C: the run
+    stopped cleanly with a checkpoint; resume(output_dir) continues it) or RunError. Returns a
+    RunResult. A scenario built from a dict runs by writing scenario_to_toml(d) to a file first.
+    """
+    status, out, err = _run(str(scenario), str(output_dir), [str(o) for o in overrides], int(threads), bool(force),
+                            bool(overwrite), bool(quiet), int(checkpoint_every), "")
+    return _finish(status, out, err, str(output_dir))
+
+
+def resume(output_dir, threads=0, quiet=True, checkpoint_every=0):
+    """Continues the run in output_dir from its checkpoint, as `demmat resume OUTPUT_DIR` does
+    (threads 0: as many as it was started with)."""
+    status, out, err = _run("", "", [], int(threads), False, False, bool(quiet), int(checkpoint_every),
+                            str(output_dir))
+    return _finish(status, out, err, str(output_dir))

@@ -1,0 +1,379 @@
+// The demmat Python module (docs/python.md): scenarios, whole runs as `demmat run` makes them,
+// worlds driven step by step, and the particle state as NumPy views of the engine's arrays.
+//
+// Rules kept here:
+//  - the engine owns every rule: scenarios go through io::parse_scenario (a dict is written as
+//    TOML text first, so it meets the same validation and messages), the time step through
+//    run::resolve_time_step and run::assess, whole runs through run::run_scenario;
+//  - the GIL is released while the engine computes; a long step(n) or stage run takes it back
+//    every few thousand steps to let Python see Ctrl-C (PyErr_CheckSignals), and a run() takes
+//    SIGINT itself, as the command line does, and raises KeyboardInterrupt once it has stopped
+//    cleanly with its checkpoint;
+//  - views are made on every access (a property), since slots are reordered by the spatial
+//    sort and arrays reallocated when particles are poured in: a view is valid until the next
+//    step. Writable views are those the engine reads fresh each step (velocities, angular
+//    velocities); the rest are read-only (a position moved by hand would bypass the neighbour
+//    lists' displacement check unless state_changed() is called; mass and radius feed cached
+//    constants).
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <csignal>
+#include <memory>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "demmat/io/scenario.hpp"
+#include "demmat/run/assessment.hpp"
+#include "demmat/run/driver.hpp"
+#include "demmat/sim/stage_runner.hpp"
+#include "demmat/sim/world.hpp"
+
+namespace py = pybind11;
+using namespace demmat;
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles for the (N, 3) views");
+
+namespace {
+
+struct RunFailure : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// ---- dict -> TOML text ------------------------------------------------------------------
+
+toml::array to_toml_array(const py::sequence& seq, const std::string& where);
+
+void insert_value(toml::table& t, const std::string& key, const py::handle& v, const std::string& where);
+
+toml::table to_toml_table(const py::dict& d, const std::string& where) {
+    toml::table t;
+    for (auto item : d) {
+        if (!py::isinstance<py::str>(item.first))
+            throw py::type_error(where + ": keys must be strings, got " + std::string(py::repr(item.first)));
+        const std::string key = item.first.cast<std::string>();
+        insert_value(t, key, item.second, where.empty() ? key : where + "." + key);
+    }
+    return t;
+}
+
+template <class Put>
+void put_value(const py::handle& v, const std::string& where, Put&& put) {
+    if (py::isinstance<py::bool_>(v)) put(v.cast<bool>());
+    else if (py::isinstance<py::int_>(v)) put(v.cast<std::int64_t>());
+    else if (py::isinstance<py::float_>(v)) put(v.cast<double>());
+    else if (py::isinstance<py::str>(v)) put(v.cast<std::string>());
+    else if (py::isinstance<py::dict>(v)) put(to_toml_table(v.cast<py::dict>(), where));
+    else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) put(to_toml_array(v.cast<py::sequence>(), where));
+    else if (py::hasattr(v, "tolist")) put_value(v.attr("tolist")(), where, put);  // NumPy arrays and scalars
+    else throw py::type_error(where + ": cannot be written as TOML: " + std::string(py::repr(v)));
+}
+
+void insert_value(toml::table& t, const std::string& key, const py::handle& v, const std::string& where) {
+    put_value(v, where, [&](auto&& x) { t.insert_or_assign(key, std::forward<decltype(x)>(x)); });
+}
+
+toml::array to_toml_array(const py::sequence& seq, const std::string& where) {
+    toml::array a;
+    std::size_t k = 0;
+    for (auto v : seq) put_value(v, where + "." + std::to_string(k++), [&](auto&& x) { a.push_back(std::forward<decltype(x)>(x)); });
+    return a;
+}
+
+std::string dict_to_toml(const py::dict& d) {
+    std::ostringstream text;
+    text << toml::toml_formatter{to_toml_table(d, "")};
+    return text.str();
+}
+
+// ---- scenarios --------------------------------------------------------------------------
+
+struct PyScenario {
+    io::Scenario scenario;
+    std::string source_text;  // the file's or the dict's TOML, for run()
+};
+
+py::dict assessment_dict(World& world, const io::Scenario& s) {
+    const run::RunAssessment a = run::assess(world, s);
+    py::dict d;
+    d["particles"] = world.particle_count();
+    d["walls"] = world.walls().size();
+    d["total_mass_kg"] = a.total_mass;
+    d["dt_s"] = a.dt;
+    d["stiffest_pair"] = a.advice.stiffest_pair;
+    d["collision_time_s"] = a.advice.collision_time;
+    d["critical_step_s"] = a.advice.critical_step;
+    d["rayleigh_step_s"] = a.advice.rayleigh_step;
+    d["recommended_dt_s"] = a.advice.recommended();
+    d["estimated_steps"] = a.estimated_steps;
+    d["memory_bytes"] = a.memory_bytes;
+    d["warnings"] = a.warnings;
+    d["refusals"] = a.refusals;
+    d["report"] = run::check_report(world, s, a);
+    return d;
+}
+
+std::unique_ptr<World> build(io::Scenario& s, int threads) {
+    s.world.threads = threads > 0 ? threads : 1;
+    auto world = io::build_world(s);
+    run::resolve_time_step(*world, s);
+    world->decompose();
+    return world;
+}
+
+// ---- views ------------------------------------------------------------------------------
+
+py::array vec3_view(std::vector<Vec3>& v, std::size_t n, py::handle owner, bool writable) {
+    py::array a(py::dtype::of<double>(), {n, std::size_t{3}}, {sizeof(Vec3), sizeof(double)},
+                n ? &v[0].x : nullptr, owner);
+    if (!writable) a.attr("flags").attr("writeable") = false;
+    return a;
+}
+
+template <class T>
+py::array scalar_view(std::vector<T>& v, std::size_t n, py::handle owner, bool writable) {
+    py::array a(py::dtype::of<T>(), {n}, {sizeof(T)}, n ? v.data() : nullptr, owner);
+    if (!writable) a.attr("flags").attr("writeable") = false;
+    return a;
+}
+
+// Runs fn(steps) in chunks with the GIL released, checking for Ctrl-C between chunks.
+template <class Fn>
+void in_chunks(std::uint64_t steps, Fn&& fn) {
+    constexpr std::uint64_t chunk = 2000;
+    for (std::uint64_t done = 0; done < steps;) {
+        const std::uint64_t n = std::min(chunk, steps - done);
+        {
+            py::gil_scoped_release release;
+            fn(n);
+        }
+        done += n;
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+}
+
+// Stage runs from Python: a callback every N steps (it may stop the run by returning False),
+// and Ctrl-C seen between steps.
+class PyObserver final : public StageObserver {
+public:
+    PyObserver(py::object callback, std::uint64_t every) : callback_(std::move(callback)), every_(every) {}
+    bool after_step(World& world, std::size_t, const StageSpec& st) override {
+        const bool call = !callback_.is_none() && every_ > 0 && world.step_count() % every_ == 0;
+        if (!call && world.step_count() % 2000 != 0) return true;
+        py::gil_scoped_acquire gil;
+        if (PyErr_CheckSignals() != 0) {
+            interrupted_ = true;
+            return false;
+        }
+        if (call) {
+            py::object r = callback_(st.name, world.time());
+            if (!r.is_none() && !r.cast<bool>()) return false;
+        }
+        return true;
+    }
+    bool interrupted() const { return interrupted_; }
+
+private:
+    py::object callback_;
+    std::uint64_t every_;
+    bool interrupted_ = false;
+};
+
+py::list stage_records(const std::vector<StageRecord>& records) {
+    py::list out;
+    for (const auto& r : records) {
+        py::dict d;
+        d["name"] = r.name;
+        d["start_s"] = r.start;
+        d["end_s"] = r.end;
+        d["steps"] = r.steps;
+        d["ended_by"] = r.reason;
+        out.append(d);
+    }
+    return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_demmat, m) {
+    m.doc() = "demmat: discrete element simulation of granular media (the compiled core; import demmat).";
+    m.attr("__version__") = DEMMAT_VERSION;
+
+    static auto scenario_error = py::register_exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError);
+    static auto unstable = py::register_exception<SimulationUnstable>(m, "Unstable", PyExc_RuntimeError);
+    // raised from Python (demmat.run) for a run that fails otherwise; no C++ type maps to it
+    static auto run_error = py::register_exception<RunFailure>(m, "RunError", PyExc_RuntimeError);
+    scenario_error.doc() = "Bad scenario input: the message names the file, the key path and what was expected.";
+    unstable.doc() = "The simulation went unstable: the message names the particle, the step and what to change.";
+    run_error.doc() = "A run that could not start or finish (the message is the command line's).";
+
+    py::class_<PyScenario>(m, "Scenario", R"(A validated scenario (docs/scenario.md lists its keys).
+
+Make one with demmat.load_scenario(path) or demmat.scenario_from_dict(d).)")
+        .def_property_readonly("file", [](const PyScenario& s) { return s.scenario.file; },
+                               "The file it was read from (or the name given to a dict).")
+        .def_property_readonly("resolved_toml", [](const PyScenario& s) { return s.scenario.resolved; },
+                               "Every setting as used, defaults included, as TOML text (run.json's 'scenario').")
+        .def_property_readonly("dt", [](const PyScenario& s) { return s.scenario.world.dt; },
+                               "The run's time step in s as given (before dt_fraction is resolved).")
+        .def_property_readonly("stage_names", [](const PyScenario& s) {
+            std::vector<std::string> names;
+            for (const auto& st : s.scenario.stages) names.push_back(st.name);
+            return names;
+        }, "The stages' names, in order.")
+        .def("check", [](PyScenario& s) {
+            io::Scenario copy = s.scenario;
+            auto world = build(copy, 1);
+            return assessment_dict(*world, copy);
+        }, R"(What `demmat check` reports, as a dict: particles, walls, total_mass_kg, dt_s, stiffest_pair,
+collision_time_s, critical_step_s, rayleigh_step_s, recommended_dt_s, estimated_steps, memory_bytes,
+warnings (list), refusals (list: a stage whose dt is above T_c/5) and report (the printed text).)")
+        .def("build_world", [](PyScenario& s, int threads) {
+            io::Scenario copy = s.scenario;
+            return build(copy, threads);
+        }, py::arg("threads") = 1, R"(A World holding the scenario's particles, walls and materials at t = 0, its dt
+resolved as a run resolves it. Drive it with World.step() or demmat.run_stages().)")
+        .def("__repr__", [](const PyScenario& s) {
+            return "<demmat.Scenario " + s.scenario.file + ": " + std::to_string(s.scenario.bed_size) + " particles, " +
+                   std::to_string(s.scenario.stages.size()) + " stages>";
+        });
+
+    m.def("load_scenario", [](const std::string& path, const std::vector<std::string>& overrides) {
+        PyScenario s;
+        s.scenario = io::load_scenario(path, overrides);
+        return s;
+    }, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
+       R"(Reads and validates a scenario file; overrides are `--set` strings ("materials.grain.E=1e8").
+Raises demmat.ScenarioError (a ValueError) naming the file, line and key.)");
+
+    m.def("scenario_from_dict", [](const py::dict& d, const std::string& name, const std::vector<std::string>& overrides) {
+        PyScenario s;
+        s.source_text = dict_to_toml(d);
+        s.scenario = io::parse_scenario(s.source_text, name, overrides);
+        return s;
+    }, py::arg("scenario"), py::arg("name") = "<dict>", py::arg("overrides") = std::vector<std::string>{},
+       R"(A scenario from a dict with the TOML's keys and tables ({"simulation": {"dt": 1e-5}, "particles": [{...}]}),
+validated as a file is. Values may be bool, int, float, str, lists, dicts and NumPy arrays.)");
+
+    m.def("scenario_to_toml", &dict_to_toml, py::arg("scenario"),
+          "The TOML text a scenario dict stands for (what scenario_from_dict validates).");
+
+    m.def("_run", [](const std::string& scenario, const std::string& output_dir, const std::vector<std::string>& overrides,
+                     int threads, bool force, bool overwrite, bool quiet, std::uint64_t checkpoint_every,
+                     const std::string& resume_dir) {
+        run::RunOptions o;
+        o.scenario = scenario;
+        o.output_dir = output_dir;
+        o.overrides = overrides;
+        o.threads = threads;
+        o.force = force;
+        o.overwrite = overwrite;
+        o.quiet = quiet;
+        o.checkpoint_every = checkpoint_every;
+        std::string err, out;
+        o.print_err = [&](const std::string& text) { err += text; };
+        o.print_out = [&](const std::string& text) { out += text; };
+        int status;
+        {
+            py::gil_scoped_release release;
+            status = resume_dir.empty() ? run::run_scenario(o) : run::resume_run(resume_dir, o);
+        }
+        return py::make_tuple(status, out, err);
+    }, py::arg("scenario"), py::arg("output_dir"), py::arg("overrides"), py::arg("threads"), py::arg("force"),
+       py::arg("overwrite"), py::arg("quiet"), py::arg("checkpoint_every"), py::arg("resume_dir"),
+       "The run driver of `demmat run` / `demmat resume`: (exit status, stdout text, stderr text). Use demmat.run().");
+
+    py::class_<Wall>(m, "Wall", "A wall: its name, the force and torque the particles exert on it, and its motion.")
+        .def_property_readonly("name", &Wall::name)
+        .def_property_readonly("force", [](const Wall& w) { return py::make_tuple(w.force.x, w.force.y, w.force.z); },
+                               "N, summed over the last force evaluation (the keel reaction of eqs 45-46).")
+        .def_property_readonly("torque", [](const Wall& w) { return py::make_tuple(w.torque.x, w.torque.y, w.torque.z); },
+                               "N m, about the wall's reference point.")
+        .def_property_readonly("velocity", [](const Wall& w) {
+            return py::make_tuple(w.velocity().x, w.velocity().y, w.velocity().z); }, "m/s, now.");
+
+    py::class_<World>(m, "World", R"(A simulation: particles, walls, materials and the integrator.
+
+Particle arrays are NumPy views of the engine's memory (no copy), one row per storage slot
+(slots are reordered by the spatial sort: use `ids`). A view is valid until the next step;
+take it again after stepping. Writable: velocities, angular_velocities. Read-only: the rest.)")
+        .def("step", [](World& w, std::uint64_t n) { in_chunks(n, [&](std::uint64_t k) { w.run(k); }); },
+             py::arg("n") = 1, "Advances n steps of dt (the GIL released; Ctrl-C raises KeyboardInterrupt between chunks).")
+        .def_property_readonly("time", &World::time, "s")
+        .def_property("dt", &World::dt, &World::set_dt, "s, the time step")
+        .def_property_readonly("step_count", &World::step_count)
+        .def_property_readonly("particle_count", &World::particle_count)
+        .def_property_readonly("ids", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return scalar_view(w.particles().id, w.particles().owned, self, false);
+        }, "int64 (N,), read-only: each slot's particle id")
+        .def_property_readonly("positions", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return vec3_view(w.particles().position, w.particles().owned, self, false);
+        }, "m (N, 3), read-only")
+        .def_property_readonly("velocities", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return vec3_view(w.particles().velocity, w.particles().owned, self, true);
+        }, "m/s (N, 3), writable")
+        .def_property_readonly("angular_velocities", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return vec3_view(w.particles().angular_velocity, w.particles().owned, self, true);
+        }, "rad/s (N, 3), writable")
+        .def_property_readonly("radii", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return scalar_view(w.particles().radius, w.particles().owned, self, false);
+        }, "m (N,), read-only")
+        .def_property_readonly("masses", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return scalar_view(w.particles().mass, w.particles().owned, self, false);
+        }, "kg (N,), read-only")
+        .def_property_readonly("forces", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return vec3_view(w.particles().force, w.particles().owned, self, false);
+        }, "N (N, 3), read-only: the last force evaluation's total force on each particle")
+        .def_property_readonly("force_sums", [](py::object self) {
+            auto& w = self.cast<World&>();
+            return scalar_view(w.particles().force_sum, w.particles().owned, self, false);
+        }, "N (N,), read-only: f_i = sum_j |F_ij| of eq 44, walls included")
+        .def_property_readonly("walls", [](py::object self) {
+            auto& w = self.cast<World&>();
+            py::list out;
+            for (std::size_t k = 0; k < w.walls().size(); ++k) out.append(py::cast(&w.wall(k), py::return_value_policy::reference_internal, self));
+            return out;
+        }, "The walls, in the scenario's order (a body's faces are one wall).")
+        .def("energies", [](World& w) {
+            const EnergyReport e = w.energies();
+            py::dict d;
+            d["kinetic"] = e.kinetic;
+            d["rotational"] = e.rotational;
+            d["gravitational"] = e.gravitational;
+            d["elastic"] = e.elastic;
+            d["tangential_spring"] = e.tangential_spring;
+            d["rolling_spring"] = e.rolling_spring;
+            d["total"] = e.total();
+            return d;
+        }, "J: kinetic, rotational, gravitational, elastic (normal springs), tangential_spring, rolling_spring, total")
+        .def("state_changed", &World::state_changed,
+             "Call after changing velocities by hand between steps where the integrator keeps derivatives (Gear).")
+        .def("__repr__", [](const World& w) {
+            return "<demmat.World " + std::to_string(w.particle_count()) + " particles, " + std::to_string(w.walls().size()) +
+                   " walls, t = " + std::to_string(w.time()) + " s>";
+        });
+
+    m.def("run_stages", [](World& world, PyScenario& s, py::object callback, std::uint64_t every) {
+        StageRunner runner(world, s.scenario.stages, world.dt());
+        PyObserver observer(callback, every);
+        std::vector<StageRecord> records;
+        {
+            py::gil_scoped_release release;
+            records = runner.run(observer);
+        }
+        if (observer.interrupted()) throw py::error_already_set();
+        return stage_records(records);
+    }, py::arg("world"), py::arg("scenario"), py::arg("callback") = py::none(), py::arg("every") = 0,
+       R"(Runs the scenario's stages on a world built from it, without writing outputs. callback(stage_name, time)
+is called every `every` steps; returning False stops the run. Returns each stage's record
+(name, start_s, end_s, steps, ended_by).)");
+}
