@@ -1,7 +1,7 @@
 #!/bin/bash
 # examples/python at a small size: each runs to the end and leaves what it says it leaves.
 set -euo pipefail
-root=$1
+root=$(cd "$1" && pwd)
 cd "$(mktemp -d)"
 trap 'rm -rf "$PWD"' EXIT
 py=/usr/bin/python3

@@ -18,13 +18,13 @@ int main() {
     glass.name = "glass";
     glass.youngs_modulus = 1e8;       // Pa
     glass.poisson_ratio = 0.25;
-    glass.gamma_n = 200.0;            // 1/s: damped enough to come to rest within the run
+    glass.gamma_n = 5000.0;           // 1/s: damped strongly, so that it comes to rest within the run
     glass.friction = 0.3;
     glass.density = 2500.0;           // kg/m^3
     const int m = world.add_material(glass);
     world.add_wall(WallDef::plane(0.0, 0.0, 1.0, 0.0, m));  // the floor z = 0
 
-    const double radius = 0.002, height = 0.01;
+    const double radius = 0.002, height = 0.004;
     ParticleDef bead;
     bead.radius = radius;
     bead.material = m;
@@ -40,7 +40,8 @@ int main() {
     const double z = world.particles().position[0].z;
     std::printf("free fall: z = %.9f m after %.6f s, closed form %.9f m\n", z, t, z_expected);
 
-    world.run(400000);  // 0.4 s: bounces die out under the damping
+    for (int k = 0; k < 200 && (k < 10 || std::abs(world.particles().velocity[0].z) > 1e-7); ++k)
+        world.run(10000);  // 10 ms at a time until the bounces have died out (at most 2 s)
     const ParticleStore& p = world.particles();
     const double overlap = radius - p.position[0].z;
     // Hertz: F = 4/3 E* sqrt(R) h^(3/2) = m g, with the wall's E* = E / (2 (1 - nu^2)) mixed
@@ -51,7 +52,7 @@ int main() {
     std::printf("at rest: overlap %.4e m, Hertz's static deflection %.4e m, speed %.2e m/s\n", overlap, h_static,
                 p.velocity[0].z);
     const bool fall_ok = std::abs(z - z_expected) < 1e-9;
-    const bool rest_ok = std::abs(overlap / h_static - 1.0) < 0.01 && std::abs(p.velocity[0].z) < 1e-4;
+    const bool rest_ok = std::abs(overlap / h_static - 1.0) < 0.01 && std::abs(p.velocity[0].z) < 1e-6;
     std::printf("%s\n", fall_ok && rest_ok ? "ok" : "FAILED");
     return fall_ok && rest_ok ? 0 : 1;
 }
