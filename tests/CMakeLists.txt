@@ -146,6 +146,9 @@ endif()
 
 # The installed library from outside: `cmake --install` into a temporary prefix, then
 # examples/cpp built against it with find_package(demmat) and run.
-add_test(NAME library_out_of_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_library.sh ${CMAKE_BINARY_DIR}
-                                          ${CMAKE_SOURCE_DIR} $<TARGET_FILE:demmat>)
-set_tests_properties(library_out_of_tree PROPERTIES TIMEOUT 600)
+# (Not in the sanitizer build: an instrumented library needs an instrumented consumer.)
+if(NOT DEMMAT_SANITIZE)
+  add_test(NAME library_out_of_tree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_library.sh ${CMAKE_BINARY_DIR}
+                                            ${CMAKE_SOURCE_DIR} $<TARGET_FILE:demmat>)
+  set_tests_properties(library_out_of_tree PROPERTIES TIMEOUT 600)
+endif()
