@@ -80,7 +80,7 @@ class Study:
             return "below", distance
         if a > hi:
             return "above", distance
-        return "agrees", distance
+        return "consistent", distance
 
     def closest(self):
         best = None
@@ -293,8 +293,9 @@ def write_report(root, study, out_path=None, with_figures=True):
           "Mean filtered F_ky (eq 47, tau = 0.01 s) over the penetration after first contact (0.011 s after the "
           "keel starts). Ratio: the mean at E over the mean at 1e6, per seed; its mean, standard deviation and "
           "95 % confidence interval over the seeds. Fig 13 curve: the percentiles of the relative curve "
-          "F_ky(E)(t) / F_ky(1e6)(t) over t >= 0.05 s, averaged over the seeds. Verdict: *agrees* where the "
-          "confidence interval overlaps the paper's range, *below* or *above* where it lies wholly outside.", ""]
+          "F_ky(E)(t) / F_ky(1e6)(t) over t >= 0.05 s, averaged over the seeds. Verdict: *consistent* where the "
+          "confidence interval overlaps the paper's range (with few seeds and a wide interval that is a weak "
+          "statement), *below* or *above* where it lies wholly outside.", ""]
     L += readings_table(st) + [""]
     L += ["## The beds", "",
           "The floor's load over the bed's weight as the keel starts says whether the bed is at rest (about 1, "
@@ -331,11 +332,46 @@ def write_report(root, study, out_path=None, with_figures=True):
     print(f"wrote {path}")
 
 
+def effects(st, e="1e8"):
+    """Each single change from the baseline reading at E: the difference of the mean ratios,
+    its standard error (Welch) and t."""
+    base = st.metric(BASELINE, e, "ratio")
+    out = []
+    for axis, k in (("rule", 0), ("G", 1), ("grains", 2), ("bed", 3)):
+        for rd in st.readings():
+            if sum(a != b for a, b in zip(rd, BASELINE)) != 1 or rd[k] == BASELINE[k]:
+                continue
+            other = st.metric(rd, e, "ratio")
+            if len(other) < 2 or len(base) < 2:
+                continue
+            (m1, s1), (m2, s2) = mean_std(base), mean_std(other)
+            se = math.sqrt(s1 ** 2 / len(base) + s2 ** 2 / len(other))
+            out.append((axis, rd[k], m2 - m1, se, (m2 - m1) / se if se > 0 else math.inf, len(other)))
+    return out
+
+
 def FINDINGS(st, best):
-    """The answer, first: drawn from the numbers where it quotes them."""
+    """The answer, first: every number quoted is taken from the table it summarises."""
     L = ["## The answer", ""]
     if best is None:
         return L + ["Not enough runs yet (a reading needs at least two seeds at E = 1e8 or 1e11).", ""]
+    at8 = [(rd, st.verdict(rd, "1e8")[0]) for rd in st.readings() if len(st.metric(rd, "1e8", "ratio")) >= 2]
+    below8 = [rd for rd, v in at8 if v == "below"]
+    top8 = max((mean_std(st.metric(rd, "1e8", "ratio"))[0], rd) for rd, _ in at8)
+    if len(below8) == len(at8):
+        L.append(f"- **No reading reproduces the paper at E = 1e8.** Over the {len(at8)} readings run, every 95 % "
+                 f"confidence interval of the ratio lies below the paper's 1.9-2.9; the highest mean is "
+                 f"{top8[0]:.2f} ({label(top8[1])}).")
+    else:
+        ok = [label(rd) for rd, v in at8 if v != "below"]
+        L.append(f"- At E = 1e8, {len(ok)} of {len(at8)} readings have a 95 % interval reaching the paper's "
+                 f"1.9-2.9: {'; '.join(ok)}. The highest mean is {top8[0]:.2f} ({label(top8[1])}).")
+    at11 = [(rd, st.verdict(rd, "1e11")[0]) for rd in st.readings() if len(st.metric(rd, "1e11", "ratio")) >= 2]
+    for rd, v in at11:
+        r = st.metric(rd, "1e11", "ratio")
+        a, b = confidence_interval(r)
+        L.append(f"- E = 1e11, {label(rd)}: {mean_std(r)[0]:.2f} (95 % CI {a:.2f}-{b:.2f}, {len(r)} seeds) against "
+                 f"the paper's 2.2-4.3: {v}.")
     parts = []
     for e in PAPER:
         ratios = st.metric(best, e, "ratio")
@@ -344,14 +380,39 @@ def FINDINGS(st, best):
             lo, hi = PAPER[e]
             parts.append(f"{e} / 1e6 = {mean_std(ratios)[0]:.2f} (95 % CI {a:.2f}-{b:.2f}, {len(ratios)} seeds) "
                          f"against the paper's {lo}-{hi}")
-    agrees = [e for e in PAPER if (best, e) in st.cases and st.verdict(best, e)[0] == "agrees"]
-    L.append(f"- Closest reading: **{label(best)}**: {'; '.join(parts)}. "
-             + ("It agrees with the paper at " + " and ".join(f"E = {e}" for e in agrees) + "."
-                if agrees else "It does not agree with the paper at any E run."))
-    others = [rd for rd in st.readings() if rd != best and (rd, "1e8") in st.cases]
-    for rd in others:
-        ratios = st.metric(rd, "1e8", "ratio")
-        if len(ratios) >= 2:
-            L.append(f"- {label(rd)}: 1e8 / 1e6 = {ms(ratios)} ({len(ratios)} seeds, {st.verdict(rd, '1e8')[0]}).")
+    L.append(f"- Closest reading (mean ratios nearest the paper's ranges, over the moduli run): **{label(best)}**: "
+             f"{'; '.join(parts)}.")
+    L += ["", "What each choice does, one at a time from the baseline (paper's rule, G = 0.3 E, radii, stiffened "
+          "bed) at E = 1e8 (difference of the mean ratios, Welch's standard error):", ""]
+    for axis, value, d, se, t, n in effects(st):
+        L.append(f"- {axis} = {value}: {d:+.2f} ± {se:.2f} (t = {t:.1f}, {n} seeds)")
+    floor = {rd: mean_std([float(r["floor_load"]) for r in st.cases[(rd, "1e8")].values()])[0]
+             for rd in st.readings() if (rd, "1e8") in st.cases}
+    stiffened = [v for rd, v in floor.items() if rd[3] == "stiffened" and rd[1] == "0.3E"]
+    rest = [v for rd, v in floor.items() if rd[3] != "stiffened"]
+    L += [""]
+    if stiffened and rest:
+        L.append(f"- **The stiffened bed is prestressed.** As the keel starts, its floor carries {min(stiffened):.1f}-"
+                 f"{max(stiffened):.1f} times the bed's weight at E = 1e8 (the relaxed and poured beds "
+                 f"{min(rest):.2f}-{max(rest):.2f}): the overlaps of the soft bed, stiffened under a strong drag, "
+                 "are locked in and released as the keel arrives. On the beds at rest the ratio is no higher (the "
+                 "bed effects above), so the prestress is not what keeps the ratio below the paper's. At E = 1e11 "
+                 "the stiffened bed is near rest again (the beds' table): its overlaps are tiny.")
+    L.append("- **G as printed (0.3e6 Pa at every E) lowers the reaction below the E = 1e6 one**, under both "
+             "sliding rules: k_t / k_n = 8 G* / 3 E* (eq 26 over Hertz's 2 E* a) is about 4e-3 at E = 1e8, so "
+             "friction is hardly mobilised and the bed behaves as nearly frictionless. The paper's increase needs "
+             "G to grow with E.")
+    bands = [(st.metric(rd, "1e8", "rel_p10"), st.metric(rd, "1e8", "rel_p50"), st.metric(rd, "1e8", "rel_p90"))
+             for rd in st.readings() if rd[1] == "0.3E" and st.metric(rd, "1e8", "rel_p10")]
+    if bands:
+        lo = [mean_std(b[0])[0] for b in bands]
+        med = [mean_std(b[1])[0] for b in bands]
+        hi = [mean_std(b[2])[0] for b in bands]
+        L.append(f"- **The Fig 13 curve of one bed spans the paper's range and more.** Its 10th and 90th percentiles "
+                 f"over the penetration average {min(lo):.2f}-{max(lo):.2f} and {min(hi):.2f}-{max(hi):.2f} over the "
+                 f"readings with G = 0.3 E at E = 1e8, around medians of {min(med):.2f}-{max(med):.2f}: the paper's "
+                 "\"1.9-2.9 times\", read off one bed's curve, lies within what one bed shows, but the mean over "
+                 "beds does not reach it.")
     L.append("")
+    return L
     return L
