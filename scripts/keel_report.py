@@ -297,6 +297,20 @@ def write_report(root, study, out_path=None, with_figures=True):
           "confidence interval overlaps the paper's range (with few seeds and a wide interval that is a weak "
           "statement), *below* or *above* where it lies wholly outside.", ""]
     L += readings_table(st) + [""]
+    L += ["Each row again, with its E = 1e6 runs (finished runs are skipped; `collect` and `report` follow):", ""]
+    flags = {"rule": {"paper": "", "spring": " --rule spring"}, "G": {"0.3E": "", "printed": " --G printed"},
+             "grains": {"radii": "", "diameters": " --grains diameters"},
+             "bed": {"stiffened": "", "relaxed": " --bed relaxed", "poured": " --bed poured"}}
+    for rd in st.readings():
+        opts = "".join(flags[a][v] for a, v in zip(("rule", "G", "grains", "bed"), rd))
+        by_seeds = {}
+        for e in PAPER:
+            if (rd, e) in st.cases:
+                seeds = sorted(st.cases[(rd, e)])
+                by_seeds.setdefault(",".join(map(str, seeds)), []).append(e)
+        for seeds, moduli in by_seeds.items():
+            L.append(f"    /usr/bin/python3 scripts/keel_study.py run{opts} --E {' '.join(moduli)} --seeds {seeds}")
+    L.append("")
     L += ["## The beds", "",
           "The floor's load over the bed's weight as the keel starts says whether the bed is at rest (about 1, "
           "less where the side walls carry some weight by friction) or prestressed (above 1: it is expanding "

@@ -294,49 +294,41 @@ validated as a file is. Values may be bool, int, float, str, lists, dicts and Nu
         .def_property_readonly("velocity", [](const Wall& w) {
             return py::make_tuple(w.velocity().x, w.velocity().y, w.velocity().z); }, "m/s, now.");
 
-    py::class_<World>(m, "World", R"(A simulation: particles, walls, materials and the integrator.
+    py::class_<World> world_class(m, "World", R"(A simulation: particles, walls, materials and the integrator.
 
 Particle arrays are NumPy views of the engine's memory (no copy), one row per storage slot
 (slots are reordered by the spatial sort: use `ids`). A view is valid until the next step;
-take it again after stepping. Writable: velocities, angular_velocities. Read-only: the rest.)")
+take it again after stepping. Writable: velocities, angular_velocities. Read-only: the rest.)");
+    // one view property per particle array: (name, field, writable, doc)
+    const auto vec3_property = [&](const char* name, std::vector<Vec3> ParticleStore::*field, bool writable,
+                                   const char* doc) {
+        world_class.def_property_readonly(name, [field, writable](py::object self) {
+            auto& w = self.cast<World&>();
+            return vec3_view(w.particles().*field, w.particles().owned, self, writable);
+        }, doc);
+    };
+    const auto scalar_property = [&](const char* name, auto field, const char* doc) {
+        world_class.def_property_readonly(name, [field](py::object self) {
+            auto& w = self.cast<World&>();
+            return scalar_view(w.particles().*field, w.particles().owned, self, false);
+        }, doc);
+    };
+    scalar_property("ids", &ParticleStore::id, "int64 (N,), read-only: each slot's particle id");
+    vec3_property("positions", &ParticleStore::position, false, "m (N, 3), read-only");
+    vec3_property("velocities", &ParticleStore::velocity, true, "m/s (N, 3), writable");
+    vec3_property("angular_velocities", &ParticleStore::angular_velocity, true, "rad/s (N, 3), writable");
+    scalar_property("radii", &ParticleStore::radius, "m (N,), read-only");
+    scalar_property("masses", &ParticleStore::mass, "kg (N,), read-only");
+    vec3_property("forces", &ParticleStore::force, false,
+                  "N (N, 3), read-only: the last force evaluation's total force on each particle");
+    scalar_property("force_sums", &ParticleStore::force_sum, "N (N,), read-only: f_i = sum_j |F_ij| of eq 44, walls included");
+    world_class
         .def("step", [](World& w, std::uint64_t n) { in_chunks(n, [&](std::uint64_t k) { w.run(k); }); },
              py::arg("n") = 1, "Advances n steps of dt (the GIL released; Ctrl-C raises KeyboardInterrupt between chunks).")
         .def_property_readonly("time", &World::time, "s")
         .def_property("dt", &World::dt, &World::set_dt, "s, the time step")
         .def_property_readonly("step_count", &World::step_count)
         .def_property_readonly("particle_count", &World::particle_count)
-        .def_property_readonly("ids", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return scalar_view(w.particles().id, w.particles().owned, self, false);
-        }, "int64 (N,), read-only: each slot's particle id")
-        .def_property_readonly("positions", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return vec3_view(w.particles().position, w.particles().owned, self, false);
-        }, "m (N, 3), read-only")
-        .def_property_readonly("velocities", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return vec3_view(w.particles().velocity, w.particles().owned, self, true);
-        }, "m/s (N, 3), writable")
-        .def_property_readonly("angular_velocities", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return vec3_view(w.particles().angular_velocity, w.particles().owned, self, true);
-        }, "rad/s (N, 3), writable")
-        .def_property_readonly("radii", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return scalar_view(w.particles().radius, w.particles().owned, self, false);
-        }, "m (N,), read-only")
-        .def_property_readonly("masses", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return scalar_view(w.particles().mass, w.particles().owned, self, false);
-        }, "kg (N,), read-only")
-        .def_property_readonly("forces", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return vec3_view(w.particles().force, w.particles().owned, self, false);
-        }, "N (N, 3), read-only: the last force evaluation's total force on each particle")
-        .def_property_readonly("force_sums", [](py::object self) {
-            auto& w = self.cast<World&>();
-            return scalar_view(w.particles().force_sum, w.particles().owned, self, false);
-        }, "N (N,), read-only: f_i = sum_j |F_ij| of eq 44, walls included")
         .def_property_readonly("walls", [](py::object self) {
             auto& w = self.cast<World&>();
             py::list out;
