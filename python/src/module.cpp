@@ -25,6 +25,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "demmat/io/checkpoint.hpp"
 #include "demmat/io/scenario.hpp"
 #include "demmat/run/assessment.hpp"
 #include "demmat/run/driver.hpp"
@@ -195,6 +196,62 @@ py::list stage_records(const std::vector<StageRecord>& records) {
     return out;
 }
 
+// Every current contact as columns (docs/python.md): ids of i and j (j < 0: -1 - wall index),
+// the normal and tangential force on i, the overlap and the contact point.
+py::dict contacts_of(World& world) {
+    std::vector<std::int64_t> id_i, id_j;
+    std::vector<double> normal, tangential, overlap, point;
+    const ParticleStore& p = world.particles();
+    world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
+        id_i.push_back(p.id[i]);
+        id_j.push_back(j >= 0 ? p.id[static_cast<std::size_t>(j)] : j);
+        const Vec3 fn = dot(f.force, g.kin.normal) * g.kin.normal, ft = f.force - fn, x = p.position[i] + g.arm_i();
+        normal.insert(normal.end(), {fn.x, fn.y, fn.z});
+        tangential.insert(tangential.end(), {ft.x, ft.y, ft.z});
+        point.insert(point.end(), {x.x, x.y, x.z});
+        overlap.push_back(g.kin.overlap);
+    });
+    const auto rows = [](std::vector<double>& v) {
+        py::array_t<double> a({static_cast<py::ssize_t>(v.size() / 3), py::ssize_t{3}});
+        std::copy(v.begin(), v.end(), a.mutable_data());
+        return a;
+    };
+    py::dict d;
+    d["i"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(id_i.size()), id_i.data());
+    d["j"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(id_j.size()), id_j.data());
+    d["normal_force"] = rows(normal);
+    d["tangential_force"] = rows(tangential);
+    d["overlap"] = py::array_t<double>(static_cast<py::ssize_t>(overlap.size()), overlap.data());
+    d["point"] = rows(point);
+    return d;
+}
+
+Vec3 vec3_of(const py::handle& v) {
+    const auto t = v.cast<std::vector<double>>();
+    if (t.size() != 3) throw py::value_error("expected three numbers (x, y, z)");
+    return {t[0], t[1], t[2]};
+}
+
+std::size_t wall_index(const World& world, const py::handle& which) {
+    if (py::isinstance<py::int_>(which)) {
+        const auto k = which.cast<std::size_t>();
+        if (k >= world.walls().size()) throw py::index_error("no wall " + std::to_string(k));
+        return k;
+    }
+    const auto name = which.cast<std::string>();
+    for (std::size_t k = 0; k < world.walls().size(); ++k)
+        if (world.walls()[k].name() == name) return k;
+    std::string names;
+    for (const auto& w : world.walls()) names += (names.empty() ? "" : ", ") + w.name();
+    throw py::key_error("no wall named '" + name + "' (walls: " + names + ")");
+}
+
+// A hand-driven world's checkpoint: the world's state behind the engine's checkpoint header,
+// tied to the scenario it was built from (its resolved text's hash), as a run's are.
+std::uint64_t hash_of(const io::Scenario& s) {
+    return io::fnv1a64(reinterpret_cast<const unsigned char*>(s.resolved.data()), s.resolved.size());
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_demmat, m) {
@@ -230,6 +287,17 @@ Make one with demmat.load_scenario(path) or demmat.scenario_from_dict(d).)")
         }, R"(What `demmat check` reports, as a dict: particles, walls, total_mass_kg, dt_s, stiffest_pair,
 collision_time_s, critical_step_s, rayleigh_step_s, recommended_dt_s, estimated_steps, memory_bytes,
 warnings (list), refusals (list: a stage whose dt is above T_c/5) and report (the printed text).)")
+        .def("save_world", [](PyScenario& s, World& w, const std::string& path) {
+            io::write_checkpoint(path, hash_of(s.scenario), [&](BinaryWriter& out) { w.save_state(out); });
+        }, py::arg("world"), py::arg("path"), R"(Writes a checkpoint of a world built from this scenario (atomically). load_world
+continues it bit for bit.)")
+        .def("load_world", [](PyScenario& s, const std::string& path, int threads) {
+            io::Scenario copy = s.scenario;
+            auto world = build(copy, threads);
+            io::read_checkpoint(path, hash_of(s.scenario), [&](BinaryReader& in) { world->load_state(in); });
+            return world;
+        }, py::arg("path"), py::arg("threads") = 1, R"(A world of this scenario in the state save_world wrote (the file is checked whole
+first: another scenario's checkpoint, a truncated or corrupt file raise RuntimeError).)")
         .def("build_world", [](PyScenario& s, int threads) {
             io::Scenario copy = s.scenario;
             return build(copy, threads);
@@ -335,6 +403,34 @@ take it again after stepping. Writable: velocities, angular_velocities. Read-onl
             for (std::size_t k = 0; k < w.walls().size(); ++k) out.append(py::cast(&w.wall(k), py::return_value_policy::reference_internal, self));
             return out;
         }, "The walls, in the scenario's order (a body's faces are one wall).")
+        .def("contacts", &contacts_of, R"(Every current contact as NumPy columns: i, j (particle ids; j = -1 - wall index for a
+wall), normal_force and tangential_force (N, 3: the force on i), overlap (m), point (m, 3).)")
+        .def("set_wall_velocity", [](World& w, const py::handle& which, const py::handle& velocity,
+                                     const py::handle& angular_velocity) {
+            WallMotion motion;
+            motion.velocity = vec3_of(velocity);
+            if (!angular_velocity.is_none()) motion.angular_velocity = vec3_of(angular_velocity);
+            w.wall(wall_index(w, which)).set_motion(motion, w.time());
+            w.state_changed();
+        }, py::arg("wall"), py::arg("velocity"), py::arg("angular_velocity") = py::none(),
+           "From now on the wall (a name or an index) moves at this velocity (m/s), turning at angular_velocity (rad/s).")
+        .def("add_particles", [](World& w, const py::list& spheres) {
+            std::vector<ParticleDef> defs;
+            for (auto item : spheres) {
+                const auto d = item.cast<py::dict>();
+                ParticleDef def;
+                def.position = vec3_of(d["position"]);
+                def.radius = d["radius"].cast<double>();
+                def.material = d.contains("material") ? d["material"].cast<int>() : 0;
+                if (d.contains("velocity")) def.velocity = vec3_of(d["velocity"]);
+                if (d.contains("angular_velocity")) def.angular_velocity = vec3_of(d["angular_velocity"]);
+                defs.push_back(def);
+            }
+            w.insert_particles(defs);
+            return w.particle_count();
+        }, py::arg("spheres"), R"(Adds spheres between steps: a list of dicts with position and radius (m), and optionally
+material (index, default 0), velocity and angular_velocity. They get fresh ids; views taken before
+are invalid. Raises ValueError for a sphere that cannot be added (no radius, no mass).)")
         .def("energies", [](World& w) {
             const EnergyReport e = w.energies();
             py::dict d;

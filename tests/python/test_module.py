@@ -209,3 +209,42 @@ def test_no_leak_over_many_worlds():
     grown = rss_kb() - start
     # a world of 27 spheres holds about 100 KB: a leaked world each time would grow by ~1 GB
     assert grown < 20 * 1024, f"resident memory grew by {grown} KB over 10^4 worlds"
+
+
+def test_contacts_walls_pours_and_checkpoints(tmp_path):
+    s = demmat.scenario_from_dict(box(duration=0.05))
+    w = s.build_world()
+    floor = w.walls[0]
+    while floor.force[2] == 0.0:  # until the bottom layer lands
+        w.step()
+    c = w.contacts()
+    on_floor = c["j"] == -1
+    assert on_floor.any() and c["normal_force"].shape == (len(c["i"]), 3)
+    # the wall's force is minus the sum of its contacts' forces on the particles, up to the
+    # damping: contacts() evaluates the law at the end of the step, the step's own force pass
+    # with Verlet's half-step velocity (0.03 % apart here; the spring parts are the same)
+    total = (c["normal_force"][on_floor] + c["tangential_force"][on_floor]).sum(axis=0)
+    assert np.allclose(total, -np.array(floor.force), rtol=2e-3, atol=1e-15)
+    assert np.all(c["overlap"] > 0) and np.allclose(c["point"][on_floor][:, 2], 0.0, atol=1e-5)
+
+    w.set_wall_velocity("floor", [0.0, 0.0, 0.01])
+    z0 = w.contacts()["point"][:, 2].min()
+    w.step(100)
+    assert w.walls[0].velocity == (0.0, 0.0, 0.01)
+    with pytest.raises(KeyError, match="floor"):
+        w.set_wall_velocity("flor", [0, 0, 0])
+
+    n = w.particle_count
+    assert w.add_particles([{"position": [0.03, 0.03, 0.03], "radius": 0.002}]) == n + 1
+    assert w.ids.max() == n  # a fresh id, above every other
+
+    # a hand-driven world saved, stepped on, and restored: the same bits
+    path = str(tmp_path / "world.bin")
+    s.save_world(w, path)
+    w.step(500)
+    again = s.load_world(path)
+    again.step(500)
+    assert np.array_equal(again.positions, w.positions) and np.array_equal(again.velocities, w.velocities)
+    other = demmat.scenario_from_dict(box(duration=0.07))
+    with pytest.raises(RuntimeError, match="scenario"):
+        other.load_world(path)
