@@ -34,6 +34,9 @@ function(demmat_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
 endfunction()
 
+# the install directories, before any target names them (the engine's install include path)
+include(GNUInstallDirs)
+
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -102,7 +105,6 @@ set_target_properties(demmat PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 # `cmake --install build --prefix P`: the demmat command, the engine as demmat::engine with its
 # headers, and P/lib/cmake/demmat/ for find_package(demmat) (docs/library.md).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS demmat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS demmat_engine EXPORT demmatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
