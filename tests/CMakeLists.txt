@@ -130,9 +130,13 @@ if(DEMMAT_MPI)
                        ENVIRONMENT "${DEMMAT_MPI_TEST_ENV}")
 endif()
 
-# The keel study's scripts at a small size (scripts/keel_study.py run, collect, report).
-add_test(NAME keel_study_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_keel_study.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
-set_tests_properties(keel_study_scripts PROPERTIES TIMEOUT 300)
+# The keel study's scripts at a small size (scripts/keel_study.py run, collect, report). Not in
+# the sanitizer build: it tests the scripts' plumbing, and its eight runs take over 5 minutes
+# under ASan while the engine paths they take are the other tests'.
+if(NOT DEMMAT_SANITIZE)
+  add_test(NAME keel_study_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_keel_study.sh $<TARGET_FILE:demmat> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(keel_study_scripts PROPERTIES TIMEOUT 300)
+endif()
 
 # The Python module (tests/python, pytest from Debian): scenarios, runs against the command line
 # byte for byte, views, exceptions, Ctrl-C, checkpoints, reference counting; and its examples.
