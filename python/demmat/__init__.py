@@ -14,11 +14,11 @@ files in the output directory, bit for bit, for the same inputs and thread count
 """
 import signal as _signal
 
-from ._demmat import (RunError, Scenario, ScenarioError, Unstable, Wall, World, __version__,  # noqa: F401
+from ._demmat import (ParticleForces, RunError, Scenario, ScenarioError, Unstable, Wall, World, __version__,  # noqa: F401
                       load_scenario, run_stages, scenario_from_dict, scenario_to_toml)
 from ._demmat import _run
 
-__all__ = ["RunError", "Scenario", "ScenarioError", "Unstable", "Wall", "World", "__version__", "load_scenario",
+__all__ = ["ParticleForces", "read_series", "RunError", "Scenario", "ScenarioError", "Unstable", "Wall", "World", "__version__", "load_scenario",
            "run_stages", "scenario_from_dict", "scenario_to_toml", "run", "resume", "RunResult"]
 
 
@@ -72,3 +72,26 @@ def resume(output_dir, threads=0, quiet=True, checkpoint_every=0):
     status, out, err = _run("", "", [], int(threads), False, False, bool(quiet), int(checkpoint_every),
                             str(output_dir))
     return _finish(status, out, err, str(output_dir))
+
+
+def read_series(output_dir):
+    """A run's series.csv as columns: a dict of NumPy arrays, float64 for every column but
+    'stage' (its names) and 'step' (int64)."""
+    import csv
+    import os
+
+    import numpy as np
+    with open(os.path.join(str(output_dir), "series.csv"), newline="") as f:
+        rows = csv.reader(f)
+        header = next(rows)
+        columns = list(zip(*rows)) or [()] * len(header)
+    out = {}
+    for name, values in zip(header, columns):
+        if name == "stage":
+            out[name] = np.array(values, dtype=str)
+        elif name == "step":
+            out[name] = np.array(values, dtype=np.int64)
+        else:
+            out[name] = np.array(values, dtype=np.float64)
+    return out
+

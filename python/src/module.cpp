@@ -353,6 +353,20 @@ validated as a file is. Values may be bool, int, float, str, lists, dicts and Nu
        py::arg("overwrite"), py::arg("quiet"), py::arg("checkpoint_every"), py::arg("resume_dir"),
        "The run driver of `demmat run` / `demmat resume`: (exit status, stdout text, stderr text). Use demmat.run().");
 
+    py::class_<ParticleForces>(m, "ParticleForces", R"(Forces the engine adds to chosen particles at every force evaluation, by id (from
+World.add_particle_forces()). Not saved in checkpoints: set them again after load_world.)")
+        .def("set", [](ParticleForces& f, py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> ids,
+                       py::array_t<double, py::array::c_style | py::array::forcecast> forces) {
+            if (forces.ndim() != 2 || forces.shape(1) != 3) throw py::value_error("forces must have shape (N, 3)");
+            if (ids.ndim() != 1) throw py::value_error("ids must have shape (N,)");
+            std::vector<ParticleId> id(ids.data(), ids.data() + ids.shape(0));
+            std::vector<Vec3> force(static_cast<std::size_t>(forces.shape(0)));
+            std::copy(forces.data(), forces.data() + 3 * forces.shape(0), &force[0].x);
+            f.set(id, force);
+        }, py::arg("ids"), py::arg("forces"), "Replaces every force: forces[k] (N, 3 array, N) on the particle with id ids[k].")
+        .def("clear", &ParticleForces::clear)
+        .def("__len__", &ParticleForces::size);
+
     py::class_<Wall>(m, "Wall", "A wall: its name, the force and torque the particles exert on it, and its motion.")
         .def_property_readonly("name", &Wall::name)
         .def_property_readonly("force", [](const Wall& w) { return py::make_tuple(w.force.x, w.force.y, w.force.z); },
@@ -403,6 +417,13 @@ take it again after stepping. Writable: velocities, angular_velocities. Read-onl
             for (std::size_t k = 0; k < w.walls().size(); ++k) out.append(py::cast(&w.wall(k), py::return_value_policy::reference_internal, self));
             return out;
         }, "The walls, in the scenario's order (a body's faces are one wall).")
+        .def("add_particle_forces", [](World& w) {
+            auto forces = std::make_unique<ParticleForces>();
+            ParticleForces* handle = forces.get();
+            w.add_body_force(std::move(forces));
+            return handle;
+        }, py::return_value_policy::reference_internal, R"(A ParticleForces of this world (it lives as long as the world): set(ids, forces) gives
+particles forces the engine adds every step, after the contacts and gravity.)")
         .def("contacts", &contacts_of, R"(Every current contact as NumPy columns: i, j (particle ids; j = -1 - wall index for a
 wall), normal_force and tangential_force (N, 3: the force on i), overlap (m), point (m, 3).)")
         .def("set_wall_velocity", [](World& w, const py::handle& which, const py::handle& velocity,

@@ -248,3 +248,28 @@ def test_contacts_walls_pours_and_checkpoints(tmp_path):
     other = demmat.scenario_from_dict(box(duration=0.07))
     with pytest.raises(RuntimeError, match="scenario"):
         other.load_world(path)
+
+
+def test_a_force_from_python_and_series_as_columns(tmp_path):
+    one = box(gravity=[0.0, 0.0, 0.0])
+    one["particles"] = [{"kind": "lattice", "material": "grain", "count": 1, "radius": 0.002,
+                         "region": {"min": [0.0, 0.0, 0.01], "max": [0.004, 0.004, 0.014]}}]
+    w = demmat.scenario_from_dict(one).build_world()
+    push = w.add_particle_forces()
+    f = 1e-4  # N along x, on a free sphere: x = x0 + F t^2 / (2 m), exact for velocity Verlet
+    push.set(w.ids.copy(), np.array([[f, 0.0, 0.0]]))
+    x0, m = w.positions[0, 0], w.masses[0]
+    w.step(1000)
+    assert len(push) == 1
+    assert abs(w.positions[0, 0] - x0 - f * w.time ** 2 / (2 * m)) < 1e-12
+    with pytest.raises(ValueError):
+        push.set(np.array([0, 1]), np.zeros((1, 3)))
+    push.clear()
+    v = w.velocities[0, 0]
+    w.step(10)
+    assert w.velocities[0, 0] == v  # no force: no change
+
+    demmat.run(KEEL, tmp_path / "run", overrides=KEEL_SMALL)
+    series = demmat.read_series(tmp_path / "run")
+    assert series["stage"][-1] == "penetrate" and series["time"].dtype == np.float64
+    assert len(series["keel_fy"]) == len(series["time"]) > 100

@@ -3,6 +3,8 @@
 // a run adds. Called once per force evaluation (a virtual call per step, not per particle),
 // after the contact forces, on the owned particles.
 #include <memory>
+#include <unordered_map>
+#include <vector>
 
 #include "demmat/core/vec3.hpp"
 #include "demmat/particles/particles.hpp"
@@ -42,6 +44,25 @@ public:
 
 private:
     double rate_;
+};
+
+// Prescribed forces on chosen particles, by id: F_i += F(id) at every force evaluation, the
+// particles not listed getting none (a user's force from Python or a C++ driver; not the
+// paper's model). By id, because slots are reordered by the spatial sort. Not part of a
+// checkpoint: a driver that resumes sets them again.
+class ParticleForces final : public BodyForce {
+public:
+    // Replaces every force: forces[k] on the particle with id ids[k] (sizes must agree; an id
+    // given twice keeps its last force). Throws std::invalid_argument on a size mismatch or a
+    // non-finite force.
+    void set(const std::vector<ParticleId>& ids, const std::vector<Vec3>& forces);
+    void clear() { force_.clear(); }
+    std::size_t size() const { return force_.size(); }
+    // one thread: a lookup per owned particle, cheap beside the contact pass
+    void apply(ParticleStore& p, double t, int threads) const override;
+
+private:
+    std::unordered_map<ParticleId, Vec3> force_;
 };
 
 }  // namespace demmat

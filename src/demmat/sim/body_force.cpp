@@ -1,5 +1,9 @@
 #include "demmat/sim/body_force.hpp"
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "demmat/core/parallel.hpp"
 
 namespace demmat {
@@ -22,6 +26,28 @@ void BackgroundDrag::apply(ParticleStore& p, double, int threads) const {
         p.force[i] -= (rate_ * p.mass[i]) * p.velocity[i];
         p.torque[i] -= (rate_ * p.inertia[i]) * p.angular_velocity[i];
     }
+}
+
+void ParticleForces::set(const std::vector<ParticleId>& ids, const std::vector<Vec3>& forces) {
+    if (ids.size() != forces.size())
+        throw std::invalid_argument("particle forces: " + std::to_string(ids.size()) + " ids but " +
+                                    std::to_string(forces.size()) + " forces");
+    std::unordered_map<ParticleId, Vec3> next;
+    next.reserve(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        const Vec3& f = forces[k];
+        if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z))
+            throw std::invalid_argument("particle forces: the force on particle " + std::to_string(ids[k]) +
+                                        " is not finite");
+        next[ids[k]] = f;
+    }
+    force_ = std::move(next);
+}
+
+void ParticleForces::apply(ParticleStore& p, double, int) const {
+    if (force_.empty()) return;
+    for (std::size_t i = 0; i < p.owned; ++i)
+        if (const auto it = force_.find(p.id[i]); it != force_.end()) p.force[i] += it->second;
 }
 
 }  // namespace demmat
