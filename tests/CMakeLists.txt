@@ -146,6 +146,13 @@ if(DEMMAT_PYTHON)
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEMMAT_EXE=$<TARGET_FILE:demmat>")
   add_test(NAME python_examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python_examples.sh ${CMAKE_SOURCE_DIR})
   set_tests_properties(python_examples PROPERTIES TIMEOUT 600 ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+  # under mpirun: demmat.run against `mpirun demmat run`, a distributed World against one process
+  if(DEMMAT_MPI)
+    add_test(NAME python_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python_mpi.sh $<TARGET_FILE:demmat>
+                                     ${MPIEXEC_EXECUTABLE} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(python_mpi PROPERTIES TIMEOUT 600 LABELS mpi
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;${DEMMAT_MPI_TEST_ENV}")
+  endif()
 endif()
 
 # The installed library from outside: `cmake --install` into a temporary prefix, then

@@ -214,3 +214,49 @@ TEST(Materials, ValidateRestitution) {
     EXPECT_EQ(t.pair(0, 0).restitution, -1.0);
     EXPECT_EQ(t.pair(0, 0).damping_alpha, 0.0);
 }
+
+// A material replaced between steps: the pairs are mixed again from it; a bad definition, a
+// new name or a new density is refused with the table unchanged.
+TEST(Materials, ReplaceRemixesThePairsOrLeavesTheTableUnchanged) {
+    MaterialTable t;
+    t.add(material_a());
+    t.add(material_b());
+    MaterialDef stiffer = material_a();
+    stiffer.youngs_modulus = 4e6;
+    stiffer.friction = 0.2;
+    t.replace(0, stiffer);
+    MaterialTable fresh;
+    fresh.add(stiffer);
+    fresh.add(material_b());
+    for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+            EXPECT_EQ(t.pair(a, b).e_eff, fresh.pair(a, b).e_eff);
+            EXPECT_EQ(t.pair(a, b).g_eff, fresh.pair(a, b).g_eff);
+            EXPECT_EQ(t.pair(a, b).friction, fresh.pair(a, b).friction);
+        }
+    EXPECT_EQ(t[0].shear_modulus, 4e6 / 2.4);  // G derived again from the new E
+
+    const PairParams before = t.pair(0, 1);
+    MaterialDef bad = stiffer;
+    bad.poisson_ratio = 0.7;
+    EXPECT_THROW(t.replace(0, bad), std::invalid_argument);
+    MaterialDef renamed = stiffer;
+    renamed.name = "other";
+    EXPECT_THROW(t.replace(0, renamed), std::invalid_argument);
+    MaterialDef denser = stiffer;
+    denser.density = 2000.0;
+    try {
+        t.replace(0, denser);
+        FAIL() << "a density change was accepted";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("density"), std::string::npos) << e.what();
+    }
+    MaterialDef with_e = stiffer;  // e where the law reads gamma_n: refused by the pair rule
+    with_e.gamma_n = 0.0;
+    with_e.restitution = 0.5;
+    EXPECT_THROW(t.replace(0, with_e), std::invalid_argument);
+    EXPECT_EQ(t.pair(0, 1).e_eff, before.e_eff);
+    EXPECT_EQ(t[0].def.youngs_modulus, 4e6);
+    EXPECT_EQ(t[0].def.restitution, -1.0);
+    EXPECT_THROW(t.replace(2, stiffer), std::invalid_argument);
+}

@@ -302,6 +302,28 @@ TEST(Distributed, CheckpointResumesBitwiseOnAsManyRanksAndOnOne) {
   }
 }
 
+// A material changed between steps on every rank (World::set_material) is kept by the
+// distributed checkpoint: resumed on as many ranks, the run continues bitwise.
+TEST(Distributed, AChangedMaterialResumesBitwise) {
+    const std::string text = bed("verlet");
+    auto straight = make(text, true);
+    straight->run(100);
+    MaterialDef glass = straight->materials()[0].def;
+    glass.youngs_modulus = 3e7;
+    glass.friction = 0.3;
+    straight->set_material(0, glass);
+    straight->run(100);
+    const Bytes bytes = state_of(*straight);
+    straight->run(200);
+    auto resumed = make(text, true);
+    load(*resumed, bytes);
+    EXPECT_EQ(resumed->materials()[0].def.youngs_modulus, 3e7);
+    resumed->run(200);
+    const auto a = gather_state(*straight), b = gather_state(*resumed);
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [id, s] : a) ASSERT_EQ(0, std::memcmp(&s, &b.at(id), sizeof(State))) << "id " << id;
+}
+
 // Item 6 of the issue: no rank holds the whole bed, neither after reading the scenario nor after
 // reading a checkpoint written elsewhere; each holds a share (at most ceil(N / ranks)), the
 // shares together are the bed once, and the first step sends every particle to its owner.

@@ -405,6 +405,44 @@ TEST(Cohesion, CheckpointsOfWiderHistoriesContinueBitwise) {
     }
 }
 
+// A material changed between steps (World::set_material, what a Python driver does) travels
+// in the checkpoint: a world built afresh from the scenario and loaded continues bitwise, and
+// differs from one that kept the scenario's material.
+TEST(Cohesion, AMaterialChangedBetweenStepsIsKeptByTheCheckpoint) {
+    for (int threads : {1, 2}) {
+        auto s = io::parse_scenario(cohesive_box("epsd", "jkr"), "box.toml");
+        s.world.threads = threads;
+        auto whole = io::build_world(s), unchanged = io::build_world(s);
+        whole->run(40);
+        unchanged->run(40);
+        MaterialDef glass = whole->materials()[0].def;
+        glass.youngs_modulus *= 3;
+        glass.friction = 0.2;
+        glass.surface_energy = 0.05;
+        whole->set_material(0, glass);
+        whole->run(40);
+        unchanged->run(40);
+        const auto bytes = state_bytes(*whole);
+        whole->run(80);
+        unchanged->run(80);
+        auto again = io::build_world(s);
+        std::size_t at = 0;
+        BinaryReader in(
+            [&](unsigned char* d, std::size_t n) {
+                std::memcpy(d, bytes.data() + at, n);
+                at += n;
+            },
+            bytes.size());
+        again->load_state(in);
+        EXPECT_TRUE(in.done());
+        EXPECT_EQ(again->materials()[0].def.youngs_modulus, glass.youngs_modulus);
+        EXPECT_EQ(again->materials().pair(0, 0).surface_energy, 0.05);
+        again->run(80);
+        EXPECT_EQ(state_bytes(*again), state_bytes(*whole)) << threads;
+        EXPECT_NE(whole->particles().position, unchanged->particles().position) << "the change had no effect";
+    }
+}
+
 TEST(Cohesion, ThreadsRepeatBitwiseAndAgreeWithOneToRoundOff) {
     const auto run = [](int threads) {
         auto s = io::parse_scenario(cohesive_box("epsd", "jkr"), "box.toml");

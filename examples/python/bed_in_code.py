@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """A bed built in code, with a body force from Python: spheres on a lattice fall onto a floor
-while a horizontal 'wind' pushes each one (a velocity kick each few steps, applied through the
-writable velocity view), then the script reports where they came to rest.
+while a horizontal 'wind' pushes each one (a per-particle force array the engine adds at every
+step, World.add_particle_forces), the wind stiffening the bed's material halfway
+(World.set_material); then the script reports where they came to rest.
     /usr/bin/python3 examples/python/bed_in_code.py [--small]"""
 import sys
 import numpy as np
@@ -18,11 +19,14 @@ scenario = {
 }
 world = demmat.scenario_from_dict(scenario, name="bed_in_code").build_world()
 wind = 2.0  # m/s^2 along x, as an acceleration: a per-particle body force F = m a
-kick_every = 10
-for _ in range(2000 // kick_every):
-    world.step(kick_every)
-    world.velocities[:, 0] += wind * kick_every * world.dt  # the view is the engine's memory
+push = world.add_particle_forces()
+forces = np.zeros((len(world.ids), 3))
+forces[:, 0] = wind * world.masses
+push.set(world.ids.copy(), forces)  # by id: the spatial sort reorders the slots, not the ids
+world.step(1000)
+world.set_material("sand", E=4e7)  # four times stiffer from here on
+world.step(1000)
 x = world.positions
-print(f"{world.particle_count} spheres after {world.time:.3f} s: mean x drift {x[:, 0].mean():.4f} m, "
+print(f"{world.particle_count} spheres after {world.time:.3f} s (E = {world.materials[0]['E']:.0e} Pa): mean x drift {x[:, 0].mean():.4f} m, "
       f"floor force {world.walls[0].force[2]:.4f} N, kinetic energy {world.energies()['kinetic']:.3e} J")
 assert np.all(x[:, 2] > 0), "a sphere fell through the floor"

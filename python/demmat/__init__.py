@@ -15,11 +15,13 @@ files in the output directory, bit for bit, for the same inputs and thread count
 import signal as _signal
 
 from ._demmat import (ParticleForces, RunError, Scenario, ScenarioError, Unstable, Wall, World, __version__,  # noqa: F401
-                      load_scenario, run_stages, scenario_from_dict, scenario_to_toml)
+                      load_scenario, mpi_rank, mpi_size, run_stages, scenario_from_dict,
+                      scenario_to_toml)
 from ._demmat import _run
 
-__all__ = ["ParticleForces", "read_series", "RunError", "Scenario", "ScenarioError", "Unstable", "Wall", "World", "__version__", "load_scenario",
-           "run_stages", "scenario_from_dict", "scenario_to_toml", "run", "resume", "RunResult"]
+__all__ = ["ParticleForces", "RunError", "RunResult", "Scenario", "ScenarioError", "Unstable", "Wall", "World",
+           "__version__", "load_scenario", "mpi_rank", "mpi_size", "read_series", "resume", "run", "run_stages",
+           "scenario_from_dict", "scenario_to_toml"]
 
 
 class RunResult:

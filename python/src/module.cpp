@@ -20,6 +20,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <csignal>
 #include <memory>
 #include <sstream>
@@ -27,6 +28,7 @@
 
 #include "demmat/io/checkpoint.hpp"
 #include "demmat/io/scenario.hpp"
+#include "demmat/parallel/comm.hpp"
 #include "demmat/run/assessment.hpp"
 #include "demmat/run/driver.hpp"
 #include "demmat/sim/stage_runner.hpp"
@@ -114,14 +116,6 @@ py::dict assessment_dict(World& world, const io::Scenario& s) {
     d["refusals"] = a.refusals;
     d["report"] = run::check_report(world, s, a);
     return d;
-}
-
-std::unique_ptr<World> build(io::Scenario& s, int threads) {
-    s.world.threads = threads > 0 ? threads : 1;
-    auto world = io::build_world(s);
-    run::resolve_time_step(*world, s);
-    world->decompose();
-    return world;
 }
 
 // ---- views ------------------------------------------------------------------------------
@@ -246,6 +240,63 @@ std::size_t wall_index(const World& world, const py::handle& which) {
     throw py::key_error("no wall named '" + name + "' (walls: " + names + ")");
 }
 
+int material_index(const World& world, const py::handle& which) {
+    const MaterialTable& t = world.materials();
+    if (py::isinstance<py::int_>(which)) {
+        const int k = which.cast<int>();
+        if (k < 0 || k >= t.size()) throw py::index_error("no material " + std::to_string(k));
+        return k;
+    }
+    const auto name = which.cast<std::string>();
+    if (const int k = t.find(name); k >= 0) return k;
+    std::string names;
+    for (int k = 0; k < t.size(); ++k) names += (names.empty() ? "" : ", ") + t[k].def.name;
+    throw py::key_error("no material named '" + name + "' (materials: " + names + ")");
+}
+
+// A material as the scenario's keys ([materials.NAME]); G is the resolved one, e None when
+// the material gives gamma_n.
+py::dict material_dict(const Material& m) {
+    const MaterialDef& d = m.def;
+    py::dict out;
+    out["name"] = d.name;
+    out["E"] = d.youngs_modulus;
+    out["nu"] = d.poisson_ratio;
+    out["G"] = m.shear_modulus;
+    out["gamma_n"] = d.gamma_n;
+    out["gamma_t"] = d.gamma_t;
+    out["e"] = d.restitution >= 0 ? py::object(py::float_(d.restitution)) : py::object(py::none());
+    out["mu"] = d.friction;
+    out["density"] = d.density;
+    out["mu_r"] = d.rolling_friction;
+    out["rolling_damping"] = d.rolling_damping;
+    out["surface_energy"] = d.surface_energy;
+    return out;
+}
+
+// set_material's keyword arguments onto a copy of the definition, by the scenario's keys.
+void change_material(MaterialDef& d, const py::kwargs& values) {
+    static const std::vector<std::pair<const char*, double MaterialDef::*>> keys = {
+        {"E", &MaterialDef::youngs_modulus},    {"nu", &MaterialDef::poisson_ratio},
+        {"G", &MaterialDef::shear_modulus},      {"gamma_n", &MaterialDef::gamma_n},
+        {"gamma_t", &MaterialDef::gamma_t},      {"e", &MaterialDef::restitution},
+        {"mu", &MaterialDef::friction},          {"density", &MaterialDef::density},
+        {"mu_r", &MaterialDef::rolling_friction}, {"rolling_damping", &MaterialDef::rolling_damping},
+        {"surface_energy", &MaterialDef::surface_energy}};
+    for (const auto& [key, value] : values) {
+        const auto name = key.cast<std::string>();
+        const auto known = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return name == k.first; });
+        if (known == keys.end()) {
+            std::string message = "material '" + d.name + "': no key '" + name + "' (keys:";
+            for (const auto& k : keys) message.append(" ").append(k.first);
+            throw py::value_error(message + ")");
+        }
+        if (!py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value))
+            throw py::value_error("material '" + d.name + "': " + name + " must be a number");
+        d.*(known->second) = value.cast<double>();
+    }
+}
+
 // A hand-driven world's checkpoint: the world's state behind the engine's checkpoint header,
 // tied to the scenario it was built from (its resolved text's hash), as a run's are.
 std::uint64_t hash_of(const io::Scenario& s) {
@@ -257,6 +308,21 @@ std::uint64_t hash_of(const io::Scenario& s) {
 PYBIND11_MODULE(_demmat, m) {
     m.doc() = "demmat: discrete element simulation of granular media (the compiled core; import demmat).";
     m.attr("__version__") = DEMMAT_VERSION;
+
+    // Under mpirun (`mpirun -np N python3 script.py`): MPI starts at import, as the command line
+    // starts it in main(), and ends at the interpreter's exit; run() and resume() then run
+    // distributed over the ranks. Run plainly: nothing happens.
+    static std::unique_ptr<MpiSession> mpi;
+    if (!mpi) {
+        int argc = 0;
+        char** argv = nullptr;
+        mpi = std::make_unique<MpiSession>(argc, argv);
+        py::module_::import("atexit").attr("register")(py::cpp_function([] { mpi.reset(); }));
+    }
+    m.def("mpi_rank", [] { return Comm::world().rank(); },
+          "This process's rank under mpirun (0 when run plainly).");
+    m.def("mpi_size", [] { return Comm::world().size(); },
+          "The number of ranks under mpirun (1 when run plainly, or in a build without MPI).");
 
     static auto scenario_error = py::register_exception<io::ScenarioError>(m, "ScenarioError", PyExc_ValueError);
     static auto unstable = py::register_exception<SimulationUnstable>(m, "Unstable", PyExc_RuntimeError);
@@ -282,25 +348,50 @@ Make one with demmat.load_scenario(path) or demmat.scenario_from_dict(d).)")
         }, "The stages' names, in order.")
         .def("check", [](PyScenario& s) {
             io::Scenario copy = s.scenario;
-            auto world = build(copy, 1);
+            auto world = run::prepare_world(copy, 1);
             return assessment_dict(*world, copy);
         }, R"(What `demmat check` reports, as a dict: particles, walls, total_mass_kg, dt_s, stiffest_pair,
 collision_time_s, critical_step_s, rayleigh_step_s, recommended_dt_s, estimated_steps, memory_bytes,
 warnings (list), refusals (list: a stage whose dt is above T_c/5) and report (the printed text).)")
         .def("save_world", [](PyScenario& s, World& w, const std::string& path) {
-            io::write_checkpoint(path, hash_of(s.scenario), [&](BinaryWriter& out) { w.save_state(out); });
+            // distributed: every rank takes part (the state is gathered), the root writes, and
+            // every rank learns how that went (so none waits on a root that failed)
+            std::string failure;
+            try {
+                if (w.comm().is_root()) {
+                    io::write_checkpoint(path, hash_of(s.scenario), [&](BinaryWriter& out) { w.save_state(out); });
+                } else {
+                    BinaryWriter discard([](const unsigned char*, std::size_t) {});
+                    w.save_state(discard);
+                }
+            } catch (const std::exception& e) {
+                failure = e.what();
+            }
+            w.comm().broadcast(failure);
+            if (!failure.empty()) throw std::runtime_error(failure);
         }, py::arg("world"), py::arg("path"), R"(Writes a checkpoint of a world built from this scenario (atomically). load_world
 continues it bit for bit.)")
         .def("load_world", [](PyScenario& s, const std::string& path, int threads) {
             io::Scenario copy = s.scenario;
-            auto world = build(copy, threads);
-            io::read_checkpoint(path, hash_of(s.scenario), [&](BinaryReader& in) { world->load_state(in); });
+            auto world = run::prepare_world(copy, threads);
+            std::string failure;
+            try {
+                io::read_checkpoint(path, hash_of(s.scenario), [&](BinaryReader& in) { world->load_state(in); });
+            } catch (const std::exception& e) {
+                failure = e.what();
+            }
+            // distributed: one rank's failure (the file is the same for all) stops every rank
+            const int failed = world->comm().first_with(!failure.empty());
+            if (failed >= 0) {
+                world->comm().broadcast(failure, failed);
+                throw std::runtime_error(failure);
+            }
             return world;
         }, py::arg("path"), py::arg("threads") = 1, R"(A world of this scenario in the state save_world wrote (the file is checked whole
 first: another scenario's checkpoint, a truncated or corrupt file raise RuntimeError).)")
         .def("build_world", [](PyScenario& s, int threads) {
             io::Scenario copy = s.scenario;
-            return build(copy, threads);
+            return run::prepare_world(copy, threads);
         }, py::arg("threads") = 1, R"(A World holding the scenario's particles, walls and materials at t = 0, its dt
 resolved as a run resolves it. Drive it with World.step() or demmat.run_stages().)")
         .def("__repr__", [](const PyScenario& s) {
@@ -310,7 +401,7 @@ resolved as a run resolves it. Drive it with World.step() or demmat.run_stages()
 
     m.def("load_scenario", [](const std::string& path, const std::vector<std::string>& overrides) {
         PyScenario s;
-        s.scenario = io::load_scenario(path, overrides);
+        s.scenario = io::load_scenario(path, overrides, Comm::world());
         return s;
     }, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
        R"(Reads and validates a scenario file; overrides are `--set` strings ("materials.grain.E=1e8").
@@ -319,7 +410,7 @@ Raises demmat.ScenarioError (a ValueError) naming the file, line and key.)");
     m.def("scenario_from_dict", [](const py::dict& d, const std::string& name, const std::vector<std::string>& overrides) {
         PyScenario s;
         s.source_text = dict_to_toml(d);
-        s.scenario = io::parse_scenario(s.source_text, name, overrides);
+        s.scenario = io::parse_scenario(s.source_text, name, overrides, {}, Comm::world());
         return s;
     }, py::arg("scenario"), py::arg("name") = "<dict>", py::arg("overrides") = std::vector<std::string>{},
        R"(A scenario from a dict with the TOML's keys and tables ({"simulation": {"dt": 1e-5}, "particles": [{...}]}),
@@ -424,6 +515,26 @@ take it again after stepping. Writable: velocities, angular_velocities. Read-onl
             return handle;
         }, py::return_value_policy::reference_internal, R"(A ParticleForces of this world (it lives as long as the world): set(ids, forces) gives
 particles forces the engine adds every step, after the contacts and gravity.)")
+        .def_property_readonly("materials", [](const World& w) {
+            py::list out;
+            for (int k = 0; k < w.materials().size(); ++k) out.append(material_dict(w.materials()[k]));
+            return out;
+        }, "The materials now, in the scenario's order: dicts with the scenario's keys (G resolved; e None when gamma_n is given).")
+        .def("set_material", [](World& w, const py::handle& which, const py::kwargs& values) {
+            const int k = material_index(w, which);
+            try {
+                MaterialDef def(w.materials()[k].def);
+                change_material(def, values);
+                w.set_material(k, def);
+            } catch (const std::invalid_argument& e) {
+                throw py::value_error(e.what());
+            }
+        }, py::arg("material"), R"(Changes a material (a name or an index) from the next step on, by the scenario's keys:
+set_material("grain", E=1e9, mu=0.5). The contact law reads the new values at once (the mixing
+rules of eq 19 and 26 are applied again); a checkpoint (save_world) keeps them. density cannot
+change (the particles' masses were set from it), nor can e replace gamma_n unless the run's law
+reads e. The time step is not re-resolved: set dt if the stiffer material needs a shorter one.
+Raises ValueError, the material unchanged, for a value that is not physical.)")
         .def("contacts", &contacts_of, R"(Every current contact as NumPy columns: i, j (particle ids; j = -1 - wall index for a
 wall), normal_force and tangential_force (N, 3: the force on i), overlap (m), point (m, 3).)")
         .def("set_wall_velocity", [](World& w, const py::handle& which, const py::handle& velocity,
@@ -442,7 +553,7 @@ wall), normal_force and tangential_force (N, 3: the force on i), overlap (m), po
                 ParticleDef def;
                 def.position = vec3_of(d["position"]);
                 def.radius = d["radius"].cast<double>();
-                def.material = d.contains("material") ? d["material"].cast<int>() : 0;
+                def.material = d.contains("material") ? material_index(w, d["material"]) : 0;
                 if (d.contains("velocity")) def.velocity = vec3_of(d["velocity"]);
                 if (d.contains("angular_velocity")) def.angular_velocity = vec3_of(d["angular_velocity"]);
                 defs.push_back(def);
@@ -450,7 +561,7 @@ wall), normal_force and tangential_force (N, 3: the force on i), overlap (m), po
             w.insert_particles(defs);
             return w.particle_count();
         }, py::arg("spheres"), R"(Adds spheres between steps: a list of dicts with position and radius (m), and optionally
-material (index, default 0), velocity and angular_velocity. They get fresh ids; views taken before
+material (a name or an index, default 0), velocity and angular_velocity. They get fresh ids; views taken before
 are invalid. Raises ValueError for a sphere that cannot be added (no radius, no mass).)")
         .def("energies", [](World& w) {
             const EnergyReport e = w.energies();

@@ -212,20 +212,32 @@ def test_no_leak_over_many_worlds():
 
 
 def test_contacts_walls_pours_and_checkpoints(tmp_path):
+    # Without damping the law reads no velocity but through the spring's history, which
+    # contacts() does not advance: its forces are then the step's own (the damping would be
+    # evaluated at the end-of-step velocity, not Verlet's half-step one), and the floor's force
+    # is minus their sum to round-off (another order of summation).
+    elastic = box(duration=0.05)
+    elastic["materials"]["grain"]["gamma_n"] = 0.0
+    elastic["particles"][0]["velocity_jitter"] = 0.3
+    w = demmat.scenario_from_dict(elastic).build_world()
+    for _ in range(5000):  # until spheres slide on the floor, their springs stretched
+        w.step()
+        c = w.contacts()
+        on_floor = c["j"] == -1
+        if on_floor.sum() > 2 and np.abs(c["tangential_force"][on_floor]).max() > 0:
+            break
+    assert on_floor.sum() > 2 and c["normal_force"].shape == (len(c["i"]), 3)
+    assert np.abs(c["tangential_force"][on_floor]).max() > 0
+    total = (c["normal_force"][on_floor] + c["tangential_force"][on_floor]).sum(axis=0)
+    assert np.allclose(total, -np.array(w.walls[0].force), rtol=1e-12, atol=1e-15)
+    # the contact point at the lever arm R - h/2 of eq 5 from the centre: h/2 into the floor
+    assert np.all(c["overlap"] > 0)
+    assert np.allclose(c["point"][on_floor][:, 2], -0.5 * c["overlap"][on_floor], rtol=0, atol=1e-15)
+
     s = demmat.scenario_from_dict(box(duration=0.05))
     w = s.build_world()
-    floor = w.walls[0]
-    while floor.force[2] == 0.0:  # until the bottom layer lands
+    while w.walls[0].force[2] == 0.0:
         w.step()
-    c = w.contacts()
-    on_floor = c["j"] == -1
-    assert on_floor.any() and c["normal_force"].shape == (len(c["i"]), 3)
-    # the wall's force is minus the sum of its contacts' forces on the particles, up to the
-    # damping: contacts() evaluates the law at the end of the step, the step's own force pass
-    # with Verlet's half-step velocity (0.03 % apart here; the spring parts are the same)
-    total = (c["normal_force"][on_floor] + c["tangential_force"][on_floor]).sum(axis=0)
-    assert np.allclose(total, -np.array(floor.force), rtol=2e-3, atol=1e-15)
-    assert np.all(c["overlap"] > 0) and np.allclose(c["point"][on_floor][:, 2], 0.0, atol=1e-5)
 
     w.set_wall_velocity("floor", [0.0, 0.0, 0.01])
     z0 = w.contacts()["point"][:, 2].min()
@@ -266,6 +278,9 @@ def test_a_force_from_python_and_series_as_columns(tmp_path):
         push.set(np.array([0, 1]), np.zeros((1, 3)))
     push.clear()
     v = w.velocities[0, 0]
+    w.step(1)  # velocity Verlet's second half-kick is the last step's force's
+    assert w.velocities[0, 0] == pytest.approx(v + f * w.dt / (2 * m), rel=1e-12)
+    v = w.velocities[0, 0]
     w.step(10)
     assert w.velocities[0, 0] == v  # no force: no change
 
@@ -273,3 +288,44 @@ def test_a_force_from_python_and_series_as_columns(tmp_path):
     series = demmat.read_series(tmp_path / "run")
     assert series["stage"][-1] == "penetrate" and series["time"].dtype == np.float64
     assert len(series["keel_fy"]) == len(series["time"]) > 100
+
+
+def test_a_material_changed_between_steps(tmp_path):
+    elastic = box(duration=0.05)
+    elastic["materials"]["grain"]["gamma_n"] = 0.0  # F_n is then Hertz's alone (eq 20)
+    s = demmat.scenario_from_dict(elastic)
+    w = s.build_world()
+    assert w.materials[0]["name"] == "grain" and w.materials[0]["E"] == 1e7 and w.materials[0]["e"] is None
+    assert w.materials[0]["G"] == pytest.approx(1e7 / 2.6, rel=1e-15)
+    while w.walls[0].force[2] == 0.0:
+        w.step()
+    w.set_material("grain", E=4e7, mu=0.1)
+    assert w.materials[0]["E"] == 4e7 and w.materials[0]["mu"] == 0.1
+    assert w.materials[0]["G"] == pytest.approx(4e7 / 2.6, rel=1e-15)  # derived again
+    w.step(3)
+    # the steps' force pass used the new E: the floor carries minus the sum of contacts whose
+    # normal force is 4/3 E* R^(1/2) h^(3/2) with E* = E / (2 (1 - nu^2)) of eq 19
+    c = w.contacts()
+    on_floor = c["j"] == -1
+    assert on_floor.any()
+    e_star = 4e7 / (2 * (1 - 0.3 ** 2))
+    expected = 4.0 / 3.0 * e_star * np.sqrt(0.002) * c["overlap"][on_floor] ** 1.5
+    assert np.allclose(c["normal_force"][on_floor][:, 2], expected, rtol=1e-12, atol=0)
+    total = (c["normal_force"][on_floor] + c["tangential_force"][on_floor]).sum(axis=0)
+    assert np.allclose(total, -np.array(w.walls[0].force), rtol=1e-12, atol=1e-15)
+    # refused, the material unchanged: a density, a key the scenario does not know, a value
+    for bad, message in [({"density": 3000.0}, "density"), ({"young": 1e8}, "no key 'young'"),
+                         ({"nu": 0.6}, "Poisson"), ({"e": 0.5}, "restitution")]:
+        with pytest.raises(ValueError, match=message):
+            w.set_material("grain", **bad)
+    with pytest.raises(KeyError, match="grain"):
+        w.set_material("grian", E=1e8)
+    assert w.materials[0]["E"] == 4e7 and w.materials[0]["density"] == 2500.0
+    # the checkpoint keeps the change: saved, stepped on, restored, the same bits
+    path = str(tmp_path / "world.bin")
+    s.save_world(w, path)
+    w.step(500)
+    again = s.load_world(path)
+    assert again.materials[0]["E"] == 4e7
+    again.step(500)
+    assert np.array_equal(again.positions, w.positions) and np.array_equal(again.velocities, w.velocities)

@@ -124,6 +124,11 @@ class MaterialTable {
 public:
     // Adds a material and returns its index; throws std::invalid_argument if it is not physical.
     int add(const MaterialDef& def);
+    // Replaces material i's definition between steps (a driver changing E, mu, ... mid-run);
+    // all or nothing: throws std::invalid_argument, the table unchanged, if the definition is
+    // not physical, renames the material (pairs name their partners) or changes its density
+    // (the particles' masses were set from it when they were made).
+    void replace(int i, const MaterialDef& def);
     int size() const { return static_cast<int>(materials_.size()); }
     const Material& operator[](int i) const { return materials_[static_cast<size_t>(i)]; }
     const PairParams& pair(int a, int b) const { return pairs_[static_cast<size_t>(a * size() + b)]; }

@@ -4,6 +4,7 @@
 // follow, the steps and memory to expect, and the report `demmat check` prints. One owner of
 // these rules for every front end: the command line, Python and a C++ driver.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,13 @@ struct RunAssessment {
 // the impact speed) where the scenario gives one, in both the scenario and the world.
 // Collective in a distributed world.
 void resolve_time_step(World& world, io::Scenario& scenario);
+
+// The world a scenario describes, ready to run on `threads` threads (0: one): built, its dt
+// resolved (resolve_time_step), and, unless `decompose` is false (a caller that assesses the
+// bed first), decomposed over the ranks, so that a layer or period too thin for the ghost
+// reach throws here. What `demmat run`, Python's build_world and a C++ driver start from.
+// Collective when the scenario's comm is distributed.
+std::unique_ptr<World> prepare_world(io::Scenario& scenario, int threads, bool decompose = true);
 
 // Checks every stage's dt against T_c at its stiffness (a capped stage against the capped
 // material). Collective in a distributed world.

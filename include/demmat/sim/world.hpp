@@ -94,6 +94,10 @@ public:
     explicit World(const WorldConfig& config);
 
     int add_material(const MaterialDef& def) { return materials_.add(def); }
+    // Material i's new definition, from the next force evaluation on (MaterialTable::replace
+    // says what may change); a checkpoint keeps it. The time step is not re-resolved: a stiffer
+    // material may want a shorter dt (time_step_warning, sim/time_step.hpp).
+    void set_material(int i, const MaterialDef& def);
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
     // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
     // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.
@@ -255,6 +259,7 @@ private:
     EnergyBudget budget_;
     ParticleId next_id_ = 0;
     bool ready_ = false;
+    bool materials_replaced_ = false;  // set_material was called: checkpoints carry the table
     std::unique_ptr<Halo> halo_;
     std::optional<Histories> pending_;  // histories kept while the ghosts are dropped
     double max_radius_ = 0;             // the largest over all ranks, at the last rebuild

@@ -69,14 +69,43 @@ std::string validate(const MaterialDef& d) {
     return {};
 }
 
+namespace {
+
+// G given, or from isotropic elasticity
+Material resolved(const MaterialDef& def) {
+    return {def, def.shear_modulus > 0 ? def.shear_modulus : def.youngs_modulus / (2.0 * (1.0 + def.poisson_ratio))};
+}
+
+}  // namespace
+
 int MaterialTable::add(const MaterialDef& def) {
     if (auto err = validate(def); !err.empty())
         throw std::invalid_argument(fmt::format("material '{}': {}", def.name, err));
-    Material m{def, def.shear_modulus > 0 ? def.shear_modulus
-                                          : def.youngs_modulus / (2.0 * (1.0 + def.poisson_ratio))};
-    materials_.push_back(m);
+    materials_.push_back(resolved(def));
     update_pairs();
     return size() - 1;
+}
+
+void MaterialTable::replace(int i, const MaterialDef& def) {
+    if (i < 0 || i >= size()) throw std::invalid_argument(fmt::format("no material {} (the table has {})", i, size()));
+    Material& m = materials_[static_cast<size_t>(i)];
+    if (def.name != m.def.name)
+        throw std::invalid_argument(fmt::format("material '{}' cannot be renamed '{}'", m.def.name, def.name));
+    if (auto err = validate(def); !err.empty())
+        throw std::invalid_argument(fmt::format("material '{}': {}", def.name, err));
+    if (def.density != m.def.density)
+        throw std::invalid_argument(fmt::format("material '{}': density cannot change during a run ({} to {} kg/m^3): "
+                                                "the particles' masses and inertias were set from it",
+                                                def.name, m.def.density, def.density));
+    const Material before = m;
+    m = resolved(def);
+    try {
+        update_pairs();  // throws when the pairs' restitution no longer agrees
+    } catch (...) {
+        m = before;
+        update_pairs();
+        throw;
+    }
 }
 
 void MaterialTable::set_stiffness_scale(double e_scale, double g_scale) {

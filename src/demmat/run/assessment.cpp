@@ -16,6 +16,14 @@ void resolve_time_step(World& world, io::Scenario& s) {
     world.set_dt(s.world.dt);
 }
 
+std::unique_ptr<World> prepare_world(io::Scenario& s, int threads, bool decompose) {
+    s.world.threads = threads > 0 ? threads : 1;
+    auto world = io::build_world(s);
+    resolve_time_step(*world, s);
+    if (decompose) world->decompose();
+    return world;
+}
+
 RunAssessment assess(World& world, const io::Scenario& s) {
     RunAssessment d;
     d.advice = advise_time_step(world, s.impact_speed);

@@ -219,9 +219,8 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         Prepared p;
         // under mpirun every rank reads the scenario and keeps its share of the bed
         p.scenario = io::load_scenario(o.scenario, o.overrides, Comm::world());
-        p.scenario.world.threads = o.threads > 0 ? o.threads : 1;
-        p.world = io::build_world(p.scenario);
-        resolve_time_step(*p.world, p.scenario);
+        // assessed before it is decomposed: the bed as every rank read it
+        p.world = prepare_world(p.scenario, o.threads, false);
         p.derived = assess(*p.world, p.scenario);
         // the world holds the particles now: drop the scenario's definitions (88 bytes each)
         std::vector<ParticleDef>().swap(p.scenario.particles);

@@ -305,6 +305,11 @@ void World::set_dt(double dt) {
     origin_step_ = steps_;
 }
 
+void World::set_material(int i, const MaterialDef& def) {
+    materials_.replace(i, def);
+    materials_replaced_ = true;
+}
+
 void World::decompose() {
     // an empty world (one that is poured into) waits for its first particles to fix the skin;
     // distributed, from the whole bed's smallest (every rank's share is another)
@@ -748,6 +753,35 @@ Wall::MotionState get_motion_state(BinaryReader& in) {
     return s;
 }
 
+// A material's definition, every field (World::set_material's table in a checkpoint).
+void put_material(BinaryWriter& out, const MaterialDef& d) {
+    out.put_string(d.name);
+    for (double x : {d.youngs_modulus, d.poisson_ratio, d.shear_modulus, d.gamma_n, d.gamma_t, d.friction, d.density,
+                     d.restitution, d.rolling_friction, d.rolling_damping, d.surface_energy})
+        out.put(x);
+    out.put<std::uint64_t>(d.pair_restitution.size());
+    for (const auto& pr : d.pair_restitution) {
+        out.put_string(pr.partner);
+        for (double x : {pr.restitution, pr.rolling_friction, pr.surface_energy}) out.put(x);
+    }
+}
+
+MaterialDef get_material(BinaryReader& in) {
+    MaterialDef d;
+    d.name = in.get_string();
+    for (double* x : {&d.youngs_modulus, &d.poisson_ratio, &d.shear_modulus, &d.gamma_n, &d.gamma_t, &d.friction,
+                      &d.density, &d.restitution, &d.rolling_friction, &d.rolling_damping, &d.surface_energy})
+        *x = in.get<double>();
+    const auto pairs = in.get<std::uint64_t>();
+    if (pairs > in.remaining() / 32) throw std::runtime_error("checkpoint: corrupt material table");
+    for (std::uint64_t k = 0; k < pairs; ++k) {
+        MaterialDef::PairRestitution pr{in.get_string()};
+        for (double* x : {&pr.restitution, &pr.rolling_friction, &pr.surface_energy}) *x = in.get<double>();
+        d.pair_restitution.push_back(pr);
+    }
+    return d;
+}
+
 }  // namespace
 
 namespace {
@@ -786,7 +820,9 @@ void World::save_state(BinaryWriter& out) const {
     out.put<std::uint64_t>(walls_.size());
     // flag 4 with 2: the ranks' counts come before the arrays (a checkpoint of the first
     // distributed format, 2 alone, is refused)
-    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0));
+    // flag 8: the material table follows (a driver changed a material; a scenario's run does
+    // not, and its checkpoints stay as they were)
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 : 0));
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -797,6 +833,10 @@ void World::save_state(BinaryWriter& out) const {
     out.put(materials_.shear_stiffness_scale());
     out.put(drag());
     out.put<std::uint8_t>(ready_);
+    if (materials_replaced_) {
+        out.put<std::uint64_t>(static_cast<std::uint64_t>(materials_.size()));
+        for (int m = 0; m < materials_.size(); ++m) put_material(out, materials_[m].def);
+    }
     if (halo) {  // each rank's count: a rank resuming takes its slice of every array by it
         out.put<std::uint64_t>(static_cast<std::uint64_t>(comm.size()));
         const std::uint64_t mine = owned;
@@ -881,7 +921,7 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const auto flags = in.get<std::uint8_t>();
-    if (flags > 7 || (flags & 6) == 4) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if (flags > 15 || (flags & 6) == 4) throw std::runtime_error("checkpoint: corrupt integrator flag");
     if ((flags & 6) == 2)
         throw std::runtime_error("checkpoint: written by an earlier demmat's distributed run (the first format, "
                                  "before each rank read its own slice); resume it with that version");
@@ -904,6 +944,18 @@ void World::load_state(BinaryReader& in) {
     materials_.set_stiffness_scale(e_scale, in.get<double>());
     set_drag(in.get<double>());
     const bool was_ready = in.get<std::uint8_t>() != 0;
+    if ((flags & 8) != 0) {
+        if (in.get<std::uint64_t>() != static_cast<std::uint64_t>(materials_.size()))
+            throw std::runtime_error("checkpoint: its material table is not the scenario's");
+        for (int m = 0; m < materials_.size(); ++m) {
+            try {
+                materials_.replace(m, get_material(in));
+            } catch (const std::invalid_argument& e) {
+                throw std::runtime_error(fmt::format("checkpoint: {}", e.what()));
+            }
+        }
+        materials_replaced_ = true;
+    }
     // the ranks it was written on, with their counts
     std::uint64_t ranks = 0;
     std::vector<std::uint64_t> counts;
