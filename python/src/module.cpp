@@ -332,6 +332,12 @@ PYBIND11_MODULE(_demmat, m) {
     unstable.doc() = "The simulation went unstable: the message names the particle, the step and what to change.";
     run_error.doc() = "A run that could not start or finish (the message is the command line's).";
 
+    // declared first, so that the signatures of Scenario's methods name demmat.World
+    py::class_<World> world_class(m, "World", R"(A simulation: particles, walls, materials and the integrator.
+
+Particle arrays are NumPy views of the engine's memory (no copy), one row per storage slot
+(slots are reordered by the spatial sort: use `ids`). A view is valid until the next step;
+take it again after stepping. Writable: velocities, angular_velocities. Read-only: the rest.)");
     py::class_<PyScenario>(m, "Scenario", R"(A validated scenario (docs/scenario.md lists its keys).
 
 Make one with demmat.load_scenario(path) or demmat.scenario_from_dict(d).)")
@@ -455,11 +461,11 @@ World.add_particle_forces()). Not saved in checkpoints: set them again after loa
             std::copy(forces.data(), forces.data() + 3 * forces.shape(0), &force[0].x);
             f.set(id, force);
         }, py::arg("ids"), py::arg("forces"), "Replaces every force: forces[k] (N, 3 array, N) on the particle with id ids[k].")
-        .def("clear", &ParticleForces::clear)
-        .def("__len__", &ParticleForces::size);
+        .def("clear", &ParticleForces::clear, "Removes every force.")
+        .def("__len__", &ParticleForces::size, "The number of particles given a force.");
 
     py::class_<Wall>(m, "Wall", "A wall: its name, the force and torque the particles exert on it, and its motion.")
-        .def_property_readonly("name", &Wall::name)
+        .def_property_readonly("name", &Wall::name, "The scenario's name of the wall.")
         .def_property_readonly("force", [](const Wall& w) { return py::make_tuple(w.force.x, w.force.y, w.force.z); },
                                "N, summed over the last force evaluation (the keel reaction of eqs 45-46).")
         .def_property_readonly("torque", [](const Wall& w) { return py::make_tuple(w.torque.x, w.torque.y, w.torque.z); },
@@ -467,11 +473,6 @@ World.add_particle_forces()). Not saved in checkpoints: set them again after loa
         .def_property_readonly("velocity", [](const Wall& w) {
             return py::make_tuple(w.velocity().x, w.velocity().y, w.velocity().z); }, "m/s, now.");
 
-    py::class_<World> world_class(m, "World", R"(A simulation: particles, walls, materials and the integrator.
-
-Particle arrays are NumPy views of the engine's memory (no copy), one row per storage slot
-(slots are reordered by the spatial sort: use `ids`). A view is valid until the next step;
-take it again after stepping. Writable: velocities, angular_velocities. Read-only: the rest.)");
     // one view property per particle array: (name, field, writable, doc)
     const auto vec3_property = [&](const char* name, std::vector<Vec3> ParticleStore::*field, bool writable,
                                    const char* doc) {
@@ -500,8 +501,9 @@ take it again after stepping. Writable: velocities, angular_velocities. Read-onl
              py::arg("n") = 1, "Advances n steps of dt (the GIL released; Ctrl-C raises KeyboardInterrupt between chunks).")
         .def_property_readonly("time", &World::time, "s")
         .def_property("dt", &World::dt, &World::set_dt, "s, the time step")
-        .def_property_readonly("step_count", &World::step_count)
-        .def_property_readonly("particle_count", &World::particle_count)
+        .def_property_readonly("step_count", &World::step_count, "Steps taken since t = 0.")
+        .def_property_readonly("particle_count", &World::particle_count,
+                               "Particles in the world (under mpirun: on every rank together).")
         .def_property_readonly("walls", [](py::object self) {
             auto& w = self.cast<World&>();
             py::list out;

@@ -178,8 +178,9 @@ public:
     double shear_stiffness_scale() const { return materials_.shear_stiffness_scale(); }
 
     // Everything a continued run needs, for checkpoints: time, step, dt, settling aids, every
-    // particle field (Gear's derivatives included), wall motions and contact histories.
-    // load_state expects a world built from the same scenario; it continues bitwise as the
+    // particle field (Gear's derivatives included), wall motions and contact histories, and
+    // the material table once set_material has changed it (flag 8 of the third field; a
+    // scenario's run never sets it, so its checkpoints are as before). load_state expects a world built from the same scenario; it continues bitwise as the
     // saved one would have (for the same thread count).
     void save_state(BinaryWriter& out) const;
     void load_state(BinaryReader& in);
