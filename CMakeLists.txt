@@ -57,6 +57,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
   src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
+  src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
@@ -77,8 +78,16 @@ target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSIO
 # sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
 # (the code never reads errno after a math call)
 target_compile_options(demmat_engine PRIVATE -fno-math-errno)
+# no fused multiply-add anywhere in the engine: the vectorised pair kernel (sim/pair_tile.cpp)
+# gives the scalar law's bits only if neither contracts a * b + c, and a -march=native build
+# then gives a portable build's bits too. Public: the force loop is a template in the headers.
+target_compile_options(demmat_engine PUBLIC -ffp-contract=off)
 demmat_warnings(demmat_engine)
 target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+# Google Highway (libhwy-dev): the pair kernel's SIMD, one source for every instruction set,
+# chosen at run time for the CPU (HWY_DYNAMIC_DISPATCH)
+find_package(hwy REQUIRED)
+target_link_libraries(demmat_engine PRIVATE hwy::hwy)
 if(OpenMP_CXX_FOUND)
   # public: the force loop's template (sim/contact_pass.hpp) carries its pragmas into the code
   # that instantiates it

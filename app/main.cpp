@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
         ->group("");
+    cmd_run->add_flag("--scalar-kernel", run.scalar_kernel,
+                      "Evaluate the pairs with the scalar loop, not the vectorised kernel (the same results; "
+                      "for benchmarks)");
 
     demmat::run::RunOptions resume;
     std::string resume_dir;

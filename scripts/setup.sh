@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(g++ cmake make libfmt-dev libcli11-dev libtomlplusplus-dev libgtest-dev libgmock-dev
+packages=(g++ cmake make libfmt-dev libcli11-dev libtomlplusplus-dev libhwy-dev libgtest-dev libgmock-dev
           libopenmpi-dev openmpi-bin python3-matplotlib python3-numpy python3-vtk9
           pybind11-dev python3-dev python3-pytest)
 missing=()

@@ -103,7 +103,7 @@ target_link_libraries(demmat_insertion_tests PRIVATE demmat_engine_internal GTes
 gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)
 
 # Rolling resistance and cohesion against closed forms; the energy budget's balance.
-add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp)
+add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp test_pair_tile.cpp)
 target_link_libraries(demmat_model_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 

@@ -21,6 +21,7 @@ struct RunOptions {
     std::uint64_t checkpoint_every = 0;   // steps; 0: by wall time only
     double checkpoint_minutes = 10.0;     // wall-time interval; 0: off
     std::uint64_t kill_at_step = 0;       // testing: exit at once at this step, as if killed
+    bool scalar_kernel = false;           // the scalar pair loop, not the vectorised kernel (same bits)
     // Where the run's words go, each a whole message ending in '\n'; unset: stderr (warnings,
     // errors) and stdout (notes, the check report, the summary). Python collects them. Only the
     // root rank speaks. The progress line goes to stderr unless quiet.

@@ -12,16 +12,24 @@
 // w_i x d_cij - w_j x d_cji = -((R_i - h/2) w_i + (R_j - h/2) w_j) x n. Two cross products per
 // contact instead of four.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "demmat/core/inline.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/contact_kinematics.hpp"
+#include "demmat/model/contact_law.hpp"
+#include "demmat/model/damping_viscous.hpp"
 #include "demmat/model/material.hpp"
+#include "demmat/model/normal_hertz.hpp"
+#include "demmat/model/tangential_kohring_mindlin.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/particles/particles.hpp"
+#include "demmat/sim/pair_tile.hpp"
 
 namespace demmat {
 
@@ -315,11 +323,138 @@ double contact_reach(const NeighborSearch& search) {
     return 0.0;
 }
 
+// The laws the vectorised pair kernel evaluates (pair_tile.hpp): the paper's, with either
+// sliding rule and any tangential stiffness, lever arm or force floor (those are numbers).
+template <class Law>
+inline constexpr bool kTiledLaw = false;
+template <class Sliding>
+inline constexpr bool kTiledLaw<ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<Sliding>, NoRolling>> =
+    true;
+
+// Pair contacts of rows [begin, end) into one sink, through the vectorised kernel: the listed
+// pairs gathered into tiles, each tile evaluated at once, the results scattered in list order
+// (the order of accumulate_pair_rows, whose bits they are).
+template <class Law>
+void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
+                                std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
+                                ContactStats& stats, PairTile& tile) {
+    static_assert(Law::history_width == 1);
+    using T = PairTile;
+    const PairList::View list = pairs.view();
+    const MaterialTable::PairView pair_params = materials.pair_view();
+    PairTileSettings settings;
+    settings.lever_fraction = materials.lever_arm().overlap_fraction;
+    settings.dt = history_dt;
+    settings.spring_direction =
+        std::is_same_v<typename Law::tangential_model, SpringCoulombTangential<SpringDirectionSliding>>;
+    const auto params_of = [](const PairParams& pp) {
+        return std::array<double, 8>{pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+    };
+    // one material: every pair's parameters are the same, given once (no gather)
+    const bool uniform = materials.size() == 1;
+    std::array<double, 8> shared{};
+    if (uniform) {
+        shared = params_of(materials.pair(0, 0));
+        settings.uniform = shared.data();
+    }
+    std::uint32_t lane_i[T::capacity], lane_j[T::capacity], lane_entry[T::capacity], apart[T::capacity];
+    std::size_t lanes = 0, parted = 0, contacts = 0, sliding = 0;
+    const auto forget_apart = [&] {  // the listed pairs found apart: contacts over
+        for (std::size_t k = 0; k < parted; ++k) forget<Law>(list.history + apart[k]);
+        parted = 0;
+    };
+    OverlapWatch watch;
+    const ForceArrays own = out.own, band = out.band;
+    const std::size_t split = out.split;
+    double* const field = tile.data;
+    const auto at = [field](T::Field f) { return field + f * T::stride; };
+    const auto flush = [&] {
+        evaluate_pair_tile(tile, lanes, settings);
+        const double *touching = at(T::touching), *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
+        const double *fx = at(T::fx), *fy = at(T::fy), *fz = at(T::fz);
+        const double *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z);
+        const double *li = at(T::lever_i), *lj = at(T::lever_j), *mag = at(T::magnitude), *slides = at(T::sliding),
+                     *h = at(T::overlap), *radius_i_of = at(T::ri), *radius_j_of = at(T::rj);
+        for (std::size_t k = 0; k < lanes; ++k) {
+            const std::uint32_t i = lane_i[k], j = lane_j[k];
+            Vec3* record = list.history + lane_entry[k];
+            if (touching[k] == 0.0) {
+                forget<Law>(record);  // contact over
+                continue;
+            }
+            *record = Vec3{hx[k], hy[k], hz[k]};
+            const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]};
+            own.add(i, force, -li[k] * turn, mag[k]);
+            const Vec3 torque_j = -lj[k] * turn;
+            if (j < split) own.add(j, -force, torque_j, mag[k]);
+            else band.add(j - split, -force, torque_j, mag[k]);
+            ++contacts;
+            sliding += slides[k] != 0.0;
+            watch.note(h[k], std::min(radius_i_of[k], radius_j_of[k]), i, j);
+        }
+        lanes = 0;
+    };
+    double *dx = at(T::dx), *dy = at(T::dy), *dz = at(T::dz), *dvx = at(T::dvx), *dvy = at(T::dvy), *dvz = at(T::dvz);
+    double *wix = at(T::wix), *wiy = at(T::wiy), *wiz = at(T::wiz), *wjx = at(T::wjx), *wjy = at(T::wjy),
+           *wjz = at(T::wjz);
+    double *ri = at(T::ri), *rj = at(T::rj), *mi = at(T::mi), *mj = at(T::mj);
+    double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
+    for (std::size_t i = begin; i < end; ++i) {
+        const std::uint32_t row_end = list.offsets[i + 1];
+        const Vec3 xi = p.position[i], vi = p.velocity[i], wi = p.angular_velocity[i];
+        const double radius_i = p.radius[i], mass_i = p.mass[i];
+        for (std::uint32_t e = list.offsets[i]; e < row_end; ++e) {
+            const std::uint32_t j = list.partner[e];
+            const std::size_t k = lanes;
+            // Only the pairs that touch take a lane (pair_geometry's test, the same bits), the
+            // others' records are forgotten later: every candidate is written into lane k, and
+            // k advances only for a touching pair, so that no branch depends on the test (a
+            // third of the listed pairs do not touch; a mispredicted branch each cost more than
+            // the stores).
+            const Vec3 xij = xi - p.position[j];
+            const double radius_j = p.radius[j], reach = radius_i + radius_j, d2 = norm2(xij);
+            const bool touching = (d2 < reach * reach) & (d2 != 0.0);
+            const Vec3 vij = vi - p.velocity[j], wj = p.angular_velocity[j];
+            dx[k] = xij.x, dy[k] = xij.y, dz[k] = xij.z;
+            dvx[k] = vij.x, dvy[k] = vij.y, dvz[k] = vij.z;
+            wix[k] = wi.x, wiy[k] = wi.y, wiz[k] = wi.z;
+            wjx[k] = wj.x, wjy[k] = wj.y, wjz[k] = wj.z;
+            ri[k] = radius_i, rj[k] = radius_j, mi[k] = mass_i, mj[k] = p.mass[j];
+            const Vec3& spring = list.history[e];
+            hx[k] = spring.x, hy[k] = spring.y, hz[k] = spring.z;
+            if (!uniform) {
+                const auto values = params_of(pair_params(p.material[i], p.material[j]));
+                for (std::size_t v = 0; v < values.size(); ++v) at(static_cast<T::Field>(T::e_eff + v))[k] = values[v];
+            }
+            lane_i[k] = static_cast<std::uint32_t>(i);
+            lane_j[k] = j;
+            lane_entry[k] = e;
+            apart[parted] = e;
+            parted += !touching;
+            lanes += touching;
+            if (lanes == T::capacity) flush();
+            if (parted == T::capacity) forget_apart();
+        }
+    }
+    if (lanes > 0) flush();
+    forget_apart();
+    merge_into(stats, contacts, 0, sliding, watch, ContactPower{});
+}
+
 // Pair contacts of rows [begin, end) into one sink.
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
-                          const ForceSink& out, ContactStats& stats) {
+                          const ForceSink& out, ContactStats& stats, PairTile* tile = nullptr) {
+    // the vectorised kernel where it applies and is asked for (tile); the energy budget's
+    // rates are measured by this loop only
+    if constexpr (kTiledLaw<Law>) {
+        if (tile && !budget) {
+            accumulate_pair_rows_tiled<Law>(view, materials, pairs, begin, end, history_dt, out, stats, *tile);
+            return;
+        }
+    }
     // a constant zero for laws whose contacts end at touching, folded into the geometry
     const double reach = Law::outlasts_touching ? law_reach : 0.0;
     // every pointer the loop reads in a local, which no store into the force arrays can change
@@ -436,6 +571,12 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
 
 // Per-thread state of the force pass, kept by the world so that no step allocates.
 struct ContactPassScratch {
+    std::vector<std::unique_ptr<PairTile>> tiles;  // one per thread, for the vectorised kernel
+    PairTile* tile(std::size_t thread) {
+        if (tiles.size() <= thread) tiles.resize(thread + 1);
+        if (!tiles[thread]) tiles[thread] = std::make_unique<PairTile>();
+        return tiles[thread].get();
+    }
     std::vector<ContactScratch> bands;
     std::vector<ContactStats> stats;
     std::vector<Vec3> wall_force, wall_torque;  // [thread][wall]
@@ -453,7 +594,7 @@ struct ContactPassScratch {
 template <class Law>
 ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                                  std::vector<Wall>& walls, double history_dt, int threads,
-                                 ContactPassScratch& scratch, bool budget = false) {
+                                 ContactPassScratch& scratch, bool budget = false, bool vectorised = true) {
     ContactStats stats;
     const ParticleView p(store);
     PairList& pairs = search.pairs();
@@ -465,9 +606,14 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const double reach = contact_reach<Law>(search);
     scratch.wall_force.assign(T * nw, Vec3{});
     scratch.wall_torque.assign(T * nw, Vec3{});
+    // the tiles are made before the threads start (one each)
+    const bool tiled = vectorised && kTiledLaw<Law> && !budget;
+    if (tiled)
+        for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
+    const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     if (T == 1) {
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, direct, n},
-                                  stats);
+                                  stats, tile_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
                                   scratch.wall_force.data(), scratch.wall_torque.data(), stats);
         for (std::size_t w = 0; w < nw; ++w) {
@@ -492,7 +638,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             ContactScratch& band = scratch.bands[t];
             band.reset(end, band_end - end);
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
-                                      {direct, band.arrays(), end}, scratch.stats[t]);
+                                      {direct, band.arrays(), end}, scratch.stats[t], tile_of(t));
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
                                       &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t]);
         }

@@ -24,6 +24,7 @@ struct ForcePassInput {
     int threads;
     ContactPassScratch& scratch;
     bool budget;
+    bool vectorised = true;  // the SIMD pair kernel where the law has one (pair_tile.hpp)
 };
 
 ContactStats force_pass(const LawChoice& choice, const ForcePassInput& in);

@@ -45,6 +45,9 @@ struct WorldConfig {
     // Integrate the energy budget (EnergyBudget): the force pass then measures the rate of each
     // dissipation and of the walls' work (off: they are not measured, and cost nothing).
     bool energy_budget = false;
+    // The vectorised pair kernel for the laws it covers (sim/pair_tile.hpp): the same bits as
+    // the scalar loop, which false selects (for comparisons and benchmarks).
+    bool vectorised_kernel = true;
     // Periodic axes: space wraps over [domain_min, domain_max) along them (which must then be
     // set on that axis), through ghost images of the particles near the faces (parallel/halo.hpp);
     // no particle leaves the domain along a periodic axis.
@@ -98,6 +101,10 @@ public:
     // says what may change); a checkpoint keeps it. The time step is not re-resolved: a stiffer
     // material may want a shorter dt (time_step_warning, sim/time_step.hpp).
     void set_material(int i, const MaterialDef& def);
+    // How the pairs are evaluated: the vectorised kernel's instruction set on this CPU (e.g.
+    // "AVX2", sim/pair_tile.hpp), or "scalar" (a law it does not cover, the energy budget, or
+    // WorldConfig::vectorised_kernel off).
+    std::string pair_kernel() const;
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
     // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
     // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.

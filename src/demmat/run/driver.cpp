@@ -140,6 +140,9 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
     const double peak = peak_memory_bytes();  // this (the root) rank's
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"threads", world.config().threads},
+                     // the pair kernel's instruction set on this CPU (sim/pair_tile.hpp), or
+                     // "scalar" (--scalar-kernel, or a law it does not cover)
+                     {"pair_kernel", world.pair_kernel()},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
@@ -220,6 +223,7 @@ std::optional<Prepared> prepare(const RunOptions& o) {
         // under mpirun every rank reads the scenario and keeps its share of the bed
         p.scenario = io::load_scenario(o.scenario, o.overrides, Comm::world());
         // assessed before it is decomposed: the bed as every rank read it
+        p.scenario.world.vectorised_kernel = !o.scalar_kernel;
         p.world = prepare_world(p.scenario, o.threads, false);
         p.derived = assess(*p.world, p.scenario);
         // the world holds the particles now: drop the scenario's definitions (88 bytes each)

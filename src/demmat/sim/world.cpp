@@ -305,6 +305,12 @@ void World::set_dt(double dt) {
     origin_step_ = steps_;
 }
 
+std::string World::pair_kernel() const {
+    bool tiled = false;
+    with_law(config_.law, [&](auto law) { tiled = kTiledLaw<decltype(law)>; });
+    return tiled && config_.vectorised_kernel && !config_.energy_budget ? pair_tile_target() : "scalar";
+}
+
 void World::set_material(int i, const MaterialDef& def) {
     materials_.replace(i, def);
     materials_replaced_ = true;
@@ -360,7 +366,7 @@ void World::evaluate_forces(double t, double history_dt) {
     refresh_lists();
     particles_.clear_forces(config_.threads);
     stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
-                                      config_.energy_budget});
+                                      config_.energy_budget, config_.vectorised_kernel});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
     if (halo_) {
         const auto start = std::chrono::steady_clock::now();

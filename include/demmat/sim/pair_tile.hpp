@@ -1,0 +1,69 @@
+#pragma once
+// The vectorised pair kernel of the paper's law (Hertz, eq 20; viscous normal damping, eq 21;
+// the Kohring-Mindlin spring with the Coulomb limit, eqs 16 and 23-27, either sliding rule; no
+// rolling resistance, no cohesion), over a tile of pairs held as structure of arrays.
+//
+// The force loop (contact_pass.hpp: accumulate_pair_rows) gathers up to `capacity` listed pairs
+// into a tile (the differences x_i - x_j and v_i - v_j, the spins, radii, masses, the pair's
+// parameters and its spring delta_t), evaluate_pair_tile computes every lane's geometry and law
+// at once with SIMD, and the loop scatters the forces, torques and springs back in list order.
+//
+// The kernel does each operation of the scalar law in the scalar code's order, on IEEE doubles,
+// with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as
+// selects: every lane's results are the scalar law's to the last bit, and the scatter adds them
+// in the same order, so a run's outputs do not depend on the kernel, nor on the CPU's vector
+// width (tests/test_pair_tile.cpp). The vector instructions are chosen at run time for the CPU
+// (Google Highway's dynamic dispatch: SSE4, AVX2, AVX-512 on x86; NEON, SVE on ARM), so a
+// portable build runs as fast as a native one.
+#include <cstddef>
+
+namespace demmat {
+
+struct PairTile {
+    static constexpr std::size_t capacity = 64;  // pairs; a multiple of every vector width
+    // arrays 72 doubles (576 bytes) apart, never a multiple of 4 KiB (arrays that were would
+    // share L1 sets and evict each other during the gather: 57 ns a pair instead of 8 in the
+    // issue's probe); the whole tile, 41 arrays, is 24 KB and stays in L1
+    static constexpr std::size_t stride = capacity + 8;
+    enum Field : std::size_t {
+        // inputs
+        dx, dy, dz,     // x_i - x_j, m
+        dvx, dvy, dvz,  // v_i - v_j, m/s
+        wix, wiy, wiz, wjx, wjy, wjz,  // spins, rad/s
+        ri, rj, mi, mj,                // m, kg
+        hx, hy, hz,                    // delta_t before the step; the kernel leaves the new one here
+        // the pair's parameters (PairParams), gathered only where the tile mixes materials
+        e_eff, g_eff, gamma_n, gamma_t, friction, kt_factor, kt_constant, force_floor,
+        // outputs
+        touching,                // 1 where the spheres overlap, else 0 (the other outputs unset)
+        fx, fy, fz,              // the force on i
+        turn_x, turn_y, turn_z,  // n x F: the torques are -lever_i (n x F) on i, -lever_j (n x F) on j
+        lever_i, lever_j,        // R - h/2 (eq 5, or the run's lever rule)
+        magnitude,               // |F| (eq 44)
+        sliding,                 // 1 where the Coulomb limit is reached
+        overlap,                 // h, m
+        field_count
+    };
+    alignas(64) double data[field_count * stride] = {};
+    double* operator[](Field f) { return data + f * stride; }
+    const double* operator[](Field f) const { return data + f * stride; }
+};
+
+// The parameters every lane shares, or that a uniform tile shares.
+struct PairTileSettings {
+    double lever_fraction = 0.5;  // lever arm R - lever_fraction h
+    double dt = 0;                // the history's time step (0: evaluate without advancing it)
+    bool spring_direction = false;  // the sliding rule: false = slip velocity (eq 17)
+    // a tile whose pairs all have these parameters (e_eff, g_eff, gamma_n, gamma_t, friction,
+    // kt_factor, kt_constant, force_floor); null: each lane's are in the tile
+    const double* uniform = nullptr;
+};
+
+// Evaluates lanes [0, count) of the tile (count <= capacity; lanes past it up to the vector
+// width are computed and ignored).
+void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
+
+// The instruction set the kernel runs with on this CPU (e.g. "AVX2"), for reports.
+const char* pair_tile_target();
+
+}  // namespace demmat

@@ -1,0 +1,212 @@
+// The vectorised pair kernel (sim/pair_tile.hpp) against the scalar force loop it replaces:
+// the same bits, lane by lane and over whole runs. Not a tolerance: the kernel does the scalar
+// law's operations in its order (no fused multiply-add), so any difference is a bug.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "demmat/core/binary_io.hpp"
+#include "demmat/io/scenario.hpp"
+#include "demmat/model/law_choice.hpp"
+#include "demmat/sim/contact_pass.hpp"
+#include "demmat/sim/pair_tile.hpp"
+#include "demmat/sim/world.hpp"
+
+using namespace demmat;
+
+namespace {
+
+std::vector<unsigned char> state_bytes(const World& w) {
+    std::vector<unsigned char> out;
+    BinaryWriter writer([&](const unsigned char* d, std::size_t n) { out.insert(out.end(), d, d + n); });
+    w.save_state(writer);
+    writer.flush();
+    return out;
+}
+
+// A dense frictional bed settling on a floor, the spheres jittered so that contacts slide,
+// stick and part; `contact` and `materials` vary the law's numbers and the pairs.
+std::string bed(const std::string& contact, bool two_materials) {
+    std::string s = R"(
+[simulation]
+integrator = "verlet"
+dt = 2e-6
+gravity = [0.0, 0.0, -9.81]
+skin = 0.0003
+duration = 1.0
+[contact]
+)" + contact + R"(
+[materials.glass]
+E = 1e7
+nu = 0.3
+gamma_n = 200.0
+gamma_t = 100.0
+mu = 0.4
+density = 2500.0
+[materials.steel]
+E = 5e7
+nu = 0.25
+G = 1.5e7
+gamma_n = 50.0
+gamma_t = 20.0
+mu = 0.2
+density = 7800.0
+[[particles]]
+kind = "lattice"
+material = "glass"
+region = { min = [0.0, 0.0, 0.0], max = [0.036, 0.036, 0.02] }
+radius = { distribution = "uniform", min = 0.0009, max = 0.001 }
+spacing = 0.00201
+velocity_jitter = 0.5
+)";
+    if (two_materials) s += R"(
+[[particles]]
+kind = "lattice"
+material = "steel"
+region = { min = [0.0, 0.0, 0.022], max = [0.036, 0.036, 0.03] }
+radius = { distribution = "uniform", min = 0.0008, max = 0.001 }
+spacing = 0.00201
+velocity_jitter = 0.5
+)";
+    s += R"(
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+)";
+    return s;
+}
+
+}  // namespace
+
+TEST(PairTile, RunsGiveTheScalarLoopsBits) {
+    struct Case {
+        const char* contact;
+        bool two_materials;
+        int threads;
+    };
+    const Case cases[] = {
+        {"", false, 1},  // the paper's law
+        {"", true, 1},   // two materials: each lane its own pair's numbers
+        {"", false, 2},  // threads: the bands
+        {"sliding = \"spring_direction\"", true, 2},
+        {"tangential_stiffness = \"mindlin\"\nnormal_force = \"clipped\"\nlever_arm = \"radius\"", true, 1},
+    };
+    for (const auto& c : cases) {
+        auto s = io::parse_scenario(bed(c.contact, c.two_materials), "bed.toml");
+        s.world.threads = c.threads;
+        s.world.vectorised_kernel = true;
+        auto vector = io::build_world(s);
+        s.world.vectorised_kernel = false;
+        auto scalar = io::build_world(s);
+        ASSERT_GE(vector->particles().size(), kParallelMinimum);
+        std::size_t sliding = 0, contacts = 0;
+        for (int k = 0; k < 6; ++k) {
+            vector->run(100);
+            scalar->run(100);
+            sliding += vector->contact_stats().sliding;
+            contacts += vector->contact_stats().pair_contacts;
+            ASSERT_EQ(vector->contact_stats().pair_contacts, scalar->contact_stats().pair_contacts);
+            ASSERT_EQ(vector->contact_stats().sliding, scalar->contact_stats().sliding);
+            ASSERT_EQ(vector->contact_stats().max_overlap_ratio, scalar->contact_stats().max_overlap_ratio);
+        }
+        EXPECT_GT(contacts, 6000u) << c.contact;
+        EXPECT_GT(sliding, 100u) << "no contact slid: the sliding branch was not exercised (" << c.contact << ")";
+        EXPECT_EQ(state_bytes(*vector), state_bytes(*scalar)) << c.contact << ", " << c.threads << " thread(s)";
+    }
+}
+
+// Lane by lane against the scalar law, on contacts chosen for the branches: a fresh contact
+// (empty spring), a stuck one, one sliding with slip, one sliding with no slip (eq 17's
+// fallback to the spring's direction), a spring already in the tangent plane, a rotated spring,
+// pairs that do not touch, and a lane count that is not a multiple of the vector width.
+TEST(PairTile, EachLaneIsTheScalarLaw) {
+    using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
+    using Spring = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>;
+    PairParams pp;
+    pp.e_eff = 5e7;
+    pp.g_eff = 2e7;
+    pp.gamma_n = 300;
+    pp.gamma_t = 150;
+    pp.friction = 0.3;
+    const double dt = 1e-6;
+    struct Lane {
+        Vec3 xij, vij, wi, wj, spring;
+        double ri, rj, mi, mj;
+    };
+    const Lane lanes[] = {
+        {{0.0019, 0, 0}, {-0.1, 0, 0}, {}, {}, {}, 0.001, 0.001, 4e-6, 4e-6},                        // fresh
+        {{0.0019, 0.0001, 0}, {-0.01, 0.001, 0}, {0, 0, 1}, {}, {0, 1e-7, 0}, 0.001, 0.001, 4e-6, 4e-6},  // stuck
+        {{0.0019, 0, 0}, {0, 2.0, 0.5}, {1, 2, 3}, {-3, 0, 1}, {0, 1e-4, 0}, 0.001, 0.0011, 4e-6, 5e-6},  // slides
+        {{0.00195, 0, 0}, {}, {}, {}, {0, 0, 1e-3}, 0.001, 0.001, 4e-6, 4e-6},  // slides, no slip
+        {{0.0015, 0.001, 0.0005}, {0.1, -0.2, 0.3}, {5, 0, 0}, {0, 5, 0}, {1e-6, 1e-6, 1e-6}, 0.001, 0.0009,
+         4e-6, 3e-6},                                                                 // a spring off the plane
+        {{0.003, 0, 0}, {1, 0, 0}, {}, {}, {1e-6, 0, 0}, 0.001, 0.001, 4e-6, 4e-6},  // apart
+        {{0, 0, 0}, {}, {}, {}, {}, 0.001, 0.001, 4e-6, 4e-6},                        // coincident
+    };
+    for (const bool spring_direction : {false, true}) {
+        PairTile tile;
+        using T = PairTile;
+        const std::size_t n = std::size(lanes);
+        for (std::size_t k = 0; k < n; ++k) {
+            const Lane& l = lanes[k];
+            const double in[] = {l.xij.x, l.xij.y, l.xij.z, l.vij.x, l.vij.y, l.vij.z, l.wi.x, l.wi.y, l.wi.z,
+                                 l.wj.x,  l.wj.y,  l.wj.z,  l.ri,    l.rj,    l.mi,    l.mj,    l.spring.x,
+                                 l.spring.y, l.spring.z};
+            for (std::size_t f = 0; f < std::size(in); ++f) tile[static_cast<T::Field>(f)][k] = in[f];
+        }
+        const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+                                 pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+        PairTileSettings settings;
+        settings.dt = dt;
+        settings.spring_direction = spring_direction;
+        settings.uniform = params;
+        evaluate_pair_tile(tile, n, settings);
+        std::size_t touching = 0, slid = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            const Lane& l = lanes[k];
+            // the scalar path: the geometry of contact_pass.hpp on a two-particle view
+            const Vec3 position[] = {l.xij, {}}, velocity[] = {l.vij, {}}, spin[] = {l.wi, l.wj};
+            const double radius[] = {l.ri, l.rj}, mass[] = {l.mi, l.mj}, inertia[] = {1, 1};
+            const int material[] = {0, 0};
+            ParticleView view(ParticleStore{});
+            view.position = position, view.velocity = velocity, view.angular_velocity = spin;
+            view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
+            ContactGeometry g(LeverArm{});
+            const bool touches = pair_geometry(view, 0, 1, g);
+            ASSERT_EQ(tile[T::touching][k] != 0.0, touches) << "lane " << k;
+            if (!touches) continue;
+            ++touching;
+            Vec3 spring = l.spring;
+            const ContactForce f = spring_direction ? Spring::evaluate(pp, g.kin, &spring, dt)
+                                                    : Law::evaluate(pp, g.kin, &spring, dt);
+            slid += f.sliding;
+            const Vec3 turn = cross(g.kin.normal, f.force);
+            const auto same = [&](const char* what, double vector, double scalar) {
+                EXPECT_EQ(std::memcmp(&vector, &scalar, sizeof(double)), 0)
+                    << what << ", lane " << k << (spring_direction ? " (spring direction)" : "") << ": " << vector
+                    << " vs " << scalar;
+            };
+            same("Fx", tile[T::fx][k], f.force.x);
+            same("Fy", tile[T::fy][k], f.force.y);
+            same("Fz", tile[T::fz][k], f.force.z);
+            same("spring x", tile[T::hx][k], spring.x);
+            same("spring y", tile[T::hy][k], spring.y);
+            same("spring z", tile[T::hz][k], spring.z);
+            same("|F|", tile[T::magnitude][k], norm(f.force));
+            same("turn x", tile[T::turn_x][k], turn.x);
+            same("turn z", tile[T::turn_z][k], turn.z);
+            same("lever i", tile[T::lever_i][k], g.lever_i);
+            same("lever j", tile[T::lever_j][k], g.lever_j);
+            same("h", tile[T::overlap][k], g.kin.overlap);
+            EXPECT_EQ(tile[T::sliding][k] != 0.0, f.sliding) << "lane " << k;
+        }
+        EXPECT_EQ(touching, 5u);
+        EXPECT_GE(slid, 2u) << "the sliding lanes did not slide";
+    }
+    EXPECT_NE(std::string(pair_tile_target()), "");
+}
