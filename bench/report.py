@@ -44,7 +44,7 @@ for t in threads:
         for phase, (sec, _, steps, atoms) in zip(phases, loops):
             us = 1e6 * float(sec) / (int(steps) * int(atoms))
             rows.append(("LAMMPS verlet", t, phase, us, 1024 * kb / n, 1, (us, us)))
-    for integ in ("verlet", "gear5"):
+    for integ in ("verlet", "verlet-scalar", "gear5"):
         paths = sorted(glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json"))
         if not paths:
             continue
@@ -53,17 +53,19 @@ for t in threads:
         for k, st in enumerate(runs[0]["stages"]):
             us = [1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
                   for r in runs]
-            rows.append((f"demmat {integ}", t, st["name"], statistics.median(us), mem, len(us), (min(us), max(us))))
+            kernel = runs[0]["performance"].get("pair_kernel", "")
+            label = f"demmat {integ.replace('-scalar', '')}" + (f" {kernel}" if kernel else "")
+            rows.append((label, t, st["name"], statistics.median(us), mem, len(us), (min(us), max(us))))
 
 ref = {(t, ph): us for code, t, ph, us, *_ in rows if code.startswith("LAMMPS")}
 one = {(code, ph): us for code, t, ph, us, *_ in rows if t == 1}
-print(f"\n{'code':15} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'speed-up':>9} "
+print(f"\n{'code':22} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'speed-up':>9} "
       f"{'B/particle':>11} {'runs':>5} {'range':>15}")
 for code, t, ph, us, mem, count, (low, high) in rows:
     ratio = f"{us / ref[(t, ph)]:.2f}" if (t, ph) in ref and not code.startswith("LAMMPS") else ""
     speedup = f"{one[(code, ph)] / us:.2f}" if (code, ph) in one and t > 1 else ""
     spread = f"{low:.4f}-{high:.4f}" if count > 1 else ""
-    print(f"{code:15} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
+    print(f"{code:22} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
 
 # physics: kinetic energy every 500 steps (LAMMPS's thermo interval) and the settled bed
 t = threads[0]

@@ -6,6 +6,7 @@
 # the ratio demmat/LAMMPS measured pair by pair in this run, the peak memory per particle, and
 # the kinetic energy and bed height of both codes (same physics?).
 # Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps] ["INTEGRATORS..."] [REPEATS]]
+#   INTEGRATORS: verlet, gear5, and verlet-scalar (Verlet with the scalar pair loop)
 #   defaults: 22 22 21 12000 3000 "1 2" lammps "verlet gear5" 1   (10,648 spheres)
 # REPEATS > 1 runs demmat that many times, the thread counts taking turns, and reports the
 # median of each phase (LAMMPS runs once per rank count).
@@ -44,8 +45,11 @@ for repeat in $(seq "$repeats"); do
   for threads in $thread_list; do
     for integrator in $integrators; do
       echo "== demmat ($integrator, $threads thread(s), run $repeat of $repeats)"
-      ./build/demmat run "$work/box.toml" "${sets[@]}" --set simulation.integrator=$integrator --threads "$threads" \
-        -q --force -o "$work/demmat_${integrator}_t$threads$suffix"
+      # verlet-scalar: velocity Verlet with the scalar pair loop (--scalar-kernel), the vectorised
+      # kernel's baseline in the same run
+      kernel=(); [ "${integrator#*-}" = scalar ] && kernel=(--scalar-kernel)
+      ./build/demmat run "$work/box.toml" "${sets[@]}" --set simulation.integrator="${integrator%-scalar}" --threads "$threads" \
+        -q --force "${kernel[@]}" -o "$work/demmat_${integrator}_t$threads$suffix"
     done
   done
 done
