@@ -574,7 +574,10 @@ struct ContactPassScratch {
     std::vector<std::unique_ptr<PairTile>> tiles;  // one per thread, for the vectorised kernel
     PairTile* tile(std::size_t thread) {
         if (tiles.size() <= thread) tiles.resize(thread + 1);
-        if (!tiles[thread]) tiles[thread] = std::make_unique<PairTile>();
+        if (!tiles[thread]) {
+            tiles[thread] = std::make_unique<PairTile>();
+            pair_tile_target();  // the kernel's dispatch settled here, before any thread calls it
+        }
         return tiles[thread].get();
     }
     std::vector<ContactScratch> bands;

@@ -26,7 +26,10 @@ namespace hn = hwy::HWY_NAMESPACE;
 void EvaluateTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform,
                   double lever_fraction, double dt, bool spring_direction) {
     using T = PairTile;
-    const hn::ScalableTag<double> d;
+    // at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU,
+    // a scalable one (SVE, RVV) of any length included
+    const hn::CappedTag<double, 16> d;
+    static_assert(PairTile::capacity % 16 == 0);
     using V = hn::Vec<decltype(d)>;
     const std::size_t lanes = hn::Lanes(d);
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
