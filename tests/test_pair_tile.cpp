@@ -1,5 +1,5 @@
 // The vectorised pair kernel (sim/pair_tile.hpp) against the scalar force loop it replaces:
-// the same bits, lane by lane and over whole runs. Not a tolerance: the kernel does the scalar
+// the same bits, lane by lane and over whole runs (pairs and wall contacts). Not a tolerance: the kernel does the scalar
 // law's operations in its order (no fused multiply-add), so any difference is a bug.
 #include <gtest/gtest.h>
 
@@ -74,9 +74,35 @@ velocity_jitter = 0.5
 [[walls]]
 name = "floor"
 type = "plane"
-point = [0.0, 0.0, 0.0]
+point = [0.0, 0.0, 0.0009]
 normal = [0.0, 0.0, 1.0]
 material = "glass"
+)";
+    // walls just clear of the outer spheres (the lattice's centres lie in
+    // [1.92, 34.08] mm across, [1.96, 18.04] mm up): planes (one of steel, where there are two
+    // materials) and a finite lid that descends, slides and turns, so that wall contacts
+    // slide and part too
+    s += std::string(R"(
+[[walls]]
+name = "left"
+type = "plane"
+point = [0.0009, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = ")") + (two_materials ? "steel" : "glass") + R"("
+[[walls]]
+name = "right"
+type = "plane"
+point = [0.0351, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+material = "glass"
+[[walls]]
+name = "lid"
+type = "rectangle"
+center = [0.018, 0.018, 0.0191]
+u = [0.012, 0.0, 0.0]
+v = [0.0, 0.012, 0.0]
+material = "glass"
+motion = { velocity = [0.3, 0.0, -0.1], angular_velocity = [0.0, 0.0, 20.0] }
 )";
     return s;
 }
@@ -104,17 +130,29 @@ TEST(PairTile, RunsGiveTheScalarLoopsBits) {
         s.world.vectorised_kernel = false;
         auto scalar = io::build_world(s);
         ASSERT_GE(vector->particles().size(), kParallelMinimum);
-        std::size_t sliding = 0, contacts = 0;
+        std::size_t sliding = 0, contacts = 0, wall_contacts = 0;
+        std::vector<bool> touched(vector->walls().size(), false);
         for (int k = 0; k < 6; ++k) {
             vector->run(100);
             scalar->run(100);
             sliding += vector->contact_stats().sliding;
             contacts += vector->contact_stats().pair_contacts;
+            wall_contacts += vector->contact_stats().wall_contacts;
             ASSERT_EQ(vector->contact_stats().pair_contacts, scalar->contact_stats().pair_contacts);
+            ASSERT_EQ(vector->contact_stats().wall_contacts, scalar->contact_stats().wall_contacts);
             ASSERT_EQ(vector->contact_stats().sliding, scalar->contact_stats().sliding);
             ASSERT_EQ(vector->contact_stats().max_overlap_ratio, scalar->contact_stats().max_overlap_ratio);
+            for (std::size_t w = 0; w < vector->walls().size(); ++w) {  // the reactions, summed in list order
+                const Wall &a = vector->walls()[w], &b = scalar->walls()[w];
+                ASSERT_EQ(std::memcmp(&a.force, &b.force, sizeof(Vec3)), 0) << a.name();
+                ASSERT_EQ(std::memcmp(&a.torque, &b.torque, sizeof(Vec3)), 0) << a.name();
+                touched[w] = touched[w] || !(a.force == Vec3{});
+            }
         }
         EXPECT_GT(contacts, 6000u) << c.contact;
+        EXPECT_GT(wall_contacts, 600u) << c.contact;
+        for (std::size_t w = 0; w < touched.size(); ++w)
+            EXPECT_TRUE(touched[w]) << vector->walls()[w].name() << " touched nothing";
         EXPECT_GT(sliding, 100u) << "no contact slid: the sliding branch was not exercised (" << c.contact << ")";
         EXPECT_EQ(state_bytes(*vector), state_bytes(*scalar)) << c.contact << ", " << c.threads << " thread(s)";
     }

@@ -1,5 +1,5 @@
 #pragma once
-// Threading policy shared by every loop over particles.
+// Threading policy shared by every loop over particles, and the loops that apply it.
 #include <cstddef>
 
 namespace demmat {
@@ -19,5 +19,50 @@ namespace demmat {
 // takes about 50 us: 0.084 us per particle-step on one thread against 0.107 on two (a dense
 // 590-particle crop); at 1,000 particles the two are even, at 2,000 two threads are 1.3 x faster.
 inline constexpr std::size_t kParallelMinimum = 1024;
+
+// Whether a loop over n particles runs on `threads` threads.
+inline bool runs_parallel(int threads, std::size_t n) { return threads > 1 && n >= kParallelMinimum; }
+
+// The loops below run serially without entering the OpenMP runtime at all: a region with a
+// false `if` clause still goes through libgomp, whose end of a team wakes a futex, a system
+// call even for a team of one (about 1 us on the VM, where system calls are dear; some ten
+// regions a step were 8 % of a 600-particle step). Parallel, they split [0, n) into equal
+// static blocks, one per thread, so the partition depends only on n and the thread count.
+
+// body(i) for every i in [0, n).
+template <class Body>
+void for_each_index(int threads, std::size_t n, Body&& body) {
+    if (!runs_parallel(threads, n)) {
+        for (std::size_t i = 0; i < n; ++i) body(i);
+        return;
+    }
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) body(i);
+}
+
+// fn(begin, end) over equal blocks of [0, n), one block per thread (the whole range serially).
+template <class Fn>
+void for_each_block(int threads, std::size_t n, Fn&& fn) {
+    if (!runs_parallel(threads, n)) {
+        fn(std::size_t{0}, n);
+        return;
+    }
+    const auto t_count = static_cast<std::size_t>(threads);
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+    for (std::size_t t = 0; t < t_count; ++t) fn(n * t / t_count, n * (t + 1) / t_count);
+}
+
+// Whether pred(i) holds for every i in [0, n) (every i is tested: pred must have no effects).
+template <class Pred>
+bool all_indices(int threads, std::size_t n, Pred&& pred) {
+    bool all = true;
+    if (!runs_parallel(threads, n)) {
+        for (std::size_t i = 0; i < n; ++i) all = all && pred(i);
+        return all;
+    }
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(&& : all)
+    for (std::size_t i = 0; i < n; ++i) all = all && pred(i);
+    return all;
+}
 
 }  // namespace demmat

@@ -17,6 +17,13 @@ struct Vec3 {
     friend constexpr bool operator==(const Vec3&, const Vec3&) = default;
 };
 
+// An array of Vec3 as 3n doubles, x y z of each in turn. Each Vec3 operation is three scalar
+// ones, so a loop over the components of arrays does the Vec3 code's arithmetic in its order
+// (the same bits), and the compiler vectorises such a loop where it does not one over Vec3.
+static_assert(sizeof(Vec3) == 3 * sizeof(double));
+inline double* components(Vec3* v) { return reinterpret_cast<double*>(v); }
+inline const double* components(const Vec3* v) { return reinterpret_cast<const double*>(v); }
+
 constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
 constexpr Vec3 operator-(Vec3 a, const Vec3& b) { return a -= b; }
 constexpr Vec3 operator-(const Vec3& a) { return {-a.x, -a.y, -a.z}; }

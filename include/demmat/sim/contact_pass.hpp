@@ -499,6 +499,84 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     merge_into(stats, contacts, 0, sliding, watch, power);
 }
 
+// The plane and finite-wall contacts of wall w for particles [first, last) of its list,
+// through the vectorised law: each touching contact's kinematics from wall_geometry (scalar,
+// its bits), the law on a contact tile, the results added in list order (the scalar loop's
+// order and bits: accumulate_wall_rows).
+template <class Law>
+void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& materials, WallList& list,
+                                   const Wall& wall, std::size_t w, std::uint32_t first, std::uint32_t last,
+                                   double history_dt, const ForceArrays& own, Vec3& force_on_wall,
+                                   Vec3& torque_on_wall, std::size_t& contacts, std::size_t& sliding,
+                                   OverlapWatch& watch, PairTile& tile) {
+    static_assert(Law::history_width == 1);
+    using T = PairTile;
+    PairTileSettings settings;
+    settings.dt = history_dt;
+    settings.spring_direction =
+        std::is_same_v<typename Law::tangential_model, SpringCoulombTangential<SpringDirectionSliding>>;
+    const auto params_of = [](const PairParams& pp) {
+        return std::array<double, 8>{pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+    };
+    const bool uniform = materials.size() == 1;
+    std::array<double, 8> shared{};
+    if (uniform) {
+        shared = params_of(materials.pair(0, 0));
+        settings.uniform = shared.data();
+    }
+    const Vec3 wall_point = wall.reference_point();
+    double* const field = tile.data;
+    const auto at = [field](T::Field f) { return field + f * T::stride; };
+    std::uint32_t lane_i[T::capacity], lane_entry[T::capacity];
+    double lane_lever[T::capacity];
+    std::size_t lanes = 0;
+    const auto flush = [&] {
+        evaluate_contact_tile(tile, lanes, settings);
+        const double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz), *fx = at(T::fx), *fy = at(T::fy),
+                     *fz = at(T::fz), *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z),
+                     *nx = at(T::nx), *ny = at(T::ny), *nz = at(T::nz), *mag = at(T::magnitude),
+                     *slides = at(T::sliding), *h = at(T::overlap);
+        for (std::size_t k = 0; k < lanes; ++k) {
+            const std::uint32_t i = lane_i[k];
+            list.record(lane_entry[k])[0] = Vec3{hx[k], hy[k], hz[k]};
+            const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]}, normal{nx[k], ny[k], nz[k]};
+            const Vec3 contact_point = p.position[i] + -lane_lever[k] * normal;
+            own.add(i, force, -lane_lever[k] * turn, mag[k]);
+            force_on_wall -= force;
+            torque_on_wall -= cross(contact_point - wall_point, force);
+            ++contacts;
+            sliding += slides[k] != 0.0;
+            watch.note(h[k], p.radius[i], i, -1 - static_cast<std::ptrdiff_t>(w));
+        }
+        lanes = 0;
+    };
+    ContactGeometry g(materials.lever_arm());
+    for (std::uint32_t e = first; e < last; ++e) {
+        const std::uint32_t i = list.particle(e);
+        Vec3* record = list.record(e);
+        if (!wall_geometry<false>(p, i, wall, g)) {
+            forget<Law>(record);
+            continue;
+        }
+        const std::size_t k = lanes++;
+        const ContactKinematics& c = g.kin;
+        at(T::nx)[k] = c.normal.x, at(T::ny)[k] = c.normal.y, at(T::nz)[k] = c.normal.z;
+        at(T::vx)[k] = c.velocity.x, at(T::vy)[k] = c.velocity.y, at(T::vz)[k] = c.velocity.z;
+        at(T::overlap)[k] = c.overlap, at(T::contact_radius)[k] = c.contact_radius, at(T::m_eff)[k] = c.m_eff;
+        at(T::hx)[k] = record->x, at(T::hy)[k] = record->y, at(T::hz)[k] = record->z;
+        if (!uniform) {
+            const auto values = params_of(materials.pair(p.material[i], wall.material()));
+            for (std::size_t v = 0; v < values.size(); ++v) at(static_cast<T::Field>(T::e_eff + v))[k] = values[v];
+        }
+        lane_i[k] = i;
+        lane_entry[k] = e;
+        lane_lever[k] = g.lever_i;
+        if (lanes == T::capacity) flush();
+    }
+    if (lanes > 0) flush();
+}
+
 // Wall contacts of the particles in slots [begin, end) (each wall's list is sorted by
 // particle), adding the reaction into wall_force/wall_torque[w]. Within one wall a particle
 // appears once, so threads given disjoint slot ranges never write the same particle.
@@ -506,7 +584,7 @@ template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
                           double law_reach, bool budget, const ForceArrays& own, Vec3* wall_force,
-                          Vec3* wall_torque, ContactStats& stats) {
+                          Vec3* wall_torque, ContactStats& stats, PairTile* tile = nullptr) {
     const double reach = Law::outlasts_touching ? law_reach : 0.0;
     ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
@@ -558,7 +636,15 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
             wall_torque[w] += torque_on_wall;
             continue;
         }
-        for (std::uint32_t e = first; e < last; ++e) {
+        bool done = false;
+        if constexpr (kTiledLaw<Law>) {
+            if (tile && !budget) {
+                accumulate_wall_entries_tiled<Law>(p, materials, list, wall, w, first, last, history_dt, own,
+                                                   force_on_wall, torque_on_wall, contacts, sliding, watch, *tile);
+                done = true;
+            }
+        }
+        for (std::uint32_t e = first; e < last && !done; ++e) {
             const std::uint32_t i = list.particle(e);
             Vec3* record = list.record(e);
             if (!wall_geometry<Law::rolling_model::has_torque>(p, i, wall, g, reach) || !apply(i, record)) forget<Law>(record);
@@ -605,7 +691,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const std::size_t n = store.size(), nw = walls.size();
     const ForceArrays direct{store.force.data(), store.torque.data(), store.force_sum.data(),
                              store.contact_count.data()};
-    const auto T = static_cast<std::size_t>(threads <= 1 || n < kParallelMinimum ? 1 : threads);
+    const auto T = static_cast<std::size_t>(runs_parallel(threads, n) ? threads : 1);
     const double reach = contact_reach<Law>(search);
     scratch.wall_force.assign(T * nw, Vec3{});
     scratch.wall_torque.assign(T * nw, Vec3{});
@@ -618,7 +704,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, direct, n},
                                   stats, tile_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
-                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats);
+                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0));
         for (std::size_t w = 0; w < nw; ++w) {
             walls[w].force += scratch.wall_force[w];
             walls[w].torque += scratch.wall_torque[w];
@@ -643,7 +729,8 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
                                       {direct, band.arrays(), end}, scratch.stats[t], tile_of(t));
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
-                                      &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t]);
+                                      &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t],
+                                      tile_of(t));
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
         // bands of the threads before it, in thread order for every slot

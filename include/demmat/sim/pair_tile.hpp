@@ -23,7 +23,8 @@ struct PairTile {
     static constexpr std::size_t capacity = 64;  // pairs; a multiple of every vector width
     // arrays 72 doubles (576 bytes) apart, never a multiple of 4 KiB (arrays that were would
     // share L1 sets and evict each other during the gather: 57 ns a pair instead of 8 in the
-    // issue's probe); the whole tile, 41 arrays, is 24 KB and stays in L1
+    // issue's probe); the whole tile, 49 arrays, is 28 KB, and a pair tile's 41 or a contact
+    // tile's 33 stay in L1
     static constexpr std::size_t stride = capacity + 8;
     enum Field : std::size_t {
         // inputs
@@ -34,6 +35,10 @@ struct PairTile {
         hx, hy, hz,                    // delta_t before the step; the kernel leaves the new one here
         // the pair's parameters (PairParams), gathered only where the tile mixes materials
         e_eff, g_eff, gamma_n, gamma_t, friction, kt_factor, kt_constant, force_floor,
+        // a contact tile's kinematics (evaluate_contact_tile; its overlap h is read from `overlap`)
+        nx, ny, nz,                // the normal, towards i
+        vx, vy, vz,                // the velocity of i relative to the partner at the contact, m/s
+        contact_radius, m_eff,     // a = sqrt(R h), m; kg
         // outputs
         touching,                // 1 where the spheres overlap, else 0 (the other outputs unset)
         fx, fy, fz,              // the force on i
@@ -62,6 +67,12 @@ struct PairTileSettings {
 // Evaluates lanes [0, count) of the tile (count <= capacity; lanes past it up to the vector
 // width are computed and ignored).
 void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
+
+// The same law on lanes [0, count) of a contact tile, whose kinematics the caller computed
+// (nx.., vx.., overlap, contact_radius, m_eff: a sphere-wall contact, sim/contact_pass.hpp
+// wall_geometry); writes what evaluate_pair_tile writes but the geometry (touching, levers,
+// overlap).
+void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
 
 // The instruction set the kernel runs with on this CPU (e.g. "AVX2"), for reports.
 const char* pair_tile_target();

@@ -1,28 +1,82 @@
 #include "demmat/integrate/gear5.hpp"
 
+#include <algorithm>
+
+#include "demmat/core/vector_clones.hpp"
+
 namespace demmat {
 
 namespace {
 
-inline void predict(Vec3& x, Vec3& v, Vec3& a, Vec3& b3, Vec3& b4, Vec3& b5, double dt) {
-    const double inv_dt = 1.0 / dt;
-    x += dt * v + (0.5 * dt * dt) * a + b3 + b4 + b5;
-    v += dt * a + inv_dt * (3.0 * b3 + 4.0 * b4 + 5.0 * b5);
-    a += (inv_dt * inv_dt) * (6.0 * b3 + 12.0 * b4 + 20.0 * b5);
-    b3 += 4.0 * b4 + 10.0 * b5;
-    b4 += 5.0 * b5;
+// The predictor and the corrector treat every component alike: they run over the arrays'
+// components (vec3.hpp: components), which the compiler vectorises (the loops over Vec3 it did
+// not: 18 % of a 600-particle keel step was the Gear passes), to the Vec3 code's bits.
+double* flat(std::vector<Vec3>& v) { return components(v.data()); }
+
+// x and its derivatives: translation (x, v, a, b3..b5) or rotation (the same for the angles)
+struct Derivatives {
+    double *x, *v, *a, *b3, *b4, *b5;
+};
+
+// components [begin, end) of eqs 33-38 (restrict parameters: GCC ignores restrict locals)
+DEMMAT_VECTOR_CLONES void predict(double* __restrict x, double* __restrict v, double* __restrict a, double* __restrict b3,
+             double* __restrict b4, const double* __restrict b5, std::size_t begin, std::size_t end, double dt) {
+    const double inv_dt = 1.0 / dt, half_dt2 = 0.5 * dt * dt, inv_dt2 = inv_dt * inv_dt;
+    for (std::size_t k = begin; k < end; ++k) {
+        x[k] += dt * v[k] + half_dt2 * a[k] + b3[k] + b4[k] + b5[k];
+        v[k] += dt * a[k] + inv_dt * (3.0 * b3[k] + 4.0 * b4[k] + 5.0 * b5[k]);
+        a[k] += inv_dt2 * (6.0 * b3[k] + 12.0 * b4[k] + 20.0 * b5[k]);
+        b3[k] += 4.0 * b4[k] + 10.0 * b5[k];
+        b4[k] += 5.0 * b5[k];
+    }
 }
 
-inline void correct(Vec3& x, Vec3& v, Vec3& a, Vec3& b3, Vec3& b4, Vec3& b5, const Vec3& a_corrected,
-                    double dt) {
-    const Vec3 da = a_corrected - a;
-    const Vec3 r2 = (0.5 * dt * dt) * da;  // the correction in units of the scaled derivatives
-    x += Gear5::c0 * r2;
-    v += (Gear5::c1 * 0.5 * dt) * da;
-    a += Gear5::c2 * da;
-    b3 += Gear5::c3 * r2;
-    b4 += Gear5::c4 * r2;
-    b5 += Gear5::c5 * r2;
+void predict(const Derivatives& d, std::size_t begin, std::size_t end, double dt) {
+    predict(d.x, d.v, d.a, d.b3, d.b4, d.b5, begin, end, dt);
+}
+
+// particles [begin, end) of eqs 40-41, the corrected acceleration a_c = f / m (or torque / I).
+// In chunks: da = a_c - a_p per component first (the one step that needs the particle's
+// 1/m), then the six updates in a flat loop over the components, which vectorises whole.
+DEMMAT_VECTOR_CLONES void correct(double* __restrict x, double* __restrict v, double* __restrict a,
+                                  double* __restrict b3, double* __restrict b4, double* __restrict b5,
+                                  const double* __restrict f, const double* __restrict inv_m, std::size_t begin,
+                                  std::size_t end, double dt) {
+    const double half_dt2 = 0.5 * dt * dt, velocity_factor = Gear5::c1 * 0.5 * dt;
+    constexpr std::size_t chunk = 128;  // particles: da is 3 KB on the stack
+    double da[3 * chunk];
+    for (std::size_t first = begin; first < end; first += chunk) {
+        const std::size_t last = std::min(end, first + chunk);
+        for (std::size_t i = first; i < last; ++i)
+            for (std::size_t c = 0; c < 3; ++c) {
+                const std::size_t k = 3 * i + c;
+                da[k - 3 * first] = f[k] * inv_m[i] - a[k];
+            }
+        const std::size_t k0 = 3 * first, count = 3 * (last - first);
+        for (std::size_t q = 0; q < count; ++q) {
+            const std::size_t k = k0 + q;
+            const double r2 = half_dt2 * da[q];  // the correction in units of the scaled derivatives
+            x[k] += Gear5::c0 * r2;
+            v[k] += velocity_factor * da[q];
+            a[k] += Gear5::c2 * da[q];
+            b3[k] += Gear5::c3 * r2;
+            b4[k] += Gear5::c4 * r2;
+            b5[k] += Gear5::c5 * r2;
+        }
+    }
+}
+
+void correct(const Derivatives& d, const double* f, const double* inv_m, std::size_t begin, std::size_t end,
+             double dt) {
+    correct(d.x, d.v, d.a, d.b3, d.b4, d.b5, f, inv_m, begin, end, dt);
+}
+
+Derivatives translation(ParticleStore& p) {
+    return {flat(p.position), flat(p.velocity), flat(p.acceleration), flat(p.b3), flat(p.b4), flat(p.b5)};
+}
+Derivatives rotation(ParticleStore& p) {
+    return {flat(p.rotation), flat(p.angular_velocity), flat(p.angular_acceleration),
+            flat(p.rot_b3),   flat(p.rot_b4),           flat(p.rot_b5)};
 }
 
 }  // namespace
@@ -32,31 +86,28 @@ void Gear5::prepare(ParticleStore& p) const {
 }
 
 void Gear5::begin_step(ParticleStore& p, double dt) const {
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        predict(p.position[i], p.velocity[i], p.acceleration[i], p.b3[i], p.b4[i], p.b5[i], dt);
-        predict(p.rotation[i], p.angular_velocity[i], p.angular_acceleration[i], p.rot_b3[i], p.rot_b4[i],
-                p.rot_b5[i], dt);
-    }
+    const Derivatives x = translation(p), q = rotation(p);
+    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
+        predict(x, 3 * begin, 3 * end, dt);
+        predict(q, 3 * begin, 3 * end, dt);
+    });
 }
 
 void Gear5::end_step(ParticleStore& p, double dt) const {
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        correct(p.position[i], p.velocity[i], p.acceleration[i], p.b3[i], p.b4[i], p.b5[i],
-                p.force[i] * p.inv_mass[i], dt);
-        correct(p.rotation[i], p.angular_velocity[i], p.angular_acceleration[i], p.rot_b3[i], p.rot_b4[i],
-                p.rot_b5[i], p.torque[i] * p.inv_inertia[i], dt);
-    }
+    const Derivatives x = translation(p), q = rotation(p);
+    const double *force = components(p.force.data()), *torque = components(p.torque.data());
+    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
+        correct(x, force, p.inv_mass.data(), begin, end, dt);
+        correct(q, torque, p.inv_inertia.data(), begin, end, dt);
+    });
 }
 
 void Gear5::change_time_step(ParticleStore& p, double old_dt, double new_dt) const {
     const double s = new_dt / old_dt, s3 = s * s * s, s4 = s3 * s, s5 = s4 * s;
-    #pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
+    for_each_index(threads_, p.owned, [&](std::size_t i) {
         p.b3[i] *= s3; p.b4[i] *= s4; p.b5[i] *= s5;
         p.rot_b3[i] *= s3; p.rot_b4[i] *= s4; p.rot_b5[i] *= s5;
-    }
+    });
 }
 
 }  // namespace demmat

@@ -34,11 +34,10 @@ std::unique_ptr<Integrator> make_integrator(IntegratorKind kind) {
 }
 
 void update_accelerations(ParticleStore& p, int threads) {
-#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
+    for_each_index(threads, p.owned, [&](std::size_t i) {
         p.acceleration[i] = p.force[i] * p.inv_mass[i];
         p.angular_acceleration[i] = p.torque[i] * p.inv_inertia[i];
-    }
+    });
 }
 
 }  // namespace demmat

@@ -1,29 +1,58 @@
 #include "demmat/integrate/velocity_verlet.hpp"
 
+#include "demmat/core/vector_clones.hpp"
+
 namespace demmat {
 
-void VelocityVerlet::begin_step(ParticleStore& p, double dt) const {
+namespace {
+
+// Both halves run over the arrays' components (vec3.hpp: components), which the compiler
+// vectorises, to the bits of the same arithmetic on Vec3.
+
+// components [begin, end): x += v dt + a dt^2/2, v += a dt (v*, the forces' estimate of v(t+dt))
+DEMMAT_VECTOR_CLONES void drift(double* __restrict x, double* __restrict v, const double* __restrict a, std::size_t begin,
+           std::size_t end, double dt) {
     const double half_dt2 = 0.5 * dt * dt;
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        p.position[i] += dt * p.velocity[i] + half_dt2 * p.acceleration[i];
-        p.velocity[i] += dt * p.acceleration[i];  // v*: the forces' estimate of v(t+dt)
-        p.rotation[i] += dt * p.angular_velocity[i] + half_dt2 * p.angular_acceleration[i];
-        p.angular_velocity[i] += dt * p.angular_acceleration[i];
+    for (std::size_t k = begin; k < end; ++k) {
+        x[k] += dt * v[k] + half_dt2 * a[k];
+        v[k] += dt * a[k];
     }
 }
 
-void VelocityVerlet::end_step(ParticleStore& p, double dt) const {
+// particles [begin, end): v(t+dt) = v* + (a(t+dt) - a(t)) dt/2 = v(t) + (a(t) + a(t+dt)) dt/2,
+// with a(t+dt) = f / m (or torque / I)
+DEMMAT_VECTOR_CLONES void kick(double* __restrict v, double* __restrict a, const double* __restrict f, const double* __restrict inv_m,
+          std::size_t begin, std::size_t end, double dt) {
     const double half = 0.5 * dt;
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        // v(t+dt) = v* + (a(t+dt) - a(t)) dt/2 = v(t) + (a(t) + a(t+dt)) dt/2
-        const Vec3 a = p.force[i] * p.inv_mass[i], alpha = p.torque[i] * p.inv_inertia[i];
-        p.velocity[i] += half * (a - p.acceleration[i]);
-        p.angular_velocity[i] += half * (alpha - p.angular_acceleration[i]);
-        p.acceleration[i] = a;
-        p.angular_acceleration[i] = alpha;
+    for (std::size_t i = begin; i < end; ++i) {
+        const double s = inv_m[i];
+        for (std::size_t c = 0; c < 3; ++c) {
+            const std::size_t k = 3 * i + c;
+            const double a_new = f[k] * s;
+            v[k] += half * (a_new - a[k]);
+            a[k] = a_new;
+        }
     }
+}
+
+}  // namespace
+
+void VelocityVerlet::begin_step(ParticleStore& p, double dt) const {
+    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
+        drift(components(p.position.data()), components(p.velocity.data()), components(p.acceleration.data()),
+              3 * begin, 3 * end, dt);
+        drift(components(p.rotation.data()), components(p.angular_velocity.data()),
+              components(p.angular_acceleration.data()), 3 * begin, 3 * end, dt);
+    });
+}
+
+void VelocityVerlet::end_step(ParticleStore& p, double dt) const {
+    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
+        kick(components(p.velocity.data()), components(p.acceleration.data()), components(p.force.data()),
+             p.inv_mass.data(), begin, end, dt);
+        kick(components(p.angular_velocity.data()), components(p.angular_acceleration.data()),
+             components(p.torque.data()), p.inv_inertia.data(), begin, end, dt);
+    });
 }
 
 }  // namespace demmat

@@ -14,12 +14,20 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
     const std::size_t n = p.owned;  // ghosts move with their owners
     const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
     bool finite = true;
-#pragma omp parallel for num_threads(threads_) if (threads_ > 1 && n >= kParallelMinimum) schedule(static) \
-    reduction(max : dp2) reduction(&& : finite)
-    for (std::size_t i = 0; i < n; ++i) {
-        const double d2 = norm2(x[i] - x0[i]);
-        dp2 = std::max(dp2, d2);
-        finite = finite && d2 == d2;  // std::max drops a NaN: keep it rebuilding
+    // std::max drops a NaN: `finite` keeps it rebuilding
+    if (runs_parallel(threads_, n)) {
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : dp2) reduction(&& : finite)
+        for (std::size_t i = 0; i < n; ++i) {
+            const double d2 = norm2(x[i] - x0[i]);
+            dp2 = std::max(dp2, d2);
+            finite = finite && d2 == d2;
+        }
+    } else {  // outside the OpenMP runtime (core/parallel.hpp)
+        for (std::size_t i = 0; i < n; ++i) {
+            const double d2 = norm2(x[i] - x0[i]);
+            dp2 = std::max(dp2, d2);
+            finite = finite && d2 == d2;
+        }
     }
     if (!finite) return true;
     // the farthest any point of a wall has moved (its translation, plus what a turn moves):

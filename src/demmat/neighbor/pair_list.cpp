@@ -57,7 +57,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     const std::size_t old_rows = old_offsets_.empty() ? 0 : old_offsets_.size() - 1;
     const bool carry = old_rows > 0 && old_rows <= n;
     offsets_.assign(n + 1, 0);
-    if (threads <= 1 || n < kParallelMinimum) {
+    if (!runs_parallel(threads, n)) {
         partner_.clear();
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t row_start = partner_.size();

@@ -26,7 +26,7 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
         return wall.proximity(p.position[i]).distance < p.radius[i] + skin + reach;
     };
     const auto nw = static_cast<std::ptrdiff_t>(walls.size());
-    const bool parallel = threads > 1 && nw > 1 && p.size() >= kParallelMinimum;
+    const bool parallel = nw > 1 && runs_parallel(threads, p.size());
 #pragma omp parallel for num_threads(threads) if (parallel) schedule(dynamic, 1)
     for (std::ptrdiff_t sw = 0; sw < nw; ++sw) {
         const auto w = static_cast<std::size_t>(sw);

@@ -51,12 +51,11 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
 
 void ParticleStore::clear_forces(int threads) {
     const std::size_t n = size();
-#pragma omp parallel for num_threads(threads) if (threads > 1 && n >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    for_each_index(threads, n, [&](std::size_t i) {
         force[i] = torque[i] = Vec3{};
         force_sum[i] = 0.0;
         contact_count[i] = 0;
-    }
+    });
 }
 
 }  // namespace demmat

@@ -9,8 +9,7 @@
 namespace demmat {
 
 void Gravity::apply(ParticleStore& p, double, int threads) const {
-#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) p.force[i] += p.mass[i] * g_;
+    for_each_index(threads, p.owned, [&](std::size_t i) { p.force[i] += p.mass[i] * g_; });
 }
 
 double Gravity::potential_energy(const ParticleStore& p) const {
@@ -21,11 +20,10 @@ double Gravity::potential_energy(const ParticleStore& p) const {
 
 void BackgroundDrag::apply(ParticleStore& p, double, int threads) const {
     if (rate_ == 0.0) return;
-#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static)
-    for (std::size_t i = 0; i < p.owned; ++i) {
+    for_each_index(threads, p.owned, [&](std::size_t i) {
         p.force[i] -= (rate_ * p.mass[i]) * p.velocity[i];
         p.torque[i] -= (rate_ * p.inertia[i]) * p.angular_velocity[i];
-    }
+    });
 }
 
 void ParticleForces::set(const std::vector<ParticleId>& ids, const std::vector<Vec3>& forces) {

@@ -418,11 +418,7 @@ void World::remove_escaped() {
         return x.x < lo.x || x.y < lo.y || x.z < lo.z || x.x > hi.x || x.y > hi.y || x.z > hi.z;
     };
     // every step: scanned by all threads, each over its own block; collected only when one left
-    bool any = false;
-    const int threads = config_.threads;
-#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
-    reduction(|| : any)
-    for (std::size_t i = 0; i < p.owned; ++i) any = any || outside(i);
+    const bool any = !all_indices(config_.threads, p.owned, [&](std::size_t i) { return !outside(i); });
     if (!comm.any(any)) return;
     std::vector<std::size_t> out;
     for (std::size_t i = 0; i < p.owned; ++i)
@@ -646,11 +642,7 @@ std::string World::local_instability() const {
     const auto state_is_finite = [&](std::size_t i) {
         return is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
     };
-    bool finite = true;
-    const int threads = config_.threads;
-#pragma omp parallel for num_threads(threads) if (threads > 1 && p.owned >= kParallelMinimum) schedule(static) \
-    reduction(&& : finite)
-    for (std::size_t i = 0; i < p.owned; ++i) finite = finite && state_is_finite(i);
+    const bool finite = all_indices(config_.threads, p.owned, state_is_finite);
     for (std::size_t i = 0; i < p.owned && !finite; ++i) {
         if (state_is_finite(i)) continue;
         return (fmt::format(
