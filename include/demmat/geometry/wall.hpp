@@ -168,8 +168,13 @@ public:
     // plane, polygon: the normal where the wall is now
     const Vec3& unit_normal() const { return normal_; }
 
-    // The nearest point of the wall (for a mesh: of all its faces).
-    WallProximity proximity(const Vec3& centre) const;
+    // The nearest point of the wall (for a mesh: of all its faces). A plane that has not turned,
+    // the common case of every step's wall contacts, inline (proximity_moved's arithmetic).
+    WallProximity proximity(const Vec3& centre) const {
+        if (def_.shape == WallShape::plane && !turned_ && !mesh_)
+            return {body_normal_, dot(centre - (reference_ + displacement_), body_normal_)};
+        return proximity_general(centre);
+    }
     // Mesh only: the contacts of a sphere (centre, radius) found per feature (mesh.hpp), at
     // most kMaxMeshContacts into out; returns how many. Normals are where the wall is now,
     // points in the body frame.
@@ -228,6 +233,7 @@ public:
 private:
     // the rotation at time t of the motion in force
     Quat rotation_at(double t) const;
+    WallProximity proximity_general(const Vec3& centre) const;
     // plane, polygon: the nearest point with the wall's geometry as defined moved by offset
     WallProximity proximity_moved(const Vec3& centre, const Vec3& offset) const;
 

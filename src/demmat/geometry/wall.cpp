@@ -329,7 +329,7 @@ Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-WallProximity Wall::proximity(const Vec3& centre) const {
+WallProximity Wall::proximity_general(const Vec3& centre) const {
     if (mesh_) {
         if (!turned_) {
             const MeshNearest m = mesh_->nearest(centre - displacement_);

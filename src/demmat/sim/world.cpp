@@ -642,7 +642,11 @@ std::string World::local_instability() const {
     const auto state_is_finite = [&](std::size_t i) {
         return is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
     };
-    const bool finite = all_indices(config_.threads, p.owned, state_is_finite);
+    const bool finite = all_blocks(config_.threads, p.owned, [&](std::size_t begin, std::size_t end) {
+        return all_finite(components(p.position.data()), 3 * begin, 3 * end) &&
+               all_finite(components(p.velocity.data()), 3 * begin, 3 * end) &&
+               all_finite(components(p.angular_velocity.data()), 3 * begin, 3 * end);
+    });
     for (std::size_t i = 0; i < p.owned && !finite; ++i) {
         if (state_is_finite(i)) continue;
         return (fmt::format(
