@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "demmat/sim/time_step.hpp"
 #include "demmat/sim/world.hpp"
 
@@ -224,6 +226,40 @@ TEST(World, HugeTimeStepThrowsNamingTheStep) {
         EXPECT_TRUE(contains(what, "at step 3 ")) << what;
         EXPECT_TRUE(contains(what, "overlap")) << what;
         EXPECT_TRUE(contains(what, "dt = 0.02")) << what;
+    }
+}
+
+// The scan runs over blocks of components, one block per thread: a NaN spin in the last block
+// of a two-thread world (past kParallelMinimum), and then an infinite velocity in the first,
+// are each found and named.
+TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
+    for (const bool last_block : {true, false}) {
+        WorldConfig c;
+        c.dt = 1e-5;
+        c.threads = 2;
+        World world(c);
+        world.add_material(material("grain", 1e7, 0.3, 2000, 0, 0, 0.5));
+        const std::size_t n = 2 * kParallelMinimum;
+        for (std::size_t k = 0; k < n; ++k) {
+            ParticleDef p;
+            p.radius = 0.001;
+            p.id = static_cast<ParticleId>(1000 + k);
+            p.position = {0.003 * static_cast<double>(k % 40), 0.003 * static_cast<double>(k / 40), 0.0};
+            world.add_particle(p);
+        }
+        world.run(2);
+        const std::size_t slot = last_block ? n - 1 : 3;
+        const ParticleId id = world.particles().id[slot];
+        if (last_block) world.particles().angular_velocity[slot].z = std::numeric_limits<double>::quiet_NaN();
+        else world.particles().velocity[slot].x = -std::numeric_limits<double>::infinity();
+        world.state_changed();
+        try {
+            world.step();
+            FAIL() << "no SimulationUnstable";
+        } catch (const SimulationUnstable& e) {
+            EXPECT_TRUE(contains(e.what(), "non-finite")) << e.what();
+            EXPECT_TRUE(contains(e.what(), fmt::format("id {} ", id))) << e.what();
+        }
     }
 }
 
