@@ -331,6 +331,42 @@ template <class Sliding>
 inline constexpr bool kTiledLaw<ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<Sliding>, NoRolling>> =
     true;
 
+// What a tiled pass gives the kernel besides its lanes: the settings, and the pairs'
+// parameters, given once where the run has one material (no gather per lane), else written
+// into each lane.
+template <class Law>
+class TileParameters {
+public:
+    TileParameters(const MaterialTable& materials, double history_dt) : uniform_(materials.size() == 1) {
+        settings_.lever_fraction = materials.lever_arm().overlap_fraction;
+        settings_.dt = history_dt;
+        settings_.spring_direction =
+            std::is_same_v<typename Law::tangential_model, SpringCoulombTangential<SpringDirectionSliding>>;
+        if (uniform_) {
+            shared_ = values(materials.pair(0, 0));
+            settings_.uniform = shared_.data();
+        }
+    }
+    TileParameters(const TileParameters&) = delete;  // settings_ points into shared_
+    TileParameters& operator=(const TileParameters&) = delete;
+    const PairTileSettings& settings() const { return settings_; }
+    bool uniform() const { return uniform_; }
+    // lane k's parameters, in a tile that mixes materials
+    void write(PairTile& tile, std::size_t k, const PairParams& pp) const {
+        const auto v = values(pp);
+        for (std::size_t f = 0; f < v.size(); ++f) tile[static_cast<PairTile::Field>(PairTile::e_eff + f)][k] = v[f];
+    }
+
+private:
+    static std::array<double, 8> values(const PairParams& pp) {
+        return {pp.e_eff, pp.g_eff, pp.gamma_n, pp.gamma_t, pp.friction, pp.kt_factor, pp.kt_constant,
+                pp.normal_force_floor};
+    }
+    PairTileSettings settings_;
+    std::array<double, 8> shared_{};
+    bool uniform_;
+};
+
 // Pair contacts of rows [begin, end) into one sink, through the vectorised kernel: the listed
 // pairs gathered into tiles, each tile evaluated at once, the results scattered in list order
 // (the order of accumulate_pair_rows, whose bits they are).
@@ -342,22 +378,9 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     using T = PairTile;
     const PairList::View list = pairs.view();
     const MaterialTable::PairView pair_params = materials.pair_view();
-    PairTileSettings settings;
-    settings.lever_fraction = materials.lever_arm().overlap_fraction;
-    settings.dt = history_dt;
-    settings.spring_direction =
-        std::is_same_v<typename Law::tangential_model, SpringCoulombTangential<SpringDirectionSliding>>;
-    const auto params_of = [](const PairParams& pp) {
-        return std::array<double, 8>{pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
-                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
-    };
-    // one material: every pair's parameters are the same, given once (no gather)
-    const bool uniform = materials.size() == 1;
-    std::array<double, 8> shared{};
-    if (uniform) {
-        shared = params_of(materials.pair(0, 0));
-        settings.uniform = shared.data();
-    }
+    const TileParameters<Law> params(materials, history_dt);
+    const PairTileSettings& settings = params.settings();
+    const bool uniform = params.uniform();
     std::uint32_t lane_i[T::capacity], lane_j[T::capacity], lane_entry[T::capacity], apart[T::capacity];
     std::size_t lanes = 0, parted = 0, contacts = 0, sliding = 0;
     const auto forget_apart = [&] {  // the listed pairs found apart: contacts over
@@ -423,10 +446,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
             ri[k] = radius_i, rj[k] = radius_j, mi[k] = mass_i, mj[k] = p.mass[j];
             const Vec3& spring = list.history[e];
             hx[k] = spring.x, hy[k] = spring.y, hz[k] = spring.z;
-            if (!uniform) {
-                const auto values = params_of(pair_params(p.material[i], p.material[j]));
-                for (std::size_t v = 0; v < values.size(); ++v) at(static_cast<T::Field>(T::e_eff + v))[k] = values[v];
-            }
+            if (!uniform) params.write(tile, k, pair_params(p.material[i], p.material[j]));
             lane_i[k] = static_cast<std::uint32_t>(i);
             lane_j[k] = j;
             lane_entry[k] = e;
@@ -511,20 +531,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
                                    OverlapWatch& watch, PairTile& tile) {
     static_assert(Law::history_width == 1);
     using T = PairTile;
-    PairTileSettings settings;
-    settings.dt = history_dt;
-    settings.spring_direction =
-        std::is_same_v<typename Law::tangential_model, SpringCoulombTangential<SpringDirectionSliding>>;
-    const auto params_of = [](const PairParams& pp) {
-        return std::array<double, 8>{pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
-                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
-    };
-    const bool uniform = materials.size() == 1;
-    std::array<double, 8> shared{};
-    if (uniform) {
-        shared = params_of(materials.pair(0, 0));
-        settings.uniform = shared.data();
-    }
+    const TileParameters<Law> params(materials, history_dt);  // the lever rule is unused: the levers are given
     const Vec3 wall_point = wall.reference_point();
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
@@ -532,7 +539,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
     double lane_lever[T::capacity];
     std::size_t lanes = 0;
     const auto flush = [&] {
-        evaluate_contact_tile(tile, lanes, settings);
+        evaluate_contact_tile(tile, lanes, params.settings());
         const double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz), *fx = at(T::fx), *fy = at(T::fy),
                      *fz = at(T::fz), *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z),
                      *nx = at(T::nx), *ny = at(T::ny), *nz = at(T::nz), *mag = at(T::magnitude),
@@ -565,10 +572,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         at(T::vx)[k] = c.velocity.x, at(T::vy)[k] = c.velocity.y, at(T::vz)[k] = c.velocity.z;
         at(T::overlap)[k] = c.overlap, at(T::contact_radius)[k] = c.contact_radius, at(T::m_eff)[k] = c.m_eff;
         at(T::hx)[k] = record->x, at(T::hy)[k] = record->y, at(T::hz)[k] = record->z;
-        if (!uniform) {
-            const auto values = params_of(materials.pair(p.material[i], wall.material()));
-            for (std::size_t v = 0; v < values.size(); ++v) at(static_cast<T::Field>(T::e_eff + v))[k] = values[v];
-        }
+        if (!params.uniform()) params.write(tile, k, materials.pair(p.material[i], wall.material()));
         lane_i[k] = i;
         lane_entry[k] = e;
         lane_lever[k] = g.lever_i;
@@ -728,9 +732,10 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             band.reset(end, band_end - end);
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
                                       {direct, band.arrays(), end}, scratch.stats[t], tile_of(t));
+            // data() + offset: with no walls the vectors are empty, and [0] of one is undefined
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
-                                      &scratch.wall_force[t * nw], &scratch.wall_torque[t * nw], scratch.stats[t],
-                                      tile_of(t));
+                                      scratch.wall_force.data() + t * nw, scratch.wall_torque.data() + t * nw,
+                                      scratch.stats[t], tile_of(t));
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
         // bands of the threads before it, in thread order for every slot
