@@ -47,6 +47,7 @@ find_package(OpenMP)
 # private headers (TOML reading, the run driver's internals) under src/.
 set(DEMMAT_ENGINE_SOURCES
   src/demmat/core/random.cpp
+  src/demmat/core/vec3.cpp
   src/demmat/geometry/mesh.cpp src/demmat/geometry/mesh_builder.cpp src/demmat/geometry/wall.cpp
   src/demmat/model/law_choice.cpp src/demmat/model/material.cpp src/demmat/model/restitution.cpp
   src/demmat/particles/particles.cpp

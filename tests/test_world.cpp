@@ -263,6 +263,36 @@ TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
     }
 }
 
+// The vectorised scan itself (core/vec3.cpp, eight flags a pass and a tail): a NaN, an
+// infinity of either sign, or the largest double's overflow, at every position of ranges of
+// every length up to 40 and of several starts, is found; one just outside the range is not.
+TEST(World, FiniteScanFindsABadComponentAnywhereInItsRange) {
+    const double bad_values[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                                 -std::numeric_limits<double>::infinity()};
+    std::vector<double> c(64, 1.5);
+    c[7] = std::numeric_limits<double>::max();  // large but finite
+    c[9] = -0.0;
+    for (std::size_t begin : {0, 1, 5, 13}) {
+        for (std::size_t end = begin; end <= begin + 40; ++end) {
+            EXPECT_TRUE(all_finite(c.data(), begin, end)) << begin << ".." << end;
+            for (const double bad : bad_values) {
+                for (std::size_t k = begin; k < end; ++k) {
+                    const double kept = c[k];
+                    c[k] = bad;
+                    EXPECT_FALSE(all_finite(c.data(), begin, end)) << bad << " at " << k << " in " << begin << ".." << end;
+                    c[k] = kept;
+                }
+                if (begin > 0) {  // just before and just after the range
+                    const double before = c[begin - 1], after = c[end];
+                    c[begin - 1] = c[end] = bad;
+                    EXPECT_TRUE(all_finite(c.data(), begin, end)) << begin << ".." << end;
+                    c[begin - 1] = before, c[end] = after;
+                }
+            }
+        }
+    }
+}
+
 TEST(World, NonFiniteStateThrowsNamingStepAndParticle) {
     WorldConfig c;
     c.dt = 1e-5;

@@ -1,5 +1,6 @@
 #pragma once
 // Threading policy shared by every loop over particles, and the loops that apply it.
+#include <algorithm>
 #include <cstddef>
 
 namespace demmat {
@@ -74,6 +75,27 @@ bool all_blocks(int threads, std::size_t n, Pred&& pred) {
 #pragma omp parallel for num_threads(threads) schedule(static, 1) reduction(&& : all)
     for (std::size_t t = 0; t < t_count; ++t) all = pred(n * t / t_count, n * (t + 1) / t_count) && all;
     return all;
+}
+
+// The largest value(i) over [0, n) (0 if none is larger), and in `all_numbers` whether every
+// value was a number: std::max drops a NaN, which the caller usually must not miss.
+template <class Value>
+double largest_value(int threads, std::size_t n, Value&& value, bool& all_numbers) {
+    double top = 0;
+    bool numbers = true;
+    // no captures: in the parallel loop it must update the threads' own copies
+    const auto keep = [](double& largest, bool& finite, double v) {
+        largest = std::max(largest, v);
+        finite = finite && v == v;
+    };
+    if (!runs_parallel(threads, n)) {
+        for (std::size_t i = 0; i < n; ++i) keep(top, numbers, value(i));
+    } else {
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : top) reduction(&& : numbers)
+        for (std::size_t i = 0; i < n; ++i) keep(top, numbers, value(i));
+    }
+    all_numbers = numbers;
+    return top;
 }
 
 }  // namespace demmat

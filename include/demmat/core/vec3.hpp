@@ -38,14 +38,9 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(norm2(a)); }
-// Whether components [begin, end) of an array of Vec3 (components()) are all finite: x - x is 0
-// for a finite x and NaN for an infinite or NaN one; a flat loop without an early exit, which
-// the compiler vectorises.
-inline bool all_finite(const double* __restrict c, std::size_t begin, std::size_t end) {
-    double bad = 0;  // a double flag: GCC 12 vectorises no loop that mixes double and int lanes
-    for (std::size_t k = begin; k < end; ++k) bad = c[k] - c[k] != 0.0 ? 1.0 : bad;
-    return bad == 0;
-}
+// Whether components [begin, end) of an array of Vec3 (components()) are all finite
+// (core/vec3.cpp: a vectorised scan, one clone per x86 vector width).
+bool all_finite(const double* c, std::size_t begin, std::size_t end);
 inline bool is_finite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 
 }  // namespace demmat

@@ -171,8 +171,7 @@ public:
     // The nearest point of the wall (for a mesh: of all its faces). A plane that has not turned,
     // the common case of every step's wall contacts, inline (proximity_moved's arithmetic).
     WallProximity proximity(const Vec3& centre) const {
-        if (def_.shape == WallShape::plane && !turned_ && !mesh_)
-            return {body_normal_, dot(centre - (reference_ + displacement_), body_normal_)};
+        if (def_.shape == WallShape::plane && !turned_ && !mesh_) return plane_proximity(centre, displacement_);
         return proximity_general(centre);
     }
     // Mesh only: the contacts of a sphere (centre, radius) found per feature (mesh.hpp), at
@@ -236,6 +235,11 @@ private:
     WallProximity proximity_general(const Vec3& centre) const;
     // plane, polygon: the nearest point with the wall's geometry as defined moved by offset
     WallProximity proximity_moved(const Vec3& centre, const Vec3& offset) const;
+    // the plane of the wall as defined, moved by offset (a polygon's too): its normal and the
+    // signed distance of the centre
+    WallProximity plane_proximity(const Vec3& centre, const Vec3& offset) const {
+        return {body_normal_, dot(centre - (reference_ + offset), body_normal_)};
+    }
 
     WallDef def_;
     std::shared_ptr<const Mesh> mesh_;  // = def_.mesh

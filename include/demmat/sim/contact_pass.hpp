@@ -145,13 +145,12 @@ DEMMAT_ALWAYS_INLINE bool pair_geometry(const ParticleView& p, std::size_t i, st
 // A turning wall's velocity is that of its material at the contact point, v + omega x (C - pivot),
 // C taken where the sphere's own velocity is (its centre plus arm_i), so both sides of eq 6 are
 // at one point.
+// The kinematics of a sphere-wall contact of overlap h = R_i - near.distance (near: the wall's
+// nearest point, wall.proximity(x_i)), whatever its sign.
 template <bool kRolling = false>
-DEMMAT_ALWAYS_INLINE bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g,
-                          double extra = 0.0) {
+DEMMAT_ALWAYS_INLINE void wall_kinematics(const ParticleView& p, std::size_t i, const Wall& wall,
+                                          const WallProximity& near, double h, ContactGeometry& g, double extra = 0.0) {
     const double ri = p.radius[i];
-    const WallProximity near = wall.proximity(p.position[i]);
-    const double h = ri - near.distance;
-    if (!(h > -extra)) return false;
     ContactKinematics& c = g.kin;
     c.normal = near.normal;
     c.overlap = h;
@@ -165,6 +164,15 @@ DEMMAT_ALWAYS_INLINE bool wall_geometry(const ParticleView& p, std::size_t i, co
         c.relative_spin = p.angular_velocity[i] - wall.angular_velocity();
         c.rolling_inertia = inertia_about_contact(p, i, g.lever_i);
     }
+}
+
+template <bool kRolling = false>
+DEMMAT_ALWAYS_INLINE bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g,
+                                        double extra = 0.0) {
+    const WallProximity near = wall.proximity(p.position[i]);
+    const double h = p.radius[i] - near.distance;
+    if (!(h > -extra)) return false;
+    wall_kinematics<kRolling>(p, i, wall, near, h, g, extra);
     return true;
 }
 
@@ -559,13 +567,8 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         lanes = 0;
     };
     ContactGeometry g(materials.lever_arm());
-    for (std::uint32_t e = first; e < last; ++e) {
-        const std::uint32_t i = list.particle(e);
-        Vec3* record = list.record(e);
-        if (!wall_geometry<false>(p, i, wall, g)) {
-            forget<Law>(record);
-            continue;
-        }
+    // the contact g describes into the next lane
+    const auto add_lane = [&](std::uint32_t e, std::uint32_t i, const Vec3* record) {
         const std::size_t k = lanes++;
         const ContactKinematics& c = g.kin;
         at(T::nx)[k] = c.normal.x, at(T::ny)[k] = c.normal.y, at(T::nz)[k] = c.normal.z;
@@ -577,6 +580,37 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         lane_entry[k] = e;
         lane_lever[k] = g.lever_i;
         if (lanes == T::capacity) flush();
+    };
+    // Entries in chunks: first each entry's distance, sorted without a branch into those that
+    // touch (with their nearest points) and those apart, whose records are forgotten; then the
+    // touching ones' kinematics. The test is wall_geometry's own (h > 0), on the same bits. In
+    // a slab between front and back walls about half the entries touch, and the branch on it
+    // was mispredicted as often as not.
+    std::uint32_t touching_entry[T::capacity], apart_entry[T::capacity];
+    // the nearest points by component: a WallProximity copied whole was read back before its
+    // parts' stores had landed (a store-forwarding stall, a third of this loop's time)
+    double near_nx[T::capacity], near_ny[T::capacity], near_nz[T::capacity], near_distance[T::capacity];
+    for (std::uint32_t chunk = first; chunk < last; chunk += T::capacity) {
+        const std::uint32_t chunk_end = std::min<std::uint32_t>(last, chunk + T::capacity);
+        std::size_t touching = 0, apart = 0;
+        for (std::uint32_t e = chunk; e < chunk_end; ++e) {
+            const std::uint32_t i = list.particle(e);
+            const WallProximity near = wall.proximity(p.position[i]);
+            const bool touches = p.radius[i] - near.distance > 0.0;
+            touching_entry[touching] = apart_entry[apart] = e;
+            near_nx[touching] = near.normal.x, near_ny[touching] = near.normal.y, near_nz[touching] = near.normal.z;
+            near_distance[touching] = near.distance;
+            touching += touches;
+            apart += !touches;
+        }
+        for (std::size_t a = 0; a < apart; ++a) forget<Law>(list.record(apart_entry[a]));
+        for (std::size_t t = 0; t < touching; ++t) {
+            const std::uint32_t e = touching_entry[t], i = list.particle(e);
+            Vec3* record = list.record(e);
+            const WallProximity near{{near_nx[t], near_ny[t], near_nz[t]}, near_distance[t]};
+            wall_kinematics<false>(p, i, wall, near, p.radius[i] - near.distance, g);
+            add_lane(e, i, record);
+        }
     }
     if (lanes > 0) flush();
 }

@@ -346,9 +346,8 @@ WallProximity Wall::proximity_general(const Vec3& centre) const {
 }
 
 WallProximity Wall::proximity_moved(const Vec3& centre, const Vec3& offset) const {
-    const Vec3 rel = centre - (reference_ + offset);
-    const double signed_distance = dot(rel, body_normal_);
-    if (def_.shape == WallShape::plane) return {body_normal_, signed_distance};
+    if (def_.shape == WallShape::plane) return plane_proximity(centre, offset);
+    const double signed_distance = plane_proximity(centre, offset).distance;
 
     // Face: the projection of the centre falls inside every edge.
     bool inside = true;

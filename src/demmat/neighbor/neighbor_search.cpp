@@ -10,25 +10,10 @@ namespace demmat {
 bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wall>& walls) const {
     if (!valid_ || position_at_build_.size() != p.size() || wall_placement_at_build_.size() != walls.size())
         return true;
-    double dp2 = 0;
-    const std::size_t n = p.owned;  // ghosts move with their owners
     const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
-    bool finite = true;
-    // std::max drops a NaN: `finite` keeps it rebuilding
-    if (runs_parallel(threads_, n)) {
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : dp2) reduction(&& : finite)
-        for (std::size_t i = 0; i < n; ++i) {
-            const double d2 = norm2(x[i] - x0[i]);
-            dp2 = std::max(dp2, d2);
-            finite = finite && d2 == d2;
-        }
-    } else {  // outside the OpenMP runtime (core/parallel.hpp)
-        for (std::size_t i = 0; i < n; ++i) {
-            const double d2 = norm2(x[i] - x0[i]);
-            dp2 = std::max(dp2, d2);
-            finite = finite && d2 == d2;
-        }
-    }
+    bool finite = true;  // a NaN keeps it rebuilding
+    const double dp2 = largest_value(threads_, p.owned,  // ghosts move with their owners
+                                     [&](std::size_t i) { return norm2(x[i] - x0[i]); }, finite);
     if (!finite) return true;
     // the farthest any point of a wall has moved (its translation, plus what a turn moves):
     // the largest of the walls' norms, the same bits as the root of the largest norm2
