@@ -68,6 +68,7 @@ gtest_discover_tests(demmat_integrator_tests DISCOVERY_TIMEOUT 60 PROPERTIES LAB
 
 # Outputs never corrupt: SIGKILL at random moments, every file left behind parses.
 add_test(NAME kill_leaves_valid_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_kill.sh $<TARGET_FILE:demmat>)
+add_test(NAME signal_twice_is_one_stop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_signals.sh $<TARGET_FILE:demmat>)
 set_tests_properties(kill_leaves_valid_outputs PROPERTIES TIMEOUT 300)
 
 # Particles leaving the domain.

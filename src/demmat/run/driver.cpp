@@ -6,6 +6,8 @@
 #include <functional>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
+#include <ctime>
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
@@ -62,8 +64,27 @@ void oprint(const RunOptions& o, fmt::format_string<A...> format, A&&... args) {
     MpiSession::abort(code);
 }
 
+// when the first signal came (CLOCK_MONOTONIC, ns)
+std::atomic<std::int64_t> g_first_signal_ns{0};
+
+std::int64_t monotonic_ns() {  // clock_gettime is async-signal-safe (POSIX)
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+// The first signal stops the run after its step, with a checkpoint; a second one a second or
+// more later stops it at once. One sooner is the same request delivered twice: `timeout`
+// signals the command and then its whole process group, and a launcher may forward a signal
+// that the terminal already sent to its group. Taken as a second request, it stopped about one
+// run in six under `timeout` without its checkpoint.
 extern "C" void on_signal(int sig) {
-    if (g_stop_signal.exchange(sig) != 0) std::_Exit(128 + sig);  // a second signal stops at once
+    const std::int64_t now = monotonic_ns();
+    if (g_stop_signal.exchange(sig) == 0) {
+        g_first_signal_ns.store(now);
+        return;
+    }
+    if (now - g_first_signal_ns.load() >= 1'000'000'000) std::_Exit(128 + sig);
 }
 
 toml::table derived_table(const World& world, const RunAssessment& d) {
@@ -378,6 +399,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
 
     // the run's handlers while it lasts; the caller's (Python's) back afterwards
     g_stop_signal.store(0);
+    g_first_signal_ns.store(0);
     struct Handlers {
         void (*interrupt)(int) = std::signal(SIGINT, on_signal);
         void (*terminate)(int) = std::signal(SIGTERM, on_signal);
