@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     cmd_resume->add_flag("-q,--quiet", resume.quiet, "No progress or summary");
     cmd_resume->add_flag("--force", resume.force, "Run even when dt cannot resolve the stiffest collision");
+    cmd_resume->add_flag("--scalar-kernel", resume.scalar_kernel,
+                         "Evaluate the pairs with the scalar loop, not the vectorised kernel (the same results; "
+                         "for benchmarks)");
 
     demmat::run::RunOptions check;
     auto* cmd_check = app.add_subcommand("check", "Validate a scenario and print what it derives, without running it");

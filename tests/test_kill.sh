@@ -7,37 +7,7 @@ set -u
 demmat=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cat > "$work/pour.toml" <<'TOML'
-[simulation]
-integrator = "gear5"
-dt = 1e-5
-impact_speed = 0.5
-gravity = [0.0, 0.0, -9.81]
-duration = 10.0
-[materials.grain]
-E = 1e7
-nu = 0.3
-gamma_n = 20.0
-mu = 0.4
-density = 2500.0
-[[particles]]
-kind = "lattice"
-material = "grain"
-region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.03, 0.06] }
-radius = { distribution = "uniform", min = 0.0015, max = 0.002 }
-velocity_jitter = 0.05
-[[walls]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "grain"
-[output]
-vtk_interval = 0.0005
-series_interval = 0.00005
-contacts = true
-track = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
-TOML
+cp "$(dirname "$0")/data/pour.toml" "$work/pour.toml" || exit 1
 RANDOM=7
 for k in 1 2 3 4 5 6 7 8; do
   out="$work/out$k"

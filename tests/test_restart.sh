@@ -2,9 +2,10 @@
 # Exact restart: for each integrator, a run killed (as by SIGKILL) after a checkpoint and then
 # resumed must produce outputs bitwise identical to an uninterrupted run: series.csv with no
 # duplicated or missing rows, every VTU/VTP frame and .pvd file. At the checkpoint a wall is
-# moving and contacts slide. The same with the checkpoint on the last step of each kind of
-# stage. Also: SIGINT stops gracefully with a checkpoint and exit 130, and
-# a corrupt checkpoint is refused. Usage: test_restart.sh DEMMAT
+# moving and contacts slide. Each integrator's run is also resumed with --scalar-kernel (the
+# scalar pair loop), to the same bits. The same with the checkpoint on the last step of each
+# kind of stage. Also: SIGINT stops gracefully with a checkpoint and exit 130, and a corrupt
+# checkpoint is refused. Usage: test_restart.sh DEMMAT
 set -u
 demmat=$1
 work=$(mktemp -d)
@@ -73,9 +74,15 @@ for integrator in gear5 verlet taylor; do
   rc=$?
   [ $rc -eq 137 ] || fail "$integrator: the killed run exited $rc"
   [ -f "$work/b_$integrator/checkpoint.bin" ] || fail "$integrator: no checkpoint"
+  cp -r "$work/b_$integrator" "$work/c_$integrator"
   "$demmat" resume "$work/b_$integrator" -q || fail "$integrator: resume"
   grep -q '"status" *: *"completed"' "$work/b_$integrator/run.json" || fail "$integrator: resumed run not completed"
   same_files "$work/a_$integrator" "$work/b_$integrator" "$integrator"
+  # resumed with the scalar pair loop instead of the vectorised kernel: the same bits
+  "$demmat" resume "$work/c_$integrator" -q --scalar-kernel || fail "$integrator: resume --scalar-kernel"
+  grep -q '"status" *: *"completed"' "$work/c_$integrator/run.json" || fail "$integrator: run resumed with --scalar-kernel not completed"
+  grep -q '"pair_kernel" *: *"scalar"' "$work/c_$integrator/run.json" || fail "$integrator: --scalar-kernel not in run.json"
+  same_files "$work/a_$integrator" "$work/c_$integrator" "$integrator, resumed with --scalar-kernel"
   sliding=$(awk -F, 'NR > 1 && $1 > 0.0359 && $1 < 0.0361 { print $8 }' "$work/a_$integrator/series.csv")
   [ "${sliding:-0}" -gt 0 ] || fail "$integrator: no sliding contact near the checkpoint (got '$sliding')"
 done

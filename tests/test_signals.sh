@@ -1,59 +1,35 @@
 #!/usr/bin/env bash
-# A stop request delivered twice at once (as `timeout` does: to the command, then to its whole
-# process group) is one request: the run stops after its step with a checkpoint and run.json
-# status "stopped", every time. Before the fix the second copy was taken as "stop at once" and
-# one run in three to six under `timeout` ended without its checkpoint (run.json "running"),
-# so twelve tries pass by chance with a probability of about 5 % or less (1.5 s each: the
-# run must be stepping, its handlers set, when the signal comes). Usage:
-# test_signals.sh DEMMAT
+# A stop request delivered twice at once is one request: the run stops after its step with a
+# checkpoint, run.json status "stopped" and exit 143, every time. `timeout` delivers it so: it
+# signals the command, then the command's whole process group. Before the fix the second copy
+# was taken as "stop at once", and one run in three to six under `timeout` ended without its
+# checkpoint (run.json left "running"). The run here is started in its own process group and
+# signalled as `timeout` does it, once it is stepping (so a slow start, as under the
+# sanitizers, cannot make the signal come before the handlers are set). The build before the
+# fix failed 2 of 12 such tries; 30 tries pass by chance with a probability of 0.4 % (5/6 a
+# try) or less. Usage: test_signals.sh DEMMAT
 set -u
 demmat=$1
+scenario="$(dirname "$0")/data/pour.toml"
+[ -f "$scenario" ] || { echo "FAIL: no $scenario"; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cat > "$work/pour.toml" <<'TOML'
-[simulation]
-integrator = "verlet"
-dt = 1e-5
-impact_speed = 0.5
-gravity = [0.0, 0.0, -9.81]
-duration = 100.0
-[materials.grain]
-E = 1e7
-nu = 0.3
-gamma_n = 20.0
-mu = 0.4
-density = 2500.0
-[[particles]]
-kind = "lattice"
-material = "grain"
-region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.03, 0.06] }
-radius = { distribution = "uniform", min = 0.0015, max = 0.002 }
-[[walls]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "grain"
-[output]
-vtk_interval = 0.01
-TOML
+tries=30
 failures=0
-check() {  # out, how, exit status
-    local out=$1 how=$2 rc=$3
-    local status
+for try in $(seq "$tries"); do
+    out=$work/stop$try
+    setsid "$demmat" run "$scenario" -q -o "$out" > /dev/null 2>&1 &
+    pid=$!
+    for _ in $(seq 600); do [ -s "$out/series.csv" ] && [ "$(wc -l < "$out/series.csv")" -gt 3 ] && break; sleep 0.05; done
+    # as timeout does: the command, then its process group (setsid made the command its leader)
+    kill -TERM "$pid"; kill -TERM -- "-$pid" 2> /dev/null
+    wait "$pid"
+    rc=$?
     status=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['status'])" "$out/run.json" 2>/dev/null)
     if [ ! -s "$out/checkpoint.bin" ] || [ "$status" != stopped ] || [ "$rc" -ne 143 ]; then
-        echo "FAIL ($how): exit $rc, run.json status '$status', checkpoint $(ls "$out/checkpoint.bin" 2>/dev/null || echo absent)"
+        echo "FAIL (try $try): exit $rc, run.json status '$status', checkpoint $([ -s "$out/checkpoint.bin" ] && echo written || echo absent)"
         failures=$((failures + 1))
     fi
-}
-for try in $(seq 12); do
-    out=$work/timeout$try
-    timeout -s TERM 1.5 "$demmat" run "$work/pour.toml" -q -o "$out" > /dev/null 2>&1
-    rc=$?
-    # timeout exits 124 when it had to signal; the command's own status is in run.json
-    [ "$rc" -eq 124 ] && rc=143
-    check "$out" "timeout, try $try" "$rc"
 done
-[ "$failures" -eq 0 ] && echo "all 12 stops under timeout wrote their checkpoint"
+[ "$failures" -eq 0 ] && echo "all $tries stops wrote their checkpoint"
 exit $((failures > 0))

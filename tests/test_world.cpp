@@ -263,9 +263,9 @@ TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
     }
 }
 
-// The vectorised scan itself (core/vec3.cpp, eight flags a pass and a tail): a NaN, an
-// infinity of either sign, or the largest double's overflow, at every position of ranges of
-// every length up to 40 and of several starts, is found; one just outside the range is not.
+// The vectorised scan itself (core/vec3.cpp, eight flags a pass and a tail): a NaN or an
+// infinity of either sign at every position of ranges of every length up to 40 and of several
+// starts is found; one just outside the range is not; the largest double and -0 are finite.
 TEST(World, FiniteScanFindsABadComponentAnywhereInItsRange) {
     const double bad_values[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
                                  -std::numeric_limits<double>::infinity()};

@@ -166,6 +166,8 @@ DEMMAT_ALWAYS_INLINE void wall_kinematics(const ParticleView& p, std::size_t i, 
     }
 }
 
+// Sphere i and the wall: false when they are apart (farther than `extra`, the contact reach of
+// a law whose contacts outlast touching), else the contact's kinematics.
 template <bool kRolling = false>
 DEMMAT_ALWAYS_INLINE bool wall_geometry(const ParticleView& p, std::size_t i, const Wall& wall, ContactGeometry& g,
                                         double extra = 0.0) {
@@ -528,8 +530,8 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
 }
 
 // The plane and finite-wall contacts of wall w for particles [first, last) of its list,
-// through the vectorised law: each touching contact's kinematics from wall_geometry (scalar,
-// its bits), the law on a contact tile, the results added in list order (the scalar loop's
+// through the vectorised law: each touching contact's kinematics from wall_kinematics (scalar,
+// wall_geometry's bits), the law on a contact tile, the results added in list order (the scalar loop's
 // order and bits: accumulate_wall_rows).
 template <class Law>
 void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& materials, WallList& list,

@@ -76,15 +76,20 @@ std::int64_t monotonic_ns() {  // clock_gettime is async-signal-safe (POSIX)
 // The first signal stops the run after its step, with a checkpoint; a second one a second or
 // more later stops it at once. One sooner is the same request delivered twice: `timeout`
 // signals the command and then its whole process group, and a launcher may forward a signal
-// that the terminal already sent to its group. Taken as a second request, it stopped about one
-// run in six under `timeout` without its checkpoint.
+// that the terminal already sent to its group. Taken as a second request, it stopped one run
+// in three to six under `timeout` without its checkpoint.
+static_assert(std::atomic<std::int64_t>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
+              "the signal handler's state must be lock-free atomics");
 extern "C" void on_signal(int sig) {
     const std::int64_t now = monotonic_ns();
-    if (g_stop_signal.exchange(sig) == 0) {
+    int none = 0;
+    if (g_stop_signal.compare_exchange_strong(none, sig)) {  // the first: the run reports this one
         g_first_signal_ns.store(now);
         return;
     }
-    if (now - g_first_signal_ns.load() >= 1'000'000'000) std::_Exit(128 + sig);
+    // 0: the first handler has not stored its time yet (a copy that came at the same moment)
+    const std::int64_t first = g_first_signal_ns.load();
+    if (first != 0 && now - first >= 1'000'000'000) std::_Exit(128 + sig);
 }
 
 toml::table derived_table(const World& world, const RunAssessment& d) {
