@@ -97,8 +97,9 @@ TEST_P(PairListVsBruteForce, SameSetOfPairs) {
     const ParticleStore p = random_packing(seed, 3000);
     const double skin = skin_factor * kR0;
     const PairSet brute = brute_pairs(p, skin);  // sorted by (i, j) by construction
-    // one thread, and two (the parallel count-then-fill build): the same list
-    for (int threads : {2, 1}) {
+    // one thread, two and three (the parallel build: each thread's block of rows searched into
+    // its own buffer, the blocks copied into place; three make blocks of unequal size): the same list
+    for (int threads : {2, 3, 1}) {
         NeighborSearch search(skin);
         search.set_threads(threads);
         ASSERT_TRUE(search.update(p, {}));

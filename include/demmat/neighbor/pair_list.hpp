@@ -61,6 +61,8 @@ private:
     std::vector<Vec3> history_;
     std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory
     std::vector<Vec3> old_history_;
+    // a threaded build's rows, block by block, before they are copied into place
+    std::vector<std::vector<std::uint32_t>> block_partners_;
 
     void carry_history(std::size_t row);
 };

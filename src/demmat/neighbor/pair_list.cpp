@@ -70,15 +70,24 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             for (std::size_t i = 0; i < old_rows; ++i) carry_history(i);
         return;
     }
-    // in parallel: count each row, lay the rows out, then fill them (the search runs twice, but
-    // no thread needs a buffer of its own: the list is built in place, the same as one thread's)
+    // in parallel: each thread searches its block of rows once into a buffer of its own, then
+    // the rows are laid out and each block copied into place: the same list as one thread's
+    // (searching twice, to count and then to fill in place, made the build 1.7 x dearer)
+    const auto T = static_cast<std::size_t>(threads);
+    block_partners_.resize(T);
+    const auto bound = [&](std::size_t t) { return n * t / T; };
 #pragma omp parallel num_threads(threads)
     {
-#pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            std::uint32_t count = 0;
-            for_each_candidate(p, grid, skin, i, [&](std::uint32_t) { ++count; });
-            offsets_[i + 1] = count;
+#pragma omp for schedule(static, 1)
+        for (std::size_t t = 0; t < T; ++t) {
+            std::vector<std::uint32_t>& rows = block_partners_[t];
+            rows.clear();
+            for (std::size_t i = bound(t); i < bound(t + 1); ++i) {
+                const std::size_t row_start = rows.size();
+                for_each_candidate(p, grid, skin, i, [&](std::uint32_t j) { rows.push_back(j); });
+                std::sort(rows.begin() + static_cast<std::ptrdiff_t>(row_start), rows.end());
+                offsets_[i + 1] = static_cast<std::uint32_t>(rows.size() - row_start);
+            }
         }
 #pragma omp single
         {
@@ -86,12 +95,12 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             refill_discarding(partner_, offsets_[n], std::uint32_t{0});
             refill_discarding(history_, std::size_t{offsets_[n]} * width_, Vec3{});
         }
-#pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            std::uint32_t e = offsets_[i];
-            for_each_candidate(p, grid, skin, i, [&](std::uint32_t j) { partner_[e++] = j; });
-            std::sort(partner_.begin() + offsets_[i], partner_.begin() + offsets_[i + 1]);
-            if (carry && i < old_rows) carry_history(i);
+#pragma omp for schedule(static, 1)
+        for (std::size_t t = 0; t < T; ++t) {
+            const std::vector<std::uint32_t>& rows = block_partners_[t];
+            std::copy(rows.begin(), rows.end(), partner_.begin() + offsets_[bound(t)]);
+            if (carry)
+                for (std::size_t i = bound(t); i < std::min(bound(t + 1), old_rows); ++i) carry_history(i);
         }
     }
 }
