@@ -103,7 +103,7 @@ std::vector<Vec3> run(const std::string& integrator, int threads, int steps, boo
 
 TEST(Determinism, SameThreadsGiveBitwiseIdenticalStates) {
     for (const char* integrator : {"verlet", "gear5"})
-        for (int threads : {1, 2}) {
+        for (int threads : {1, 2, 3}) {
             const auto a = run(integrator, threads, 60), b = run(integrator, threads, 60);
             ASSERT_EQ(a.size(), b.size());
             EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << integrator << " " << threads;
@@ -129,12 +129,16 @@ TEST(Determinism, SmallSystemsRunOnOneThread) {
 }
 
 TEST(Determinism, ThreadCountsAgreeToRoundOff) {
-    const auto a = run("verlet", 1, 60), b = run("verlet", 2, 60);
-    const std::size_t n = a.size() / 2;
-    double worst = 0;
-    for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, norm(a[i] - b[i]));
-    // positions of order 1e-2 m: round-off of the force sums after 60 steps stays far below 1e-12 m
-    EXPECT_LT(worst, 1e-12);
+    const auto a = run("verlet", 1, 60);
+    // three threads: a block's force band then reaches into more than one later block
+    for (int threads : {2, 3}) {
+        const auto b = run("verlet", threads, 60);
+        const std::size_t n = a.size() / 2;
+        double worst = 0;
+        for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, norm(a[i] - b[i]));
+        // positions of order 1e-2 m: round-off of the force sums after 60 steps stays far below 1e-12 m
+        EXPECT_LT(worst, 1e-12) << threads << " threads";
+    }
 }
 
 // The same with the floor a mesh wall: its contacts are found and summed per thread block too.

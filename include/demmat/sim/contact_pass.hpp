@@ -255,32 +255,65 @@ struct ForceArrays {
     }
 };
 
+// A later thread's slots, from `split` on: the sums, and the list of the entries this pass
+// touched (in the order first touched), so that only those are added in and cleared again. The
+// band reaches the farthest partner of any row of the block, which in the column order of the
+// slots (neighbor/spatial_order.hpp) can be a whole row of columns, most of the later slots,
+// while the contacts that reach into it are a narrow seam: zeroing and adding in the whole band
+// cost 3 % of a two-thread step at 10^5. Skipping an untouched entry skips adding +0.0, which
+// changes no sum (a sum that starts at +0.0 is never -0.0 in round-to-nearest).
+struct BandArrays {
+    ForceArrays sums;
+    std::uint32_t* touched = nullptr;
+    std::size_t* touched_count = nullptr;
+    DEMMAT_ALWAYS_INLINE void add(std::size_t b, const Vec3& f, const Vec3& t, double magnitude) const {
+        if (sums.contact_count[b] == 0) touched[(*touched_count)++] = static_cast<std::uint32_t>(b);
+        sums.add(b, f, t, magnitude);
+    }
+};
+
 // One thread's sink. The half list has j > i, so a thread given rows [begin, split) writes
 // slots below `split` only for its own rows: those go straight into the particle arrays. Its
 // partners at or beyond `split` belong to later threads' rows and go into a scratch band,
 // indexed from `split`, that is added in afterwards. Each thread owns what it writes, so the
 // loop needs no atomics, and the order of every sum depends only on the particle count and the
-// thread count (bitwise reproducible, and across restarts).
+// thread count (bitwise reproducible, and across restarts). One thread has no band (split is
+// the particle count).
 struct ForceSink {
     ForceArrays own;
-    ForceArrays band;
+    BandArrays band;
     std::size_t split;
 };
 
+// The band's arrays keep their size between passes, all zero outside a pass: reset clears the
+// entries the last pass touched (after they were added in) and grows the arrays if needed.
 struct ContactScratch {
     std::vector<Vec3> force, torque;
     std::vector<double> force_sum;
     std::vector<int> contact_count;
+    std::vector<std::uint32_t> touched;
+    std::size_t touched_count = 0;
     std::size_t split = 0;  // slot of band entry 0
     void reset(std::size_t from, std::size_t count) {
+        for (std::size_t k = 0; k < touched_count; ++k) {
+            const std::uint32_t b = touched[k];
+            force[b] = torque[b] = Vec3{};
+            force_sum[b] = 0.0;
+            contact_count[b] = 0;
+        }
+        touched_count = 0;
         split = from;
-        force.assign(count, Vec3{});
-        torque.assign(count, Vec3{});
-        force_sum.assign(count, 0.0);
-        contact_count.assign(count, 0);
+        if (force.size() < count) {
+            force.resize(count);
+            torque.resize(count);
+            force_sum.resize(count);
+            contact_count.resize(count);
+            touched.resize(count);
+        }
     }
-    std::size_t size() const { return force.size(); }
-    ForceArrays arrays() { return {force.data(), torque.data(), force_sum.data(), contact_count.data()}; }
+    BandArrays arrays() {
+        return {{force.data(), torque.data(), force_sum.data(), contact_count.data()}, touched.data(), &touched_count};
+    }
 };
 
 // Counters kept in registers through a pass and merged at its end (a ContactStats& updated
@@ -398,7 +431,8 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
         parted = 0;
     };
     OverlapWatch watch;
-    const ForceArrays own = out.own, band = out.band;
+    const ForceArrays own = out.own;
+    const BandArrays band = out.band;
     const std::size_t split = out.split;
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
@@ -495,7 +529,8 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
     ContactPower power;
-    const ForceArrays own = out.own, band = out.band;
+    const ForceArrays own = out.own;
+    const BandArrays band = out.band;
     const std::size_t split = out.split;
     constexpr std::size_t width = Law::history_width;
     for (std::size_t i = begin; i < end; ++i) {
@@ -741,7 +776,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     if (T == 1) {
-        accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, direct, n},
+        accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
                                   stats, tile_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
                                   scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0));
@@ -774,15 +809,16 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
                                       scratch.stats[t], tile_of(t));
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
-        // bands of the threads before it, in thread order for every slot
+        // touched entries of the bands of the threads before it, in thread order for every slot
+        // (a slot is touched once in a band, so the order of a band's list does not matter)
 #pragma omp for schedule(static, 1)
         for (std::size_t t = 0; t < T; ++t)
             for (std::size_t s = 0; s < t; ++s) {
-                // band s starts at bound(s + 1) <= bound(t): only its overlap with block t is visited
                 const ContactScratch& band = scratch.bands[s];
-                const std::size_t last = std::min(bound(t + 1), band.split + band.size());
-                for (std::size_t k = bound(t); k < last; ++k) {
-                    const std::size_t b = k - band.split;
+                const std::size_t first = bound(t), last = bound(t + 1);
+                for (std::size_t m = 0; m < band.touched_count; ++m) {
+                    const std::size_t b = band.touched[m], k = band.split + b;
+                    if (k < first || k >= last) continue;
                     store.force[k] += band.force[b];
                     store.torque[k] += band.torque[b];
                     store.force_sum[k] += band.force_sum[b];
