@@ -256,7 +256,8 @@ struct ForceArrays {
 };
 
 // A later thread's slots, from `split` on: the sums, and the list of the entries this pass
-// touched (in the order first touched), so that only those are added in and cleared again. The
+// touched (in the order first touched), so that only those are added in and cleared again
+// (ContactScratch walks a band most of whose entries were touched whole instead). The
 // band reaches the farthest partner of any row of the block, which in the column order of the
 // slots (neighbor/spatial_order.hpp) can be a whole row of columns, most of the later slots,
 // while the contacts that reach into it are a narrow seam: zeroing and adding in the whole band
@@ -285,23 +286,35 @@ struct ForceSink {
     std::size_t split;
 };
 
-// The band's arrays keep their size between passes, all zero outside a pass: reset clears the
-// entries the last pass touched (after they were added in) and grows the arrays if needed.
+// The band's arrays keep their size between passes, all zero outside a pass: reset clears what
+// the last pass wrote (after it was added in) and grows the arrays if needed. A band most of
+// whose entries were touched (a small bed, one column of cells) is walked whole, in slot
+// order, to add it in and to clear it; a sparse one by its list.
 struct ContactScratch {
     std::vector<Vec3> force, torque;
     std::vector<double> force_sum;
     std::vector<int> contact_count;
     std::vector<std::uint32_t> touched;
     std::size_t touched_count = 0;
-    std::size_t split = 0;  // slot of band entry 0
+    std::size_t extent = 0;  // the entries of this pass's band
+    std::size_t split = 0;   // slot of band entry 0
+    bool dense() const { return 4 * touched_count > extent; }
     void reset(std::size_t from, std::size_t count) {
-        for (std::size_t k = 0; k < touched_count; ++k) {
-            const std::uint32_t b = touched[k];
-            force[b] = torque[b] = Vec3{};
-            force_sum[b] = 0.0;
-            contact_count[b] = 0;
+        if (dense()) {
+            std::fill_n(force.begin(), extent, Vec3{});
+            std::fill_n(torque.begin(), extent, Vec3{});
+            std::fill_n(force_sum.begin(), extent, 0.0);
+            std::fill_n(contact_count.begin(), extent, 0);
+        } else {
+            for (std::size_t k = 0; k < touched_count; ++k) {
+                const std::uint32_t b = touched[k];
+                force[b] = torque[b] = Vec3{};
+                force_sum[b] = 0.0;
+                contact_count[b] = 0;
+            }
         }
         touched_count = 0;
+        extent = count;
         split = from;
         if (force.size() < count) {
             force.resize(count);
@@ -816,13 +829,22 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             for (std::size_t s = 0; s < t; ++s) {
                 const ContactScratch& band = scratch.bands[s];
                 const std::size_t first = bound(t), last = bound(t + 1);
-                for (std::size_t m = 0; m < band.touched_count; ++m) {
-                    const std::size_t b = band.touched[m], k = band.split + b;
-                    if (k < first || k >= last) continue;
+                const auto add_in = [&](std::size_t b) {
+                    const std::size_t k = band.split + b;
                     store.force[k] += band.force[b];
                     store.torque[k] += band.torque[b];
                     store.force_sum[k] += band.force_sum[b];
                     store.contact_count[k] += band.contact_count[b];
+                };
+                // band s starts at bound(s + 1) <= first: only its overlap with block t is added
+                if (band.dense()) {
+                    const std::size_t end = std::min(last, band.split + band.extent);
+                    for (std::size_t k = std::max(first, band.split); k < end; ++k) add_in(k - band.split);
+                } else {
+                    for (std::size_t m = 0; m < band.touched_count; ++m) {
+                        const std::size_t k = band.split + band.touched[m];
+                        if (k >= first && k < last) add_in(band.touched[m]);
+                    }
                 }
             }
     }
