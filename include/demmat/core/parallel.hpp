@@ -41,6 +41,10 @@ void for_each_index(int threads, std::size_t n, Body&& body) {
     for (std::size_t i = 0; i < n; ++i) body(i);
 }
 
+// Where block t of `blocks` equal blocks of [0, n) begins (block t ends where t + 1 begins):
+// every threaded loop over particles splits them so, by count alone.
+inline std::size_t block_start(std::size_t n, std::size_t t, std::size_t blocks) { return n * t / blocks; }
+
 // fn(begin, end) over equal blocks of [0, n), one block per thread (the whole range serially).
 template <class Fn>
 void for_each_block(int threads, std::size_t n, Fn&& fn) {
@@ -50,7 +54,7 @@ void for_each_block(int threads, std::size_t n, Fn&& fn) {
     }
     const auto t_count = static_cast<std::size_t>(threads);
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
-    for (std::size_t t = 0; t < t_count; ++t) fn(n * t / t_count, n * (t + 1) / t_count);
+    for (std::size_t t = 0; t < t_count; ++t) fn(block_start(n, t, t_count), block_start(n, t + 1, t_count));
 }
 
 // Whether pred(i) holds for every i in [0, n) (every i is tested: pred must have no effects).
@@ -73,7 +77,8 @@ bool all_blocks(int threads, std::size_t n, Pred&& pred) {
     const auto t_count = static_cast<std::size_t>(threads);
     bool all = true;
 #pragma omp parallel for num_threads(threads) schedule(static, 1) reduction(&& : all)
-    for (std::size_t t = 0; t < t_count; ++t) all = pred(n * t / t_count, n * (t + 1) / t_count) && all;
+    for (std::size_t t = 0; t < t_count; ++t)
+        all = pred(block_start(n, t, t_count), block_start(n, t + 1, t_count)) && all;
     return all;
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "demmat/core/inline.hpp"
+#include "demmat/core/parallel.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/contact_kinematics.hpp"
@@ -801,7 +802,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     }
     scratch.bands.resize(T);
     scratch.stats.assign(T, ContactStats{});
-    const auto bound = [&](std::size_t t) { return n * t / T; };
+    const auto bound = [&](std::size_t t) { return block_start(n, t, T); };
 #pragma omp parallel num_threads(static_cast<int>(T))
     {
 #pragma omp for schedule(static, 1)

@@ -75,7 +75,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     // (searching twice, to count and then to fill in place, made the build 1.7 x dearer)
     const auto T = static_cast<std::size_t>(threads);
     block_partners_.resize(T);
-    const auto bound = [&](std::size_t t) { return n * t / T; };
+    const auto bound = [&](std::size_t t) { return block_start(n, t, T); };
 #pragma omp parallel num_threads(threads)
     {
 #pragma omp for schedule(static, 1)
