@@ -64,7 +64,7 @@ private:
     // a threaded build's rows, block by block, before they are copied into place
     std::vector<std::vector<std::uint32_t>> block_partners_;
 
-    void carry_history(std::size_t row);
+    void fill_history(std::size_t row, bool carry);
 };
 
 }  // namespace demmat

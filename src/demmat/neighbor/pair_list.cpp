@@ -34,14 +34,21 @@ void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double ski
             }
 }
 
-// Sizes v to count elements equal to value. The vectors refilled here hold the list from two
-// builds ago, which nothing reads: one too small is freed before the larger one is allocated, so
-// a list that grows never holds its old buffer and the new one at once (a copy of the whole list
-// at the peak of a rebuild).
+// Sizes v to count elements, their values unspecified (every caller overwrites them all). The
+// vectors resized here hold the list from two builds ago, which nothing reads: one too small is
+// freed before the larger one is allocated, so a list that grows never holds its old buffer and
+// the new one at once (a copy of the whole list at the peak of a rebuild). It is allocated an
+// eighth larger than asked: fresh memory costs a page fault per 4 KB when first written (about
+// 9 us each on the paravirtualised VM we measure on), and a list that grows by a few entries
+// took a fresh buffer at every build. At 10^5 particles settling (the list grows by half)
+// refilling the history took 23 ms a build, 5 % of a two-thread run.
 template <class T>
-void refill_discarding(std::vector<T>& v, std::size_t count, const T& value) {
-    if (v.capacity() < count) v = std::vector<T>();
-    v.assign(count, value);
+void resize_discarding(std::vector<T>& v, std::size_t count) {
+    if (v.capacity() < count) {
+        v = std::vector<T>();
+        v.reserve(count + count / 8);
+    }
+    v.resize(count);
 }
 
 }  // namespace
@@ -65,9 +72,8 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             offsets_[i + 1] = static_cast<std::uint32_t>(partner_.size());
             std::sort(partner_.begin() + static_cast<std::ptrdiff_t>(row_start), partner_.end());
         }
-        refill_discarding(history_, partner_.size() * width_, Vec3{});
-        if (carry)
-            for (std::size_t i = 0; i < old_rows; ++i) carry_history(i);
+        resize_discarding(history_, partner_.size() * width_);
+        for (std::size_t i = 0; i < n; ++i) fill_history(i, carry && i < old_rows);
         return;
     }
     // in parallel: each thread searches its block of rows once into a buffer of its own, then
@@ -92,22 +98,23 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
 #pragma omp single
         {
             for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-            refill_discarding(partner_, offsets_[n], std::uint32_t{0});
-            refill_discarding(history_, std::size_t{offsets_[n]} * width_, Vec3{});
+            resize_discarding(partner_, offsets_[n]);
+            resize_discarding(history_, std::size_t{offsets_[n]} * width_);
         }
 #pragma omp for schedule(static, 1)
         for (std::size_t t = 0; t < T; ++t) {
             const std::vector<std::uint32_t>& rows = block_partners_[t];
             std::copy(rows.begin(), rows.end(), partner_.begin() + offsets_[bound(t)]);
-            if (carry)
-                for (std::size_t i = bound(t); i < std::min(bound(t + 1), old_rows); ++i) carry_history(i);
+            for (std::size_t i = bound(t); i < bound(t + 1); ++i) fill_history(i, carry && i < old_rows);
         }
     }
 }
 
-// Row i's entries take the history of the same pair in the old list: both rows are sorted by
-// partner, so one merge pass finds the survivors.
-void PairList::carry_history(std::size_t i) {
+// Row i's entries start from no history, or with `carry` take the history of the same pair in
+// the old list: both rows are sorted by partner, so one merge pass finds the survivors.
+void PairList::fill_history(std::size_t i, bool carry) {
+    std::fill_n(history_.data() + std::size_t{offsets_[i]} * width_, std::size_t{offsets_[i + 1] - offsets_[i]} * width_, Vec3{});
+    if (!carry) return;
     std::uint32_t o = old_offsets_[i];
     const std::uint32_t oend = old_offsets_[i + 1];
     for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1] && o < oend; ++e) {

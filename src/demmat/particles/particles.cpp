@@ -1,6 +1,9 @@
 #include "demmat/particles/particles.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <memory>
+#include <type_traits>
 
 #include "demmat/core/parallel.hpp"
 
@@ -42,10 +45,18 @@ void ParticleStore::reserve(std::size_t n) {
     for_each_array([&](auto& a) { a.reserve(n); });
 }
 
+// Each array is copied into one buffer, allocated once for all of them, and gathered back: a
+// copy of each array was fresh memory 23 times a sort, and on the VM we measure on its page
+// faults (some 8 us per 4 KB) cost more than the copying; following the permutation's cycles in
+// place needs no buffer but makes every load wait for the one before (three times slower).
 void ParticleStore::permute(const std::vector<std::size_t>& order) {
+    const std::size_t n = order.size();
+    const auto buffer = std::make_unique_for_overwrite<unsigned char[]>(n * sizeof(Vec3));
     for_each_array([&](auto& a) {
-        auto copy = a;
-        for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+        using T = typename std::decay_t<decltype(a)>::value_type;
+        static_assert(std::is_trivially_copyable_v<T> && sizeof(T) <= sizeof(Vec3));
+        std::memcpy(buffer.get(), a.data(), n * sizeof(T));
+        for (std::size_t k = 0; k < n; ++k) std::memcpy(&a[k], buffer.get() + order[k] * sizeof(T), sizeof(T));
     });
 }
 
