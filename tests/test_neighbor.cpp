@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "demmat/geometry/mesh.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/neighbor/spatial_order.hpp"
@@ -354,6 +355,84 @@ TEST(NeighborSearch, WallHistoryCarriedAcrossRebuild) {
             EXPECT_EQ(list.history(e), Vec3{});  // it left: its history is gone
         }
     EXPECT_TRUE(found);
+}
+
+// A sort reorders the particles and the lists follow them (NeighborSearch::permute) instead of
+// being rebuilt: the permuted lists are the lists a build for the new order gives, and every
+// record stays with its pair, delta_t and the rolling spring seen from the new row's particle
+// where the pair's two slots swapped order, a cohesive state (the third vector) unchanged, and
+// each wall entry's record and mesh slots with its particle.
+TEST(NeighborSearch, PermutedListsAreTheRebuiltListsWithTheirHistories) {
+    ParticleStore p = random_packing(23, 3000);
+    const double skin = 0.5 * kR0;
+    const std::vector<std::vector<Vec3>> faces{{{0.02, 0.02, 0.03}, {0.08, 0.02, 0.03}, {0.05, 0.08, 0.035}}};
+    const std::vector<Wall> walls{Wall(WallDef::plane_through({0, 0, 0.01}, {0, 0, 1})),
+                                  Wall(WallDef::rectangle({0.05, 0.05, 0.05}, {0.01, 0, 0}, {0, 0, 0.01})),
+                                  Wall(WallDef::from_mesh(Mesh::from_polygons(faces)))};
+    NeighborSearch search(skin);
+    search.set_history_width(3);
+    search.update(p, walls);
+    PairList& pairs = search.pairs();
+    WallList& list = search.wall_contacts();
+    const auto id = [&](std::uint32_t slot) { return static_cast<double>(p.id[slot]); };
+    for (std::uint32_t i = 0; i < pairs.rows(); ++i)
+        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
+            Vec3* r = pairs.record(e);
+            const double a = id(i), b = id(pairs.partner(e));
+            r[0] = {a, b, 1.0};
+            r[1] = {a + 0.5, b, 2.0};
+            r[2] = {a, b, 3.0};
+        }
+    std::size_t mesh_entries = 0;
+    for (std::size_t w = 0; w < list.walls(); ++w)
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            const double i = id(list.particle(e));
+            for (std::size_t v = 0; v < 3; ++v) list.record(e)[v] = {double(w), i, double(v)};
+            if (list.has_slots(w)) {
+                list.mesh_slots(w, e)[1].history[0] = {i, 4.0, 4.0};
+                list.mesh_slots(w, e)[1].normal = {0, 0, 1};
+                ++mesh_entries;
+            }
+        }
+    ASSERT_GT(pairs.size(), 3000u);
+    ASSERT_GT(mesh_entries, 5u);
+
+    std::vector<std::size_t> order(p.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::shuffle(order.begin(), order.end(), std::mt19937_64(4));
+    p.permute(order);
+    search.permute(order);
+    EXPECT_FALSE(search.needs_rebuild(p, walls));  // the positions at the build moved too
+
+    NeighborSearch fresh(skin);
+    fresh.set_history_width(3);
+    fresh.update(p, walls);
+    ASSERT_TRUE(listed_pairs(pairs) == listed_pairs(fresh.pairs()));
+    std::size_t reversed = 0;
+    for (std::uint32_t i = 0; i < pairs.rows(); ++i)
+        for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e) {
+            const Vec3* r = pairs.record(e);
+            const double a = id(i), b = id(pairs.partner(e));
+            // written for the row of the lower id of the two: the same row, or the other one
+            const bool same = r[2] == Vec3{a, b, 3.0};
+            ASSERT_TRUE(same || r[2] == (Vec3{b, a, 3.0})) << "pair " << a << "-" << b;
+            const double row = same ? a : b, other = same ? b : a, sign = same ? 1.0 : -1.0;
+            EXPECT_EQ(r[0], (sign * Vec3{row, other, 1.0}));
+            EXPECT_EQ(r[1], (sign * Vec3{row + 0.5, other, 2.0}));
+            reversed += !same;
+        }
+    EXPECT_GT(reversed, pairs.size() / 4);  // a shuffle swaps about half the pairs
+    for (std::size_t w = 0; w < list.walls(); ++w) {
+        ASSERT_EQ(listed_wall(list, w), listed_wall(fresh.wall_contacts(), w)) << "wall " << w;
+        for (std::uint32_t e = list.begin(w); e < list.end(w); ++e) {
+            const double i = id(list.particle(e));
+            for (std::size_t v = 0; v < 3; ++v) EXPECT_EQ(list.record(e)[v], (Vec3{double(w), i, double(v)}));
+            if (list.has_slots(w)) {
+                EXPECT_EQ(list.mesh_slots(w, e)[1].history[0], (Vec3{i, 4.0, 4.0}));
+                EXPECT_EQ(list.mesh_slots(w, e)[0].normal, Vec3{});
+            }
+        }
+    }
 }
 
 // The spatial order (neighbor/spatial_order.hpp) on a lattice of one particle per cell, two

@@ -52,6 +52,12 @@ public:
         walls_.release();
     }
 
+    // The particles were reordered, new slot k holding old slot order[k]: valid lists follow
+    // them, with their histories and the positions they were built at, so that no rebuild is
+    // needed (a rebuild after a sort cost as much as the sort's other parts together).
+    // Invalid lists are discarded.
+    void permute(const std::vector<std::size_t>& order);
+
     // Rebuilds the lists if needed; returns true when it did.
     bool update(const ParticleStore& particles, const std::vector<Wall>& walls);
     // The skin rule alone (over the owned particles: ghosts move with their owners), and the

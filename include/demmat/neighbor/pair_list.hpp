@@ -6,6 +6,7 @@
 // displacement delta_t of eq 16, then a rolling spring, then a cohesive contact's state), one
 // by default. A rebuild carries the history of every pair that is still listed; pairs that left
 // the list forget theirs.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +52,15 @@ public:
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
     // Empties the list and the previous one (nothing is carried into the next build) and frees them.
     void release() { *this = PairList{width_}; }
+    // The particles were reordered, the particle of old slot s now in slot new_slot[s]: every
+    // pair moves to its new row, with its history (seen from the other particle where the two
+    // swapped order), and the rows are sorted by partner again, as a build leaves them.
+    void permute(const std::vector<std::uint32_t>& new_slot);
+    // A record written for row i of pair (i, j), as row j's: delta_t and the rolling spring are
+    // i's relative to j and change sign; a cohesive contact's state (the third vector) is the pair's.
+    static void reverse_record(Vec3* record, std::size_t width) {
+        for (std::size_t v = 0; v < std::min<std::size_t>(width, 2); ++v) record[v] = -record[v];
+    }
 
     PairList() = default;
 

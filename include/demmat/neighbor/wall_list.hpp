@@ -69,6 +69,11 @@ public:
         width_ = width;
     }
 
+    // The particles were reordered, the particle of old slot s now in slot new_slot[s]: each
+    // entry follows its particle, with its history and mesh slots, and each wall's entries are
+    // sorted by slot again, as a build leaves them.
+    void permute(const std::vector<std::uint32_t>& new_slot);
+
 private:
     std::size_t width_ = 1;
     std::vector<std::uint32_t> offsets_, particle_;

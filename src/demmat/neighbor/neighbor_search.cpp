@@ -45,6 +45,19 @@ void NeighborSearch::rebuild(const ParticleStore& p, const std::vector<Wall>& wa
     ++builds_;
 }
 
+void NeighborSearch::permute(const std::vector<std::size_t>& order) {
+    if (!valid_ || position_at_build_.size() != order.size()) {
+        discard();
+        return;
+    }
+    std::vector<std::uint32_t> new_slot(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) new_slot[order[k]] = static_cast<std::uint32_t>(k);
+    pairs_.permute(new_slot);
+    walls_.permute(new_slot);
+    const std::vector<Vec3> built = position_at_build_;
+    for (std::size_t k = 0; k < order.size(); ++k) position_at_build_[k] = built[order[k]];
+}
+
 double NeighborSearch::reach_for(double max_radius) const {
     return reach_coefficient_ > 0.0 ? reach_coefficient_ * std::cbrt(max_radius) : 0.0;
 }

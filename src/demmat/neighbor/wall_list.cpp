@@ -84,6 +84,36 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     }
 }
 
+void WallList::permute(const std::vector<std::uint32_t>& new_slot) {
+    // laid out in the buffers of the list before (which nothing reads), then swapped in
+    old_offsets_ = offsets_;
+    old_slot_base_ = slot_base_;
+    old_particle_.resize(particle_.size());
+    old_history_.resize(history_.size());
+    old_mesh_slots_.resize(mesh_slots_.size());
+    std::vector<std::uint32_t> entry;
+    for (std::size_t w = 0; w < walls(); ++w) {
+        entry.resize(offsets_[w + 1] - offsets_[w]);
+        for (std::size_t k = 0; k < entry.size(); ++k) entry[k] = offsets_[w] + static_cast<std::uint32_t>(k);
+        // slots are unique within a wall: the order is total
+        std::sort(entry.begin(), entry.end(),
+                  [&](std::uint32_t a, std::uint32_t b) { return new_slot[particle_[a]] < new_slot[particle_[b]]; });
+        for (std::size_t k = 0; k < entry.size(); ++k) {
+            const std::uint32_t from = entry[k], to = offsets_[w] + static_cast<std::uint32_t>(k);
+            old_particle_[to] = new_slot[particle_[from]];
+            std::copy_n(&history_[from * width_], width_, &old_history_[to * width_]);
+            if (has_slots(w))
+                std::copy_n(mesh_slots(w, from), kMaxMeshContacts,
+                            &old_mesh_slots_[slot_base_[w] + (to - offsets_[w]) * kMaxMeshContacts]);
+        }
+    }
+    std::swap(offsets_, old_offsets_);
+    std::swap(particle_, old_particle_);
+    std::swap(history_, old_history_);
+    std::swap(slot_base_, old_slot_base_);
+    std::swap(mesh_slots_, old_mesh_slots_);
+}
+
 std::uint32_t WallList::lower_bound(std::size_t wall, std::size_t slot) const {
     const auto first = particle_.begin() + offsets_[wall], last = particle_.begin() + offsets_[wall + 1];
     if (first == last || slot <= *first) return offsets_[wall];

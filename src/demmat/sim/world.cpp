@@ -549,10 +549,7 @@ void World::restore_histories(const Histories& histories, bool require_all) {
         Vec3* h = k.partner < 0 ? search_.wall_contacts().record(static_cast<std::uint32_t>(e))
                                 : search_.pairs().record(static_cast<std::uint32_t>(e));
         std::copy_n(k.history, history_width(), h);
-        // delta_t and the rolling spring are i's relative to j: seen from j they change sign (a
-        // cohesive contact's state, the third vector, is the pair's)
-        if (reversed)
-            for (std::size_t v = 0; v < std::min<std::size_t>(history_width(), 2); ++v) h[v] = -h[v];
+        if (reversed) PairList::reverse_record(h, history_width());
     }
     WallList& list = search_.wall_contacts();
     for (const auto& k : histories.mesh) {
@@ -587,7 +584,10 @@ void World::remove_slots(std::vector<std::size_t> slots) {
 // Cell order makes a particle's list partners, which sit in the 27 cells around it, close in
 // memory, and keeps the force threads' scratch bands narrow. The order depends only on the
 // current state (positions, radii, skin), never on when the lists were last built, so a run
-// restarted from a checkpoint sorts exactly as the uninterrupted run did.
+// restarted from a checkpoint sorts exactly as the uninterrupted run did. Nor does what the lists
+// hold change a force: they hold every pair within reach, whichever other pairs they hold, and a
+// row's pairs are in partner order; so lists moved with the particles at a sort and lists built
+// afresh (in a restarted run) give the same bits.
 void World::sort_spatially() {
     // with ghosts: the owned particles are sorted, and the ghosts made again (the same steps on
     // every rank, so a distributed run rebuilds together)
@@ -606,10 +606,11 @@ void World::sort_spatially() {
         search_.discard();
         return;
     }
-    const auto histories = collect_histories();
+    // the lists as this step's forces would find them (built or carried by slot), then moved
+    // with the particles: no rebuild, and the histories need not go through the ids
+    search_.update(particles_, walls_);
     particles_.permute(order);
-    search_.discard();
-    restore_histories(histories, true);
+    search_.permute(order);
 }
 
 void World::run(std::uint64_t steps) {
