@@ -126,39 +126,37 @@ void PairList::fill_history(std::size_t i, bool carry) {
 
 void PairList::permute(const std::vector<std::uint32_t>& new_slot) {
     const std::size_t n = new_slot.size(), entries = size();
-    constexpr std::uint32_t kReversed = 1u << 31;  // entries < 2^31 (the offsets are 32-bit)
     // the new list is laid out in the buffers of the one before (which nothing reads), then swapped in
     resize_discarding(old_offsets_, n + 1);
     std::fill(old_offsets_.begin(), old_offsets_.end(), 0u);
-    const auto new_pair = [&](std::size_t i, std::uint32_t e) {
-        const std::uint32_t a = new_slot[i], b = new_slot[partner_[e]];
-        return std::pair{std::min(a, b), std::max(a, b)};
-    };
+    const auto new_row = [&](std::size_t i, std::uint32_t e) { return std::min(new_slot[i], new_slot[partner_[e]]); };
     for (std::size_t i = 0; i < rows(); ++i)
-        for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1]; ++e) ++old_offsets_[new_pair(i, e).first + 1];
+        for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1]; ++e) ++old_offsets_[new_row(i, e) + 1];
     for (std::size_t i = 0; i < n; ++i) old_offsets_[i + 1] += old_offsets_[i];
-    // each new entry's partner and the old entry it comes from (the top bit: the pair reversed)
+    // each new entry's partner, and the old entry it comes from
     std::vector<std::uint32_t> next(old_offsets_.begin(), old_offsets_.end() - 1), source(entries);
     resize_discarding(old_partner_, entries);
     for (std::size_t i = 0; i < rows(); ++i)
         for (std::uint32_t e = offsets_[i]; e < offsets_[i + 1]; ++e) {
-            const auto [row, partner] = new_pair(i, e);
-            const std::uint32_t k = next[row]++;
-            old_partner_[k] = partner;
-            source[k] = e | (new_slot[i] > new_slot[partner_[e]] ? kReversed : 0u);
+            const std::uint32_t row = new_row(i, e), k = next[row]++;
+            old_partner_[k] = std::max(new_slot[i], new_slot[partner_[e]]);
+            source[k] = e;
         }
-    // rows in partner order (a row has a few entries: insertion sort)
-    for (std::size_t r = 0; r < n; ++r)
-        for (std::uint32_t k = old_offsets_[r] + 1; k < old_offsets_[r + 1]; ++k)
-            for (std::uint32_t m = k; m > old_offsets_[r] && old_partner_[m - 1] > old_partner_[m]; --m) {
+    // each row in partner order (a row has a few entries: insertion sort), and its records,
+    // reversed where the old partner is now the row's particle
+    resize_discarding(old_history_, entries * width_);
+    for (std::uint32_t r = 0; r < n; ++r) {
+        const std::uint32_t first = old_offsets_[r], last = old_offsets_[r + 1];
+        for (std::uint32_t k = first + 1; k < last; ++k)
+            for (std::uint32_t m = k; m > first && old_partner_[m - 1] > old_partner_[m]; --m) {
                 std::swap(old_partner_[m - 1], old_partner_[m]);
                 std::swap(source[m - 1], source[m]);
             }
-    resize_discarding(old_history_, entries * width_);
-    for (std::size_t k = 0; k < entries; ++k) {
-        Vec3* record = old_history_.data() + k * width_;
-        std::copy_n(history_.data() + std::size_t{source[k] & ~kReversed} * width_, width_, record);
-        if (source[k] & kReversed) reverse_record(record, width_);
+        for (std::uint32_t k = first; k < last; ++k) {
+            Vec3* record = old_history_.data() + std::size_t{k} * width_;
+            std::copy_n(history_.data() + std::size_t{source[k]} * width_, width_, record);
+            if (new_slot[partner_[source[k]]] == r) reverse_record(record, width_);
+        }
     }
     std::swap(offsets_, old_offsets_);
     std::swap(partner_, old_partner_);
