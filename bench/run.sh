@@ -20,14 +20,8 @@ if [ "$peer" = lammps ] && { ! command -v lmp > /dev/null || [ ! -x /usr/bin/tim
 fi
 [ -x build/demmat ] || bash scripts/setup.sh > /dev/null
 root=$PWD
-work=out/bench/${nx}x${ny}x${nz}
-mkdir -p "$work"
-/usr/bin/python3 bench/make_lattice.py "$nx" "$ny" "$nz" "$work/lattice.csv"
-cp bench/box_lammps_equivalent.toml "$work/box.toml"
-read -r lx ly lz ts td < <(/usr/bin/python3 -c "sp=0.00204; print($nx*sp, $ny*sp, $nz*sp*1.3, $nsettle*1e-5, $ndense*1e-5)")
-sets=(--set "walls.x_high.point=[$lx, 0.0, 0.0]" --set "walls.y_high.point=[0.0, $ly, 0.0]"
-      --set "walls.lid.point=[0.0, 0.0, $lz]" --set "stages.settle.duration=$ts" --set "stages.dense.duration=$td")
-# walls are an array of tables: --set walls.NAME.key picks the entry by name
+source bench/box_setup.sh
+box_setup "$nx" "$ny" "$nz" "$nsettle" "$ndense"
 rm -rf "$work"/demmat_*  # a report reads only this invocation's runs
 if [ "$peer" = lammps ]; then
   for threads in $thread_list; do
