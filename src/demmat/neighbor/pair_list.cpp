@@ -38,8 +38,8 @@ void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double ski
 // vectors resized here hold the list from two builds ago, which nothing reads: one too small is
 // freed before the larger one is allocated, so a list that grows never holds its old buffer and
 // the new one at once (a copy of the whole list at the peak of a rebuild). It is allocated an
-// eighth larger than asked: fresh memory costs a page fault per 4 KB when first written (about
-// 9 us each on the paravirtualised VM we measure on), and a list that grows by a few entries
+// eighth larger than asked: fresh memory costs a page fault per 4 KB when first written (some
+// 8 us each on the paravirtualised VM we measure on), and a list that grows by a few entries
 // took a fresh buffer at every build. At 10^5 particles settling (the list grows by half)
 // refilling the history took 23 ms a build, 5 % of a two-thread run.
 template <class T>

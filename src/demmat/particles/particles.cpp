@@ -48,9 +48,10 @@ void ParticleStore::reserve(std::size_t n) {
 // Each array is copied into one buffer, allocated once for all of them, and gathered back: a
 // copy of each array was fresh memory 23 times a sort, and on the VM we measure on its page
 // faults (some 8 us per 4 KB) cost more than the copying; following the permutation's cycles in
-// place needs no buffer but makes every load wait for the one before (three times slower).
+// place needs no buffer but makes every load wait for the one before (twice as slow at 10^5).
 void ParticleStore::permute(const std::vector<std::size_t>& order) {
     const std::size_t n = order.size();
+    if (n == 0) return;  // memcpy of an empty vector's data() would be given a null pointer
     const auto buffer = std::make_unique_for_overwrite<unsigned char[]>(n * sizeof(Vec3));
     for_each_array([&](auto& a) {
         using T = typename std::decay_t<decltype(a)>::value_type;
