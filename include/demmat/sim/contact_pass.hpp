@@ -262,8 +262,9 @@ struct ForceArrays {
 // band reaches the farthest partner of any row of the block, which in the column order of the
 // slots (neighbor/spatial_order.hpp) can be a whole row of columns, most of the later slots,
 // while the contacts that reach into it are a narrow seam: zeroing and adding in the whole band
-// was 3 % of a two-thread step at 10^5 in a profile, and not doing it saved 7-10 %. Skipping an untouched entry skips adding +0.0, which
-// changes no sum (a sum that starts at +0.0 is never -0.0 in round-to-nearest).
+// was 3 % of a two-thread step at 10^5 in a profile, and not doing it saved 7-10 %. Skipping an
+// untouched entry skips adding +0.0, which changes no sum (a sum that starts at +0.0 is never
+// -0.0 in round-to-nearest).
 struct BandArrays {
     ForceArrays sums;
     std::uint32_t* touched = nullptr;
