@@ -218,8 +218,8 @@ const double kKt = 2909.7335224445583;
 class SidewaysPush final : public BodyForce {
 public:
     SidewaysPush(double f, bool at_contact) : f_(f), at_contact_(at_contact) {}
-    void apply(ParticleStore& p, double, int) const override {
-        for (std::size_t i = 0; i < p.owned; ++i) {
+    void apply(ParticleStore& p, double, std::size_t begin, std::size_t end) const override {
+        for (std::size_t i = begin; i < end; ++i) {
             const Vec3 f{f_, 0.0, 0.0};
             p.force[i] += f;
             if (at_contact_) {

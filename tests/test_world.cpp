@@ -229,14 +229,17 @@ TEST(World, HugeTimeStepThrowsNamingTheStep) {
     }
 }
 
-// The scan runs over blocks of components, one block per thread: a NaN spin in the last block
-// of a two-thread world (past kParallelMinimum), and then an infinite velocity in the first,
-// are each found and named.
+// The scan runs over blocks of components, one block per thread, in the corrector's pass (chunk
+// by chunk): a NaN spin in the last chunk of the last block of a two-thread world (past
+// kParallelMinimum), and then an infinite velocity in the first chunk, are each found and named,
+// with each integrator.
 TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
+    for (const IntegratorKind kind : {IntegratorKind::gear5, IntegratorKind::velocity_verlet, IntegratorKind::taylor})
     for (const bool last_block : {true, false}) {
         WorldConfig c;
         c.dt = 1e-5;
         c.threads = 2;
+        c.integrator = kind;
         World world(c);
         world.add_material(material("grain", 1e7, 0.3, 2000, 0, 0, 0.5));
         const std::size_t n = 2 * kParallelMinimum;
@@ -261,6 +264,52 @@ TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
             EXPECT_TRUE(contains(e.what(), fmt::format("id {} ", id))) << e.what();
         }
     }
+}
+
+// The skin rule's scan rides in the integrator's predictor pass, chunk by chunk (sim/world.cpp,
+// StepPasses): with one particle moving, in the first chunk, a middle chunk of the second block
+// or the last chunk, on one and two threads and with each integrator, the lists are rebuilt
+// exactly when that particle has used up half the skin since the last build (no walls: d_p +
+// max(d_p, 0) > skin), at the positions the forces are evaluated at (after the predictor for
+// Gear and Verlet, before the step for Taylor).
+TEST(World, ListsAreRebuiltWhenAnyChunkHasUsedUpTheSkin) {
+    const std::size_t n = 2 * kParallelMinimum;
+    const double skin = 1e-4, speed = 0.37, dt = 1e-5;  // 3.7e-6 m a step: a build every 13-14 steps
+    for (const IntegratorKind kind : {IntegratorKind::gear5, IntegratorKind::velocity_verlet, IntegratorKind::taylor})
+        for (const int threads : {1, 2})
+            for (const std::size_t mover : {std::size_t{3}, n / 2 + 700, n - 1}) {
+                WorldConfig c;
+                c.dt = dt;
+                c.threads = threads;
+                c.skin = skin;
+                c.integrator = kind;
+                World world(c);
+                world.add_material(material("grain", 1e7, 0.3, 2000, 0, 0, 0.5));
+                for (std::size_t k = 0; k < n; ++k) {
+                    ParticleDef p;
+                    p.radius = 0.001;
+                    p.id = static_cast<ParticleId>(k);
+                    p.position = {0.003 * static_cast<double>(k % 40), 0.003 * static_cast<double>(k / 40), 0.0};
+                    if (k == mover) p.velocity = {0.0, speed, 0.0};  // a free flight, along a row's gap
+                    world.add_particle(p);
+                }
+                world.run(1);
+                std::size_t rebuilds = 0;
+                for (int s = 0; s < 60; ++s) {
+                    const std::size_t slot = static_cast<std::size_t>(world.find(static_cast<ParticleId>(mover)));
+                    const Vec3 before = world.particles().position[slot];
+                    const Vec3 built = world.neighbor_search().positions_at_build()[slot];
+                    const std::size_t builds = world.neighbor_search().builds();
+                    world.step();
+                    const Vec3 at_force = kind == IntegratorKind::taylor ? before : world.particles().position[slot];
+                    const double moved = std::sqrt(norm2(at_force - built));
+                    const bool rebuilt = world.neighbor_search().builds() != builds;
+                    const std::string where = fmt::format("{} threads {} mover {} step {}", to_string(kind), threads, mover, s);
+                    EXPECT_EQ(rebuilt, 2.0 * moved > skin) << where << ": moved " << moved;
+                    rebuilds += rebuilt;
+                }
+                EXPECT_GE(rebuilds, 4u) << to_string(kind) << " threads " << threads << " mover " << mover;
+            }
 }
 
 // The vectorised scan itself (core/vec3.cpp, eight flags a pass and a tail): a NaN or an

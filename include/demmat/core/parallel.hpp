@@ -45,16 +45,28 @@ void for_each_index(int threads, std::size_t n, Body&& body) {
 // every threaded loop over particles splits them so, by count alone.
 inline std::size_t block_start(std::size_t n, std::size_t t, std::size_t blocks) { return n * t / blocks; }
 
-// fn(begin, end) over equal blocks of [0, n), one block per thread (the whole range serially).
+// How many blocks the loops split n particles into: one per thread, or the one whole range.
+inline std::size_t block_count(int threads, std::size_t n) {
+    return runs_parallel(threads, n) ? static_cast<std::size_t>(threads) : 1;
+}
+
+// fn(block, begin, end) over the block_count(threads, n) equal blocks of [0, n), block t on
+// thread t (the whole range serially, as block 0).
 template <class Fn>
-void for_each_block(int threads, std::size_t n, Fn&& fn) {
+void for_each_numbered_block(int threads, std::size_t n, Fn&& fn) {
     if (!runs_parallel(threads, n)) {
-        fn(std::size_t{0}, n);
+        fn(std::size_t{0}, std::size_t{0}, n);
         return;
     }
     const auto t_count = static_cast<std::size_t>(threads);
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
-    for (std::size_t t = 0; t < t_count; ++t) fn(block_start(n, t, t_count), block_start(n, t + 1, t_count));
+    for (std::size_t t = 0; t < t_count; ++t) fn(t, block_start(n, t, t_count), block_start(n, t + 1, t_count));
+}
+
+// fn(begin, end) over equal blocks of [0, n), one block per thread (the whole range serially).
+template <class Fn>
+void for_each_block(int threads, std::size_t n, Fn&& fn) {
+    for_each_numbered_block(threads, n, [&](std::size_t, std::size_t begin, std::size_t end) { fn(begin, end); });
 }
 
 // Whether pred(i) holds for every i in [0, n) (every i is tested: pred must have no effects).

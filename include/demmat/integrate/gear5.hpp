@@ -22,12 +22,14 @@ public:
 
     IntegratorKind kind() const override { return IntegratorKind::gear5; }
     void prepare(ParticleStore& p) const override;
-    void begin_step(ParticleStore& p, double dt) const override;
-    void end_step(ParticleStore& p, double dt) const override;
     double force_time_fraction() const override { return 1.0; }
     bool needs_initial_forces() const override { return true; }
     // b_n scale with dt^n.
     void change_time_step(ParticleStore& p, double old_dt, double new_dt) const override;
+
+protected:
+    void predict(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;
+    void correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;
 };
 
 }  // namespace demmat

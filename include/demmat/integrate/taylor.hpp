@@ -12,10 +12,13 @@ namespace demmat {
 class Taylor final : public Integrator {
 public:
     IntegratorKind kind() const override { return IntegratorKind::taylor; }
-    void begin_step(ParticleStore&, double) const override {}
-    void end_step(ParticleStore& p, double dt) const override;
     double force_time_fraction() const override { return 0.0; }
     bool needs_initial_forces() const override { return false; }
+
+protected:
+    void predict(ParticleStore&, double, std::size_t, std::size_t) const override {}
+    void correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;
+    bool predicts() const override { return false; }
 };
 
 }  // namespace demmat

@@ -16,10 +16,12 @@ namespace demmat {
 class VelocityVerlet final : public Integrator {
 public:
     IntegratorKind kind() const override { return IntegratorKind::velocity_verlet; }
-    void begin_step(ParticleStore& p, double dt) const override;
-    void end_step(ParticleStore& p, double dt) const override;
     double force_time_fraction() const override { return 1.0; }
     bool needs_initial_forces() const override { return true; }
+
+protected:
+    void predict(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;
+    void correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;
 };
 
 }  // namespace demmat

@@ -5,6 +5,7 @@
 // Wall::travel_since), exceeds the skin. (Two particles approach each other by at most 2 d_p,
 // a particle and a wall by at most d_p + d_w.) That is the usual half-skin rule for pairs,
 // extended to moving walls.
+#include <optional>
 #include <vector>
 
 #include "demmat/geometry/wall.hpp"
@@ -58,12 +59,24 @@ public:
     // Invalid lists are discarded.
     void permute(const std::vector<std::size_t>& order);
 
-    // Rebuilds the lists if needed; returns true when it did.
-    bool update(const ParticleStore& particles, const std::vector<Wall>& walls);
+    // Rebuilds the lists if needed; returns true when it did. owned_move2: the largest squared
+    // move of the owned particles since the build, if already measured (largest_move2).
+    bool update(const ParticleStore& particles, const std::vector<Wall>& walls,
+                std::optional<double> owned_move2 = std::nullopt);
     // The skin rule alone (over the owned particles: ghosts move with their owners), and the
     // rebuild alone, with the largest radius given: a distributed run decides both over all
     // ranks, and moves particles between them in between (sim/world.cpp).
-    bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls) const;
+    bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls,
+                       std::optional<double> owned_move2 = std::nullopt) const;
+    // Whether the lists were built for these particles (valid, and as many slots), so that
+    // largest_move2 means something.
+    bool tracks(const ParticleStore& particles) const {
+        return valid_ && position_at_build_.size() == particles.size();
+    }
+    // The largest |x - x_build|^2 over slots [begin, end), NaN if one is not a number: the skin
+    // rule's scan for one block, for a pass that has the positions at hand (the integrator's
+    // predictor, sim/world.cpp); the largest over the blocks is needs_rebuild's owned_move2.
+    double largest_move2(const ParticleStore& particles, std::size_t begin, std::size_t end) const;
     void rebuild(const ParticleStore& particles, const std::vector<Wall>& walls, double max_radius);
     // The cohesive reach the lists would get for a largest radius (0 for non-cohesive laws).
     double reach_for(double max_radius) const;

@@ -1,7 +1,9 @@
 #pragma once
 // Per-particle forces from the surrounding media (section 2.3): gravity, and any further field
-// a run adds. Called once per force evaluation (a virtual call per step, not per particle),
-// after the contact forces, on the owned particles.
+// a run adds. Applied once per force evaluation after the contact forces, on the owned
+// particles, block by block (a virtual call per block, not per particle): in a step, within the
+// integrator's corrector pass, so each particle's forces are added in the same order either way.
+#include <cstddef>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -14,8 +16,9 @@ namespace demmat {
 class BodyForce {
 public:
     virtual ~BodyForce() = default;
-    // threads: how many OpenMP threads the loop over particles may use
-    virtual void apply(ParticleStore& p, double t, int threads) const = 0;
+    // Adds the force at time t to the owned slots [begin, end); a slot's force depends on that
+    // slot alone, so blocks may run on any threads.
+    virtual void apply(ParticleStore& p, double t, std::size_t begin, std::size_t end) const = 0;
     // Potential energy of the field, where it has one (for energy balances); 0 otherwise.
     virtual double potential_energy(const ParticleStore&) const { return 0.0; }
 };
@@ -24,7 +27,7 @@ public:
 class Gravity final : public BodyForce {
 public:
     explicit Gravity(const Vec3& g) : g_(g) {}
-    void apply(ParticleStore& p, double t, int threads) const override;
+    void apply(ParticleStore& p, double t, std::size_t begin, std::size_t end) const override;
     double potential_energy(const ParticleStore& p) const override;
     const Vec3& acceleration() const { return g_; }
 
@@ -38,7 +41,7 @@ private:
 class BackgroundDrag final : public BodyForce {
 public:
     explicit BackgroundDrag(double rate) : rate_(rate) {}  // 1/s
-    void apply(ParticleStore& p, double t, int threads) const override;
+    void apply(ParticleStore& p, double t, std::size_t begin, std::size_t end) const override;
     void set_rate(double rate) { rate_ = rate; }
     double rate() const { return rate_; }
 
@@ -58,8 +61,8 @@ public:
     void set(const std::vector<ParticleId>& ids, const std::vector<Vec3>& forces);
     void clear() { force_.clear(); }
     std::size_t size() const { return force_.size(); }
-    // one thread: a lookup per owned particle, cheap beside the contact pass
-    void apply(ParticleStore& p, double t, int threads) const override;
+    // a lookup per owned particle, cheap beside the contact pass
+    void apply(ParticleStore& p, double t, std::size_t begin, std::size_t end) const override;
 
 private:
     std::unordered_map<ParticleId, Vec3> force_;

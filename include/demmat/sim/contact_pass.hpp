@@ -765,7 +765,8 @@ struct ContactPassScratch {
 // step; 0 for the evaluation of the initial state, which must not advance history).
 // budget: measure the energy rates (ContactStats::power) too; off, they stay zero and cost a
 // branch per contact.
-// threads > 1 splits the particle slots into that many equal blocks, one per OpenMP thread:
+// The particles' force, torque, force_sum and contact_count are set to the contacts' sums (every
+// slot's, ghosts too; cleared first). threads > 1 splits the particle slots into that many equal blocks, one per OpenMP thread:
 // thread t takes the pair rows and the wall contacts of its block. Equal blocks of slots make
 // the partition, and so the order of every sum, depend only on the particle count and the
 // thread count, never on how long the lists happen to be, so a run restarted from a
@@ -791,6 +792,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     if (T == 1) {
+        store.clear_forces(0, n);
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
                                   stats, tile_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
@@ -816,6 +818,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
                     band_end = std::max<std::size_t>(band_end, pairs.partner(pairs.row_end(i) - 1) + 1);
             ContactScratch& band = scratch.bands[t];
             band.reset(end, band_end - end);
+            store.clear_forces(begin, end);  // the block's own sums start here, in its thread's cache
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
                                       {direct, band.arrays(), end}, scratch.stats[t], tile_of(t));
             // data() + offset: with no walls the vectors are empty, and [0] of one is undefined

@@ -208,20 +208,26 @@ public:
 private:
     double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument
     void ensure_ready();
-    void evaluate_forces(double t, double history_dt);
+    // The forces at time t: the contacts' and, unless body_forces is false (a step adds them in
+    // its corrector pass), the body forces. owned_move2: the skin rule's scan, if already made.
+    void evaluate_forces(double t, double history_dt, bool body_forces = true,
+                         std::optional<double> owned_move2 = std::nullopt);
     void update_contact_reach();  // a cohesive law's reach for the lists, from the current stiffness
     // With ghosts (periodic or distributed): the decomposition at the first step; the collective
     // rebuild (migration, ghosts, lists) when the skin is used up; the ghosts' refresh; forces
     // and the global sums after the force pass.
     bool uses_halo() const;
     void set_up_decomposition();
-    void refresh_lists();  // search_.update, or its collective form with ghosts
+    // search_.update, or its collective form with ghosts
+    void refresh_lists(std::optional<double> owned_move2 = std::nullopt);
     void rebuild_with_halo(bool rebalance);
     void sync_ghosts();    // the ghosts' positions and velocities as their owners' now
     void detach_ghosts();  // keeps their histories aside (pending_) and drops them
     void reduce_contact_sums();
     std::size_t history_width() const { return search_.pairs().history_width(); }
-    void check_stability() const;
+    // Throws SimulationUnstable if the state is not finite (state_finite: the step's scan of every
+    // owned particle) or an overlap is past the limit.
+    void check_stability(bool state_finite) const;
     void remove_escaped();
     // Removes the given slots, keeping every other contact's history.
     void remove_slots(std::vector<std::size_t> slots);
@@ -257,6 +263,10 @@ private:
     ContactStats stats_;
     ContactPassScratch scratch_;  // per-thread force bands and wall sums of the force pass
     CellGrid sort_grid_;          // kept to reuse its memory
+    // per block of the integrator's passes: the largest squared move since the list build and
+    // whether the state is finite (World::step's StepPasses), kept to reuse their memory
+    std::vector<double> block_moves_;
+    std::vector<char> block_finite_;
     double time_ = 0.0;
     std::uint64_t steps_ = 0;
     // time_ = time_origin_ + (steps_ - origin_step_) dt: the time and step at the last change of dt
@@ -273,7 +283,7 @@ private:
     double max_radius_ = 0;             // the largest over all ranks, at the last rebuild
     double local_max_overlap_ratio_ = 0;  // this rank's, whose worst pair stats_ names
     double halo_seconds_ = 0, rebuild_seconds_ = 0;
-    std::string local_instability() const;  // what check_stability would report here, or 
+    std::string local_instability(bool state_finite) const;  // what check_stability would report here, or 
 };
 
 }  // namespace demmat

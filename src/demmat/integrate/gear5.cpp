@@ -31,7 +31,7 @@ DEMMAT_VECTOR_CLONES void predict(double* __restrict x, double* __restrict v, do
     }
 }
 
-void predict(const Derivatives& d, std::size_t begin, std::size_t end, double dt) {
+void predict_range(const Derivatives& d, std::size_t begin, std::size_t end, double dt) {
     predict(d.x, d.v, d.a, d.b3, d.b4, d.b5, begin, end, dt);
 }
 
@@ -66,8 +66,8 @@ DEMMAT_VECTOR_CLONES void correct(double* __restrict x, double* __restrict v, do
     }
 }
 
-void correct(const Derivatives& d, const double* f, const double* inv_m, std::size_t begin, std::size_t end,
-             double dt) {
+void correct_range(const Derivatives& d, const double* f, const double* inv_m, std::size_t begin, std::size_t end,
+                   double dt) {
     correct(d.x, d.v, d.a, d.b3, d.b4, d.b5, f, inv_m, begin, end, dt);
 }
 
@@ -85,21 +85,14 @@ void Gear5::prepare(ParticleStore& p) const {
     if (!p.has_gear_state()) p.enable_gear_state();
 }
 
-void Gear5::begin_step(ParticleStore& p, double dt) const {
-    const Derivatives x = translation(p), q = rotation(p);
-    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
-        predict(x, 3 * begin, 3 * end, dt);
-        predict(q, 3 * begin, 3 * end, dt);
-    });
+void Gear5::predict(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
+    predict_range(translation(p), 3 * begin, 3 * end, dt);
+    predict_range(rotation(p), 3 * begin, 3 * end, dt);
 }
 
-void Gear5::end_step(ParticleStore& p, double dt) const {
-    const Derivatives x = translation(p), q = rotation(p);
-    const double *force = components(p.force.data()), *torque = components(p.torque.data());
-    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
-        correct(x, force, p.inv_mass.data(), begin, end, dt);
-        correct(q, torque, p.inv_inertia.data(), begin, end, dt);
-    });
+void Gear5::correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
+    correct_range(translation(p), components(p.force.data()), p.inv_mass.data(), begin, end, dt);
+    correct_range(rotation(p), components(p.torque.data()), p.inv_inertia.data(), begin, end, dt);
 }
 
 void Gear5::change_time_step(ParticleStore& p, double old_dt, double new_dt) const {

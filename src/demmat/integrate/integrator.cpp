@@ -1,5 +1,6 @@
 #include "demmat/integrate/integrator.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "demmat/integrate/gear5.hpp"
@@ -31,6 +32,47 @@ std::unique_ptr<Integrator> make_integrator(IntegratorKind kind) {
         case IntegratorKind::taylor: return std::make_unique<Taylor>();
     }
     throw std::invalid_argument("unknown integrator kind");
+}
+
+namespace {
+
+// A block is walked in chunks of this many particles, each chunk given to the hooks right after
+// the scheme, while its data are still in the core's L2 cache: a block is half the particles,
+// some 1.2 MB per array of vectors at 10^5, so hooks called per block read them back from L3.
+constexpr std::size_t kHookChunk = 512;
+
+template <class Fn>
+void for_each_chunk(std::size_t begin, std::size_t end, Fn&& fn) {
+    for (std::size_t first = begin; first < end; first += kHookChunk) fn(first, std::min(end, first + kHookChunk));
+}
+
+}  // namespace
+
+void Integrator::begin_step(ParticleStore& p, double dt, StepBlockHooks* hooks) const {
+    if (!hooks) {
+        if (predicts()) for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) { predict(p, dt, begin, end); });
+        return;
+    }
+    for_each_numbered_block(threads_, p.owned, [&](std::size_t block, std::size_t begin, std::size_t end) {
+        for_each_chunk(begin, end, [&](std::size_t first, std::size_t last) {
+            predict(p, dt, first, last);
+            hooks->after_predict(p, block, first, last);
+        });
+    });
+}
+
+void Integrator::end_step(ParticleStore& p, double dt, StepBlockHooks* hooks) const {
+    if (!hooks) {
+        for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) { correct(p, dt, begin, end); });
+        return;
+    }
+    for_each_numbered_block(threads_, p.owned, [&](std::size_t block, std::size_t begin, std::size_t end) {
+        for_each_chunk(begin, end, [&](std::size_t first, std::size_t last) {
+            hooks->before_correct(p, block, first, last);
+            correct(p, dt, first, last);
+            hooks->after_correct(p, block, first, last);
+        });
+    });
 }
 
 void update_accelerations(ParticleStore& p, int threads) {

@@ -2,15 +2,18 @@
 
 namespace demmat {
 
-void Taylor::end_step(ParticleStore& p, double dt) const {
-    update_accelerations(p, threads_);
+void Taylor::correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
     const double half_dt2 = 0.5 * dt * dt;
-    for_each_index(threads_, p.owned, [&](std::size_t i) {
+    for (std::size_t i = begin; i < end; ++i) {
+        p.acceleration[i] = p.force[i] * p.inv_mass[i];
+        p.angular_acceleration[i] = p.torque[i] * p.inv_inertia[i];
+    }
+    for (std::size_t i = begin; i < end; ++i) {
         p.position[i] += dt * p.velocity[i] + half_dt2 * p.acceleration[i];
         p.velocity[i] += dt * p.acceleration[i];
         p.rotation[i] += dt * p.angular_velocity[i] + half_dt2 * p.angular_acceleration[i];
         p.angular_velocity[i] += dt * p.angular_acceleration[i];
-    });
+    }
 }
 
 }  // namespace demmat

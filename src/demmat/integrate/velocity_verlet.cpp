@@ -37,22 +37,18 @@ DEMMAT_VECTOR_CLONES void kick(double* __restrict v, double* __restrict a, const
 
 }  // namespace
 
-void VelocityVerlet::begin_step(ParticleStore& p, double dt) const {
-    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
-        drift(components(p.position.data()), components(p.velocity.data()), components(p.acceleration.data()),
-              3 * begin, 3 * end, dt);
-        drift(components(p.rotation.data()), components(p.angular_velocity.data()),
-              components(p.angular_acceleration.data()), 3 * begin, 3 * end, dt);
-    });
+void VelocityVerlet::predict(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
+    drift(components(p.position.data()), components(p.velocity.data()), components(p.acceleration.data()), 3 * begin,
+          3 * end, dt);
+    drift(components(p.rotation.data()), components(p.angular_velocity.data()),
+          components(p.angular_acceleration.data()), 3 * begin, 3 * end, dt);
 }
 
-void VelocityVerlet::end_step(ParticleStore& p, double dt) const {
-    for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) {
-        kick(components(p.velocity.data()), components(p.acceleration.data()), components(p.force.data()),
-             p.inv_mass.data(), begin, end, dt);
-        kick(components(p.angular_velocity.data()), components(p.angular_acceleration.data()),
-             components(p.torque.data()), p.inv_inertia.data(), begin, end, dt);
-    });
+void VelocityVerlet::correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
+    kick(components(p.velocity.data()), components(p.acceleration.data()), components(p.force.data()),
+         p.inv_mass.data(), begin, end, dt);
+    kick(components(p.angular_velocity.data()), components(p.angular_acceleration.data()),
+         components(p.torque.data()), p.inv_inertia.data(), begin, end, dt);
 }
 
 }  // namespace demmat

@@ -1,20 +1,28 @@
 #include "demmat/neighbor/neighbor_search.hpp"
 
-#include "demmat/core/parallel.hpp"
-
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "demmat/core/parallel.hpp"
 
 namespace demmat {
 
-bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wall>& walls) const {
+bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wall>& walls,
+                                   std::optional<double> owned_move2) const {
     if (!valid_ || position_at_build_.size() != p.size() || wall_placement_at_build_.size() != walls.size())
         return true;
-    const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
-    bool finite = true;  // a NaN keeps it rebuilding
-    const double dp2 = largest_value(threads_, p.owned,  // ghosts move with their owners
-                                     [&](std::size_t i) { return norm2(x[i] - x0[i]); }, finite);
-    if (!finite) return true;
+    double dp2 = 0;
+    if (owned_move2) {
+        dp2 = *owned_move2;
+    } else {
+        const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
+        bool finite = true;
+        dp2 = largest_value(threads_, p.owned,  // ghosts move with their owners
+                            [&](std::size_t i) { return norm2(x[i] - x0[i]); }, finite);
+        if (!finite) return true;  // a NaN keeps it rebuilding
+    }
+    if (dp2 != dp2) return true;
     // the farthest any point of a wall has moved (its translation, plus what a turn moves):
     // the largest of the walls' norms, the same bits as the root of the largest norm2
     double dw = 0;
@@ -23,8 +31,20 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
     return !(dp + std::max(dp, dw) <= skin_);  // NaN rebuilds too
 }
 
-bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& walls) {
-    if (!needs_rebuild(p, walls)) return false;
+double NeighborSearch::largest_move2(const ParticleStore& p, std::size_t begin, std::size_t end) const {
+    const Vec3 *x = p.position.data(), *x0 = position_at_build_.data();
+    double top = 0;
+    bool numbers = true;
+    for (std::size_t i = begin; i < end; ++i) {
+        const double d2 = norm2(x[i] - x0[i]);
+        top = std::max(top, d2);  // drops a NaN, which `numbers` keeps
+        numbers = numbers && d2 == d2;
+    }
+    return numbers ? top : std::numeric_limits<double>::quiet_NaN();
+}
+
+bool NeighborSearch::update(const ParticleStore& p, const std::vector<Wall>& walls, std::optional<double> owned_move2) {
+    if (!needs_rebuild(p, walls, owned_move2)) return false;
     double max_radius = 0;
     for (double r : p.radius) max_radius = std::max(max_radius, r);
     rebuild(p, walls, max_radius);

@@ -4,12 +4,17 @@
 #include <stdexcept>
 #include <string>
 
-#include "demmat/core/parallel.hpp"
 
 namespace demmat {
 
-void Gravity::apply(ParticleStore& p, double, int threads) const {
-    for_each_index(threads, p.owned, [&](std::size_t i) { p.force[i] += p.mass[i] * g_; });
+void Gravity::apply(ParticleStore& p, double, std::size_t begin, std::size_t end) const {
+    // through raw pointers: a store through p.force[i] could, for all the compiler knows, change
+    // the vectors' own pointers, which it would then reload at every particle
+    double* __restrict f = components(p.force.data());
+    const double* __restrict m = p.mass.data();
+    const double g[3] = {g_.x, g_.y, g_.z};
+    for (std::size_t i = begin; i < end; ++i)
+        for (std::size_t c = 0; c < 3; ++c) f[3 * i + c] += m[i] * g[c];  // F += m g, component by component
 }
 
 double Gravity::potential_energy(const ParticleStore& p) const {
@@ -18,12 +23,12 @@ double Gravity::potential_energy(const ParticleStore& p) const {
     return e;
 }
 
-void BackgroundDrag::apply(ParticleStore& p, double, int threads) const {
+void BackgroundDrag::apply(ParticleStore& p, double, std::size_t begin, std::size_t end) const {
     if (rate_ == 0.0) return;
-    for_each_index(threads, p.owned, [&](std::size_t i) {
+    for (std::size_t i = begin; i < end; ++i) {
         p.force[i] -= (rate_ * p.mass[i]) * p.velocity[i];
         p.torque[i] -= (rate_ * p.inertia[i]) * p.angular_velocity[i];
-    });
+    }
 }
 
 void ParticleForces::set(const std::vector<ParticleId>& ids, const std::vector<Vec3>& forces) {
@@ -42,9 +47,9 @@ void ParticleForces::set(const std::vector<ParticleId>& ids, const std::vector<V
     force_ = std::move(next);
 }
 
-void ParticleForces::apply(ParticleStore& p, double, int) const {
+void ParticleForces::apply(ParticleStore& p, double, std::size_t begin, std::size_t end) const {
     if (force_.empty()) return;
-    for (std::size_t i = 0; i < p.owned; ++i)
+    for (std::size_t i = begin; i < end; ++i)
         if (const auto it = force_.find(p.id[i]); it != force_.end()) p.force[i] += it->second;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <fmt/format.h>
 
@@ -11,6 +12,69 @@
 #include "demmat/sim/time_step.hpp"
 
 namespace demmat {
+
+namespace {
+
+// Whether slots [begin, end) have finite positions and velocities (the stability check's scan).
+bool state_is_finite(const ParticleStore& p, std::size_t begin, std::size_t end) {
+    return all_finite(components(p.position.data()), 3 * begin, 3 * end) &&
+           all_finite(components(p.velocity.data()), 3 * begin, 3 * end) &&
+           all_finite(components(p.angular_velocity.data()), 3 * begin, 3 * end);
+}
+
+// The world's per-particle work of a step that rides in the integrator's two passes
+// (StepBlockHooks) instead of passes of its own, each chunk while its data are in the cache:
+// after the predictor, the largest move since the list build (the skin rule's scan); before the
+// corrector, the body forces (the contact forces are complete by then, so each particle gets its
+// forces added in the same order as in a pass of their own); after it, whether the state is
+// finite (the stability check's scan). Each block keeps its own entries.
+class StepPasses final : public StepBlockHooks {
+public:
+    StepPasses(const NeighborSearch& search, const std::vector<std::unique_ptr<BodyForce>>& body_forces,
+               std::size_t blocks, bool measure_moves, std::vector<double>& moves, std::vector<char>& finite)
+        : search_(search), body_forces_(body_forces), measure_moves_(measure_moves), moves_(moves), finite_(finite) {
+        moves_.assign(blocks, 0.0);
+        finite_.assign(blocks, 1);
+    }
+    void set_force_time(double t) { force_time_ = t; }
+
+    void after_predict(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
+        if (!measure_moves_) return;
+        const double m = search_.largest_move2(p, begin, end);
+        double& top = moves_[block];
+        top = m != m || top != top ? std::numeric_limits<double>::quiet_NaN() : std::max(top, m);
+    }
+    void before_correct(ParticleStore& p, std::size_t, std::size_t begin, std::size_t end) override {
+        for (const auto& f : body_forces_) f->apply(p, force_time_, begin, end);
+    }
+    void after_correct(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
+        if (!state_is_finite(p, begin, end)) finite_[block] = 0;
+    }
+
+    // the largest squared move of the owned particles (NaN if one was not a number), if measured
+    std::optional<double> largest_move2() const {
+        if (!measure_moves_) return std::nullopt;
+        double top = 0;
+        for (double m : moves_) {
+            if (m != m) return m;
+            top = std::max(top, m);
+        }
+        return top;
+    }
+    bool state_finite() const {
+        return std::all_of(finite_.begin(), finite_.end(), [](char f) { return f != 0; });
+    }
+
+private:
+    const NeighborSearch& search_;
+    const std::vector<std::unique_ptr<BodyForce>>& body_forces_;
+    bool measure_moves_;
+    double force_time_ = 0;
+    std::vector<double>& moves_;
+    std::vector<char>& finite_;
+};
+
+}  // namespace
 
 World::World(const WorldConfig& config) : config_(config), integrator_(make_integrator(config.integrator)) {
     if (!(config_.dt > 0) || !std::isfinite(config_.dt))
@@ -232,13 +296,13 @@ void World::detach_ghosts() {
     search_.discard();
 }
 
-void World::refresh_lists() {
+void World::refresh_lists(std::optional<double> owned_move2) {
     if (!halo_) {
-        search_.update(particles_, walls_);
+        search_.update(particles_, walls_, owned_move2);
         return;
     }
     const auto start = std::chrono::steady_clock::now();
-    const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_));
+    const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_, owned_move2));
     if (rebuild) rebuild_with_halo(false);
     else halo_->forward(particles_);
     (rebuild ? rebuild_seconds_ : halo_seconds_) +=
@@ -357,14 +421,13 @@ void World::update_contact_reach() {
     });
 }
 
-void World::evaluate_forces(double t, double history_dt) {
+void World::evaluate_forces(double t, double history_dt, bool body_forces, std::optional<double> owned_move2) {
     for (auto& w : walls_) {
         w.move_to(t);
         w.force = w.torque = Vec3{};
     }
     update_contact_reach();
-    refresh_lists();
-    particles_.clear_forces(config_.threads);
+    refresh_lists(owned_move2);
     stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
                                       config_.energy_budget, config_.vectorised_kernel});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
@@ -374,7 +437,10 @@ void World::evaluate_forces(double t, double history_dt) {
         if (config_.comm.distributed()) reduce_contact_sums();
         halo_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
-    for (const auto& f : body_forces_) f->apply(particles_, t, config_.threads);
+    if (!body_forces) return;
+    for_each_block(config_.threads, particles_.owned, [&](std::size_t begin, std::size_t end) {
+        for (const auto& f : body_forces_) f->apply(particles_, t, begin, end);
+    });
 }
 
 void World::step() {
@@ -385,8 +451,12 @@ void World::step() {
         steps_ % config_.balance_interval == 0 && imbalance() > config_.balance_threshold)
         rebuild_with_halo(true);
     const double dt = config_.dt;
-    integrator_->begin_step(particles_, dt);
-    evaluate_forces(time_ + integrator_->force_time_fraction() * dt, dt);
+    StepPasses passes(search_, body_forces_, block_count(config_.threads, particles_.owned),
+                      search_.tracks(particles_), block_moves_, block_finite_);
+    integrator_->begin_step(particles_, dt, &passes);
+    const double force_time = time_ + integrator_->force_time_fraction() * dt;
+    passes.set_force_time(force_time);
+    evaluate_forces(force_time, dt, false, passes.largest_move2());  // the body forces come in end_step
     const ContactPower& power = stats_.power;  // the rates at the force time, over this step
     budget_.normal_damping += power.normal_damping * dt;
     budget_.tangential_damping += power.tangential_damping * dt;
@@ -394,13 +464,13 @@ void World::step() {
     budget_.rolling += power.rolling * dt;
     budget_.wall_work += power.wall * dt;
     budget_.stiffening += power.stiffening * dt;
-    integrator_->end_step(particles_, dt);
+    integrator_->end_step(particles_, dt, &passes);
     ++steps_;
     // from the step count, not summed step by step: t = 0.4 is 0.4 after 40000 steps of 1e-5 s
     // (a running sum drifts to 0.40000000000025926 and more over a long run)
     time_ = time_origin_ + static_cast<double>(steps_ - origin_step_) * dt;
     for (auto& w : walls_) w.move_to(time_);
-    check_stability();
+    check_stability(passes.state_finite());
     remove_escaped();
 }
 
@@ -617,39 +687,35 @@ void World::run(std::uint64_t steps) {
     for (std::uint64_t s = 0; s < steps; ++s) step();
 }
 
-void World::check_stability() const {
+void World::check_stability(bool state_finite) const {
     if (!config_.comm.distributed()) {
-        const std::string message = local_instability();
+        const std::string message = local_instability(state_finite);
         if (!message.empty()) throw SimulationUnstable(message);
         return;
     }
     // one rank's unstable particle stops every rank, with that rank's message
     const Comm& comm = config_.comm;
-    std::string message = local_instability();
+    std::string message = local_instability(state_finite);
     const int first = comm.first_with(!message.empty());
     if (first < 0) return;
     comm.broadcast(message, first);
     throw SimulationUnstable(message);
 }
 
-std::string World::local_instability() const {
+std::string World::local_instability(bool finite) const {
     const auto advice = [&] {
         const auto a = advise_time_step(*this, 1.0, true);
         return fmt::format("dt = {:.3g} s; T_c/30 of the stiffest pair at 1 m/s is {:.3g} s", config_.dt,
                            a.collision_time / 30.0);
     };
     const ParticleStore& p = particles_;
-    // a parallel scan for the common case (all finite); the serial one below names the particle
-    const auto state_is_finite = [&](std::size_t i) {
+    // the scan of the common case (all finite) was made in the step's corrector pass; the
+    // serial one below names the particle
+    const auto particle_is_finite = [&](std::size_t i) {
         return is_finite(p.position[i]) && is_finite(p.velocity[i]) && is_finite(p.angular_velocity[i]);
     };
-    const bool finite = all_blocks(config_.threads, p.owned, [&](std::size_t begin, std::size_t end) {
-        return all_finite(components(p.position.data()), 3 * begin, 3 * end) &&
-               all_finite(components(p.velocity.data()), 3 * begin, 3 * end) &&
-               all_finite(components(p.angular_velocity.data()), 3 * begin, 3 * end);
-    });
     for (std::size_t i = 0; i < p.owned && !finite; ++i) {
-        if (state_is_finite(i)) continue;
+        if (particle_is_finite(i)) continue;
         return (fmt::format(
             "unstable at step {} (t = {:.6g} s): particle id {} has a non-finite state (x = ({}, {}, {}), "
             "v = ({}, {}, {})); {}",
