@@ -7,6 +7,7 @@
 #include <map>
 #include <utility>
 
+#include "demmat/core/binary_io.hpp"
 #include "demmat/core/parallel.hpp"
 #include "demmat/io/scenario.hpp"
 
@@ -107,6 +108,69 @@ TEST(Determinism, SameThreadsGiveBitwiseIdenticalStates) {
             const auto a = run(integrator, threads, 60), b = run(integrator, threads, 60);
             ASSERT_EQ(a.size(), b.size());
             EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << integrator << " " << threads;
+        }
+}
+
+// A threaded run saved and restored into a fresh world goes on bitwise as the uninterrupted
+// run: the force pass's blocks, the list checks and body forces that ride in the integrator's
+// chunks, and the sort all come out the same from the restored state. Sorted every 20 steps:
+// the resumed run crosses a sort with the lists it built afresh. (A force pass split by the
+// contact counts of the evaluation before, tried and not kept, failed this test on three
+// threads when the restore lost the counts.)
+TEST(Determinism, ThreadedRunsResumeBitwise) {
+    // a close lattice (gaps of 0-0.04 mm) shaken hard, below a loose one at rest, out of touch:
+    // contacts come and go, and lie in the first half of the slots until the first sort
+    const auto build = [](const std::string& integrator, int threads) {
+        std::string text = box(integrator);
+        const std::string lattice = text.substr(text.find("[[particles]]"), text.find("[[walls]]") - text.find("[[particles]]"));
+        const auto layer = [](const std::string& zmin, const std::string& zmax, const std::string& spacing,
+                              const std::string& jitter) {
+            return "[[particles]]\nkind = \"lattice\"\nmaterial = \"glass\"\nregion = { min = [0.0, 0.0, " + zmin +
+                   "], max = [0.0368, 0.0368, " + zmax + "] }\nradius = { distribution = \"uniform\", min = 0.00096, " +
+                   "max = 0.001 }\nspacing = " + spacing + "\nvelocity_jitter = " + jitter + "\n";
+        };
+        text.replace(text.find(lattice), lattice.size(),
+                     layer("0.0", "0.02", "0.002", "1.0") + layer("0.03", "0.06", "0.0022", "0.0"));
+        auto s = io::parse_scenario(text, "box.toml", {"simulation.sort_interval=20"});
+        s.world.threads = threads;
+        return io::build_world(s);
+    };
+    const auto state = [](const World& world) {
+        const auto& p = world.particles();
+        std::vector<Vec3> x(p.position);
+        for (const auto* a : {&p.velocity, &p.angular_velocity, &p.force, &p.torque}) x.insert(x.end(), a->begin(), a->end());
+        return x;
+    };
+    for (const char* integrator : {"verlet", "gear5", "taylor"})
+        for (int threads : {2, 3}) {
+            auto whole = build(integrator, threads);
+            whole->run(31);
+            EXPECT_GT(whole->contact_stats().contacts(), 1000u);
+            auto first = build(integrator, threads);
+            first->run(30);
+            std::vector<unsigned char> bytes;
+            BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
+            first->save_state(out);
+            out.flush();
+            auto resumed = build(integrator, threads);
+            std::size_t at = 0;
+            BinaryReader in(
+                [&](unsigned char* d, std::size_t n) {
+                    std::memcpy(d, bytes.data() + at, n);
+                    at += n;
+                },
+                bytes.size());
+            resumed->load_state(in);
+            // the forces of the first step after the restore, whose order of sums a wrong
+            // split would change (the velocities can round such a change away), and 29 on
+            for (int steps : {1, 29}) {
+                resumed->run(static_cast<std::uint64_t>(steps));
+                if (steps > 1) whole->run(static_cast<std::uint64_t>(steps));
+                const auto a = state(*whole), b = state(*resumed);
+                ASSERT_EQ(a.size(), b.size());
+                EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0)
+                    << integrator << ", " << threads << " threads, at step " << resumed->step_count();
+            }
         }
 }
 
