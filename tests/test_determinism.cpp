@@ -11,6 +11,8 @@
 #include "demmat/core/parallel.hpp"
 #include "demmat/io/scenario.hpp"
 
+#include "memory_state.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -148,18 +150,9 @@ TEST(Determinism, ThreadedRunsResumeBitwise) {
             EXPECT_GT(whole->contact_stats().contacts(), 1000u);
             auto first = build(integrator, threads);
             first->run(30);
-            std::vector<unsigned char> bytes;
-            BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
-            first->save_state(out);
-            out.flush();
+            const auto bytes = test_support::written_bytes([&](BinaryWriter& out) { first->save_state(out); });
             auto resumed = build(integrator, threads);
-            std::size_t at = 0;
-            BinaryReader in(
-                [&](unsigned char* d, std::size_t n) {
-                    std::memcpy(d, bytes.data() + at, n);
-                    at += n;
-                },
-                bytes.size());
+            BinaryReader in = test_support::bytes_reader(bytes);
             resumed->load_state(in);
             // the forces of the first step after the restore, whose order of sums a wrong
             // split would change (the velocities can round such a change away), and 29 on

@@ -14,6 +14,8 @@
 #include "demmat/sim/stage_runner.hpp"
 #include "demmat/sim/world.hpp"
 
+#include "memory_state.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -67,11 +69,7 @@ double worst_overlap(const World& w, std::size_t i) {
 }
 
 std::vector<unsigned char> bytes_of(const World& w) {
-    std::vector<unsigned char> out;
-    BinaryWriter writer([&](const unsigned char* d, std::size_t n) { out.insert(out.end(), d, d + n); });
-    w.save_state(writer);
-    writer.flush();
-    return out;
+    return test_support::written_bytes([&](BinaryWriter& out) { w.save_state(out); });
 }
 
 class Quiet final : public StageObserver {};
@@ -281,21 +279,14 @@ TEST(Inserter, RestoredMidPourContinuesBitwise) {
     StageRunner stopped(*first, {fill}, kDt);
     StopAt stop(1234);
     stopped.run(stop);
-    std::vector<unsigned char> bytes;
-    BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
-    first->save_state(out);
-    stopped.save_state(out);
-    out.flush();
+    const auto bytes = test_support::written_bytes([&](BinaryWriter& out) {
+        first->save_state(out);
+        stopped.save_state(out);
+    });
 
     auto again = empty_box();
     StageRunner resumed(*again, {fill}, kDt);
-    std::size_t at = 0;
-    BinaryReader in(
-        [&](unsigned char* d, std::size_t n) {
-            std::memcpy(d, bytes.data() + at, n);
-            at += n;
-        },
-        bytes.size());
+    BinaryReader in = test_support::bytes_reader(bytes);
     again->load_state(in);
     resumed.restore(in);
     EXPECT_TRUE(in.done());

@@ -13,6 +13,8 @@
 #include "demmat/geometry/wall.hpp"
 #include "demmat/sim/world.hpp"
 
+#include "memory_state.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -319,18 +321,9 @@ TEST(MeshWall, SlotsSurviveSortAndCheckpointBitwise) {
 
     auto first = build(0);
     first->run(3000);
-    std::vector<unsigned char> bytes;
-    BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
-    first->save_state(out);
-    out.flush();
+    const auto bytes = test_support::written_bytes([&](BinaryWriter& out) { first->save_state(out); });
     auto second = build(0);
-    std::size_t at = 0;
-    BinaryReader in(
-        [&](unsigned char* d, std::size_t n) {
-            std::copy_n(bytes.begin() + static_cast<std::ptrdiff_t>(at), n, d);
-            at += n;
-        },
-        bytes.size());
+    BinaryReader in = test_support::bytes_reader(bytes);
     second->load_state(in);
     second->run(3000);
     EXPECT_EQ(state(*plain), state(*second));

@@ -24,6 +24,8 @@
 #include "demmat/sim/time_step.hpp"
 #include "demmat/sim/world.hpp"
 
+#include "memory_state.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -364,11 +366,7 @@ energy_budget = true
 }
 
 std::vector<unsigned char> state_bytes(const World& w) {
-    std::vector<unsigned char> out;
-    BinaryWriter writer([&](const unsigned char* d, std::size_t n) { out.insert(out.end(), d, d + n); });
-    w.save_state(writer);
-    writer.flush();
-    return out;
+    return test_support::written_bytes([&](BinaryWriter& out) { w.save_state(out); });
 }
 
 }  // namespace
@@ -389,13 +387,7 @@ TEST(Cohesion, CheckpointsOfWiderHistoriesContinueBitwise) {
         const auto bytes = state_bytes(*whole);
         whole->run(80);
         auto again = io::build_world(s);
-        std::size_t at = 0;
-        BinaryReader in(
-            [&](unsigned char* d, std::size_t n) {
-                std::memcpy(d, bytes.data() + at, n);
-                at += n;
-            },
-            bytes.size());
+        BinaryReader in = test_support::bytes_reader(bytes);
         again->load_state(in);
         EXPECT_TRUE(in.done());
         again->run(80);
@@ -426,13 +418,7 @@ TEST(Cohesion, AMaterialChangedBetweenStepsIsKeptByTheCheckpoint) {
         whole->run(80);
         unchanged->run(80);
         auto again = io::build_world(s);
-        std::size_t at = 0;
-        BinaryReader in(
-            [&](unsigned char* d, std::size_t n) {
-                std::memcpy(d, bytes.data() + at, n);
-                at += n;
-            },
-            bytes.size());
+        BinaryReader in = test_support::bytes_reader(bytes);
         again->load_state(in);
         EXPECT_TRUE(in.done());
         EXPECT_EQ(again->materials()[0].def.youngs_modulus, glass.youngs_modulus);

@@ -9,6 +9,8 @@
 #include "demmat/sim/stage_runner.hpp"
 #include "demmat/sim/world.hpp"
 
+#include "memory_state.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -122,21 +124,14 @@ TEST(StageRunner, StageEndedByKineticEnergyEndsOnTheSameStepAfterARestore) {
     StopAt stop(end);
     stopped.run(stop);
     ASSERT_EQ(first->step_count(), end);
-    std::vector<unsigned char> bytes;
-    BinaryWriter out([&](const unsigned char* d, std::size_t n) { bytes.insert(bytes.end(), d, d + n); });
-    first->save_state(out);
-    stopped.save_state(out);
-    out.flush();
+    const auto bytes = test_support::written_bytes([&](BinaryWriter& out) {
+        first->save_state(out);
+        stopped.save_state(out);
+    });
 
     auto second = falling_sphere(1e-5);
     StageRunner resumed(*second, {settle, hold}, 1e-5);
-    std::size_t at = 0;
-    BinaryReader in(
-        [&](unsigned char* d, std::size_t n) {
-            std::copy(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n), d);
-            at += n;
-        },
-        bytes.size());
+    BinaryReader in = test_support::bytes_reader(bytes);
     second->load_state(in);
     resumed.restore(in);
     const auto got = resumed.run(none);
