@@ -82,18 +82,6 @@ bool all_indices(int threads, std::size_t n, Pred&& pred) {
     return all;
 }
 
-// Whether pred(begin, end) holds for every block of [0, n), the blocks of for_each_block.
-template <class Pred>
-bool all_blocks(int threads, std::size_t n, Pred&& pred) {
-    if (!runs_parallel(threads, n)) return pred(std::size_t{0}, n);
-    const auto t_count = static_cast<std::size_t>(threads);
-    bool all = true;
-#pragma omp parallel for num_threads(threads) schedule(static, 1) reduction(&& : all)
-    for (std::size_t t = 0; t < t_count; ++t)
-        all = pred(block_start(n, t, t_count), block_start(n, t + 1, t_count)) && all;
-    return all;
-}
-
 // The largest value(i) over [0, n) (0 if none is larger), and in `all_numbers` whether every
 // value was a number: std::max drops a NaN, which the caller usually must not miss.
 template <class Value>

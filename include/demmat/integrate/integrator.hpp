@@ -69,7 +69,8 @@ protected:
 
 std::unique_ptr<Integrator> make_integrator(IntegratorKind kind);
 
-// a = F / m and alpha = T / I for the owned particles.
+// a = F / m and alpha = T / I for the owned particles, or for slots [begin, end).
 void update_accelerations(ParticleStore& p, int threads = 1);
+void update_accelerations(ParticleStore& p, std::size_t begin, std::size_t end);
 
 }  // namespace demmat

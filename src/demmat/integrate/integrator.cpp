@@ -46,40 +46,44 @@ void for_each_chunk(std::size_t begin, std::size_t end, Fn&& fn) {
     for (std::size_t first = begin; first < end; first += kHookChunk) fn(first, std::min(end, first + kHookChunk));
 }
 
+// The hooks of a step that asks for none: they do nothing.
+struct NoHooks final : StepBlockHooks {};
+
 }  // namespace
 
 void Integrator::begin_step(ParticleStore& p, double dt, StepBlockHooks* hooks) const {
-    if (!hooks) {
-        if (predicts()) for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) { predict(p, dt, begin, end); });
-        return;
-    }
+    if (!hooks && !predicts()) return;  // no pass to make
+    NoHooks none;
+    StepBlockHooks& h = hooks ? *hooks : none;
     for_each_numbered_block(threads_, p.owned, [&](std::size_t block, std::size_t begin, std::size_t end) {
         for_each_chunk(begin, end, [&](std::size_t first, std::size_t last) {
             predict(p, dt, first, last);
-            hooks->after_predict(p, block, first, last);
+            h.after_predict(p, block, first, last);
         });
     });
 }
 
 void Integrator::end_step(ParticleStore& p, double dt, StepBlockHooks* hooks) const {
-    if (!hooks) {
-        for_each_block(threads_, p.owned, [&](std::size_t begin, std::size_t end) { correct(p, dt, begin, end); });
-        return;
-    }
+    NoHooks none;
+    StepBlockHooks& h = hooks ? *hooks : none;
     for_each_numbered_block(threads_, p.owned, [&](std::size_t block, std::size_t begin, std::size_t end) {
         for_each_chunk(begin, end, [&](std::size_t first, std::size_t last) {
-            hooks->before_correct(p, block, first, last);
+            h.before_correct(p, block, first, last);
             correct(p, dt, first, last);
-            hooks->after_correct(p, block, first, last);
+            h.after_correct(p, block, first, last);
         });
     });
 }
 
 void update_accelerations(ParticleStore& p, int threads) {
-    for_each_index(threads, p.owned, [&](std::size_t i) {
+    for_each_block(threads, p.owned, [&](std::size_t begin, std::size_t end) { update_accelerations(p, begin, end); });
+}
+
+void update_accelerations(ParticleStore& p, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
         p.acceleration[i] = p.force[i] * p.inv_mass[i];
         p.angular_acceleration[i] = p.torque[i] * p.inv_inertia[i];
-    });
+    }
 }
 
 }  // namespace demmat

@@ -4,10 +4,7 @@ namespace demmat {
 
 void Taylor::correct(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const {
     const double half_dt2 = 0.5 * dt * dt;
-    for (std::size_t i = begin; i < end; ++i) {
-        p.acceleration[i] = p.force[i] * p.inv_mass[i];
-        p.angular_acceleration[i] = p.torque[i] * p.inv_inertia[i];
-    }
+    update_accelerations(p, begin, end);
     for (std::size_t i = begin; i < end; ++i) {
         p.position[i] += dt * p.velocity[i] + half_dt2 * p.acceleration[i];
         p.velocity[i] += dt * p.acceleration[i];

@@ -22,7 +22,6 @@ bool NeighborSearch::needs_rebuild(const ParticleStore& p, const std::vector<Wal
                             [&](std::size_t i) { return norm2(x[i] - x0[i]); }, finite);
         if (!finite) return true;  // a NaN keeps it rebuilding
     }
-    if (dp2 != dp2) return true;
     // the farthest any point of a wall has moved (its translation, plus what a turn moves):
     // the largest of the walls' norms, the same bits as the root of the largest norm2
     double dw = 0;

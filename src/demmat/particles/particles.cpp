@@ -5,7 +5,6 @@
 #include <memory>
 #include <type_traits>
 
-
 namespace demmat {
 
 void ParticleStore::enable_gear_state() {

@@ -22,6 +22,12 @@ bool state_is_finite(const ParticleStore& p, std::size_t begin, std::size_t end)
            all_finite(components(p.angular_velocity.data()), 3 * begin, 3 * end);
 }
 
+// The larger of a and b, NaN if either is (std::max drops a NaN in its first argument): a
+// non-number move must reach the skin rule, which then rebuilds.
+double nan_keeping_max(double a, double b) {
+    return a != a || b != b ? std::numeric_limits<double>::quiet_NaN() : std::max(a, b);
+}
+
 // The world's per-particle work of a step that rides in the integrator's two passes
 // (StepBlockHooks) instead of passes of its own, each chunk while its data are in the cache:
 // after the predictor, the largest move since the list build (the skin rule's scan); before the
@@ -40,9 +46,7 @@ public:
 
     void after_predict(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
         if (!measure_moves_) return;
-        const double m = search_.largest_move2(p, begin, end);
-        double& top = moves_[block];
-        top = m != m || top != top ? std::numeric_limits<double>::quiet_NaN() : std::max(top, m);
+        moves_[block] = nan_keeping_max(moves_[block], search_.largest_move2(p, begin, end));
     }
     void before_correct(ParticleStore& p, std::size_t, std::size_t begin, std::size_t end) override {
         for (const auto& f : body_forces_) f->apply(p, force_time_, begin, end);
@@ -54,12 +58,7 @@ public:
     // the largest squared move of the owned particles (NaN if one was not a number), if measured
     std::optional<double> largest_move2() const {
         if (!measure_moves_) return std::nullopt;
-        double top = 0;
-        for (double m : moves_) {
-            if (m != m) return m;
-            top = std::max(top, m);
-        }
-        return top;
+        return std::accumulate(moves_.begin(), moves_.end(), 0.0, nan_keeping_max);
     }
     bool state_finite() const {
         return std::all_of(finite_.begin(), finite_.end(), [](char f) { return f != 0; });
