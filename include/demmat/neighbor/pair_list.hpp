@@ -45,9 +45,10 @@ public:
     struct View {
         const std::uint32_t* offsets;
         const std::uint32_t* partner;
+        const std::uint32_t* row;  // each entry's row (i of the pair): the list read as a flat array of pairs
         Vec3* history;  // record of entry e at history + e * width
     };
-    View view() { return {offsets_.data(), partner_.data(), history_.data()}; }
+    View view() { return {offsets_.data(), partner_.data(), row_.data(), history_.data()}; }
     // The entry of pair (i, j), i < j, or -1 when it is not listed.
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
     // Empties the list and the previous one (nothing is carried into the next build) and frees them.
@@ -67,7 +68,7 @@ public:
 private:
     explicit PairList(std::size_t width) : width_(width) {}
     std::size_t width_ = 1;
-    std::vector<std::uint32_t> offsets_, partner_;
+    std::vector<std::uint32_t> offsets_, partner_, row_;
     std::vector<Vec3> history_;
     std::vector<std::uint32_t> old_offsets_, old_partner_;  // kept to reuse their memory
     std::vector<Vec3> old_history_;
@@ -75,6 +76,7 @@ private:
     std::vector<std::vector<std::uint32_t>> block_partners_;
 
     void fill_history(std::size_t row, bool carry);
+    void fill_rows(std::size_t begin, std::size_t end);
 };
 
 }  // namespace demmat

@@ -425,99 +425,81 @@ private:
     bool uniform_;
 };
 
-// Pair contacts of rows [begin, end) into one sink, through the vectorised kernel: the listed
-// pairs gathered into tiles, each tile evaluated at once, the results scattered in list order
-// (the order of accumulate_pair_rows, whose bits they are).
+// Pair contacts of rows [begin, end) into one sink, through the vectorised kernel, in two
+// vector passes with no copy of the particles' data: the listed candidates, taken `capacity` at
+// a time, are tested (filter_touching: positions and radii gathered), the touching ones queued
+// in list order and the others' records forgotten; each full tile of touching pairs is
+// evaluated with its inputs gathered by the kernel (evaluate_gathered_pairs), and the results
+// scattered in list order (the order of accumulate_pair_rows, whose bits they are). A copy of
+// every candidate's inputs into the tile by scalar stores was half of a step at 10^5 particles.
 template <class Law>
 void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
                                 std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
                                 ContactStats& stats, PairTile& tile) {
     static_assert(Law::history_width == 1);
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
     using T = PairTile;
+    constexpr std::size_t C = T::capacity, slack = kGatherSlack;
     const PairList::View list = pairs.view();
     const MaterialTable::PairView pair_params = materials.pair_view();
     const TileParameters<Law> params(materials, history_dt);
     const PairTileSettings& settings = params.settings();
     const bool uniform = params.uniform();
-    std::uint32_t lane_i[T::capacity], lane_j[T::capacity], lane_entry[T::capacity], apart[T::capacity];
-    std::size_t lanes = 0, parted = 0, contacts = 0, sliding = 0;
-    const auto forget_apart = [&] {  // the listed pairs found apart: contacts over
-        for (std::size_t k = 0; k < parted; ++k) forget<Law>(list.history + apart[k]);
-        parted = 0;
-    };
+    const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
+    const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
+                          p.radius,            p.mass,              doubles(list.history)};
+    // touching pairs queued (a batch adds at most C to fewer than C); entries whose contact is over
+    std::int64_t queue_i[2 * C + slack], queue_j[2 * C + slack], queue_e[2 * C + slack], forgotten[C + slack];
+    std::size_t queued = 0, forgetting = 0, contacts = 0, sliding = 0;
     OverlapWatch watch;
     const ForceArrays own = out.own;
     const BandArrays band = out.band;
     const std::size_t split = out.split;
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
-    const auto flush = [&] {
-        evaluate_pair_tile(tile, lanes, settings);
-        const double *touching = at(T::touching), *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
+    // the first `lanes` queued pairs: evaluated, scattered, and dropped from the queue
+    const auto evaluate = [&](std::size_t lanes) {
+        // the kernel reads whole vectors: lanes past the queue name valid slots (a tile that is
+        // not the whole queue is C lanes, whole vectors)
+        for (std::size_t k = queued; k < queued + slack; ++k)
+            queue_i[k] = queue_i[0], queue_j[k] = queue_j[0], queue_e[k] = queue_e[0];
+        if (!uniform)
+            for (std::size_t k = 0; k < lanes; ++k)
+                params.write(tile, k, pair_params(p.material[queue_i[k]], p.material[queue_j[k]]));
+        evaluate_gathered_pairs(tile, src, queue_i, queue_j, queue_e, lanes, settings);
+        const double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
         const double *fx = at(T::fx), *fy = at(T::fy), *fz = at(T::fz);
         const double *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z);
         const double *li = at(T::lever_i), *lj = at(T::lever_j), *mag = at(T::magnitude), *slides = at(T::sliding),
                      *h = at(T::overlap), *radius_i_of = at(T::ri), *radius_j_of = at(T::rj);
         for (std::size_t k = 0; k < lanes; ++k) {
-            const std::uint32_t i = lane_i[k], j = lane_j[k];
-            Vec3* record = list.history + lane_entry[k];
-            if (touching[k] == 0.0) {
-                forget<Law>(record);  // contact over
-                continue;
-            }
-            *record = Vec3{hx[k], hy[k], hz[k]};
+            const auto i = static_cast<std::uint32_t>(queue_i[k]), j = static_cast<std::uint32_t>(queue_j[k]);
+            list.history[queue_e[k]] = Vec3{hx[k], hy[k], hz[k]};
             const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]};
             own.add(i, force, -li[k] * turn, mag[k]);
             const Vec3 torque_j = -lj[k] * turn;
             if (j < split) own.add(j, -force, torque_j, mag[k]);
             else band.add(j - split, -force, torque_j, mag[k]);
-            ++contacts;
             sliding += slides[k] != 0.0;
             watch.note(h[k], std::min(radius_i_of[k], radius_j_of[k]), i, j);
         }
-        lanes = 0;
+        contacts += lanes;
+        queued -= lanes;
+        std::copy_n(queue_i + lanes, queued, queue_i);
+        std::copy_n(queue_j + lanes, queued, queue_j);
+        std::copy_n(queue_e + lanes, queued, queue_e);
     };
-    double *dx = at(T::dx), *dy = at(T::dy), *dz = at(T::dz), *dvx = at(T::dvx), *dvy = at(T::dvy), *dvz = at(T::dvz);
-    double *wix = at(T::wix), *wiy = at(T::wiy), *wiz = at(T::wiz), *wjx = at(T::wjx), *wjy = at(T::wjy),
-           *wjz = at(T::wjz);
-    double *ri = at(T::ri), *rj = at(T::rj), *mi = at(T::mi), *mj = at(T::mj);
-    double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
-    for (std::size_t i = begin; i < end; ++i) {
-        const std::uint32_t row_end = list.offsets[i + 1];
-        const Vec3 xi = p.position[i], vi = p.velocity[i], wi = p.angular_velocity[i];
-        const double radius_i = p.radius[i], mass_i = p.mass[i];
-        for (std::uint32_t e = list.offsets[i]; e < row_end; ++e) {
-            const std::uint32_t j = list.partner[e];
-            const std::size_t k = lanes;
-            // Only the pairs that touch take a lane (pair_geometry's test, the same bits), the
-            // others' records are forgotten later: every candidate is written into lane k, and
-            // k advances only for a touching pair, so that no branch depends on the test (a
-            // third of the listed pairs do not touch; a mispredicted branch each cost more than
-            // the stores).
-            const Vec3 xij = xi - p.position[j];
-            const double radius_j = p.radius[j], reach = radius_i + radius_j, d2 = norm2(xij);
-            const bool touching = (d2 < reach * reach) & (d2 != 0.0);
-            const Vec3 vij = vi - p.velocity[j], wj = p.angular_velocity[j];
-            dx[k] = xij.x, dy[k] = xij.y, dz[k] = xij.z;
-            dvx[k] = vij.x, dvy[k] = vij.y, dvz[k] = vij.z;
-            wix[k] = wi.x, wiy[k] = wi.y, wiz[k] = wi.z;
-            wjx[k] = wj.x, wjy[k] = wj.y, wjz[k] = wj.z;
-            ri[k] = radius_i, rj[k] = radius_j, mi[k] = mass_i, mj[k] = p.mass[j];
-            const Vec3& spring = list.history[e];
-            hx[k] = spring.x, hy[k] = spring.y, hz[k] = spring.z;
-            if (!uniform) params.write(tile, k, pair_params(p.material[i], p.material[j]));
-            lane_i[k] = static_cast<std::uint32_t>(i);
-            lane_j[k] = j;
-            lane_entry[k] = e;
-            apart[parted] = e;
-            parted += !touching;
-            lanes += touching;
-            if (lanes == T::capacity) flush();
-            if (parted == T::capacity) forget_apart();
-        }
+    // the rows' entries, consecutive in the list, C at a time
+    const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
+    for (std::size_t e = first; e < last; e += C) {
+        const std::size_t batch = std::min(C, last - e);
+        queued += filter_touching(src, list.row + e, list.partner + e, batch, static_cast<std::int64_t>(e),
+                                  queue_i + queued, queue_j + queued, queue_e + queued, forgotten, &forgetting);
+        for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
+        forgetting = 0;
+        if (queued >= C) evaluate(C);
     }
-    if (lanes > 0) flush();
-    forget_apart();
+    if (queued > 0) evaluate(queued);
     merge_into(stats, contacts, 0, sliding, watch, ContactPower{});
 }
 

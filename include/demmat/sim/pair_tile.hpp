@@ -16,6 +16,7 @@
 // (Google Highway's dynamic dispatch: SSE4, AVX2, AVX-512 on x86; NEON, SVE on ARM), so a
 // portable build runs as fast as a native one.
 #include <cstddef>
+#include <cstdint>
 
 namespace demmat {
 
@@ -73,6 +74,31 @@ void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSetting
 // wall_geometry); writes what evaluate_pair_tile writes but the geometry (touching, levers,
 // overlap).
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
+
+// Where the gathering kernels read their lanes: the particle arrays (a Vec3 array as its
+// doubles, slot s's x, y, z at 3 s, 3 s + 1, 3 s + 2) and the pair list's springs (entry e's
+// delta_t at 3 e: a history of one vector).
+struct PairSources {
+    const double *position, *velocity, *angular_velocity, *radius, *mass, *spring;
+};
+
+// Of `count` consecutive entries of the pair list from first_entry (row[k], partner[k]: the
+// list's arrays from that entry), those that touch (pair_geometry's test, its bits) are appended
+// in list order to touch_i/_j/_e, and the entries of the others whose record is not empty to
+// forget (from *forget_count on, which it advances). Returns the count appended. The output
+// arrays are written up to kGatherSlack past their counts; nothing past the count is read.
+inline constexpr std::size_t kGatherSlack = 16;
+std::size_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                            std::size_t count, std::int64_t first_entry, std::int64_t* touch_i, std::int64_t* touch_j,
+                            std::int64_t* touch_e, std::int64_t* forget, std::size_t* forget_count);
+
+// evaluate_pair_tile's results for the pairs (lane_i[k], lane_j[k]) of list entries lane_e[k],
+// k < count, their inputs gathered from the arrays by the kernel (the springs into hx, hy, hz,
+// the radii into ri, rj, and the pair parameters from the tile unless uniform, as there). The
+// lanes past count up to the next vector must name valid slots and entries.
+void evaluate_gathered_pairs(PairTile& tile, const PairSources& src, const std::int64_t* lane_i,
+                             const std::int64_t* lane_j, const std::int64_t* lane_e, std::size_t count,
+                             const PairTileSettings& settings);
 
 // The instruction set the kernel runs with on this CPU (e.g. "AVX2"), for reports.
 const char* pair_tile_target();

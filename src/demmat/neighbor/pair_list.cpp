@@ -74,6 +74,8 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
         }
         resize_discarding(history_, partner_.size() * width_);
         for (std::size_t i = 0; i < n; ++i) fill_history(i, carry && i < old_rows);
+        resize_discarding(row_, partner_.size());
+        fill_rows(0, n);
         return;
     }
     // in parallel: each thread searches its block of rows once into a buffer of its own, then
@@ -100,14 +102,21 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
             resize_discarding(partner_, offsets_[n]);
             resize_discarding(history_, std::size_t{offsets_[n]} * width_);
+            resize_discarding(row_, offsets_[n]);
         }
 #pragma omp for schedule(static, 1)
         for (std::size_t t = 0; t < T; ++t) {
             const std::vector<std::uint32_t>& rows = block_partners_[t];
             std::copy(rows.begin(), rows.end(), partner_.begin() + offsets_[bound(t)]);
             for (std::size_t i = bound(t); i < bound(t + 1); ++i) fill_history(i, carry && i < old_rows);
+            fill_rows(bound(t), bound(t + 1));
         }
     }
+}
+
+void PairList::fill_rows(std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+        std::fill(row_.begin() + offsets_[i], row_.begin() + offsets_[i + 1], static_cast<std::uint32_t>(i));
 }
 
 // Row i's entries start from no history, or with `carry` take the history of the same pair in
@@ -161,6 +170,8 @@ void PairList::permute(const std::vector<std::uint32_t>& new_slot) {
     std::swap(offsets_, old_offsets_);
     std::swap(partner_, old_partner_);
     std::swap(history_, old_history_);
+    resize_discarding(row_, entries);
+    fill_rows(0, n);
 }
 
 std::ptrdiff_t PairList::find(std::uint32_t i, std::uint32_t j) const {

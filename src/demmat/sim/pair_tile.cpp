@@ -12,6 +12,8 @@
 //               model/sliding_slip_velocity.hpp (eq 17) and model/sliding_spring_direction.hpp
 // Scalar branches become selects that keep the untaken branch's input exactly (a spring with no
 // off-plane part keeps its bits, signed zeros included).
+#include <algorithm>
+
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "demmat/sim/pair_tile.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -125,49 +127,161 @@ HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const do
     out(T::sliding, hn::IfThenElseZero(hn::Not(stuck), hn::Set(d, 1.0)));
 }
 
+// A vector of pairs from their inputs (the differences x_i - x_j and v_i - v_j, the spins, radii
+// and masses; the springs are in the tile): the geometry (pair_geometry), then the law.
+template <class D>
+HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
+                          double lever_fraction, double dt, bool spring_direction, hn::Vec<D> dx, hn::Vec<D> dy,
+                          hn::Vec<D> dz, hn::Vec<D> dvx, hn::Vec<D> dvy, hn::Vec<D> dvz, hn::Vec<D> wix,
+                          hn::Vec<D> wiy, hn::Vec<D> wiz, hn::Vec<D> wjx, hn::Vec<D> wjy, hn::Vec<D> wjz,
+                          hn::Vec<D> ri, hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj) {
+    using T = PairTile;
+    using V = hn::Vec<D>;
+    const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+    const V fraction = hn::Set(d, lever_fraction);
+    const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
+    const V reach = hn::Add(ri, rj);
+    const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
+    const auto touching = hn::And(hn::Lt(d2, hn::Mul(reach, reach)), hn::Ne(d2, zero));
+    const V dist = hn::Sqrt(d2);
+    const V inv_dist = hn::Div(one, dist);
+    const V nx = hn::Mul(dx, inv_dist), ny = hn::Mul(dy, inv_dist), nz = hn::Mul(dz, inv_dist);
+    const V h = hn::Sub(reach, dist);
+    const V lever_i = hn::Sub(ri, hn::Mul(fraction, h)), lever_j = hn::Sub(rj, hn::Mul(fraction, h));
+    // w_i lever_i + w_j lever_j, then v_ij = (v_i - v_j) - (that x n)
+    const V ax = hn::Add(hn::Mul(wix, lever_i), hn::Mul(wjx, lever_j));
+    const V ay = hn::Add(hn::Mul(wiy, lever_i), hn::Mul(wjy, lever_j));
+    const V az = hn::Add(hn::Mul(wiz, lever_i), hn::Mul(wjz, lever_j));
+    const V vx = hn::Sub(dvx, hn::Sub(hn::Mul(ay, nz), hn::Mul(az, ny)));
+    const V vy = hn::Sub(dvy, hn::Sub(hn::Mul(az, nx), hn::Mul(ax, nz)));
+    const V vz = hn::Sub(dvz, hn::Sub(hn::Mul(ax, ny), hn::Mul(ay, nx)));
+    const V msum = hn::Add(mi, mj);
+    const V inv = hn::Div(one, hn::Mul(reach, msum));
+    const V r_eff = hn::Mul(hn::Mul(hn::Mul(ri, rj), msum), inv);
+    const V m_eff = hn::Mul(hn::Mul(hn::Mul(mi, mj), reach), inv);
+    const V a = hn::Sqrt(hn::Mul(r_eff, h));
+    LawLanes(d, base, k, uniform, dt, spring_direction, nx, ny, nz, h, vx, vy, vz, a, m_eff);
+    out(T::lever_i, lever_i);
+    out(T::lever_j, lever_j);
+    out(T::overlap, h);
+    out(T::touching, hn::IfThenElseZero(touching, one));
+}
+
+// at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU, a
+// scalable one (SVE, RVV) of any length included
+using Lanes16 = hn::CappedTag<double, 16>;
+static_assert(PairTile::capacity % 16 == 0);
+
 void EvaluateTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform,
                   double lever_fraction, double dt, bool spring_direction) {
     using T = PairTile;
-    // at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU,
-    // a scalable one (SVE, RVV) of any length included
-    const hn::CappedTag<double, 16> d;
-    static_assert(PairTile::capacity % 16 == 0);
-    using V = hn::Vec<decltype(d)>;
+    const Lanes16 d;
     const std::size_t lanes = hn::Lanes(d);
-    const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
-    const V fraction = hn::Set(d, lever_fraction);
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-        const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
-        // ---- geometry (pair_geometry) ----
-        const V dx = in(T::dx), dy = in(T::dy), dz = in(T::dz);
-        const V ri = in(T::ri), rj = in(T::rj);
-        const V reach = hn::Add(ri, rj);
+        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, in(T::dx), in(T::dy), in(T::dz),
+                  in(T::dvx), in(T::dvy), in(T::dvz), in(T::wix), in(T::wiy), in(T::wiz), in(T::wjx), in(T::wjy),
+                  in(T::wjz), in(T::ri), in(T::rj), in(T::mi), in(T::mj));
+    }
+}
+
+// A Vec3 array's component c (0, 1, 2) of the lanes' particles, whose indices are 3 x slot.
+template <class D, class VI>
+HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, VI index3) {
+    return hn::GatherIndex(d, vectors + c, index3);
+}
+
+// `count` consecutive entries of the pair list from first_entry (rows row[], partners partner[]):
+// those that touch (pair_geometry's test, in its order of operations) compacted in list order
+// as (i, j, e), and the entries of the others whose record is not empty into `forget` (eq 16:
+// the contact is over). Returns the count of touching pairs written.
+std::size_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
+                           const std::uint32_t* HWY_RESTRICT partner, std::size_t count, std::int64_t first_entry,
+                           std::int64_t* HWY_RESTRICT touch_i, std::int64_t* HWY_RESTRICT touch_j,
+                           std::int64_t* HWY_RESTRICT touch_e, std::int64_t* HWY_RESTRICT forget,
+                           std::size_t* HWY_RESTRICT forget_count) {
+    const Lanes16 d;
+    const hn::RebindToSigned<decltype(d)> di;
+    const hn::Rebind<std::int32_t, decltype(d)> d32;
+    using V = hn::Vec<decltype(d)>;
+    const std::size_t lanes = hn::Lanes(d);
+    const V zero = hn::Zero(d);
+    std::size_t touched = 0, forgotten = *forget_count;
+    auto entry = hn::Iota(di, first_entry);
+    const auto step = hn::Set(di, static_cast<std::int64_t>(lanes));
+    const double* springs = src.spring + 3 * first_entry;
+    for (std::size_t k = 0; k < count; k += lanes) {
+        // the list's arrays are read up to its count only: the last vector from a copy
+        HWY_ALIGN std::uint32_t last_row[16] = {}, last_partner[16] = {};
+        HWY_ALIGN double last_springs[3 * 16] = {};
+        const std::uint32_t *rows = row + k, *partners = partner + k;
+        const double* records = springs + 3 * k;
+        if (count - k < lanes) {
+            std::copy_n(rows, count - k, last_row);
+            std::copy_n(partners, count - k, last_partner);
+            std::copy_n(records, 3 * (count - k), last_springs);
+            rows = last_row, partners = last_partner, records = last_springs;
+        }
+        const auto slot = [&](const std::uint32_t* p) {
+            return hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(p)));
+        };
+        const auto i = slot(rows), j = slot(partners);
+        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
+        const V dx = hn::Sub(Component(d, src.position, 0, i3), Component(d, src.position, 0, j3));
+        const V dy = hn::Sub(Component(d, src.position, 1, i3), Component(d, src.position, 1, j3));
+        const V dz = hn::Sub(Component(d, src.position, 2, i3), Component(d, src.position, 2, j3));
+        const V reach = hn::Add(hn::GatherIndex(d, src.radius, i), hn::GatherIndex(d, src.radius, j));
         const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
-        const auto touching = hn::And(hn::Lt(d2, hn::Mul(reach, reach)), hn::Ne(d2, zero));
-        const V dist = hn::Sqrt(d2);
-        const V inv_dist = hn::Div(one, dist);
-        const V nx = hn::Mul(dx, inv_dist), ny = hn::Mul(dy, inv_dist), nz = hn::Mul(dz, inv_dist);
-        const V h = hn::Sub(reach, dist);
-        const V lever_i = hn::Sub(ri, hn::Mul(fraction, h)), lever_j = hn::Sub(rj, hn::Mul(fraction, h));
-        // w_i lever_i + w_j lever_j, then v_ij = (v_i - v_j) - (that x n)
-        const V ax = hn::Add(hn::Mul(in(T::wix), lever_i), hn::Mul(in(T::wjx), lever_j));
-        const V ay = hn::Add(hn::Mul(in(T::wiy), lever_i), hn::Mul(in(T::wjy), lever_j));
-        const V az = hn::Add(hn::Mul(in(T::wiz), lever_i), hn::Mul(in(T::wjz), lever_j));
-        const V vx = hn::Sub(in(T::dvx), hn::Sub(hn::Mul(ay, nz), hn::Mul(az, ny)));
-        const V vy = hn::Sub(in(T::dvy), hn::Sub(hn::Mul(az, nx), hn::Mul(ax, nz)));
-        const V vz = hn::Sub(in(T::dvz), hn::Sub(hn::Mul(ax, ny), hn::Mul(ay, nx)));
-        const V mi = in(T::mi), mj = in(T::mj);
-        const V msum = hn::Add(mi, mj);
-        const V inv = hn::Div(one, hn::Mul(reach, msum));
-        const V r_eff = hn::Mul(hn::Mul(hn::Mul(ri, rj), msum), inv);
-        const V m_eff = hn::Mul(hn::Mul(hn::Mul(mi, mj), reach), inv);
-        const V a = hn::Sqrt(hn::Mul(r_eff, h));
-        LawLanes(d, base, k, uniform, dt, spring_direction, nx, ny, nz, h, vx, vy, vz, a, m_eff);
-        out(T::lever_i, lever_i);
-        out(T::lever_j, lever_j);
-        out(T::overlap, h);
-        out(T::touching, hn::IfThenElseZero(touching, one));
+        const auto valid = hn::FirstN(d, count - k);
+        const auto touching = hn::And(hn::And(hn::Lt(d2, hn::Mul(reach, reach)), hn::Ne(d2, zero)), valid);
+        V hx, hy, hz;
+        hn::LoadInterleaved3(d, records, hx, hy, hz);
+        // forget's test: a record equal to zero (either sign) is left as it is
+        const auto empty = hn::And(hn::And(hn::Eq(hx, zero), hn::Eq(hy, zero)), hn::Eq(hz, zero));
+        const auto keep = hn::RebindMask(di, touching);
+        const auto drop = hn::RebindMask(di, hn::AndNot(hn::Or(touching, empty), valid));
+        hn::CompressStore(i, keep, di, touch_i + touched);
+        hn::CompressStore(j, keep, di, touch_j + touched);
+        touched += hn::CompressStore(entry, keep, di, touch_e + touched);
+        forgotten += hn::CompressStore(entry, drop, di, forget + forgotten);
+        entry = hn::Add(entry, step);
+    }
+    *forget_count = forgotten;
+    return touched;
+}
+
+// Lanes [0, count) of pairs (i, j) with list entries e, their inputs gathered straight from the
+// particle arrays and the list (no copy into the tile); the outputs in the tile, as
+// EvaluateTile's. Index arrays are read up to the next whole vector, whose extra lanes must
+// name valid slots.
+void EvaluateGatheredPairs(double* HWY_RESTRICT base, const PairSources& src, const std::int64_t* HWY_RESTRICT lane_i,
+                           const std::int64_t* HWY_RESTRICT lane_j, const std::int64_t* HWY_RESTRICT lane_e,
+                           std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
+                           bool spring_direction) {
+    using T = PairTile;
+    const Lanes16 d;
+    const hn::RebindToSigned<decltype(d)> di;
+    using V = hn::Vec<decltype(d)>;
+    const std::size_t lanes = hn::Lanes(d);
+    for (std::size_t k = 0; k < count; k += lanes) {
+        const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
+        const auto i = hn::LoadU(di, lane_i + k), j = hn::LoadU(di, lane_j + k), e = hn::LoadU(di, lane_e + k);
+        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j), e3 = hn::Add(hn::Add(e, e), e);
+        const auto diff = [&](const double* vectors, int c) {
+            return hn::Sub(Component(d, vectors, c, i3), Component(d, vectors, c, j3));
+        };
+        const V ri = hn::GatherIndex(d, src.radius, i), rj = hn::GatherIndex(d, src.radius, j);
+        out(T::hx, Component(d, src.spring, 0, e3));
+        out(T::hy, Component(d, src.spring, 1, e3));
+        out(T::hz, Component(d, src.spring, 2, e3));
+        out(T::ri, ri);
+        out(T::rj, rj);
+        const double* w = src.angular_velocity;
+        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, diff(src.position, 0),
+                  diff(src.position, 1), diff(src.position, 2), diff(src.velocity, 0), diff(src.velocity, 1),
+                  diff(src.velocity, 2), Component(d, w, 0, i3), Component(d, w, 1, i3), Component(d, w, 2, i3),
+                  Component(d, w, 0, j3), Component(d, w, 1, j3), Component(d, w, 2, j3), ri, rj,
+                  hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j));
     }
 }
 
@@ -176,7 +290,7 @@ void EvaluateTile(double* HWY_RESTRICT base, std::size_t count, const double* HW
 void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform, double dt,
                          bool spring_direction) {
     using T = PairTile;
-    const hn::CappedTag<double, 16> d;
+    const Lanes16 d;
     const std::size_t lanes = hn::Lanes(d);
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
@@ -196,10 +310,26 @@ namespace demmat {
 
 HWY_EXPORT(EvaluateTile);
 HWY_EXPORT(EvaluateContactTile);
+HWY_EXPORT(FilterTouching);
+HWY_EXPORT(EvaluateGatheredPairs);
 HWY_EXPORT(KernelTarget);
 
 void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
     HWY_DYNAMIC_DISPATCH(EvaluateTile)(tile.data, count, s.uniform, s.lever_fraction, s.dt, s.spring_direction);
+}
+
+std::size_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                            std::size_t count, std::int64_t first_entry, std::int64_t* touch_i, std::int64_t* touch_j,
+                            std::int64_t* touch_e, std::int64_t* forget, std::size_t* forget_count) {
+    return HWY_DYNAMIC_DISPATCH(FilterTouching)(src, row, partner, count, first_entry, touch_i, touch_j, touch_e,
+                                                forget, forget_count);
+}
+
+void evaluate_gathered_pairs(PairTile& tile, const PairSources& src, const std::int64_t* lane_i,
+                             const std::int64_t* lane_j, const std::int64_t* lane_e, std::size_t count,
+                             const PairTileSettings& s) {
+    HWY_DYNAMIC_DISPATCH(EvaluateGatheredPairs)(tile.data, src, lane_i, lane_j, lane_e, count, s.uniform,
+                                                s.lever_fraction, s.dt, s.spring_direction);
 }
 
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
