@@ -426,20 +426,20 @@ private:
 };
 
 // Pair contacts of rows [begin, end) into one sink, through the vectorised kernel, in two
-// vector passes with no copy of the particles' data: the listed candidates, taken `capacity` at
-// a time, are tested (filter_touching: positions and radii gathered), the touching ones queued
-// in list order and the others' records forgotten; each full tile of touching pairs is
-// evaluated with its inputs gathered by the kernel (evaluate_gathered_pairs), and the results
-// scattered in list order (the order of accumulate_pair_rows, whose bits they are). A copy of
-// every candidate's inputs into the tile by scalar stores was half of a step at 10^5 particles.
+// vector passes that read the particle arrays themselves (no copy of them): the rows' entries,
+// `capacity` at a time, are tested (filter_touching), the touching pairs queued in list order
+// with what the test read of them and the records of the others forgotten; each tile's worth of
+// queued pairs is evaluated (evaluate_queued) and its results added in list order (the order of
+// accumulate_pair_rows, whose bits they are). Copying each pair's inputs into the tile by scalar
+// stores, as this did before, was half of a step at 10^5 particles.
 template <class Law>
 void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
                                 std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
-                                ContactStats& stats, PairTile& tile) {
+                                ContactStats& stats, PairTile& tile, PairQueue& queue) {
     static_assert(Law::history_width == 1);
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
     using T = PairTile;
-    constexpr std::size_t C = T::capacity, slack = kGatherSlack;
+    constexpr std::size_t C = T::capacity;
     const PairList::View list = pairs.view();
     const MaterialTable::PairView pair_params = materials.pair_view();
     const TileParameters<Law> params(materials, history_dt);
@@ -448,58 +448,53 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
     const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
                           p.radius,            p.mass,              doubles(list.history)};
-    // touching pairs queued (a batch adds at most C to fewer than C); entries whose contact is over
-    std::int64_t queue_i[2 * C + slack], queue_j[2 * C + slack], queue_e[2 * C + slack], forgotten[C + slack];
-    std::size_t queued = 0, forgetting = 0, contacts = 0, sliding = 0;
+    std::int64_t forgotten[C + kGatherSlack];  // entries whose contact is over
+    std::size_t forgetting = 0, contacts = 0, sliding = 0;
+    queue.count = 0;
     OverlapWatch watch;
     const ForceArrays own = out.own;
     const BandArrays band = out.band;
     const std::size_t split = out.split;
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
-    // the first `lanes` queued pairs: evaluated, scattered, and dropped from the queue
+    // the first `lanes` queued pairs: evaluated, added in, and dropped from the queue
     const auto evaluate = [&](std::size_t lanes) {
-        // the kernel reads whole vectors: lanes past the queue name valid slots (a tile that is
-        // not the whole queue is C lanes, whole vectors)
-        for (std::size_t k = queued; k < queued + slack; ++k)
-            queue_i[k] = queue_i[0], queue_j[k] = queue_j[0], queue_e[k] = queue_e[0];
+        // the kernel reads whole vectors: slots past the queue are valid ones (a tile that is not
+        // the whole queue is C lanes, whole vectors)
+        for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
         if (!uniform)
             for (std::size_t k = 0; k < lanes; ++k)
-                params.write(tile, k, pair_params(p.material[queue_i[k]], p.material[queue_j[k]]));
-        evaluate_gathered_pairs(tile, src, queue_i, queue_j, queue_e, lanes, settings);
+                params.write(tile, k, pair_params(p.material[queue.i[k]], p.material[queue.j[k]]));
+        evaluate_queued(tile, src, queue, lanes, settings);
         const double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz);
         const double *fx = at(T::fx), *fy = at(T::fy), *fz = at(T::fz);
         const double *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z);
         const double *li = at(T::lever_i), *lj = at(T::lever_j), *mag = at(T::magnitude), *slides = at(T::sliding),
-                     *h = at(T::overlap), *radius_i_of = at(T::ri), *radius_j_of = at(T::rj);
+                     *h = at(T::overlap);
         for (std::size_t k = 0; k < lanes; ++k) {
-            const auto i = static_cast<std::uint32_t>(queue_i[k]), j = static_cast<std::uint32_t>(queue_j[k]);
-            list.history[queue_e[k]] = Vec3{hx[k], hy[k], hz[k]};
+            const auto i = static_cast<std::uint32_t>(queue.i[k]), j = static_cast<std::uint32_t>(queue.j[k]);
+            list.history[queue.e[k]] = Vec3{hx[k], hy[k], hz[k]};
             const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]};
             own.add(i, force, -li[k] * turn, mag[k]);
             const Vec3 torque_j = -lj[k] * turn;
             if (j < split) own.add(j, -force, torque_j, mag[k]);
             else band.add(j - split, -force, torque_j, mag[k]);
             sliding += slides[k] != 0.0;
-            watch.note(h[k], std::min(radius_i_of[k], radius_j_of[k]), i, j);
+            watch.note(h[k], std::min(queue.ri[k], queue.rj[k]), i, j);
         }
         contacts += lanes;
-        queued -= lanes;
-        std::copy_n(queue_i + lanes, queued, queue_i);
-        std::copy_n(queue_j + lanes, queued, queue_j);
-        std::copy_n(queue_e + lanes, queued, queue_e);
+        queue.pop(lanes);
     };
     // the rows' entries, consecutive in the list, C at a time
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
     for (std::size_t e = first; e < last; e += C) {
-        const std::size_t batch = std::min(C, last - e);
-        queued += filter_touching(src, list.row + e, list.partner + e, batch, static_cast<std::int64_t>(e),
-                                  queue_i + queued, queue_j + queued, queue_e + queued, forgotten, &forgetting);
+        filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
+                        queue, forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
         forgetting = 0;
-        if (queued >= C) evaluate(C);
+        if (queue.count >= C) evaluate(C);
     }
-    if (queued > 0) evaluate(queued);
+    if (queue.count > 0) evaluate(queue.count);
     merge_into(stats, contacts, 0, sliding, watch, ContactPower{});
 }
 
@@ -507,12 +502,14 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
-                          const ForceSink& out, ContactStats& stats, PairTile* tile = nullptr) {
+                          const ForceSink& out, ContactStats& stats, PairTile* tile = nullptr,
+                          PairQueue* queue = nullptr) {
     // the vectorised kernel where it applies and is asked for (tile); the energy budget's
     // rates are measured by this loop only
     if constexpr (kTiledLaw<Law>) {
         if (tile && !budget) {
-            accumulate_pair_rows_tiled<Law>(view, materials, pairs, begin, end, history_dt, out, stats, *tile);
+            accumulate_pair_rows_tiled<Law>(view, materials, pairs, begin, end, history_dt, out, stats, *tile,
+                                            *queue);
             return;
         }
     }
@@ -729,11 +726,14 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
 
 // Per-thread state of the force pass, kept by the world so that no step allocates.
 struct ContactPassScratch {
-    std::vector<std::unique_ptr<PairTile>> tiles;  // one per thread, for the vectorised kernel
+    // one of each per thread, for the vectorised kernel
+    std::vector<std::unique_ptr<PairTile>> tiles;
+    std::vector<std::unique_ptr<PairQueue>> queues;
     PairTile* tile(std::size_t thread) {
-        if (tiles.size() <= thread) tiles.resize(thread + 1);
+        if (tiles.size() <= thread) tiles.resize(thread + 1), queues.resize(thread + 1);
         if (!tiles[thread]) {
             tiles[thread] = std::make_unique<PairTile>();
+            queues[thread] = std::make_unique<PairQueue>();
             pair_tile_target();  // the kernel's dispatch settled here, before any thread calls it
         }
         return tiles[thread].get();
@@ -773,10 +773,11 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     if (tiled)
         for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
+    const auto queue_of = [&](std::size_t t) { return tiled ? scratch.queues[t].get() : nullptr; };
     if (T == 1) {
         store.clear_forces(0, n);
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
-                                  stats, tile_of(0));
+                                  stats, tile_of(0), queue_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
                                   scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0));
         for (std::size_t w = 0; w < nw; ++w) {
@@ -802,7 +803,7 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             band.reset(end, band_end - end);
             store.clear_forces(begin, end);  // the block's own sums start here, in its thread's cache
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
-                                      {direct, band.arrays(), end}, scratch.stats[t], tile_of(t));
+                                      {direct, band.arrays(), end}, scratch.stats[t], tile_of(t), queue_of(t));
             // data() + offset: with no walls the vectors are empty, and [0] of one is undefined
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
                                       scratch.wall_force.data() + t * nw, scratch.wall_torque.data() + t * nw,

@@ -82,23 +82,33 @@ struct PairSources {
     const double *position, *velocity, *angular_velocity, *radius, *mass, *spring;
 };
 
+// The touching pairs that wait for their evaluation, in list order: their slots and list entries,
+// and what the test read of them (x_i - x_j, the radii, the spring before the step).
+inline constexpr std::size_t kGatherSlack = 16;
+struct PairQueue {
+    static constexpr std::size_t size = 2 * PairTile::capacity + kGatherSlack;  // a batch on top of < capacity
+    alignas(64) std::int64_t i[size], j[size], e[size];
+    alignas(64) double dx[size], dy[size], dz[size], ri[size], rj[size], hx[size], hy[size], hz[size];
+    std::size_t count = 0;
+    // drops the first `lanes` pairs
+    void pop(std::size_t lanes);
+};
+
 // Of `count` consecutive entries of the pair list from first_entry (row[k], partner[k]: the
 // list's arrays from that entry), those that touch (pair_geometry's test, its bits) are appended
-// in list order to touch_i/_j/_e, and the entries of the others whose record is not empty to
-// forget (from *forget_count on, which it advances). Returns the count appended. The output
-// arrays are written up to kGatherSlack past their counts; nothing past the count is read.
-inline constexpr std::size_t kGatherSlack = 16;
-std::size_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
-                            std::size_t count, std::int64_t first_entry, std::int64_t* touch_i, std::int64_t* touch_j,
-                            std::int64_t* touch_e, std::int64_t* forget, std::size_t* forget_count);
+// to the queue (count + count must stay below PairQueue::size), and the entries of the others
+// whose record is not empty to forget (from *forget_count on, which it advances; up to
+// kGatherSlack past it is written). Nothing past the count is read.
+void filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                     std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
+                     std::size_t* forget_count);
 
-// evaluate_pair_tile's results for the pairs (lane_i[k], lane_j[k]) of list entries lane_e[k],
-// k < count, their inputs gathered from the arrays by the kernel (the springs into hx, hy, hz,
-// the radii into ri, rj, and the pair parameters from the tile unless uniform, as there). The
-// lanes past count up to the next vector must name valid slots and entries.
-void evaluate_gathered_pairs(PairTile& tile, const PairSources& src, const std::int64_t* lane_i,
-                             const std::int64_t* lane_j, const std::int64_t* lane_e, std::size_t count,
-                             const PairTileSettings& settings);
+// evaluate_pair_tile's results for the first `count` queued pairs, the rest of their inputs
+// gathered by the kernel from the arrays (the pair parameters from the tile unless uniform, as
+// there; the springs copied into hx, hy, hz, where the new ones are left). The queue's slots past
+// count up to the next whole vector must be valid.
+void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& queue, std::size_t count,
+                     const PairTileSettings& settings);
 
 // The instruction set the kernel runs with on this CPU (e.g. "AVX2"), for reports.
 const char* pair_tile_target();

@@ -31,7 +31,7 @@ namespace hn = hwy::HWY_NAMESPACE;
 // the new one there; writes the force on i, |F|, n x F and the sliding flag.
 template <class D>
 HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
-                         double dt, bool spring_direction, hn::Vec<D> nx, hn::Vec<D> ny, hn::Vec<D> nz,
+                         double dt, bool spring_direction, hn::Mask<D> active, hn::Vec<D> nx, hn::Vec<D> ny, hn::Vec<D> nz,
                          hn::Vec<D> h, hn::Vec<D> vx, hn::Vec<D> vy, hn::Vec<D> vz, hn::Vec<D> a,
                          hn::Vec<D> m_eff) {
     using T = PairTile;
@@ -79,11 +79,13 @@ HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const do
     const V limit = hn::Mul(param(T::friction), load);
     const V fs2 = hn::Add(hn::Add(hn::Mul(fsx, fsx), hn::Mul(fsy, fsy)), hn::Mul(fsz, fsz));
     const auto stuck = hn::Le(fs2, hn::Mul(limit, limit));
+    // lanes whose results are discarded (apart, past the count) do not ask for the sliding branch
+    const auto stuck_or_idle = hn::Or(stuck, hn::Not(active));
     const auto stiff = hn::Gt(kt, zero);
     // ---- sliding: the rule's force of magnitude mu |F_n|, and its spring (skipped, with
     // its divisions and roots, when every lane sticks: its results would be discarded) ----
     V slx = zero, sly = zero, slz = zero, shx = zero, shy = zero, shz = zero;
-    if (hn::AllTrue(d, stuck)) {
+    if (hn::AllTrue(d, stuck_or_idle)) {
     } else if (spring_direction) {
         const V s = hn::Div(limit, hn::Sqrt(fs2));
         slx = hn::Mul(fsx, s);
@@ -134,7 +136,7 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
                           double lever_fraction, double dt, bool spring_direction, hn::Vec<D> dx, hn::Vec<D> dy,
                           hn::Vec<D> dz, hn::Vec<D> dvx, hn::Vec<D> dvy, hn::Vec<D> dvz, hn::Vec<D> wix,
                           hn::Vec<D> wiy, hn::Vec<D> wiz, hn::Vec<D> wjx, hn::Vec<D> wjy, hn::Vec<D> wjz,
-                          hn::Vec<D> ri, hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj) {
+                          hn::Vec<D> ri, hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj, hn::Mask<D> valid) {
     using T = PairTile;
     using V = hn::Vec<D>;
     const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
@@ -160,7 +162,8 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
     const V r_eff = hn::Mul(hn::Mul(hn::Mul(ri, rj), msum), inv);
     const V m_eff = hn::Mul(hn::Mul(hn::Mul(mi, mj), reach), inv);
     const V a = hn::Sqrt(hn::Mul(r_eff, h));
-    LawLanes(d, base, k, uniform, dt, spring_direction, nx, ny, nz, h, vx, vy, vz, a, m_eff);
+    LawLanes(d, base, k, uniform, dt, spring_direction, hn::And(touching, valid), nx, ny, nz, h, vx, vy, vz, a,
+             m_eff);
     out(T::lever_i, lever_i);
     out(T::lever_j, lever_j);
     out(T::overlap, h);
@@ -181,7 +184,7 @@ void EvaluateTile(double* HWY_RESTRICT base, std::size_t count, const double* HW
         const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
         PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, in(T::dx), in(T::dy), in(T::dz),
                   in(T::dvx), in(T::dvy), in(T::dvz), in(T::wix), in(T::wiy), in(T::wiz), in(T::wjx), in(T::wjy),
-                  in(T::wjz), in(T::ri), in(T::rj), in(T::mi), in(T::mj));
+                  in(T::wjz), in(T::ri), in(T::rj), in(T::mi), in(T::mj), hn::FirstN(d, count - k));
     }
 }
 
@@ -195,31 +198,31 @@ HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, 
 // those that touch (pair_geometry's test, in its order of operations) compacted in list order
 // as (i, j, e), and the entries of the others whose record is not empty into `forget` (eq 16:
 // the contact is over). Returns the count of touching pairs written.
-std::size_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
-                           const std::uint32_t* HWY_RESTRICT partner, std::size_t count, std::int64_t first_entry,
-                           std::int64_t* HWY_RESTRICT touch_i, std::int64_t* HWY_RESTRICT touch_j,
-                           std::int64_t* HWY_RESTRICT touch_e, std::int64_t* HWY_RESTRICT forget,
-                           std::size_t* HWY_RESTRICT forget_count) {
+void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
+                    const std::uint32_t* HWY_RESTRICT partner, std::size_t count, std::int64_t first_entry,
+                    PairQueue* HWY_RESTRICT queue, std::int64_t* HWY_RESTRICT forget,
+                    std::size_t* HWY_RESTRICT forget_count) {
     const Lanes16 d;
     const hn::RebindToSigned<decltype(d)> di;
     const hn::Rebind<std::int32_t, decltype(d)> d32;
     using V = hn::Vec<decltype(d)>;
     const std::size_t lanes = hn::Lanes(d);
     const V zero = hn::Zero(d);
-    std::size_t touched = 0, forgotten = *forget_count;
+    std::size_t touched = queue->count, forgotten = *forget_count;
     auto entry = hn::Iota(di, first_entry);
     const auto step = hn::Set(di, static_cast<std::int64_t>(lanes));
     const double* springs = src.spring + 3 * first_entry;
+    // the list's arrays are read up to its count only: a last vector that is not whole from a
+    // copy (zeros past the count: slot 0, which exists, and empty records)
+    HWY_ALIGN std::uint32_t last_row[16], last_partner[16];
+    HWY_ALIGN double last_springs[3 * 16];
     for (std::size_t k = 0; k < count; k += lanes) {
-        // the list's arrays are read up to its count only: the last vector from a copy
-        HWY_ALIGN std::uint32_t last_row[16] = {}, last_partner[16] = {};
-        HWY_ALIGN double last_springs[3 * 16] = {};
         const std::uint32_t *rows = row + k, *partners = partner + k;
         const double* records = springs + 3 * k;
         if (count - k < lanes) {
-            std::copy_n(rows, count - k, last_row);
-            std::copy_n(partners, count - k, last_partner);
-            std::copy_n(records, 3 * (count - k), last_springs);
+            std::fill(std::copy_n(rows, count - k, last_row), last_row + lanes, 0u);
+            std::fill(std::copy_n(partners, count - k, last_partner), last_partner + lanes, 0u);
+            std::fill(std::copy_n(records, 3 * (count - k), last_springs), last_springs + 3 * lanes, 0.0);
             rows = last_row, partners = last_partner, records = last_springs;
         }
         const auto slot = [&](const std::uint32_t* p) {
@@ -230,7 +233,8 @@ std::size_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_REST
         const V dx = hn::Sub(Component(d, src.position, 0, i3), Component(d, src.position, 0, j3));
         const V dy = hn::Sub(Component(d, src.position, 1, i3), Component(d, src.position, 1, j3));
         const V dz = hn::Sub(Component(d, src.position, 2, i3), Component(d, src.position, 2, j3));
-        const V reach = hn::Add(hn::GatherIndex(d, src.radius, i), hn::GatherIndex(d, src.radius, j));
+        const V ri = hn::GatherIndex(d, src.radius, i), rj = hn::GatherIndex(d, src.radius, j);
+        const V reach = hn::Add(ri, rj);
         const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
         const auto valid = hn::FirstN(d, count - k);
         const auto touching = hn::And(hn::And(hn::Lt(d2, hn::Mul(reach, reach)), hn::Ne(d2, zero)), valid);
@@ -240,48 +244,55 @@ std::size_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_REST
         const auto empty = hn::And(hn::And(hn::Eq(hx, zero), hn::Eq(hy, zero)), hn::Eq(hz, zero));
         const auto keep = hn::RebindMask(di, touching);
         const auto drop = hn::RebindMask(di, hn::AndNot(hn::Or(touching, empty), valid));
-        hn::CompressStore(i, keep, di, touch_i + touched);
-        hn::CompressStore(j, keep, di, touch_j + touched);
-        touched += hn::CompressStore(entry, keep, di, touch_e + touched);
         forgotten += hn::CompressStore(entry, drop, di, forget + forgotten);
+        // what the evaluation needs of the touching pairs that the test has read
+        PairQueue& q = *queue;
+        hn::CompressStore(i, keep, di, q.i + touched);
+        hn::CompressStore(j, keep, di, q.j + touched);
+        hn::CompressStore(entry, keep, di, q.e + touched);
+        hn::CompressStore(dx, touching, d, q.dx + touched);
+        hn::CompressStore(dy, touching, d, q.dy + touched);
+        hn::CompressStore(dz, touching, d, q.dz + touched);
+        hn::CompressStore(ri, touching, d, q.ri + touched);
+        hn::CompressStore(rj, touching, d, q.rj + touched);
+        hn::CompressStore(hx, touching, d, q.hx + touched);
+        hn::CompressStore(hy, touching, d, q.hy + touched);
+        touched += hn::CompressStore(hz, touching, d, q.hz + touched);
         entry = hn::Add(entry, step);
     }
+    queue->count = touched;
     *forget_count = forgotten;
-    return touched;
 }
 
-// Lanes [0, count) of pairs (i, j) with list entries e, their inputs gathered straight from the
-// particle arrays and the list (no copy into the tile); the outputs in the tile, as
-// EvaluateTile's. Index arrays are read up to the next whole vector, whose extra lanes must
-// name valid slots.
-void EvaluateGatheredPairs(double* HWY_RESTRICT base, const PairSources& src, const std::int64_t* HWY_RESTRICT lane_i,
-                           const std::int64_t* HWY_RESTRICT lane_j, const std::int64_t* HWY_RESTRICT lane_e,
-                           std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
-                           bool spring_direction) {
+// The first `count` queued pairs: the rest of their inputs gathered straight from the particle
+// arrays (no copy into the tile), the outputs in the tile as EvaluateTile's, the new springs in
+// hx, hy, hz. The queue's lanes past count up to the next vector must name valid slots.
+void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const PairQueue* HWY_RESTRICT queue,
+                    std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
+                    bool spring_direction) {
     using T = PairTile;
     const Lanes16 d;
     const hn::RebindToSigned<decltype(d)> di;
     using V = hn::Vec<decltype(d)>;
     const std::size_t lanes = hn::Lanes(d);
+    const PairQueue& q = *queue;
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
-        const auto i = hn::LoadU(di, lane_i + k), j = hn::LoadU(di, lane_j + k), e = hn::LoadU(di, lane_e + k);
-        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j), e3 = hn::Add(hn::Add(e, e), e);
+        const auto i = hn::Load(di, q.i + k), j = hn::Load(di, q.j + k);
+        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
         const auto diff = [&](const double* vectors, int c) {
             return hn::Sub(Component(d, vectors, c, i3), Component(d, vectors, c, j3));
         };
-        const V ri = hn::GatherIndex(d, src.radius, i), rj = hn::GatherIndex(d, src.radius, j);
-        out(T::hx, Component(d, src.spring, 0, e3));
-        out(T::hy, Component(d, src.spring, 1, e3));
-        out(T::hz, Component(d, src.spring, 2, e3));
-        out(T::ri, ri);
-        out(T::rj, rj);
+        out(T::hx, hn::Load(d, q.hx + k));
+        out(T::hy, hn::Load(d, q.hy + k));
+        out(T::hz, hn::Load(d, q.hz + k));
         const double* w = src.angular_velocity;
-        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, diff(src.position, 0),
-                  diff(src.position, 1), diff(src.position, 2), diff(src.velocity, 0), diff(src.velocity, 1),
+        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, hn::Load(d, q.dx + k),
+                  hn::Load(d, q.dy + k), hn::Load(d, q.dz + k), diff(src.velocity, 0), diff(src.velocity, 1),
                   diff(src.velocity, 2), Component(d, w, 0, i3), Component(d, w, 1, i3), Component(d, w, 2, i3),
-                  Component(d, w, 0, j3), Component(d, w, 1, j3), Component(d, w, 2, j3), ri, rj,
-                  hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j));
+                  Component(d, w, 0, j3), Component(d, w, 1, j3), Component(d, w, 2, j3), hn::Load(d, q.ri + k),
+                  hn::Load(d, q.rj + k), hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j),
+                  hn::FirstN(d, count - k));
     }
 }
 
@@ -294,7 +305,7 @@ void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const dou
     const std::size_t lanes = hn::Lanes(d);
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-        LawLanes(d, base, k, uniform, dt, spring_direction, in(T::nx), in(T::ny), in(T::nz), in(T::overlap),
+        LawLanes(d, base, k, uniform, dt, spring_direction, hn::FirstN(d, count - k), in(T::nx), in(T::ny), in(T::nz), in(T::overlap),
                  in(T::vx), in(T::vy), in(T::vz), in(T::contact_radius), in(T::m_eff));
     }
 }
@@ -311,29 +322,33 @@ namespace demmat {
 HWY_EXPORT(EvaluateTile);
 HWY_EXPORT(EvaluateContactTile);
 HWY_EXPORT(FilterTouching);
-HWY_EXPORT(EvaluateGatheredPairs);
+HWY_EXPORT(EvaluateQueued);
 HWY_EXPORT(KernelTarget);
 
 void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
     HWY_DYNAMIC_DISPATCH(EvaluateTile)(tile.data, count, s.uniform, s.lever_fraction, s.dt, s.spring_direction);
 }
 
-std::size_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
-                            std::size_t count, std::int64_t first_entry, std::int64_t* touch_i, std::int64_t* touch_j,
-                            std::int64_t* touch_e, std::int64_t* forget, std::size_t* forget_count) {
-    return HWY_DYNAMIC_DISPATCH(FilterTouching)(src, row, partner, count, first_entry, touch_i, touch_j, touch_e,
-                                                forget, forget_count);
+void filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                     std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
+                     std::size_t* forget_count) {
+    HWY_DYNAMIC_DISPATCH(FilterTouching)(src, row, partner, count, first_entry, &queue, forget, forget_count);
 }
 
-void evaluate_gathered_pairs(PairTile& tile, const PairSources& src, const std::int64_t* lane_i,
-                             const std::int64_t* lane_j, const std::int64_t* lane_e, std::size_t count,
-                             const PairTileSettings& s) {
-    HWY_DYNAMIC_DISPATCH(EvaluateGatheredPairs)(tile.data, src, lane_i, lane_j, lane_e, count, s.uniform,
-                                                s.lever_fraction, s.dt, s.spring_direction);
+void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& queue, std::size_t count,
+                     const PairTileSettings& s) {
+    HWY_DYNAMIC_DISPATCH(EvaluateQueued)(tile.data, src, &queue, count, s.uniform, s.lever_fraction, s.dt,
+                                         s.spring_direction);
 }
 
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
     HWY_DYNAMIC_DISPATCH(EvaluateContactTile)(tile.data, count, s.uniform, s.dt, s.spring_direction);
+}
+
+void PairQueue::pop(std::size_t lanes) {
+    count -= lanes;
+    for (std::int64_t* a : {i, j, e}) std::copy_n(a + lanes, count, a);
+    for (double* a : {dx, dy, dz, ri, rj, hx, hy, hz}) std::copy_n(a + lanes, count, a);
 }
 
 const char* pair_tile_target() { return hwy::TargetName(HWY_DYNAMIC_DISPATCH(KernelTarget)()); }
