@@ -105,7 +105,8 @@ gtest_discover_tests(demmat_insertion_tests DISCOVERY_TIMEOUT 60)
 
 # Rolling resistance and cohesion against closed forms; the energy budget's balance.
 add_executable(demmat_model_tests test_rolling_cohesion.cpp test_energy_budget.cpp test_pair_tile.cpp)
-target_link_libraries(demmat_model_tests PRIVATE demmat_engine_internal GTest::gtest_main)
+# hwy: test_pair_tile runs the kernel on every instruction set this CPU has (SetSupportedTargetsForTest)
+target_link_libraries(demmat_model_tests PRIVATE demmat_engine_internal GTest::gtest_main hwy::hwy)
 gtest_discover_tests(demmat_model_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
 # Distributed runs against the serial program, under mpirun on 2, 3 and 4 ranks (the CI machine

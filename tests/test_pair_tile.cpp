@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <iostream>
 #include <string>
 #include <vector>
+
+#include <hwy/targets.h>
 
 #include "demmat/core/binary_io.hpp"
 #include "demmat/io/scenario.hpp"
@@ -156,6 +159,38 @@ TEST(PairTile, RunsGiveTheScalarLoopsBits) {
         EXPECT_GT(sliding, 100u) << "no contact slid: the sliding branch was not exercised (" << c.contact << ")";
         EXPECT_EQ(state_bytes(*vector), state_bytes(*scalar)) << c.contact << ", " << c.threads << " thread(s)";
     }
+}
+
+// The same runs on each instruction set the kernel was built for and this CPU has (SSE4, AVX2,
+// AVX-512 on x86): their vectors of 2, 4 and 8 lanes split the batches differently (whole
+// vectors, the last part-vector of the list, the queue's tails), and each must give the scalar
+// loop's bits.
+TEST(PairTile, EveryInstructionSetGivesTheScalarBits) {
+    struct Case {
+        bool two_materials;
+        int threads;
+    };
+    const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+    ASSERT_FALSE(targets.empty());
+    for (const std::int64_t target : targets) {
+        hwy::SetSupportedTargetsForTest(target);
+        ASSERT_EQ(std::string(pair_tile_target()), hwy::TargetName(target));
+        std::cout << "kernel on " << pair_tile_target() << "\n";
+        for (const Case c : {Case{true, 1}, Case{false, 2}}) {
+            auto s = io::parse_scenario(bed("", c.two_materials), "bed.toml");
+            s.world.threads = c.threads;
+            s.world.vectorised_kernel = true;
+            auto vector = io::build_world(s);
+            s.world.vectorised_kernel = false;
+            auto scalar = io::build_world(s);
+            vector->run(300);
+            scalar->run(300);
+            EXPECT_GT(vector->contact_stats().pair_contacts, 1000u);
+            EXPECT_EQ(state_bytes(*vector), state_bytes(*scalar))
+                << hwy::TargetName(target) << ", " << c.threads << " thread(s)";
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);  // the CPU's own again
 }
 
 // Lane by lane against the scalar law, on contacts chosen for the branches: a fresh contact

@@ -3,10 +3,17 @@
 // the Kohring-Mindlin spring with the Coulomb limit, eqs 16 and 23-27, either sliding rule; no
 // rolling resistance, no cohesion), over a tile of pairs held as structure of arrays.
 //
-// The force loop (contact_pass.hpp: accumulate_pair_rows) gathers up to `capacity` listed pairs
-// into a tile (the differences x_i - x_j and v_i - v_j, the spins, radii, masses, the pair's
-// parameters and its spring delta_t), evaluate_pair_tile computes every lane's geometry and law
-// at once with SIMD, and the loop scatters the forces, torques and springs back in list order.
+// The force loop (contact_pass.hpp: accumulate_pair_rows_tiled) runs it in two vector passes
+// that gather straight from the particle arrays with the CPU's gather instructions: the pair
+// list, `capacity` entries at a time, is tested for contact (filter_touching: positions and
+// radii), the touching pairs queued with what the test read (PairQueue) and the springs of the
+// others cleared; evaluate_queued then gathers the rest of a tile of queued pairs' inputs
+// (velocities, spins, masses) and computes every lane's geometry and law at once, and the loop
+// adds the forces and torques and stores the springs in list order. evaluate_pair_tile is the
+// same law on inputs the caller wrote into the tile (the lane-by-lane test's form). Gathering
+// every listed pair's inputs into the tile with scalar stores, as the loop did before, was half
+// of a step at 10^5 particles: a third of the listed pairs do not touch, and the stores were the
+// bottleneck (docs/performance.md).
 //
 // The kernel does each operation of the scalar law in the scalar code's order, on IEEE doubles,
 // with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as

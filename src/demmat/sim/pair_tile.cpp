@@ -31,8 +31,8 @@ namespace hn = hwy::HWY_NAMESPACE;
 // the new one there; writes the force on i, |F|, n x F and the sliding flag.
 template <class D>
 HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
-                         double dt, bool spring_direction, hn::Mask<D> active, hn::Vec<D> nx, hn::Vec<D> ny, hn::Vec<D> nz,
-                         hn::Vec<D> h, hn::Vec<D> vx, hn::Vec<D> vy, hn::Vec<D> vz, hn::Vec<D> a,
+                         double dt, bool spring_direction, hn::Mask<D> active, hn::Vec<D> nx, hn::Vec<D> ny,
+                         hn::Vec<D> nz, hn::Vec<D> h, hn::Vec<D> vx, hn::Vec<D> vy, hn::Vec<D> vz, hn::Vec<D> a,
                          hn::Vec<D> m_eff) {
     using T = PairTile;
     using V = hn::Vec<D>;
@@ -195,9 +195,9 @@ HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, 
 }
 
 // `count` consecutive entries of the pair list from first_entry (rows row[], partners partner[]):
-// those that touch (pair_geometry's test, in its order of operations) compacted in list order
-// as (i, j, e), and the entries of the others whose record is not empty into `forget` (eq 16:
-// the contact is over). Returns the count of touching pairs written.
+// those that touch (pair_geometry's test, in its order of operations) appended to the queue in
+// list order, with what the test read of them, and the entries of the others whose record is not
+// empty into `forget` (eq 16: the contact is over).
 void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
                     const std::uint32_t* HWY_RESTRICT partner, std::size_t count, std::int64_t first_entry,
                     PairQueue* HWY_RESTRICT queue, std::int64_t* HWY_RESTRICT forget,
@@ -305,8 +305,8 @@ void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const dou
     const std::size_t lanes = hn::Lanes(d);
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-        LawLanes(d, base, k, uniform, dt, spring_direction, hn::FirstN(d, count - k), in(T::nx), in(T::ny), in(T::nz), in(T::overlap),
-                 in(T::vx), in(T::vy), in(T::vz), in(T::contact_radius), in(T::m_eff));
+        LawLanes(d, base, k, uniform, dt, spring_direction, hn::FirstN(d, count - k), in(T::nx), in(T::ny),
+                 in(T::nz), in(T::overlap), in(T::vx), in(T::vy), in(T::vz), in(T::contact_radius), in(T::m_eff));
     }
 }
 
