@@ -225,6 +225,8 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
             std::fill(std::copy_n(records, 3 * (count - k), last_springs), last_springs + 3 * lanes, 0.0);
             rows = last_row, partners = last_partner, records = last_springs;
         }
+        // slots read as int32 (vpmovsxdq): below 2^31, as a list whose entries are counted in
+        // uint32 (PairList's offsets) and a store of 2^31 particles (over 1 TB) both imply
         const auto slot = [&](const std::uint32_t* p) {
             return hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(p)));
         };
