@@ -193,10 +193,13 @@ TEST(PairTile, EveryInstructionSetGivesTheScalarBits) {
     hwy::SetSupportedTargetsForTest(0);  // the CPU's own again
 }
 
-// Lane by lane against the scalar law, on contacts chosen for the branches: a fresh contact
-// (empty spring), a stuck one, one sliding with slip, one sliding with no slip (eq 17's
-// fallback to the spring's direction), a spring already in the tangent plane, a rotated spring,
-// pairs that do not touch, and a lane count that is not a multiple of the vector width.
+// Lane by lane against the scalar law, through the force loop's two kernels (filter_touching,
+// then evaluate_queued) on pairs chosen for the branches: a fresh contact (empty spring), a
+// stuck one, one sliding with slip, one sliding with no slip (eq 17's fallback to the spring's
+// direction), a spring already in the tangent plane, a rotated spring, pairs that do not touch
+// (one with a spring to clear, one coincident), and a count that is not a multiple of the vector
+// width. Each pair is two particles of its own, away from the origin, so the kernels' gathers and
+// differences are tested too; on each instruction set the CPU has.
 TEST(PairTile, EachLaneIsTheScalarLaw) {
     using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
     using Spring = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>;
@@ -218,68 +221,94 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
         {{0.00195, 0, 0}, {}, {}, {}, {0, 0, 1e-3}, 0.001, 0.001, 4e-6, 4e-6},  // slides, no slip
         {{0.0015, 0.001, 0.0005}, {0.1, -0.2, 0.3}, {5, 0, 0}, {0, 5, 0}, {1e-6, 1e-6, 1e-6}, 0.001, 0.0009,
          4e-6, 3e-6},                                                                 // a spring off the plane
-        {{0.003, 0, 0}, {1, 0, 0}, {}, {}, {1e-6, 0, 0}, 0.001, 0.001, 4e-6, 4e-6},  // apart
+        {{0.003, 0, 0}, {1, 0, 0}, {}, {}, {1e-6, 0, 0}, 0.001, 0.001, 4e-6, 4e-6},  // apart, a spring to clear
         {{0, 0, 0}, {}, {}, {}, {}, 0.001, 0.001, 4e-6, 4e-6},                        // coincident
     };
-    for (const bool spring_direction : {false, true}) {
-        PairTile tile;
-        using T = PairTile;
-        const std::size_t n = std::size(lanes);
-        for (std::size_t k = 0; k < n; ++k) {
-            const Lane& l = lanes[k];
-            const double in[] = {l.xij.x, l.xij.y, l.xij.z, l.vij.x, l.vij.y, l.vij.z, l.wi.x, l.wi.y, l.wi.z,
-                                 l.wj.x,  l.wj.y,  l.wj.z,  l.ri,    l.rj,    l.mi,    l.mj,    l.spring.x,
-                                 l.spring.y, l.spring.z};
-            for (std::size_t f = 0; f < std::size(in); ++f) tile[static_cast<T::Field>(f)][k] = in[f];
-        }
-        const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
-                                 pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
-        PairTileSettings settings;
-        settings.dt = dt;
-        settings.spring_direction = spring_direction;
-        settings.uniform = params;
-        evaluate_pair_tile(tile, n, settings);
-        std::size_t touching = 0, slid = 0;
-        for (std::size_t k = 0; k < n; ++k) {
-            const Lane& l = lanes[k];
-            // the scalar path: the geometry of contact_pass.hpp on a two-particle view
-            const Vec3 position[] = {l.xij, {}}, velocity[] = {l.vij, {}}, spin[] = {l.wi, l.wj};
-            const double radius[] = {l.ri, l.rj}, mass[] = {l.mi, l.mj}, inertia[] = {1, 1};
-            const int material[] = {0, 0};
-            ParticleView view(ParticleStore{});
-            view.position = position, view.velocity = velocity, view.angular_velocity = spin;
-            view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
-            ContactGeometry g(LeverArm{});
-            const bool touches = pair_geometry(view, 0, 1, g);
-            ASSERT_EQ(tile[T::touching][k] != 0.0, touches) << "lane " << k;
-            if (!touches) continue;
-            ++touching;
-            Vec3 spring = l.spring;
-            const ContactForce f = spring_direction ? Spring::evaluate(pp, g.kin, &spring, dt)
-                                                    : Law::evaluate(pp, g.kin, &spring, dt);
-            slid += f.sliding;
-            const Vec3 turn = cross(g.kin.normal, f.force);
-            const auto same = [&](const char* what, double vector, double scalar) {
-                EXPECT_EQ(std::memcmp(&vector, &scalar, sizeof(double)), 0)
-                    << what << ", lane " << k << (spring_direction ? " (spring direction)" : "") << ": " << vector
-                    << " vs " << scalar;
-            };
-            same("Fx", tile[T::fx][k], f.force.x);
-            same("Fy", tile[T::fy][k], f.force.y);
-            same("Fz", tile[T::fz][k], f.force.z);
-            same("spring x", tile[T::hx][k], spring.x);
-            same("spring y", tile[T::hy][k], spring.y);
-            same("spring z", tile[T::hz][k], spring.z);
-            same("|F|", tile[T::magnitude][k], norm(f.force));
-            same("turn x", tile[T::turn_x][k], turn.x);
-            same("turn z", tile[T::turn_z][k], turn.z);
-            same("lever i", tile[T::lever_i][k], g.lever_i);
-            same("lever j", tile[T::lever_j][k], g.lever_j);
-            same("h", tile[T::overlap][k], g.kin.overlap);
-            EXPECT_EQ(tile[T::sliding][k] != 0.0, f.sliding) << "lane " << k;
-        }
-        EXPECT_EQ(touching, 5u);
-        EXPECT_GE(slid, 2u) << "the sliding lanes did not slide";
+    constexpr std::size_t n = std::size(lanes);
+    // pair k is particles 2k (i) and 2k + 1 (j), list entry k
+    Vec3 position[2 * n], velocity[2 * n], spin[2 * n], spring[n];
+    double radius[2 * n], mass[2 * n], inertia[2 * n];
+    int material[2 * n] = {};
+    std::uint32_t row[n], partner[n];
+    for (std::size_t k = 0; k < n; ++k) {
+        const Lane& l = lanes[k];
+        const Vec3 base{0.01 * static_cast<double>(k), 0.002, -0.003}, drift{0.05, -0.02, 0.01};
+        position[2 * k + 1] = base, position[2 * k] = base + l.xij;
+        velocity[2 * k + 1] = drift, velocity[2 * k] = drift + l.vij;
+        spin[2 * k] = l.wi, spin[2 * k + 1] = l.wj;
+        radius[2 * k] = l.ri, radius[2 * k + 1] = l.rj;
+        mass[2 * k] = l.mi, mass[2 * k + 1] = l.mj;
+        inertia[2 * k] = inertia[2 * k + 1] = 1;
+        spring[k] = l.spring;
+        row[k] = static_cast<std::uint32_t>(2 * k), partner[k] = static_cast<std::uint32_t>(2 * k + 1);
     }
+    const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
+    const PairSources src{doubles(position), doubles(velocity), doubles(spin),
+                          radius,            mass,              doubles(spring)};
+    ParticleView view(ParticleStore{});
+    view.position = position, view.velocity = velocity, view.angular_velocity = spin;
+    view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
+    for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        for (const bool spring_direction : {false, true}) {
+            hwy::SetSupportedTargetsForTest(target);
+            SCOPED_TRACE(hwy::TargetName(target));
+            PairQueue queue;
+            std::int64_t forget[PairTile::capacity + kGatherSlack];
+            std::size_t forgetting = 0;
+            filter_touching(src, row, partner, n, 0, queue, forget, &forgetting);
+            ASSERT_EQ(forgetting, 1u);
+            EXPECT_EQ(forget[0], 5) << "the apart pair's spring is to be cleared, the coincident one's is empty";
+            for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
+            PairTile tile;
+            using T = PairTile;
+            const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+            PairTileSettings settings;
+            settings.dt = dt;
+            settings.spring_direction = spring_direction;
+            settings.uniform = params;
+            evaluate_queued(tile, src, queue, queue.count, settings);
+            std::size_t queued = 0, slid = 0;
+            for (std::size_t k = 0; k < n; ++k) {
+                // the scalar path: the geometry of contact_pass.hpp on the same particles
+                ContactGeometry g(LeverArm{});
+                const bool touches = pair_geometry(view, row[k], partner[k], g);
+                if (!touches) continue;
+                const std::size_t q = queued++;  // the touching pairs are queued in list order
+                ASSERT_LT(q, queue.count) << "lane " << k << " touches and was not queued";
+                ASSERT_EQ(queue.e[q], static_cast<std::int64_t>(k));
+                ASSERT_EQ(queue.i[q], static_cast<std::int64_t>(row[k]));
+                ASSERT_EQ(queue.j[q], static_cast<std::int64_t>(partner[k]));
+                Vec3 new_spring = spring[k];
+                const ContactForce f = spring_direction ? Spring::evaluate(pp, g.kin, &new_spring, dt)
+                                                        : Law::evaluate(pp, g.kin, &new_spring, dt);
+                slid += f.sliding;
+                const Vec3 turn = cross(g.kin.normal, f.force);
+                const auto same = [&](const char* what, double vector, double scalar) {
+                    EXPECT_EQ(std::memcmp(&vector, &scalar, sizeof(double)), 0)
+                        << what << ", lane " << k << (spring_direction ? " (spring direction)" : "") << ": " << vector
+                        << " vs " << scalar;
+                };
+                same("Fx", tile[T::fx][q], f.force.x);
+                same("Fy", tile[T::fy][q], f.force.y);
+                same("Fz", tile[T::fz][q], f.force.z);
+                same("spring x", tile[T::hx][q], new_spring.x);
+                same("spring y", tile[T::hy][q], new_spring.y);
+                same("spring z", tile[T::hz][q], new_spring.z);
+                same("|F|", tile[T::magnitude][q], norm(f.force));
+                same("turn x", tile[T::turn_x][q], turn.x);
+                same("turn y", tile[T::turn_y][q], turn.y);
+                same("turn z", tile[T::turn_z][q], turn.z);
+                same("lever i", tile[T::lever_i][q], g.lever_i);
+                same("lever j", tile[T::lever_j][q], g.lever_j);
+                same("h", tile[T::overlap][q], g.kin.overlap);
+                EXPECT_EQ(tile[T::sliding][q] != 0.0, f.sliding) << "lane " << k;
+            }
+            EXPECT_EQ(queued, 5u);
+            EXPECT_EQ(queue.count, queued) << "a pair that does not touch was queued";
+            EXPECT_GE(slid, 2u) << "the sliding lanes did not slide";
+        }
+    }
+    hwy::SetSupportedTargetsForTest(0);
     EXPECT_NE(std::string(pair_tile_target()), "");
 }

@@ -18,6 +18,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <hwy/cache_control.h>
+
 #include "demmat/core/inline.hpp"
 #include "demmat/core/parallel.hpp"
 #include "demmat/geometry/wall.hpp"
@@ -488,6 +490,17 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     // the rows' entries, consecutive in the list, C at a time
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
     for (std::size_t e = first; e < last; e += C) {
+        // the next batch's partners, a line of each array the kernels gather of them: beyond the
+        // L3 cache (10^6 particles) the gathers would otherwise wait for memory one miss at a
+        // time (docs/performance.md, "Prefetching the next batch's partners")
+        for (std::size_t k = e + C, ahead = std::min(last, e + 2 * C); k < ahead; ++k) {
+            const std::uint32_t j = list.partner[k];
+            hwy::Prefetch(p.position + j);
+            hwy::Prefetch(p.radius + j);
+            hwy::Prefetch(p.velocity + j);
+            hwy::Prefetch(p.angular_velocity + j);
+            hwy::Prefetch(p.mass + j);
+        }
         filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
                         queue, forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over

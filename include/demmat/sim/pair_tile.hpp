@@ -9,9 +9,8 @@
 // radii), the touching pairs queued with what the test read (PairQueue) and the springs of the
 // others cleared; evaluate_queued then gathers the rest of a tile of queued pairs' inputs
 // (velocities, spins, masses) and computes every lane's geometry and law at once, and the loop
-// adds the forces and torques and stores the springs in list order. evaluate_pair_tile is the
-// same law on inputs the caller wrote into the tile (the lane-by-lane test's form). Gathering
-// every listed pair's inputs into the tile with scalar stores, as the loop did before, was half
+// adds the forces and torques and stores the springs in list order. Gathering every listed pair's
+// inputs into the tile with scalar stores, as the loop did before, was half
 // of a step at 10^5 particles: a third of the listed pairs do not touch, and the stores were the
 // bottleneck (docs/performance.md).
 //
@@ -31,16 +30,11 @@ struct PairTile {
     static constexpr std::size_t capacity = 64;  // pairs; a multiple of every vector width
     // arrays 72 doubles (576 bytes) apart, never a multiple of 4 KiB (arrays that were would
     // share L1 sets and evict each other during the gather: 57 ns a pair instead of 8 in the
-    // issue's probe); the whole tile, 49 arrays, is 28 KB, and a pair tile's 41 or a contact
-    // tile's 33 stay in L1
+    // issue's probe); the whole tile, 30 arrays, is 17 KB and stays in L1. A pair tile's other
+    // inputs are gathered by the kernel (evaluate_queued), not stored here.
     static constexpr std::size_t stride = capacity + 8;
     enum Field : std::size_t {
-        // inputs
-        dx, dy, dz,     // x_i - x_j, m
-        dvx, dvy, dvz,  // v_i - v_j, m/s
-        wix, wiy, wiz, wjx, wjy, wjz,  // spins, rad/s
-        ri, rj, mi, mj,                // m, kg
-        hx, hy, hz,                    // delta_t before the step; the kernel leaves the new one here
+        hx, hy, hz,  // delta_t before the step; the kernel leaves the new one here
         // the pair's parameters (PairParams), gathered only where the tile mixes materials
         e_eff, g_eff, gamma_n, gamma_t, friction, kt_factor, kt_constant, force_floor,
         // a contact tile's kinematics (evaluate_contact_tile; its overlap h is read from `overlap`)
@@ -48,7 +42,6 @@ struct PairTile {
         vx, vy, vz,                // the velocity of i relative to the partner at the contact, m/s
         contact_radius, m_eff,     // a = sqrt(R h), m; kg
         // outputs
-        touching,                // 1 where the spheres overlap, else 0 (the other outputs unset)
         fx, fy, fz,              // the force on i
         turn_x, turn_y, turn_z,  // n x F: the torques are -lever_i (n x F) on i, -lever_j (n x F) on j
         lever_i, lever_j,        // R - h/2 (eq 5, or the run's lever rule)
@@ -72,14 +65,10 @@ struct PairTileSettings {
     const double* uniform = nullptr;
 };
 
-// Evaluates lanes [0, count) of the tile (count <= capacity; lanes past it up to the vector
-// width are computed and ignored).
-void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
-
-// The same law on lanes [0, count) of a contact tile, whose kinematics the caller computed
-// (nx.., vx.., overlap, contact_radius, m_eff: a sphere-wall contact, sim/contact_pass.hpp
-// wall_geometry); writes what evaluate_pair_tile writes but the geometry (touching, levers,
-// overlap).
+// The law on lanes [0, count) of a contact tile (count <= capacity; lanes past it up to the
+// vector width are computed and ignored), whose kinematics the caller computed (nx.., vx..,
+// overlap, contact_radius, m_eff: a sphere-wall contact, sim/contact_pass.hpp wall_geometry);
+// writes what evaluate_queued writes but the geometry (levers, overlap).
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
 
 // Where the gathering kernels read their lanes: the particle arrays (a Vec3 array as its
@@ -110,10 +99,11 @@ void filter_touching(const PairSources& src, const std::uint32_t* row, const std
                      std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
                      std::size_t* forget_count);
 
-// evaluate_pair_tile's results for the first `count` queued pairs, the rest of their inputs
-// gathered by the kernel from the arrays (the pair parameters from the tile unless uniform, as
-// there; the springs copied into hx, hy, hz, where the new ones are left). The queue's slots past
-// count up to the next whole vector must be valid.
+// The law for the first `count` queued pairs (count <= capacity), the rest of their inputs
+// gathered by the kernel from the arrays (the pair parameters from the tile unless uniform; the
+// springs copied into hx, hy, hz, where the new ones are left): the forces, turns, levers, |F|,
+// sliding flags and overlaps into the tile's outputs. The queue's slots past count up to the next
+// whole vector must be valid.
 void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& queue, std::size_t count,
                      const PairTileSettings& settings);
 

@@ -129,8 +129,10 @@ HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const do
     out(T::sliding, hn::IfThenElseZero(hn::Not(stuck), hn::Set(d, 1.0)));
 }
 
-// A vector of pairs from their inputs (the differences x_i - x_j and v_i - v_j, the spins, radii
-// and masses; the springs are in the tile): the geometry (pair_geometry), then the law.
+// A vector of touching pairs from their inputs (the differences x_i - x_j and v_i - v_j, the
+// spins, radii and masses; the springs are in the tile): the geometry (pair_geometry, after its
+// contact test, which filter_touching made), then the law. Lanes outside `valid` are computed
+// and ignored.
 template <class D>
 HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
                           double lever_fraction, double dt, bool spring_direction, hn::Vec<D> dx, hn::Vec<D> dy,
@@ -139,12 +141,11 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
                           hn::Vec<D> ri, hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj, hn::Mask<D> valid) {
     using T = PairTile;
     using V = hn::Vec<D>;
-    const V zero = hn::Zero(d), one = hn::Set(d, 1.0);
+    const V one = hn::Set(d, 1.0);
     const V fraction = hn::Set(d, lever_fraction);
     const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
     const V reach = hn::Add(ri, rj);
     const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
-    const auto touching = hn::And(hn::Lt(d2, hn::Mul(reach, reach)), hn::Ne(d2, zero));
     const V dist = hn::Sqrt(d2);
     const V inv_dist = hn::Div(one, dist);
     const V nx = hn::Mul(dx, inv_dist), ny = hn::Mul(dy, inv_dist), nz = hn::Mul(dz, inv_dist);
@@ -162,31 +163,16 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
     const V r_eff = hn::Mul(hn::Mul(hn::Mul(ri, rj), msum), inv);
     const V m_eff = hn::Mul(hn::Mul(hn::Mul(mi, mj), reach), inv);
     const V a = hn::Sqrt(hn::Mul(r_eff, h));
-    LawLanes(d, base, k, uniform, dt, spring_direction, hn::And(touching, valid), nx, ny, nz, h, vx, vy, vz, a,
-             m_eff);
+    LawLanes(d, base, k, uniform, dt, spring_direction, valid, nx, ny, nz, h, vx, vy, vz, a, m_eff);
     out(T::lever_i, lever_i);
     out(T::lever_j, lever_j);
     out(T::overlap, h);
-    out(T::touching, hn::IfThenElseZero(touching, one));
 }
 
 // at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU, a
 // scalable one (SVE, RVV) of any length included
 using Lanes16 = hn::CappedTag<double, 16>;
 static_assert(PairTile::capacity % 16 == 0);
-
-void EvaluateTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform,
-                  double lever_fraction, double dt, bool spring_direction) {
-    using T = PairTile;
-    const Lanes16 d;
-    const std::size_t lanes = hn::Lanes(d);
-    for (std::size_t k = 0; k < count; k += lanes) {
-        const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, in(T::dx), in(T::dy), in(T::dz),
-                  in(T::dvx), in(T::dvy), in(T::dvz), in(T::wix), in(T::wiy), in(T::wiz), in(T::wjx), in(T::wjy),
-                  in(T::wjz), in(T::ri), in(T::rj), in(T::mi), in(T::mj), hn::FirstN(d, count - k));
-    }
-}
 
 // A Vec3 array's component c (0, 1, 2) of the lanes' particles, whose indices are 3 x slot.
 template <class D, class VI>
@@ -267,8 +253,7 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
 }
 
 // The first `count` queued pairs: the rest of their inputs gathered straight from the particle
-// arrays (no copy into the tile), the outputs in the tile as EvaluateTile's, the new springs in
-// hx, hy, hz. The queue's lanes past count up to the next vector must name valid slots.
+// arrays (no copy into the tile), the outputs in the tile, the new springs in hx, hy, hz. The queue's lanes past count up to the next vector must name valid slots.
 void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const PairQueue* HWY_RESTRICT queue,
                     std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
                     bool spring_direction) {
@@ -321,15 +306,10 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace demmat {
 
-HWY_EXPORT(EvaluateTile);
 HWY_EXPORT(EvaluateContactTile);
 HWY_EXPORT(FilterTouching);
 HWY_EXPORT(EvaluateQueued);
 HWY_EXPORT(KernelTarget);
-
-void evaluate_pair_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
-    HWY_DYNAMIC_DISPATCH(EvaluateTile)(tile.data, count, s.uniform, s.lever_fraction, s.dt, s.spring_direction);
-}
 
 void filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
                      std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
