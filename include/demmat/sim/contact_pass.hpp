@@ -427,6 +427,11 @@ private:
     bool uniform_;
 };
 
+// From this many particles on, the force loop prefetches the partners' data: the kernels gather
+// 88 bytes a particle, 5.8 MB here, beyond a core's L2 (1-2 MB on today's servers), where below
+// it (10^4 particles, 0.9 MB) the prefetches are instructions for nothing (1-5 % slower).
+inline constexpr std::size_t kPrefetchFromRows = 65536;
+
 // Pair contacts of rows [begin, end) into one sink, through the vectorised kernel, in two
 // vector passes that read the particle arrays themselves (no copy of them): the rows' entries,
 // `capacity` at a time, are tested (filter_touching), the touching pairs queued in list order
@@ -488,12 +493,14 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
         queue.pop(lanes);
     };
     // the rows' entries, consecutive in the list, C at a time
+    const bool prefetch = pairs.rows() >= kPrefetchFromRows;
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
     for (std::size_t e = first; e < last; e += C) {
-        // the next batch's partners, a line of each array the kernels gather of them: beyond the
-        // L3 cache (10^6 particles) the gathers would otherwise wait for memory one miss at a
+        // the next batch's partners, a line of each array the kernels gather of them: from L3 or
+        // memory (10^5, 10^6 particles) the gathers would otherwise wait for them one miss at a
         // time (docs/performance.md, "Prefetching the next batch's partners")
-        for (std::size_t k = e + C, ahead = std::min(last, e + 2 * C); k < ahead; ++k) {
+        const std::size_t ahead = prefetch ? std::min(last, e + 2 * C) : 0;
+        for (std::size_t k = e + C; k < ahead; ++k) {
             const std::uint32_t j = list.partner[k];
             hwy::Prefetch(p.position + j);
             hwy::Prefetch(p.radius + j);
