@@ -496,9 +496,10 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const bool prefetch = pairs.rows() >= kPrefetchFromRows;
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
     for (std::size_t e = first; e < last; e += C) {
-        // the next batch's partners, a line of each array the kernels gather of them: from L3 or
-        // memory (10^5, 10^6 particles) the gathers would otherwise wait for them one miss at a
-        // time (docs/performance.md, "Prefetching the next batch's partners")
+        // the next batch's partners, a line of each array the kernels gather of them and of each
+        // sum their results go into: from L3 or memory (10^5, 10^6 particles) the gathers and the
+        // additions would otherwise wait for them one miss at a time (docs/performance.md,
+        // "Prefetching the next batch's partners")
         const std::size_t ahead = prefetch ? std::min(last, e + 2 * C) : 0;
         for (std::size_t k = e + C; k < ahead; ++k) {
             const std::uint32_t j = list.partner[k];
@@ -507,6 +508,13 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
             hwy::Prefetch(p.velocity + j);
             hwy::Prefetch(p.angular_velocity + j);
             hwy::Prefetch(p.mass + j);
+            // and the sums the results go into, for writing
+            const ForceArrays& sums = j < split ? own : band.sums;
+            const std::size_t slot = j < split ? j : j - split;
+            __builtin_prefetch(sums.force + slot, 1);
+            __builtin_prefetch(sums.torque + slot, 1);
+            __builtin_prefetch(sums.force_sum + slot, 1);
+            __builtin_prefetch(sums.contact_count + slot, 1);
         }
         filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
                         queue, forgotten, &forgetting);
