@@ -288,6 +288,20 @@ struct ForceSink {
     ForceArrays own;
     BandArrays band;
     std::size_t split;
+    // the results for partner j: its own slot below `split`, its band entry from there on
+    DEMMAT_ALWAYS_INLINE void add_partner(std::size_t j, const Vec3& f, const Vec3& t, double magnitude) const {
+        if (j < split) own.add(j, f, t, magnitude);
+        else band.add(j - split, f, t, magnitude);
+    }
+    // a line of each sum add_partner(j, ..) writes, asked for ahead of the writes
+    DEMMAT_ALWAYS_INLINE void prefetch_partner(std::size_t j) const {
+        const ForceArrays& sums = j < split ? own : band.sums;
+        const std::size_t slot = j < split ? j : j - split;
+        __builtin_prefetch(sums.force + slot, 1);
+        __builtin_prefetch(sums.torque + slot, 1);
+        __builtin_prefetch(sums.force_sum + slot, 1);
+        __builtin_prefetch(sums.contact_count + slot, 1);
+    }
 };
 
 // The band's arrays keep their size between passes, all zero outside a pass: reset clears what
@@ -432,6 +446,23 @@ private:
 // it (10^4 particles, 0.9 MB) the prefetches are instructions for nothing (1-5 % slower).
 inline constexpr std::size_t kPrefetchFromRows = 65536;
 
+// The partners of list entries [from, to): a line of each array the kernels gather of them and
+// of each sum their results go into. From L3 or memory (10^5, 10^6 particles) the gathers and
+// the additions would otherwise wait for them one miss at a time (docs/performance.md,
+// "Prefetching the next batch's partners").
+DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const std::uint32_t* partner,
+                                            const ForceSink& sink, std::size_t from, std::size_t to) {
+    for (std::size_t k = from; k < to; ++k) {
+        const std::uint32_t j = partner[k];
+        hwy::Prefetch(p.position + j);
+        hwy::Prefetch(p.radius + j);
+        hwy::Prefetch(p.velocity + j);
+        hwy::Prefetch(p.angular_velocity + j);
+        hwy::Prefetch(p.mass + j);
+        sink.prefetch_partner(j);
+    }
+}
+
 // Pair contacts of rows [begin, end) into one sink, through the vectorised kernel, in two
 // vector passes that read the particle arrays themselves (no copy of them): the rows' entries,
 // `capacity` at a time, are tested (filter_touching), the touching pairs queued in list order
@@ -459,9 +490,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     std::size_t forgetting = 0, contacts = 0, sliding = 0;
     queue.count = 0;
     OverlapWatch watch;
-    const ForceArrays own = out.own;
-    const BandArrays band = out.band;
-    const std::size_t split = out.split;
+    const ForceSink sink = out;  // a local, which no store into the force arrays can change
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
     // the first `lanes` queued pairs: evaluated, added in, and dropped from the queue
@@ -482,10 +511,8 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
             const auto i = static_cast<std::uint32_t>(queue.i[k]), j = static_cast<std::uint32_t>(queue.j[k]);
             list.history[queue.e[k]] = Vec3{hx[k], hy[k], hz[k]};
             const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]};
-            own.add(i, force, -li[k] * turn, mag[k]);
-            const Vec3 torque_j = -lj[k] * turn;
-            if (j < split) own.add(j, -force, torque_j, mag[k]);
-            else band.add(j - split, -force, torque_j, mag[k]);
+            sink.own.add(i, force, -li[k] * turn, mag[k]);
+            sink.add_partner(j, -force, -lj[k] * turn, mag[k]);
             sliding += slides[k] != 0.0;
             watch.note(h[k], std::min(queue.ri[k], queue.rj[k]), i, j);
         }
@@ -496,26 +523,8 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const bool prefetch = pairs.rows() >= kPrefetchFromRows;
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
     for (std::size_t e = first; e < last; e += C) {
-        // the next batch's partners, a line of each array the kernels gather of them and of each
-        // sum their results go into: from L3 or memory (10^5, 10^6 particles) the gathers and the
-        // additions would otherwise wait for them one miss at a time (docs/performance.md,
-        // "Prefetching the next batch's partners")
-        const std::size_t ahead = prefetch ? std::min(last, e + 2 * C) : 0;
-        for (std::size_t k = e + C; k < ahead; ++k) {
-            const std::uint32_t j = list.partner[k];
-            hwy::Prefetch(p.position + j);
-            hwy::Prefetch(p.radius + j);
-            hwy::Prefetch(p.velocity + j);
-            hwy::Prefetch(p.angular_velocity + j);
-            hwy::Prefetch(p.mass + j);
-            // and the sums the results go into, for writing
-            const ForceArrays& sums = j < split ? own : band.sums;
-            const std::size_t slot = j < split ? j : j - split;
-            __builtin_prefetch(sums.force + slot, 1);
-            __builtin_prefetch(sums.torque + slot, 1);
-            __builtin_prefetch(sums.force_sum + slot, 1);
-            __builtin_prefetch(sums.contact_count + slot, 1);
-        }
+        // the next batch's partners, while this one is tested
+        if (prefetch) prefetch_partners(p, list.partner, sink, e + C, std::min(last, e + 2 * C));
         filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
                         queue, forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
@@ -551,9 +560,7 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     std::size_t contacts = 0, sliding = 0;
     OverlapWatch watch;
     ContactPower power;
-    const ForceArrays own = out.own;
-    const BandArrays band = out.band;
-    const std::size_t split = out.split;
+    const ForceSink sink = out;
     constexpr std::size_t width = Law::history_width;
     for (std::size_t i = begin; i < end; ++i) {
         const int material_i = p.material[i];
@@ -573,10 +580,8 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
             }
             const double magnitude = norm(f.force);
             const Vec3 turn = cross(g.kin.normal, f.force);
-            own.add(i, f.force, plus_couple<Law>(-g.lever_i * turn, f.torque), magnitude);
-            const Vec3 torque_j = plus_couple<Law>(-g.lever_j * turn, -f.torque);
-            if (j < split) own.add(j, -f.force, torque_j, magnitude);
-            else band.add(j - split, -f.force, torque_j, magnitude);
+            sink.own.add(i, f.force, plus_couple<Law>(-g.lever_i * turn, f.torque), magnitude);
+            sink.add_partner(j, -f.force, plus_couple<Law>(-g.lever_j * turn, -f.torque), magnitude);
             ++contacts;
             sliding += f.sliding;
             if (budget) power.note<Law>(pp, g.kin, f, record, history_dt);

@@ -10,9 +10,9 @@
 // others cleared; evaluate_queued then gathers the rest of a tile of queued pairs' inputs
 // (velocities, spins, masses) and computes every lane's geometry and law at once, and the loop
 // adds the forces and torques and stores the springs in list order. Gathering every listed pair's
-// inputs into the tile with scalar stores, as the loop did before, was half
-// of a step at 10^5 particles: a third of the listed pairs do not touch, and the stores were the
-// bottleneck (docs/performance.md).
+// inputs into the tile with scalar stores, as the loop did before, was half of a step at 10^5
+// particles: a third of the listed pairs do not touch, and the stores were the bottleneck
+// (docs/performance.md).
 //
 // The kernel does each operation of the scalar law in the scalar code's order, on IEEE doubles,
 // with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as
