@@ -91,10 +91,6 @@ struct ParticleStore {
     // Reorders so that new slot k holds old slot order[k].
     void permute(const std::vector<std::size_t>& order);
 
-    // Zeroes force, torque, force_sum and contact_count of slots [begin, end) (the force pass
-    // does, each thread its own block, before it adds its contacts in).
-    void clear_forces(std::size_t begin, std::size_t end);
-
 private:
     bool gear_enabled_ = false;
 };

@@ -256,6 +256,39 @@ struct ForceArrays {
         force_sum[k] += magnitude;
         ++contact_count[k];
     }
+    void clear(std::size_t begin, std::size_t end) const {
+        if (begin >= end) return;
+        const std::size_t n = end - begin;
+        std::fill_n(components(force + begin), 3 * n, 0.0);
+        std::fill_n(components(torque + begin), 3 * n, 0.0);
+        std::fill_n(force_sum + begin, n, 0.0);
+        std::fill_n(contact_count + begin, n, 0);
+    }
+};
+
+// A pass's own slots [from, to), cleared a stretch at a time just ahead of the first addition
+// into them, instead of all at the start: a block is tens of MB at 10^6 particles, which a
+// clear in one go writes out to memory for the pass to read back, where a stretch cleared
+// just ahead is still in the core's cache when the additions come (docs/performance.md,
+// "Clearing the sums just ahead").
+class ClearAhead {
+public:
+    ClearAhead(const ForceArrays& sums, std::size_t from, std::size_t to) : sums_(sums), cleared_(from), to_(to) {}
+    // slots below `slot` (up to `to`) are cleared
+    DEMMAT_ALWAYS_INLINE void reach(std::size_t slot) {
+        if (slot > cleared_) advance(slot);
+    }
+    void finish() { advance(to_); }
+
+private:
+    static constexpr std::size_t kStretch = 256;  // slots cleared at a time, at least
+    void advance(std::size_t slot) {
+        const std::size_t next = std::min(to_, std::max(slot, cleared_ + kStretch));
+        sums_.clear(cleared_, next);
+        cleared_ = std::max(cleared_, next);
+    }
+    ForceArrays sums_;
+    std::size_t cleared_, to_;
 };
 
 // A later thread's slots, from `split` on: the sums, and the list of the entries this pass
@@ -468,8 +501,9 @@ DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const std::ui
 // `capacity` at a time, are tested (filter_touching), the touching pairs queued in list order
 // with what the test read of them and the records of the others forgotten; each tile's worth of
 // queued pairs is evaluated (evaluate_queued) and its results added in list order (the order of
-// accumulate_pair_rows, whose bits they are). Copying each pair's inputs into the tile by scalar
-// stores, as this did before, was half of a step at 10^5 particles.
+// accumulate_pair_rows, whose bits they are; the sink's own slots cleared as there). Copying
+// each pair's inputs into the tile by scalar stores, as this did before, was half of a step at
+// 10^5 particles.
 template <class Law>
 void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
                                 std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
@@ -522,9 +556,15 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     // the rows' entries, consecutive in the list, C at a time
     const bool prefetch = pairs.rows() >= kPrefetchFromRows;
     const std::size_t first = begin < end ? list.offsets[begin] : 0, last = begin < end ? list.offsets[end] : 0;
+    ClearAhead clear(sink.own, begin, sink.split);
     for (std::size_t e = first; e < last; e += C) {
+        const std::size_t batch_end = std::min(last, e + C);
         // the next batch's partners, while this one is tested
-        if (prefetch) prefetch_partners(p, list.partner, sink, e + C, std::min(last, e + 2 * C));
+        if (prefetch) prefetch_partners(p, list.partner, sink, batch_end, std::min(last, e + 2 * C));
+        // the batch's slots are cleared before its pairs are added in (j > i: its partners)
+        std::uint32_t farthest = 0;
+        for (std::size_t k = e; k < batch_end; ++k) farthest = std::max(farthest, list.partner[k]);
+        clear.reach(std::size_t{farthest} + 1);
         filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
                         queue, forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
@@ -532,10 +572,12 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
         if (queue.count >= C) evaluate(C);
     }
     if (queue.count > 0) evaluate(queue.count);
+    clear.finish();
     merge_into(stats, contacts, 0, sliding, watch, ContactPower{});
 }
 
-// Pair contacts of rows [begin, end) into one sink.
+// Pair contacts of rows [begin, end) into one sink, whose own slots [begin, split) the pass
+// clears first, each stretch just ahead of its first addition (ClearAhead).
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
@@ -562,9 +604,12 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
     ContactPower power;
     const ForceSink sink = out;
     constexpr std::size_t width = Law::history_width;
+    ClearAhead clear(sink.own, begin, sink.split);
     for (std::size_t i = begin; i < end; ++i) {
         const int material_i = p.material[i];
         const std::uint32_t row_end = list.offsets[i + 1];
+        // the row's slots are cleared before its pairs are added in (the row is in partner order)
+        if (row_end > list.offsets[i]) clear.reach(std::size_t{list.partner[row_end - 1]} + 1);
         for (std::uint32_t e = list.offsets[i]; e < row_end; ++e) {
             const std::uint32_t j = list.partner[e];
             Vec3* record = list.history + std::size_t{e} * width;
@@ -588,6 +633,7 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
             watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
+    clear.finish();
     merge_into(stats, contacts, 0, sliding, watch, power);
 }
 
@@ -781,11 +827,12 @@ struct ContactPassScratch {
 // budget: measure the energy rates (ContactStats::power) too; off, they stay zero and cost a
 // branch per contact.
 // The particles' force, torque, force_sum and contact_count are set to the contacts' sums (every
-// slot's, ghosts too; cleared first). threads > 1 splits the particle slots into that many equal blocks, one per OpenMP thread:
-// thread t takes the pair rows and the wall contacts of its block. Equal blocks of slots make
-// the partition, and so the order of every sum, depend only on the particle count and the
-// thread count, never on how long the lists happen to be, so a run restarted from a
-// checkpoint (with freshly built lists) continues bitwise.
+// slot's, ghosts too; cleared by the pair rows' pass). threads > 1 splits the particle slots
+// into that many equal blocks, one per OpenMP thread: thread t takes the pair rows and the wall
+// contacts of its block. Equal blocks of slots make the partition, and so the order of every
+// sum, depend only on the particle count and the thread count, never on how long the lists
+// happen to be, so a run restarted from a checkpoint (with freshly built lists) continues
+// bitwise.
 template <class Law>
 ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                                  std::vector<Wall>& walls, double history_dt, int threads,
@@ -808,7 +855,6 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     const auto queue_of = [&](std::size_t t) { return tiled ? scratch.queues[t].get() : nullptr; };
     if (T == 1) {
-        store.clear_forces(0, n);
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
                                   stats, tile_of(0), queue_of(0));
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
@@ -834,7 +880,6 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
                     band_end = std::max<std::size_t>(band_end, pairs.partner(pairs.row_end(i) - 1) + 1);
             ContactScratch& band = scratch.bands[t];
             band.reset(end, band_end - end);
-            store.clear_forces(begin, end);  // the block's own sums start here, in its thread's cache
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
                                       {direct, band.arrays(), end}, scratch.stats[t], tile_of(t), queue_of(t));
             // data() + offset: with no walls the vectors are empty, and [0] of one is undefined

@@ -59,13 +59,4 @@ void ParticleStore::permute(const std::vector<std::size_t>& order) {
     });
 }
 
-void ParticleStore::clear_forces(std::size_t begin, std::size_t end) {
-    if (begin >= end) return;
-    const std::size_t n = end - begin;
-    std::fill_n(components(force.data()) + 3 * begin, 3 * n, 0.0);  // plain stores, no reloads of
-    std::fill_n(components(torque.data()) + 3 * begin, 3 * n, 0.0);  // the vectors' pointers
-    std::fill_n(force_sum.data() + begin, n, 0.0);
-    std::fill_n(contact_count.data() + begin, n, 0);
-}
-
 }  // namespace demmat
