@@ -229,13 +229,15 @@ TEST(World, HugeTimeStepThrowsNamingTheStep) {
     }
 }
 
-// The scan runs over blocks of components, one block per thread, in the corrector's pass (chunk
-// by chunk): a NaN spin in the last chunk of the last block of a two-thread world (past
-// kParallelMinimum), and then an infinite velocity in the first chunk, are each found and named,
-// with each integrator.
+// The scan runs over blocks of components, one block per thread, in the integrator's passes
+// (chunk by chunk; the positions in the predictor's for velocity Verlet, the rest in the
+// corrector's): a NaN spin in the last chunk of the last block of a two-thread world (past
+// kParallelMinimum), an infinite velocity in the first chunk, and a NaN position in the second
+// block (slot 1624) are each found and named, with each integrator.
 TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
+    enum class Broken { spin, velocity, position };
     for (const IntegratorKind kind : {IntegratorKind::gear5, IntegratorKind::velocity_verlet, IntegratorKind::taylor})
-    for (const bool last_block : {true, false}) {
+    for (const Broken broken : {Broken::spin, Broken::velocity, Broken::position}) {
         WorldConfig c;
         c.dt = 1e-5;
         c.threads = 2;
@@ -251,10 +253,12 @@ TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
             world.add_particle(p);
         }
         world.run(2);
-        const std::size_t slot = last_block ? n - 1 : 3;
+        const std::size_t slot = broken == Broken::spin ? n - 1 : broken == Broken::velocity ? 3 : n / 2 + 600;
         const ParticleId id = world.particles().id[slot];
-        if (last_block) world.particles().angular_velocity[slot].z = std::numeric_limits<double>::quiet_NaN();
-        else world.particles().velocity[slot].x = -std::numeric_limits<double>::infinity();
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        if (broken == Broken::spin) world.particles().angular_velocity[slot].z = nan;
+        if (broken == Broken::velocity) world.particles().velocity[slot].x = -std::numeric_limits<double>::infinity();
+        if (broken == Broken::position) world.particles().position[slot].y = nan;
         world.state_changed();
         try {
             world.step();

@@ -48,6 +48,8 @@ public:
     virtual double force_time_fraction() const = 0;
     // Whether the scheme needs accelerations at the initial state before its first step.
     virtual bool needs_initial_forces() const = 0;
+    // Whether end_step writes positions (false: begin_step leaves them as the step ends them).
+    virtual bool corrects_positions() const { return true; }
     // Keeps the carried state consistent when dt changes between stages.
     virtual void change_time_step(ParticleStore&, double /*old_dt*/, double /*new_dt*/) const {}
 

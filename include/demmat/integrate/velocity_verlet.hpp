@@ -18,6 +18,7 @@ public:
     IntegratorKind kind() const override { return IntegratorKind::velocity_verlet; }
     double force_time_fraction() const override { return 1.0; }
     bool needs_initial_forces() const override { return true; }
+    bool corrects_positions() const override { return false; }  // x(t+dt) is the drift's
 
 protected:
     void predict(ParticleStore& p, double dt, std::size_t begin, std::size_t end) const override;

@@ -15,10 +15,13 @@ namespace demmat {
 
 namespace {
 
-// Whether slots [begin, end) have finite positions and velocities (the stability check's scan).
-bool state_is_finite(const ParticleStore& p, std::size_t begin, std::size_t end) {
-    return all_finite(components(p.position.data()), 3 * begin, 3 * end) &&
-           all_finite(components(p.velocity.data()), 3 * begin, 3 * end) &&
+// Whether slots [begin, end) have finite positions, or velocities and spins (the stability
+// check's scans).
+bool positions_are_finite(const ParticleStore& p, std::size_t begin, std::size_t end) {
+    return all_finite(components(p.position.data()), 3 * begin, 3 * end);
+}
+bool velocities_are_finite(const ParticleStore& p, std::size_t begin, std::size_t end) {
+    return all_finite(components(p.velocity.data()), 3 * begin, 3 * end) &&
            all_finite(components(p.angular_velocity.data()), 3 * begin, 3 * end);
 }
 
@@ -32,19 +35,26 @@ double nan_keeping_max(double a, double b) {
 // (StepBlockHooks) instead of passes of its own, each chunk while its data are in the cache:
 // after the predictor, the largest move since the list build (the skin rule's scan); before the
 // corrector, the body forces (the contact forces are complete by then, so each particle gets its
-// forces added in the same order as in a pass of their own); after it, whether the state is
-// finite (the stability check's scan). Each block keeps its own entries.
+// forces added in the same order as in a pass of their own); whether the state is finite (the
+// stability check's scan), each array where it was last written: the positions after the
+// predictor of a scheme whose corrector leaves them (velocity Verlet), where the drift has just
+// written them, else after the corrector, with the velocities (at 10^6 particles the positions'
+// scan after the corrector read them back from memory: 3.5 % of a step). Each block keeps its
+// own entries.
 class StepPasses final : public StepBlockHooks {
 public:
     StepPasses(const NeighborSearch& search, const std::vector<std::unique_ptr<BodyForce>>& body_forces,
-               std::size_t blocks, bool measure_moves, std::vector<double>& moves, std::vector<char>& finite)
-        : search_(search), body_forces_(body_forces), measure_moves_(measure_moves), moves_(moves), finite_(finite) {
+               std::size_t blocks, bool measure_moves, bool positions_final_after_predict,
+               std::vector<double>& moves, std::vector<char>& finite)
+        : search_(search), body_forces_(body_forces), measure_moves_(measure_moves),
+          positions_final_after_predict_(positions_final_after_predict), moves_(moves), finite_(finite) {
         moves_.assign(blocks, 0.0);
         finite_.assign(blocks, 1);
     }
     void set_force_time(double t) { force_time_ = t; }
 
     void after_predict(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
+        if (positions_final_after_predict_ && !positions_are_finite(p, begin, end)) finite_[block] = 0;
         if (!measure_moves_) return;
         moves_[block] = nan_keeping_max(moves_[block], search_.largest_move2(p, begin, end));
     }
@@ -52,7 +62,9 @@ public:
         for (const auto& f : body_forces_) f->apply(p, force_time_, begin, end);
     }
     void after_correct(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
-        if (!state_is_finite(p, begin, end)) finite_[block] = 0;
+        const bool finite = velocities_are_finite(p, begin, end) &&
+                            (positions_final_after_predict_ || positions_are_finite(p, begin, end));
+        if (!finite) finite_[block] = 0;
     }
 
     // the largest squared move of the owned particles (NaN if one was not a number), if measured
@@ -68,6 +80,7 @@ private:
     const NeighborSearch& search_;
     const std::vector<std::unique_ptr<BodyForce>>& body_forces_;
     bool measure_moves_;
+    bool positions_final_after_predict_;
     double force_time_ = 0;
     std::vector<double>& moves_;
     std::vector<char>& finite_;
@@ -451,7 +464,7 @@ void World::step() {
         rebuild_with_halo(true);
     const double dt = config_.dt;
     StepPasses passes(search_, body_forces_, block_count(config_.threads, particles_.owned),
-                      search_.tracks(particles_), block_moves_, block_finite_);
+                      search_.tracks(particles_), !integrator_->corrects_positions(), block_moves_, block_finite_);
     integrator_->begin_step(particles_, dt, &passes);
     const double force_time = time_ + integrator_->force_time_fraction() * dt;
     passes.set_force_time(force_time);
