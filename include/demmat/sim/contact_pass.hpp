@@ -270,7 +270,7 @@ struct ForceArrays {
 // into them, instead of all at the start: a block is tens of MB at 10^6 particles, which a
 // clear in one go writes out to memory for the pass to read back, where a stretch cleared
 // just ahead is still in the core's cache when the additions come (docs/performance.md,
-// "Clearing the sums just ahead").
+// "Clearing the sums just ahead, and the positions' scan in the drift").
 class ClearAhead {
 public:
     ClearAhead(const ForceArrays& sums, std::size_t from, std::size_t to) : sums_(sums), cleared_(from), to_(to) {}
@@ -284,7 +284,7 @@ private:
     static constexpr std::size_t kStretch = 256;  // slots cleared at a time, at least
     void advance(std::size_t slot) {
         const std::size_t next = std::min(to_, std::max(slot, cleared_ + kStretch));
-        sums_.clear(cleared_, next);
+        sums_.clear(cleared_, next);  // nothing once at `to`
         cleared_ = std::max(cleared_, next);
     }
     ForceArrays sums_;
@@ -565,8 +565,8 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
         std::uint32_t farthest = 0;
         for (std::size_t k = e; k < batch_end; ++k) farthest = std::max(farthest, list.partner[k]);
         clear.reach(std::size_t{farthest} + 1);
-        filter_touching(src, list.row + e, list.partner + e, std::min(C, last - e), static_cast<std::int64_t>(e),
-                        queue, forgotten, &forgetting);
+        filter_touching(src, list.row + e, list.partner + e, batch_end - e, static_cast<std::int64_t>(e), queue,
+                        forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
         forgetting = 0;
         if (queue.count >= C) evaluate(C);

@@ -253,7 +253,8 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
 }
 
 // The first `count` queued pairs: the rest of their inputs gathered straight from the particle
-// arrays (no copy into the tile), the outputs in the tile, the new springs in hx, hy, hz. The queue's lanes past count up to the next vector must name valid slots.
+// arrays (no copy into the tile), the outputs in the tile, the new springs in hx, hy, hz. The
+// queue's lanes past count up to the next vector must name valid slots.
 void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const PairQueue* HWY_RESTRICT queue,
                     std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
                     bool spring_direction) {
