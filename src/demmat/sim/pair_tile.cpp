@@ -180,6 +180,54 @@ HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, 
     return hn::GatherIndex(d, vectors + c, index3);
 }
 
+// The three components of a Vec3 array (as doubles, slot s's at 3 s) for the lanes' slots,
+// slots[0] to slots[lanes - 1] (their indices times three in index3). With AVX-512 and AVX2 each
+// lane's vector is one load (the fourth double masked off: fault-free past the array's end) and
+// the lanes are transposed in registers: half the time of three gathers, which load a double at
+// a time (about 1.7 against 1.2 ns an entry for x, y, z and the radius on this project's AMD
+// EPYC; docs/performance.md). Elsewhere, three gathers. The bits are the same either way.
+template <class D, typename Slot, class VI>
+HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY_RESTRICT slots, VI index3,
+                        hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z) {
+    const auto row = [&](std::size_t k) { return vectors + 3 * static_cast<std::size_t>(slots[k]); };
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+    if constexpr (hn::MaxLanes(D()) == 8) {
+        (void)index3;
+        __m256d r[8];
+        for (std::size_t k = 0; k < 8; ++k) r[k] = _mm256_maskz_loadu_pd(0x7, row(k));
+        // q_k = lanes k and k + 4: (x y z 0 | x y z 0)
+        const __m512d q0 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[0]), r[4], 1);
+        const __m512d q1 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[1]), r[5], 1);
+        const __m512d q2 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[2]), r[6], 1);
+        const __m512d q3 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[3]), r[7], 1);
+        const __m512d xz01 = _mm512_unpacklo_pd(q0, q1), y01 = _mm512_unpackhi_pd(q0, q1);  // x0 x1 z0 z1 | x4 x5 z4 z5
+        const __m512d xz23 = _mm512_unpacklo_pd(q2, q3), y23 = _mm512_unpackhi_pd(q2, q3);
+        const __m512i low = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), high = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+        x = hn::Vec<D>{_mm512_permutex2var_pd(xz01, low, xz23)};
+        y = hn::Vec<D>{_mm512_permutex2var_pd(y01, low, y23)};
+        z = hn::Vec<D>{_mm512_permutex2var_pd(xz01, high, xz23)};
+        return;
+    }
+#elif HWY_TARGET == HWY_AVX2
+    if constexpr (hn::MaxLanes(D()) == 4) {
+        (void)index3;
+        const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
+        const __m256d r0 = _mm256_maskload_pd(row(0), first3), r1 = _mm256_maskload_pd(row(1), first3),
+                      r2 = _mm256_maskload_pd(row(2), first3), r3 = _mm256_maskload_pd(row(3), first3);
+        const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), y01 = _mm256_unpackhi_pd(r0, r1);  // x0 x1 z0 z1
+        const __m256d xz23 = _mm256_unpacklo_pd(r2, r3), y23 = _mm256_unpackhi_pd(r2, r3);
+        x = hn::Vec<D>{_mm256_permute2f128_pd(xz01, xz23, 0x20)};
+        y = hn::Vec<D>{_mm256_permute2f128_pd(y01, y23, 0x20)};
+        z = hn::Vec<D>{_mm256_permute2f128_pd(xz01, xz23, 0x31)};
+        return;
+    }
+#endif
+    (void)row;
+    x = Component(d, vectors, 0, index3);
+    y = Component(d, vectors, 1, index3);
+    z = Component(d, vectors, 2, index3);
+}
+
 // `count` consecutive entries of the pair list from first_entry (rows row[], partners partner[]):
 // those that touch (pair_geometry's test, in its order of operations) appended to the queue in
 // list order, with what the test read of them, and the entries of the others whose record is not
@@ -218,9 +266,10 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
         };
         const auto i = slot(rows), j = slot(partners);
         const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
-        const V dx = hn::Sub(Component(d, src.position, 0, i3), Component(d, src.position, 0, j3));
-        const V dy = hn::Sub(Component(d, src.position, 1, i3), Component(d, src.position, 1, j3));
-        const V dz = hn::Sub(Component(d, src.position, 2, i3), Component(d, src.position, 2, j3));
+        V xi, yi, zi, xj, yj, zj;
+        Vectors(d, src.position, rows, i3, xi, yi, zi);
+        Vectors(d, src.position, partners, j3, xj, yj, zj);
+        const V dx = hn::Sub(xi, xj), dy = hn::Sub(yi, yj), dz = hn::Sub(zi, zj);
         const V ri = hn::GatherIndex(d, src.radius, i), rj = hn::GatherIndex(d, src.radius, j);
         const V reach = hn::Add(ri, rj);
         const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
@@ -268,19 +317,18 @@ void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const Pai
         const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
         const auto i = hn::Load(di, q.i + k), j = hn::Load(di, q.j + k);
         const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
-        const auto diff = [&](const double* vectors, int c) {
-            return hn::Sub(Component(d, vectors, c, i3), Component(d, vectors, c, j3));
-        };
         out(T::hx, hn::Load(d, q.hx + k));
         out(T::hy, hn::Load(d, q.hy + k));
         out(T::hz, hn::Load(d, q.hz + k));
-        const double* w = src.angular_velocity;
+        V vix, viy, viz, vjx, vjy, vjz, wix, wiy, wiz, wjx, wjy, wjz;
+        Vectors(d, src.velocity, q.i + k, i3, vix, viy, viz);
+        Vectors(d, src.velocity, q.j + k, j3, vjx, vjy, vjz);
+        Vectors(d, src.angular_velocity, q.i + k, i3, wix, wiy, wiz);
+        Vectors(d, src.angular_velocity, q.j + k, j3, wjx, wjy, wjz);
         PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, hn::Load(d, q.dx + k),
-                  hn::Load(d, q.dy + k), hn::Load(d, q.dz + k), diff(src.velocity, 0), diff(src.velocity, 1),
-                  diff(src.velocity, 2), Component(d, w, 0, i3), Component(d, w, 1, i3), Component(d, w, 2, i3),
-                  Component(d, w, 0, j3), Component(d, w, 1, j3), Component(d, w, 2, j3), hn::Load(d, q.ri + k),
-                  hn::Load(d, q.rj + k), hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j),
-                  hn::FirstN(d, count - k));
+                  hn::Load(d, q.dy + k), hn::Load(d, q.dz + k), hn::Sub(vix, vjx), hn::Sub(viy, vjy),
+                  hn::Sub(viz, vjz), wix, wiy, wiz, wjx, wjy, wjz, hn::Load(d, q.ri + k), hn::Load(d, q.rj + k),
+                  hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j), hn::FirstN(d, count - k));
     }
 }
 
