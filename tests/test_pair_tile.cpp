@@ -3,6 +3,7 @@
 // law's operations in its order (no fused multiply-add), so any difference is a bug.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -255,8 +256,23 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
             PairQueue queue;
             std::int64_t forget[PairTile::capacity + kGatherSlack];
             std::size_t forgetting = 0;
-            filter_touching(src, row, partner, n, 0, queue, forget, &forgetting);
+            EXPECT_EQ(filter_touching(src, row, partner, n, 0, queue, forget, &forgetting), 2 * n - 1)
+                << "the largest partner, up to which the force loop clears the sums";
             ASSERT_EQ(forgetting, 1u);
+            {  // the largest partner wherever it lies among the entries: here first, and in a part vector
+                std::uint32_t reversed_row[n], reversed_partner[n];
+                std::reverse_copy(row, row + n, reversed_row);
+                std::reverse_copy(partner, partner + n, reversed_partner);
+                PairQueue scratch;
+                std::int64_t scratch_forget[PairTile::capacity + kGatherSlack];
+                std::size_t scratch_forgetting = 0;
+                EXPECT_EQ(filter_touching(src, reversed_row, reversed_partner, n, 0, scratch, scratch_forget,
+                                          &scratch_forgetting),
+                          2 * n - 1);
+                EXPECT_EQ(filter_touching(src, reversed_row + n - 3, reversed_partner + n - 3, 3, 0, scratch,
+                                          scratch_forget, &scratch_forgetting),
+                          5u);
+            }
             EXPECT_EQ(forget[0], 5) << "the apart pair's spring is to be cleared, the coincident one's is empty";
             for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
             PairTile tile;

@@ -561,12 +561,10 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
         const std::size_t batch_end = std::min(last, e + C);
         // the next batch's partners, while this one is tested
         if (prefetch) prefetch_partners(p, list.partner, sink, batch_end, std::min(last, e + 2 * C));
-        // the batch's slots are cleared before its pairs are added in (j > i: its partners)
-        std::uint32_t farthest = 0;
-        for (std::size_t k = e; k < batch_end; ++k) farthest = std::max(farthest, list.partner[k]);
+        const std::uint32_t farthest = filter_touching(src, list.row + e, list.partner + e, batch_end - e,
+                                                       static_cast<std::int64_t>(e), queue, forgotten, &forgetting);
+        // the batch's slots are cleared before its pairs are added in (j > i: up to its farthest partner)
         clear.reach(std::size_t{farthest} + 1);
-        filter_touching(src, list.row + e, list.partner + e, batch_end - e, static_cast<std::int64_t>(e), queue,
-                        forgotten, &forgetting);
         for (std::size_t k = 0; k < forgetting; ++k) list.history[forgotten[k]] = Vec3{};  // contacts over
         forgetting = 0;
         if (queue.count >= C) evaluate(C);

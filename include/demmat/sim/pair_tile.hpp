@@ -94,10 +94,11 @@ struct PairQueue {
 // list's arrays from that entry), those that touch (pair_geometry's test, its bits) are appended
 // to the queue (count + count must stay below PairQueue::size), and the entries of the others
 // whose record is not empty to forget (from *forget_count on, which it advances; up to
-// kGatherSlack past it is written). Nothing past the count is read.
-void filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
-                     std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
-                     std::size_t* forget_count);
+// kGatherSlack past it is written). Nothing past the count is read. Returns the entries' largest
+// partner (0 for no entry): the force loop clears the sums up to it before adding the pairs in.
+std::uint32_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                              std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
+                              std::size_t* forget_count);
 
 // The law for the first `count` queued pairs (count <= capacity), the rest of their inputs
 // gathered by the kernel from the arrays (the pair parameters from the tile unless uniform; the

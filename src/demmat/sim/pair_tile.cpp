@@ -231,8 +231,8 @@ HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY
 // `count` consecutive entries of the pair list from first_entry (rows row[], partners partner[]):
 // those that touch (pair_geometry's test, in its order of operations) appended to the queue in
 // list order, with what the test read of them, and the entries of the others whose record is not
-// empty into `forget` (eq 16: the contact is over).
-void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
+// empty into `forget` (eq 16: the contact is over). Returns the largest partner of the entries.
+std::uint32_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT row,
                     const std::uint32_t* HWY_RESTRICT partner, std::size_t count, std::int64_t first_entry,
                     PairQueue* HWY_RESTRICT queue, std::int64_t* HWY_RESTRICT forget,
                     std::size_t* HWY_RESTRICT forget_count) {
@@ -244,6 +244,7 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
     const V zero = hn::Zero(d);
     std::size_t touched = queue->count, forgotten = *forget_count;
     auto entry = hn::Iota(di, first_entry);
+    auto farthest = hn::Zero(di);  // the lanes past the count read slot 0
     const auto step = hn::Set(di, static_cast<std::int64_t>(lanes));
     const double* springs = src.spring + 3 * first_entry;
     // the list's arrays are read up to its count only: a last vector that is not whole from a
@@ -265,6 +266,7 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
             return hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(p)));
         };
         const auto i = slot(rows), j = slot(partners);
+        farthest = hn::Max(farthest, j);
         const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
         V xi, yi, zi, xj, yj, zj;
         Vectors(d, src.position, rows, i3, xi, yi, zi);
@@ -299,6 +301,7 @@ void FilterTouching(const PairSources& src, const std::uint32_t* HWY_RESTRICT ro
     }
     queue->count = touched;
     *forget_count = forgotten;
+    return static_cast<std::uint32_t>(hn::GetLane(hn::MaxOfLanes(di, farthest)));
 }
 
 // The first `count` queued pairs: the rest of their inputs gathered straight from the particle
@@ -360,10 +363,10 @@ HWY_EXPORT(FilterTouching);
 HWY_EXPORT(EvaluateQueued);
 HWY_EXPORT(KernelTarget);
 
-void filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
-                     std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
-                     std::size_t* forget_count) {
-    HWY_DYNAMIC_DISPATCH(FilterTouching)(src, row, partner, count, first_entry, &queue, forget, forget_count);
+std::uint32_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
+                              std::size_t count, std::int64_t first_entry, PairQueue& queue, std::int64_t* forget,
+                              std::size_t* forget_count) {
+    return HWY_DYNAMIC_DISPATCH(FilterTouching)(src, row, partner, count, first_entry, &queue, forget, forget_count);
 }
 
 void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& queue, std::size_t count,
