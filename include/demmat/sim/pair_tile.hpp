@@ -4,15 +4,17 @@
 // rolling resistance, no cohesion), over a tile of pairs held as structure of arrays.
 //
 // The force loop (contact_pass.hpp: accumulate_pair_rows_tiled) runs it in two vector passes
-// that gather straight from the particle arrays with the CPU's gather instructions: the pair
-// list, `capacity` entries at a time, is tested for contact (filter_touching: positions and
-// radii), the touching pairs queued with what the test read (PairQueue) and the springs of the
-// others cleared; evaluate_queued then gathers the rest of a tile of queued pairs' inputs
-// (velocities, spins, masses) and computes every lane's geometry and law at once, and the loop
-// adds the forces and torques and stores the springs in list order. Gathering every listed pair's
-// inputs into the tile with scalar stores, as the loop did before, was half of a step at 10^5
-// particles: a third of the listed pairs do not touch, and the stores were the bottleneck
-// (docs/performance.md).
+// that read their lanes straight from the particle arrays: the pair list, `capacity` entries at
+// a time, is tested for contact (filter_touching: positions and radii), the touching pairs
+// queued with what the test read (PairQueue) and the springs of the others cleared;
+// evaluate_queued then reads the rest of a tile of queued pairs' inputs (velocities, spins,
+// masses) and computes every lane's geometry and law at once, and the loop adds the forces and
+// torques and stores the springs in list order. A lane's position, velocity or spin is one
+// masked load of its three doubles, the lanes transposed in registers, on AVX-512 and AVX2 (the
+// CPU's gather instructions, which load a double at a time, elsewhere and for radii and
+// masses). Gathering every listed pair's inputs into the tile with scalar stores, as the loop
+// did before, was half of a step at 10^5 particles: a third of the listed pairs do not touch,
+// and the stores were the bottleneck (docs/performance.md).
 //
 // The kernel does each operation of the scalar law in the scalar code's order, on IEEE doubles,
 // with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as

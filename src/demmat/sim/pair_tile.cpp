@@ -169,6 +169,19 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
     out(T::overlap, h);
 }
 
+// The x86 targets whose vectors the lane loads below are written for: AVX2 (4 doubles) and the
+// AVX-512 ones (8; Highway 1.0.3 has AVX3 and AVX3_DL, later releases add AVX3_ZEN4 and
+// AVX3_SPR, which an undefined name leaves out). Every other target gathers. (This part of the
+// file is compiled once per target: the names are set afresh each time.)
+#undef DEMMAT_LANE_LOADS_AVX512
+#undef DEMMAT_LANE_LOADS_AVX2
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL || (defined(HWY_AVX3_ZEN4) && HWY_TARGET == HWY_AVX3_ZEN4) || \
+    (defined(HWY_AVX3_SPR) && HWY_TARGET == HWY_AVX3_SPR)
+#define DEMMAT_LANE_LOADS_AVX512 1
+#elif HWY_TARGET == HWY_AVX2
+#define DEMMAT_LANE_LOADS_AVX2 1
+#endif
+
 // at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU, a
 // scalable one (SVE, RVV) of any length included
 using Lanes16 = hn::CappedTag<double, 16>;
@@ -183,14 +196,16 @@ HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, 
 // The three components of a Vec3 array (as doubles, slot s's at 3 s) for the lanes' slots,
 // slots[0] to slots[lanes - 1] (their indices times three in index3). With AVX-512 and AVX2 each
 // lane's vector is one load (the fourth double masked off: fault-free past the array's end) and
-// the lanes are transposed in registers: half the time of three gathers, which load a double at
-// a time (about 1.7 against 1.2 ns an entry for x, y, z and the radius on this project's AMD
-// EPYC; docs/performance.md). Elsewhere, three gathers. The bits are the same either way.
+// the lanes are transposed in registers, where three gathers load a double at a time: in a probe
+// on this project's AMD EPYC, x, y, z and the radius of random slots in L1 took 1.2 ns an entry
+// this way against 1.7 by four gathers, and the whole step at 10^5 0.80 of the gathers' time
+// (docs/performance.md, "Loads and a transposition instead of gathers"). Elsewhere, three
+// gathers. The bits are the same either way.
 template <class D, typename Slot, class VI>
 HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY_RESTRICT slots, VI index3,
                         hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z) {
     const auto row = [&](std::size_t k) { return vectors + 3 * static_cast<std::size_t>(slots[k]); };
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+#if defined(DEMMAT_LANE_LOADS_AVX512)
     if constexpr (hn::MaxLanes(D()) == 8) {
         (void)index3;
         __m256d r[8];
@@ -208,7 +223,7 @@ HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY
         z = hn::Vec<D>{_mm512_permutex2var_pd(xz01, high, xz23)};
         return;
     }
-#elif HWY_TARGET == HWY_AVX2
+#elif defined(DEMMAT_LANE_LOADS_AVX2)
     if constexpr (hn::MaxLanes(D()) == 4) {
         (void)index3;
         const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
