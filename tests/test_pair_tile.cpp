@@ -6,8 +6,12 @@
 #include <algorithm>
 #include <cstring>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <hwy/targets.h>
 
@@ -327,4 +331,87 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
     }
     hwy::SetSupportedTargetsForTest(0);
     EXPECT_NE(std::string(pair_tile_target()), "");
+}
+
+namespace {
+
+// n Vec3s whose last ends where a page that may not be read begins (unmapped at destruction).
+class GuardedVectors {
+public:
+    explicit GuardedVectors(std::size_t n) : page_(static_cast<std::size_t>(sysconf(_SC_PAGESIZE))) {
+        bytes_ = (n * sizeof(Vec3) + page_ - 1) / page_ * page_ + page_;
+        void* m = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED) throw std::runtime_error("mmap failed");
+        map_ = static_cast<char*>(m);
+        if (mprotect(map_ + bytes_ - page_, page_, PROT_NONE) != 0) throw std::runtime_error("mprotect failed");
+        data_ = reinterpret_cast<Vec3*>(map_ + bytes_ - page_) - n;
+    }
+    ~GuardedVectors() { munmap(map_, bytes_); }
+    GuardedVectors(const GuardedVectors&) = delete;
+    GuardedVectors& operator=(const GuardedVectors&) = delete;
+    Vec3* data() const { return data_; }
+
+private:
+    std::size_t page_, bytes_;
+    char* map_;
+    Vec3* data_;
+};
+
+}  // namespace
+
+// The kernels read a lane's position, velocity and spin as one load with the fourth double
+// masked off (AVX-512, AVX2): the last slot of an array that ends at an unreadable page is read
+// without a fault (an unmasked load would take the page's first double), on every instruction set,
+// and gives the scalar law's bits.
+TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
+    using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
+    PairParams pp;
+    pp.e_eff = 5e7;
+    pp.g_eff = 2e7;
+    pp.gamma_n = 300;
+    pp.gamma_t = 150;
+    pp.friction = 0.3;
+    const double dt = 1e-6;
+    GuardedVectors position(2), velocity(2), spin(2), spring(1);
+    position.data()[0] = {0.0019, 0.0001, 0.0}, position.data()[1] = {0.0, 0.0, 0.0};
+    velocity.data()[0] = {-0.1, 0.02, 0.0}, velocity.data()[1] = {0.01, 0.0, -0.03};
+    spin.data()[0] = {1.0, 2.0, 3.0}, spin.data()[1] = {-2.0, 0.5, 1.0};
+    spring.data()[0] = {0.0, 1e-7, 0.0};
+    double radius[2] = {0.001, 0.001}, mass[2] = {4e-6, 5e-6}, inertia[2] = {1, 1};
+    int material[2] = {};
+    const std::uint32_t row[1] = {0}, partner[1] = {1};  // j is the arrays' last slot
+    const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
+    const PairSources src{doubles(position.data()), doubles(velocity.data()), doubles(spin.data()),
+                          radius,
+                          mass,
+                          doubles(spring.data())};
+    ParticleView view(ParticleStore{});
+    view.position = position.data(), view.velocity = velocity.data(), view.angular_velocity = spin.data();
+    view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
+    ContactGeometry g(LeverArm{});
+    ASSERT_TRUE(pair_geometry(view, 0, 1, g));
+    Vec3 new_spring = spring.data()[0];
+    const ContactForce f = Law::evaluate(pp, g.kin, &new_spring, dt);
+    for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+        hwy::SetSupportedTargetsForTest(target);
+        SCOPED_TRACE(hwy::TargetName(target));
+        PairQueue queue;
+        std::int64_t forget[PairTile::capacity + kGatherSlack];
+        std::size_t forgetting = 0;
+        EXPECT_EQ(filter_touching(src, row, partner, 1, 0, queue, forget, &forgetting), 1u);
+        ASSERT_EQ(queue.count, 1u);
+        for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
+        PairTile tile;
+        const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+                                 pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+        PairTileSettings settings;
+        settings.dt = dt;
+        settings.uniform = params;
+        evaluate_queued(tile, src, queue, 1, settings);
+        EXPECT_EQ(std::memcmp(&tile[PairTile::fx][0], &f.force.x, sizeof(double)), 0);
+        EXPECT_EQ(std::memcmp(&tile[PairTile::fy][0], &f.force.y, sizeof(double)), 0);
+        EXPECT_EQ(std::memcmp(&tile[PairTile::fz][0], &f.force.z, sizeof(double)), 0);
+        EXPECT_EQ(std::memcmp(&tile[PairTile::hy][0], &new_spring.y, sizeof(double)), 0);
+    }
+    hwy::SetSupportedTargetsForTest(0);
 }
