@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <iostream>
 #include <stdexcept>
@@ -25,6 +26,23 @@
 using namespace demmat;
 
 namespace {
+
+// The pair numbers the lane-by-lane tests evaluate (frictional, damped, Hertz-Mindlin).
+PairParams lane_test_params() {
+    PairParams pp;
+    pp.e_eff = 5e7;
+    pp.g_eff = 2e7;
+    pp.gamma_n = 300;
+    pp.gamma_t = 150;
+    pp.friction = 0.3;
+    return pp;
+}
+
+// pp as a uniform tile's parameters, in PairTile's field order (e_eff .. force_floor)
+std::array<double, 8> uniform_params(const PairParams& pp) {
+    return {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
+            pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+}
 
 std::vector<unsigned char> state_bytes(const World& w) {
     std::vector<unsigned char> out;
@@ -208,12 +226,7 @@ TEST(PairTile, EveryInstructionSetGivesTheScalarBits) {
 TEST(PairTile, EachLaneIsTheScalarLaw) {
     using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
     using Spring = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SpringDirectionSliding>>;
-    PairParams pp;
-    pp.e_eff = 5e7;
-    pp.g_eff = 2e7;
-    pp.gamma_n = 300;
-    pp.gamma_t = 150;
-    pp.friction = 0.3;
+    const PairParams pp = lane_test_params();
     const double dt = 1e-6;
     struct Lane {
         Vec3 xij, vij, wi, wj, spring;
@@ -281,12 +294,11 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
             for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
             PairTile tile;
             using T = PairTile;
-            const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
-                                     pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+            const auto params = uniform_params(pp);
             PairTileSettings settings;
             settings.dt = dt;
             settings.spring_direction = spring_direction;
-            settings.uniform = params;
+            settings.uniform = params.data();
             evaluate_queued(tile, src, queue, queue.count, settings);
             std::size_t queued = 0, slid = 0;
             for (std::size_t k = 0; k < n; ++k) {
@@ -365,12 +377,7 @@ private:
 // and gives the scalar law's bits.
 TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
-    PairParams pp;
-    pp.e_eff = 5e7;
-    pp.g_eff = 2e7;
-    pp.gamma_n = 300;
-    pp.gamma_t = 150;
-    pp.friction = 0.3;
+    const PairParams pp = lane_test_params();
     const double dt = 1e-6;
     GuardedVectors position(2), velocity(2), spin(2), spring(1);
     position.data()[0] = {0.0019, 0.0001, 0.0}, position.data()[1] = {0.0, 0.0, 0.0};
@@ -402,11 +409,10 @@ TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
         ASSERT_EQ(queue.count, 1u);
         for (std::size_t k = queue.count; k < queue.count + kGatherSlack; ++k) queue.i[k] = queue.j[k] = 0;
         PairTile tile;
-        const double params[] = {pp.e_eff,    pp.g_eff,     pp.gamma_n,     pp.gamma_t,
-                                 pp.friction, pp.kt_factor, pp.kt_constant, pp.normal_force_floor};
+        const auto params = uniform_params(pp);
         PairTileSettings settings;
         settings.dt = dt;
-        settings.uniform = params;
+        settings.uniform = params.data();
         evaluate_queued(tile, src, queue, 1, settings);
         EXPECT_EQ(std::memcmp(&tile[PairTile::fx][0], &f.force.x, sizeof(double)), 0);
         EXPECT_EQ(std::memcmp(&tile[PairTile::fy][0], &f.force.y, sizeof(double)), 0);
