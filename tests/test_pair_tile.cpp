@@ -106,8 +106,8 @@ material = "glass"
 )";
     // walls just clear of the outer spheres (the lattice's centres lie in
     // [1.92, 34.08] mm across, [1.96, 18.04] mm up): planes (one of steel, where there are two
-    // materials) and a finite lid that descends, slides and turns, so that wall contacts
-    // slide and part too
+    // materials; one moving in and sliding, so that its velocity enters the contacts) and a
+    // finite lid that descends, slides and turns, so that wall contacts slide and part too
     s += std::string(R"(
 [[walls]]
 name = "left"
@@ -121,6 +121,7 @@ type = "plane"
 point = [0.0351, 0.0, 0.0]
 normal = [-1.0, 0.0, 0.0]
 material = "glass"
+motion = { velocity = [-0.05, 0.0, 0.002] }
 [[walls]]
 name = "lid"
 type = "rectangle"

@@ -174,6 +174,15 @@ public:
         if (def_.shape == WallShape::plane && !turned_ && !mesh_) return plane_proximity(centre, displacement_);
         return proximity_general(centre);
     }
+    // A plane that has never turned and does not turn now, every step's case of a box's walls:
+    // its contacts' normal is plane_normal(), the centre's distance dot(x - plane_point(),
+    // plane_normal()) (proximity's arithmetic and bits), and its material moves at velocity()
+    // everywhere (velocity_at's).
+    bool is_translating_plane() const {
+        return def_.shape == WallShape::plane && !turned_ && !mesh_ && omega_ == Vec3{};
+    }
+    Vec3 plane_point() const { return reference_ + displacement_; }
+    const Vec3& plane_normal() const { return body_normal_; }
     // Mesh only: the contacts of a sphere (centre, radius) found per feature (mesh.hpp), at
     // most kMaxMeshContacts into out; returns how many. Normals are where the wall is now,
     // points in the body frame.

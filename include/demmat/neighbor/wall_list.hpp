@@ -50,6 +50,9 @@ public:
     Vec3* record(std::uint32_t entry) { return &history_[entry * width_]; }
     const Vec3* record(std::uint32_t entry) const { return &history_[entry * width_]; }
     std::size_t size() const { return particle_.size(); }
+    // every entry's particle slot, and (history width 1) every entry's record, as arrays
+    const std::uint32_t* particles() const { return particle_.data(); }
+    Vec3* records() { return history_.data(); }
     // The kMaxMeshContacts slots of entry `entry` of mesh wall `wall`.
     MeshSlot* mesh_slots(std::size_t wall, std::uint32_t entry) {
         return &mesh_slots_[slot_base_[wall] + (entry - offsets_[wall]) * kMaxMeshContacts];

@@ -636,9 +636,10 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
 }
 
 // The plane and finite-wall contacts of wall w for particles [first, last) of its list,
-// through the vectorised law: each touching contact's kinematics from wall_kinematics (scalar,
-// wall_geometry's bits), the law on a contact tile, the results added in list order (the scalar loop's
-// order and bits: accumulate_wall_rows).
+// through the vectorised law: each touching contact's kinematics from plane_wall_lanes (a plane
+// that does not turn: vectors, pair_tile.hpp) or wall_kinematics (scalar), both wall_geometry's
+// bits, the law on a contact tile, the results added in list order (the scalar loop's order and
+// bits: accumulate_wall_rows).
 template <class Law>
 void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& materials, WallList& list,
                                    const Wall& wall, std::size_t w, std::uint32_t first, std::uint32_t last,
@@ -651,21 +652,21 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
     const Vec3 wall_point = wall.reference_point();
     double* const field = tile.data;
     const auto at = [field](T::Field f) { return field + f * T::stride; };
-    std::uint32_t lane_i[T::capacity], lane_entry[T::capacity];
-    double lane_lever[T::capacity];
+    // each lane's particle and list entry (the plane kernel writes up to kGatherSlack past its lanes)
+    std::int64_t lane_i[T::capacity + kGatherSlack], lane_entry[T::capacity + kGatherSlack];
     std::size_t lanes = 0;
     const auto flush = [&] {
         evaluate_contact_tile(tile, lanes, params.settings());
         const double *hx = at(T::hx), *hy = at(T::hy), *hz = at(T::hz), *fx = at(T::fx), *fy = at(T::fy),
                      *fz = at(T::fz), *tx = at(T::turn_x), *ty = at(T::turn_y), *tz = at(T::turn_z),
                      *nx = at(T::nx), *ny = at(T::ny), *nz = at(T::nz), *mag = at(T::magnitude),
-                     *slides = at(T::sliding), *h = at(T::overlap);
+                     *slides = at(T::sliding), *h = at(T::overlap), *lever = at(T::lever_i);
         for (std::size_t k = 0; k < lanes; ++k) {
-            const std::uint32_t i = lane_i[k];
-            list.record(lane_entry[k])[0] = Vec3{hx[k], hy[k], hz[k]};
+            const auto i = static_cast<std::uint32_t>(lane_i[k]);
+            list.record(static_cast<std::uint32_t>(lane_entry[k]))[0] = Vec3{hx[k], hy[k], hz[k]};
             const Vec3 force{fx[k], fy[k], fz[k]}, turn{tx[k], ty[k], tz[k]}, normal{nx[k], ny[k], nz[k]};
-            const Vec3 contact_point = p.position[i] + -lane_lever[k] * normal;
-            own.add(i, force, -lane_lever[k] * turn, mag[k]);
+            const Vec3 contact_point = p.position[i] + -lever[k] * normal;
+            own.add(i, force, -lever[k] * turn, mag[k]);
             force_on_wall -= force;
             torque_on_wall -= cross(contact_point - wall_point, force);
             ++contacts;
@@ -674,6 +675,37 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         }
         lanes = 0;
     };
+    const auto write_params = [&](std::size_t from) {
+        if (!params.uniform())
+            for (std::size_t k = from; k < lanes; ++k)
+                params.write(tile, k, materials.pair(p.material[lane_i[k]], wall.material()));
+    };
+    std::int64_t forgotten[T::capacity + kGatherSlack];  // entries whose contact is over
+    if (wall.is_translating_plane()) {
+        // the entries, as many at a time as the tile has room for, and the tile's lanes evaluated
+        // when fewer than a vector of 16 would fit
+        const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
+        const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
+                              p.radius,            p.mass,              doubles(list.records())};
+        PlaneWallSettings plane;
+        const Vec3 point = wall.plane_point(), normal = wall.plane_normal(), velocity = wall.velocity();
+        for (int c = 0; c < 3; ++c)
+            plane.point[c] = point[c], plane.normal[c] = normal[c], plane.velocity[c] = velocity[c];
+        plane.lever_fraction = materials.lever_arm().overlap_fraction;
+        for (std::uint32_t e = first; e < last;) {
+            const std::uint32_t count = std::min<std::uint32_t>(last - e, static_cast<std::uint32_t>(T::capacity - lanes));
+            std::size_t forgetting = 0;
+            const std::size_t before = lanes;
+            lanes = plane_wall_lanes(tile, lanes, src, list.particles() + e, count, e, plane, lane_i, lane_entry,
+                                     forgotten, &forgetting);
+            for (std::size_t k = 0; k < forgetting; ++k) list.record(static_cast<std::uint32_t>(forgotten[k]))[0] = Vec3{};
+            write_params(before);
+            e += count;
+            if (T::capacity - lanes < 16) flush();
+        }
+        if (lanes > 0) flush();
+        return;
+    }
     ContactGeometry g(materials.lever_arm());
     // the contact g describes into the next lane
     const auto add_lane = [&](std::uint32_t e, std::uint32_t i, const Vec3* record) {
@@ -683,10 +715,10 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         at(T::vx)[k] = c.velocity.x, at(T::vy)[k] = c.velocity.y, at(T::vz)[k] = c.velocity.z;
         at(T::overlap)[k] = c.overlap, at(T::contact_radius)[k] = c.contact_radius, at(T::m_eff)[k] = c.m_eff;
         at(T::hx)[k] = record->x, at(T::hy)[k] = record->y, at(T::hz)[k] = record->z;
-        if (!params.uniform()) params.write(tile, k, materials.pair(p.material[i], wall.material()));
+        at(T::lever_i)[k] = g.lever_i;
         lane_i[k] = i;
         lane_entry[k] = e;
-        lane_lever[k] = g.lever_i;
+        write_params(k);
         if (lanes == T::capacity) flush();
     };
     // Entries in chunks: first each entry's distance, sorted without a branch into those that

@@ -110,6 +110,26 @@ std::uint32_t filter_touching(const PairSources& src, const std::uint32_t* row, 
 void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& queue, std::size_t count,
                      const PairTileSettings& settings);
 
+// A plane wall that does not turn (Wall::is_translating_plane) as its contacts' kinematics need
+// it: a point of the plane, its unit normal towards the particles, the velocity of its material,
+// and the run's lever rule (lever arm R - lever_fraction h).
+struct PlaneWallSettings {
+    double point[3], normal[3], velocity[3];
+    double lever_fraction = 0.5;
+};
+
+// Of `count` consecutive entries of a plane wall's list from first_entry (slot[k]: entry
+// first_entry + k's particle; src.spring: the list's records, entry e's at 3 e), those that
+// touch (wall_geometry's test and kinematics, their bits) are appended to the contact tile from
+// lane `lanes` on (lanes + count <= capacity): their normal, velocity, overlap, contact radius,
+// mass, spring and lever arm (in lever_i), and their slots and entries into lane_slot and
+// lane_entry (up to kGatherSlack past the new count written). The entries of the others whose
+// record is not empty go to forget, as filter_touching's. Returns the tile's new count of lanes.
+std::size_t plane_wall_lanes(PairTile& tile, std::size_t lanes, const PairSources& src, const std::uint32_t* slot,
+                             std::size_t count, std::int64_t first_entry, const PlaneWallSettings& plane,
+                             std::int64_t* lane_slot, std::int64_t* lane_entry, std::int64_t* forget,
+                             std::size_t* forget_count);
+
 // The instruction set the kernel runs with on this CPU (e.g. "AVX2"), for reports.
 const char* pair_tile_target();
 

@@ -364,6 +364,83 @@ void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const dou
     }
 }
 
+// `count` consecutive entries of a plane wall's list from first_entry (particle slots slot[]):
+// those that touch appended to the contact tile from lane `lanes` on with their kinematics, each
+// line wall_geometry's for a plane that does not turn (Wall::proximity, wall_kinematics), in its
+// order of operations; the entries apart whose record is not empty into `forget`. Every lane's
+// kinematics are computed and the touching ones kept: in a slab between two planes about half of
+// the entries touch, and a branch on it was mispredicted as often as not.
+std::size_t PlaneWallLanes(double* HWY_RESTRICT base, std::size_t lanes, const PairSources& src,
+                           const std::uint32_t* HWY_RESTRICT slot, std::size_t count, std::int64_t first_entry,
+                           const PlaneWallSettings& plane, std::int64_t* HWY_RESTRICT lane_slot,
+                           std::int64_t* HWY_RESTRICT lane_entry, std::int64_t* HWY_RESTRICT forget,
+                           std::size_t* HWY_RESTRICT forget_count) {
+    using T = PairTile;
+    const Lanes16 d;
+    const hn::RebindToSigned<decltype(d)> di;
+    const hn::Rebind<std::int32_t, decltype(d)> d32;
+    using V = hn::Vec<decltype(d)>;
+    const std::size_t vector_lanes = hn::Lanes(d);
+    const V zero = hn::Zero(d), fraction = hn::Set(d, plane.lever_fraction);
+    const V qx = hn::Set(d, plane.point[0]), qy = hn::Set(d, plane.point[1]), qz = hn::Set(d, plane.point[2]);
+    const V nx = hn::Set(d, plane.normal[0]), ny = hn::Set(d, plane.normal[1]), nz = hn::Set(d, plane.normal[2]);
+    const V ux = hn::Set(d, plane.velocity[0]), uy = hn::Set(d, plane.velocity[1]), uz = hn::Set(d, plane.velocity[2]);
+    std::size_t added = lanes, forgotten = *forget_count;
+    auto entry = hn::Iota(di, first_entry);
+    const auto step = hn::Set(di, static_cast<std::int64_t>(vector_lanes));
+    const double* springs = src.spring + 3 * first_entry;
+    // a last vector that is not whole from a copy, as in FilterTouching
+    HWY_ALIGN std::uint32_t last_slot[16];
+    HWY_ALIGN double last_springs[3 * 16];
+    for (std::size_t k = 0; k < count; k += vector_lanes) {
+        const std::uint32_t* slots = slot + k;
+        const double* records = springs + 3 * k;
+        if (count - k < vector_lanes) {
+            std::fill(std::copy_n(slots, count - k, last_slot), last_slot + vector_lanes, 0u);
+            std::fill(std::copy_n(records, 3 * (count - k), last_springs), last_springs + 3 * vector_lanes, 0.0);
+            slots = last_slot, records = last_springs;
+        }
+        const auto i = hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(slots)));
+        const auto i3 = hn::Add(hn::Add(i, i), i);
+        V x, y, z;
+        Vectors(d, src.position, slots, i3, x, y, z);
+        // the centre's distance dot(x - point, n), and the overlap h = R - distance
+        const V distance = hn::Add(hn::Add(hn::Mul(hn::Sub(x, qx), nx), hn::Mul(hn::Sub(y, qy), ny)),
+                                   hn::Mul(hn::Sub(z, qz), nz));
+        const V r = hn::GatherIndex(d, src.radius, i);
+        const V h = hn::Sub(r, distance);
+        const auto valid = hn::FirstN(d, count - k);
+        const auto touching = hn::And(hn::Gt(h, zero), valid);
+        V hx, hy, hz;
+        hn::LoadInterleaved3(d, records, hx, hy, hz);
+        const auto empty = hn::And(hn::And(hn::Eq(hx, zero), hn::Eq(hy, zero)), hn::Eq(hz, zero));
+        const auto drop = hn::RebindMask(di, hn::AndNot(hn::Or(touching, empty), valid));
+        // (a contact ends at one step of its many: a store of none mostly, skipped)
+        if (!hn::AllFalse(di, drop)) forgotten += hn::CompressStore(entry, drop, di, forget + forgotten);
+        // v_i - lever (w_i x n) - u, with lever = R - fraction h
+        V vx, vy, vz, wx, wy, wz;
+        Vectors(d, src.velocity, slots, i3, vx, vy, vz);
+        Vectors(d, src.angular_velocity, slots, i3, wx, wy, wz);
+        const V lever = hn::Sub(r, hn::Mul(fraction, h));
+        const V cx = hn::Sub(hn::Mul(wy, nz), hn::Mul(wz, ny)), cy = hn::Sub(hn::Mul(wz, nx), hn::Mul(wx, nz)),
+                cz = hn::Sub(hn::Mul(wx, ny), hn::Mul(wy, nx));
+        const auto put = [&](T::Field f, V v) { hn::CompressBlendedStore(v, touching, d, base + f * T::stride + added); };
+        put(T::nx, nx), put(T::ny, ny), put(T::nz, nz);
+        put(T::vx, hn::Sub(hn::Sub(vx, hn::Mul(lever, cx)), ux));
+        put(T::vy, hn::Sub(hn::Sub(vy, hn::Mul(lever, cy)), uy));
+        put(T::vz, hn::Sub(hn::Sub(vz, hn::Mul(lever, cz)), uz));
+        put(T::overlap, h), put(T::contact_radius, hn::Sqrt(hn::Mul(r, h)));
+        put(T::m_eff, hn::GatherIndex(d, src.mass, i)), put(T::lever_i, lever);
+        put(T::hx, hx), put(T::hy, hy), put(T::hz, hz);
+        const auto keep = hn::RebindMask(di, touching);
+        hn::CompressStore(i, keep, di, lane_slot + added);
+        added += hn::CompressStore(entry, keep, di, lane_entry + added);
+        entry = hn::Add(entry, step);
+    }
+    *forget_count = forgotten;
+    return added;
+}
+
 std::int64_t KernelTarget() { return HWY_TARGET; }
 
 }  // namespace HWY_NAMESPACE
@@ -376,6 +453,7 @@ namespace demmat {
 HWY_EXPORT(EvaluateContactTile);
 HWY_EXPORT(FilterTouching);
 HWY_EXPORT(EvaluateQueued);
+HWY_EXPORT(PlaneWallLanes);
 HWY_EXPORT(KernelTarget);
 
 std::uint32_t filter_touching(const PairSources& src, const std::uint32_t* row, const std::uint32_t* partner,
@@ -392,6 +470,14 @@ void evaluate_queued(PairTile& tile, const PairSources& src, const PairQueue& qu
 
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& s) {
     HWY_DYNAMIC_DISPATCH(EvaluateContactTile)(tile.data, count, s.uniform, s.dt, s.spring_direction);
+}
+
+std::size_t plane_wall_lanes(PairTile& tile, std::size_t lanes, const PairSources& src, const std::uint32_t* slot,
+                             std::size_t count, std::int64_t first_entry, const PlaneWallSettings& plane,
+                             std::int64_t* lane_slot, std::int64_t* lane_entry, std::int64_t* forget,
+                             std::size_t* forget_count) {
+    return HWY_DYNAMIC_DISPATCH(PlaneWallLanes)(tile.data, lanes, src, slot, count, first_entry, plane, lane_slot,
+                                                lane_entry, forget, forget_count);
 }
 
 void PairQueue::pop(std::size_t lanes) {
