@@ -262,8 +262,10 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
         row[k] = static_cast<std::uint32_t>(2 * k), partner[k] = static_cast<std::uint32_t>(2 * k + 1);
     }
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-    const PairSources src{doubles(position), doubles(velocity), doubles(spin),
-                          radius,            mass,              doubles(spring)};
+    alignas(64) double sphere[4 * 2 * n];
+    pack_spheres(doubles(position), radius, 0, 2 * n, sphere);
+    const PairSources src{doubles(position), doubles(velocity), doubles(spin), radius,
+                          mass,              doubles(spring),   sphere};
     ParticleView view(ParticleStore{});
     view.position = position, view.velocity = velocity, view.angular_velocity = spin;
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
@@ -348,34 +350,37 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
 
 namespace {
 
-// n Vec3s whose last ends where a page that may not be read begins (unmapped at destruction).
+// n doubles (or Vec3s) whose last ends where a page that may not be read begins (unmapped at
+// destruction).
 class GuardedVectors {
 public:
-    explicit GuardedVectors(std::size_t n) : page_(static_cast<std::size_t>(sysconf(_SC_PAGESIZE))) {
-        bytes_ = (n * sizeof(Vec3) + page_ - 1) / page_ * page_ + page_;
+    explicit GuardedVectors(std::size_t n, std::size_t size = sizeof(Vec3))
+        : page_(static_cast<std::size_t>(sysconf(_SC_PAGESIZE))) {
+        bytes_ = (n * size + page_ - 1) / page_ * page_ + page_;
         void* m = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
         if (m == MAP_FAILED) throw std::runtime_error("mmap failed");
         map_ = static_cast<char*>(m);
         if (mprotect(map_ + bytes_ - page_, page_, PROT_NONE) != 0) throw std::runtime_error("mprotect failed");
-        data_ = reinterpret_cast<Vec3*>(map_ + bytes_ - page_) - n;
+        data_ = map_ + bytes_ - page_ - n * size;
     }
     ~GuardedVectors() { munmap(map_, bytes_); }
     GuardedVectors(const GuardedVectors&) = delete;
     GuardedVectors& operator=(const GuardedVectors&) = delete;
-    Vec3* data() const { return data_; }
+    Vec3* data() const { return reinterpret_cast<Vec3*>(data_); }
+    double* doubles() const { return reinterpret_cast<double*>(data_); }
 
 private:
     std::size_t page_, bytes_;
     char* map_;
-    Vec3* data_;
+    char* data_;
 };
 
 }  // namespace
 
-// The kernels read a lane's position, velocity and spin as one load with the fourth double
-// masked off (AVX-512, AVX2): the last slot of an array that ends at an unreadable page is read
-// without a fault (an unmasked load would take the page's first double), on every instruction set,
-// and gives the scalar law's bits.
+// The kernels read a lane's velocity and spin as one load with the fourth double masked off
+// (AVX-512, AVX2), and its packed centre and radius as one load of four: the last slot of arrays
+// that end at an unreadable page is read without a fault (an unmasked load of a Vec3 would take
+// the page's first double), on every instruction set, and gives the scalar law's bits.
 TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
     const PairParams pp = lane_test_params();
@@ -389,10 +394,10 @@ TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     int material[2] = {};
     const std::uint32_t row[1] = {0}, partner[1] = {1};  // j is the arrays' last slot
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-    const PairSources src{doubles(position.data()), doubles(velocity.data()), doubles(spin.data()),
-                          radius,
-                          mass,
-                          doubles(spring.data())};
+    const GuardedVectors sphere(4 * 2, sizeof(double));
+    pack_spheres(doubles(position.data()), radius, 0, 2, sphere.doubles());
+    const PairSources src{doubles(position.data()), doubles(velocity.data()), doubles(spin.data()), radius, mass,
+                          doubles(spring.data()),     sphere.doubles()};
     ParticleView view(ParticleStore{});
     view.position = position.data(), view.velocity = velocity.data(), view.angular_velocity = spin.data();
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <type_traits>
 #include <vector>
@@ -483,12 +484,11 @@ inline constexpr std::size_t kPrefetchFromRows = 65536;
 // of each sum their results go into. From L3 or memory (10^5, 10^6 particles) the gathers and
 // the additions would otherwise wait for them one miss at a time (docs/performance.md,
 // "Prefetching the next batch's partners").
-DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const std::uint32_t* partner,
+DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const double* spheres, const std::uint32_t* partner,
                                             const ForceSink& sink, std::size_t from, std::size_t to) {
     for (std::size_t k = from; k < to; ++k) {
         const std::uint32_t j = partner[k];
-        hwy::Prefetch(p.position + j);
-        hwy::Prefetch(p.radius + j);
+        hwy::Prefetch(spheres + 4 * std::size_t{j});  // centre and radius, one aligned 32 bytes
         hwy::Prefetch(p.velocity + j);
         hwy::Prefetch(p.angular_velocity + j);
         hwy::Prefetch(p.mass + j);
@@ -507,7 +507,7 @@ DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const std::ui
 template <class Law>
 void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
                                 std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
-                                ContactStats& stats, PairTile& tile, PairQueue& queue) {
+                                ContactStats& stats, PairTile& tile, PairQueue& queue, const double* spheres) {
     static_assert(Law::history_width == 1);
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
     using T = PairTile;
@@ -519,7 +519,8 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const bool uniform = params.uniform();
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
     const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
-                          p.radius,            p.mass,              doubles(list.history)};
+                          p.radius,            p.mass,              doubles(list.history),
+                          spheres};
     std::int64_t forgotten[C + kGatherSlack];  // entries whose contact is over
     std::size_t forgetting = 0, contacts = 0, sliding = 0;
     queue.count = 0;
@@ -560,7 +561,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     for (std::size_t e = first; e < last; e += C) {
         const std::size_t batch_end = std::min(last, e + C);
         // the next batch's partners, while this one is tested
-        if (prefetch) prefetch_partners(p, list.partner, sink, batch_end, std::min(last, e + 2 * C));
+        if (prefetch) prefetch_partners(p, spheres, list.partner, sink, batch_end, std::min(last, e + 2 * C));
         const std::uint32_t farthest = filter_touching(src, list.row + e, list.partner + e, batch_end - e,
                                                        static_cast<std::int64_t>(e), queue, forgotten, &forgetting);
         // the batch's slots are cleared before its pairs are added in (j > i: up to its farthest partner)
@@ -580,13 +581,13 @@ template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
                           const ForceSink& out, ContactStats& stats, PairTile* tile = nullptr,
-                          PairQueue* queue = nullptr) {
+                          PairQueue* queue = nullptr, const double* spheres = nullptr) {
     // the vectorised kernel where it applies and is asked for (tile); the energy budget's
     // rates are measured by this loop only
     if constexpr (kTiledLaw<Law>) {
         if (tile && !budget) {
             accumulate_pair_rows_tiled<Law>(view, materials, pairs, begin, end, history_dt, out, stats, *tile,
-                                            *queue);
+                                            *queue, spheres);
             return;
         }
     }
@@ -645,7 +646,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
                                    const Wall& wall, std::size_t w, std::uint32_t first, std::uint32_t last,
                                    double history_dt, const ForceArrays& own, Vec3& force_on_wall,
                                    Vec3& torque_on_wall, std::size_t& contacts, std::size_t& sliding,
-                                   OverlapWatch& watch, PairTile& tile) {
+                                   OverlapWatch& watch, PairTile& tile, const double* spheres) {
     static_assert(Law::history_width == 1);
     using T = PairTile;
     const TileParameters<Law> params(materials, history_dt);  // the lever rule is unused: the levers are given
@@ -686,7 +687,8 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
         // when fewer than a vector of 16 would fit
         const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
         const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
-                              p.radius,            p.mass,              doubles(list.records())};
+                              p.radius,            p.mass,              doubles(list.records()),
+                              spheres};
         PlaneWallSettings plane;
         const Vec3 point = wall.plane_point(), normal = wall.plane_normal(), velocity = wall.velocity();
         for (int c = 0; c < 3; ++c)
@@ -762,7 +764,8 @@ template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
                           double law_reach, bool budget, const ForceArrays& own, Vec3* wall_force,
-                          Vec3* wall_torque, ContactStats& stats, PairTile* tile = nullptr) {
+                          Vec3* wall_torque, ContactStats& stats, PairTile* tile = nullptr,
+                          const double* spheres = nullptr) {
     const double reach = Law::outlasts_touching ? law_reach : 0.0;
     ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
@@ -818,7 +821,8 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
         if constexpr (kTiledLaw<Law>) {
             if (tile && !budget) {
                 accumulate_wall_entries_tiled<Law>(p, materials, list, wall, w, first, last, history_dt, own,
-                                                   force_on_wall, torque_on_wall, contacts, sliding, watch, *tile);
+                                                   force_on_wall, torque_on_wall, contacts, sliding, watch, *tile,
+                                                   spheres);
                 done = true;
             }
         }
@@ -846,6 +850,13 @@ struct ContactPassScratch {
             pair_tile_target();  // the kernel's dispatch settled here, before any thread calls it
         }
         return tiles[thread].get();
+    }
+    // the packed centres and radii the kernels read (pack_spheres), 64-byte aligned, for n slots
+    std::vector<double> sphere_storage;
+    double* spheres(std::size_t n) {
+        if (sphere_storage.size() < 4 * n + 8) sphere_storage.resize(4 * n + 8);
+        const auto address = reinterpret_cast<std::uintptr_t>(sphere_storage.data());
+        return sphere_storage.data() + (((address + 63) & ~std::uintptr_t{63}) - address) / sizeof(double);
     }
     std::vector<ContactScratch> bands;
     std::vector<ContactStats> stats;
@@ -884,11 +895,17 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     const auto queue_of = [&](std::size_t t) { return tiled ? scratch.queues[t].get() : nullptr; };
+    double* const spheres = tiled ? scratch.spheres(n) : nullptr;
+    const auto pack = [&](std::size_t first, std::size_t last) {
+        if (tiled)
+            pack_spheres(reinterpret_cast<const double*>(p.position), p.radius, first, last, spheres);
+    };
     if (T == 1) {
+        pack(0, n);
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
-                                  stats, tile_of(0), queue_of(0));
+                                  stats, tile_of(0), queue_of(0), spheres);
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
-                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0));
+                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0), spheres);
         for (std::size_t w = 0; w < nw; ++w) {
             walls[w].force += scratch.wall_force[w];
             walls[w].torque += scratch.wall_torque[w];
@@ -900,6 +917,9 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const auto bound = [&](std::size_t t) { return block_start(n, t, T); };
 #pragma omp parallel num_threads(static_cast<int>(T))
     {
+        // every slot packed before any thread's kernels read them (the for's barrier)
+#pragma omp for schedule(static, 1)
+        for (std::size_t t = 0; t < T; ++t) pack(bound(t), bound(t + 1));
 #pragma omp for schedule(static, 1)
         for (std::size_t t = 0; t < T; ++t) {
             const std::size_t begin = bound(t), end = bound(t + 1);
@@ -911,11 +931,12 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             ContactScratch& band = scratch.bands[t];
             band.reset(end, band_end - end);
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
-                                      {direct, band.arrays(), end}, scratch.stats[t], tile_of(t), queue_of(t));
+                                      {direct, band.arrays(), end}, scratch.stats[t], tile_of(t), queue_of(t),
+                                      spheres);
             // data() + offset: with no walls the vectors are empty, and [0] of one is undefined
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
                                       scratch.wall_force.data() + t * nw, scratch.wall_torque.data() + t * nw,
-                                      scratch.stats[t], tile_of(t));
+                                      scratch.stats[t], tile_of(t), spheres);
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
         // touched entries of the bands of the threads before it, in thread order for every slot

@@ -9,10 +9,10 @@
 // queued with what the test read (PairQueue) and the springs of the others cleared;
 // evaluate_queued then reads the rest of a tile of queued pairs' inputs (velocities, spins,
 // masses) and computes every lane's geometry and law at once, and the loop adds the forces and
-// torques and stores the springs in list order. A lane's position, velocity or spin is one
-// masked load of its three doubles, the lanes transposed in registers, on AVX-512 and AVX2 (the
-// CPU's gather instructions, which load a double at a time, elsewhere and for radii and
-// masses). Gathering every listed pair's inputs into the tile with scalar stores, as the loop
+// torques and stores the springs in list order. A lane's centre and radius are one load of
+// four doubles from a packed copy the force pass makes each step (pack_spheres), its velocity or
+// spin one masked load of three, the lanes transposed in registers, on AVX-512 and AVX2 (the
+// CPU's gather instructions, which load a double at a time, elsewhere and for masses). Gathering every listed pair's inputs into the tile with scalar stores, as the loop
 // did before, was half of a step at 10^5 particles: a third of the listed pairs do not touch,
 // and the stores were the bottleneck (docs/performance.md).
 //
@@ -78,7 +78,14 @@ void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSett
 // delta_t at 3 e: a history of one vector).
 struct PairSources {
     const double *position, *velocity, *angular_velocity, *radius, *mass, *spring;
+    // slot s's centre and radius side by side, x, y, z, R at 4 s, 32-byte aligned (pack_spheres):
+    // the contact tests read a lane's four with one load
+    const double* sphere;
 };
+
+// Slots [begin, end) of the centres (a Vec3 array as doubles) and radii into `sphere`'s packed
+// form (PairSources::sphere); the force pass packs every slot before its kernels.
+void pack_spheres(const double* position, const double* radius, std::size_t begin, std::size_t end, double* sphere);
 
 // The touching pairs that wait for their evaluation, in list order: their slots and list entries,
 // and what the test read of them (x_i - x_j, the radii, the spring before the step).

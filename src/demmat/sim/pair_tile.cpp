@@ -193,6 +193,35 @@ HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, 
     return hn::GatherIndex(d, vectors + c, index3);
 }
 
+#if defined(DEMMAT_LANE_LOADS_AVX512)
+// Eight lanes' four doubles each (lane k's in v[k]) as four vectors of eight: their first,
+// second, third and fourth doubles.
+HWY_INLINE void Transpose(const __m256d* v, __m512d& a, __m512d& b, __m512d& c, __m512d& e) {
+    // q_k = lanes k and k + 4: (a b c e | a b c e)
+    const __m512d q0 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[0]), v[4], 1);
+    const __m512d q1 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[1]), v[5], 1);
+    const __m512d q2 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[2]), v[6], 1);
+    const __m512d q3 = _mm512_insertf64x4(_mm512_castpd256_pd512(v[3]), v[7], 1);
+    const __m512d ac01 = _mm512_unpacklo_pd(q0, q1), be01 = _mm512_unpackhi_pd(q0, q1);  // a0 a1 c0 c1 | a4 a5 c4 c5
+    const __m512d ac23 = _mm512_unpacklo_pd(q2, q3), be23 = _mm512_unpackhi_pd(q2, q3);
+    const __m512i low = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), high = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    a = _mm512_permutex2var_pd(ac01, low, ac23);
+    b = _mm512_permutex2var_pd(be01, low, be23);
+    c = _mm512_permutex2var_pd(ac01, high, ac23);
+    e = _mm512_permutex2var_pd(be01, high, be23);
+}
+#elif defined(DEMMAT_LANE_LOADS_AVX2)
+// Four lanes' four doubles each (lane k's in v[k]) as four vectors of four.
+HWY_INLINE void Transpose(const __m256d* v, __m256d& a, __m256d& b, __m256d& c, __m256d& e) {
+    const __m256d ac01 = _mm256_unpacklo_pd(v[0], v[1]), be01 = _mm256_unpackhi_pd(v[0], v[1]);  // a0 a1 c0 c1
+    const __m256d ac23 = _mm256_unpacklo_pd(v[2], v[3]), be23 = _mm256_unpackhi_pd(v[2], v[3]);
+    a = _mm256_permute2f128_pd(ac01, ac23, 0x20);
+    b = _mm256_permute2f128_pd(be01, be23, 0x20);
+    c = _mm256_permute2f128_pd(ac01, ac23, 0x31);
+    e = _mm256_permute2f128_pd(be01, be23, 0x31);
+}
+#endif
+
 // The three components of a Vec3 array (as doubles, slot s's at 3 s) for the lanes' slots,
 // slots[0] to slots[lanes - 1] (their indices times three in index3). With AVX-512 and AVX2 each
 // lane's vector is one load (the fourth double masked off: fault-free past the array's end) and
@@ -208,32 +237,20 @@ HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY
 #if defined(DEMMAT_LANE_LOADS_AVX512)
     if constexpr (hn::MaxLanes(D()) == 8) {
         (void)index3;
-        __m256d r[8];
-        for (std::size_t k = 0; k < 8; ++k) r[k] = _mm256_maskz_loadu_pd(0x7, row(k));
-        // q_k = lanes k and k + 4: (x y z 0 | x y z 0)
-        const __m512d q0 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[0]), r[4], 1);
-        const __m512d q1 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[1]), r[5], 1);
-        const __m512d q2 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[2]), r[6], 1);
-        const __m512d q3 = _mm512_insertf64x4(_mm512_castpd256_pd512(r[3]), r[7], 1);
-        const __m512d xz01 = _mm512_unpacklo_pd(q0, q1), y01 = _mm512_unpackhi_pd(q0, q1);  // x0 x1 z0 z1 | x4 x5 z4 z5
-        const __m512d xz23 = _mm512_unpacklo_pd(q2, q3), y23 = _mm512_unpackhi_pd(q2, q3);
-        const __m512i low = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), high = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-        x = hn::Vec<D>{_mm512_permutex2var_pd(xz01, low, xz23)};
-        y = hn::Vec<D>{_mm512_permutex2var_pd(y01, low, y23)};
-        z = hn::Vec<D>{_mm512_permutex2var_pd(xz01, high, xz23)};
+        __m256d v[8];
+        for (std::size_t k = 0; k < 8; ++k) v[k] = _mm256_maskz_loadu_pd(0x7, row(k));
+        __m512d unused;
+        Transpose(v, x.raw, y.raw, z.raw, unused);
         return;
     }
 #elif defined(DEMMAT_LANE_LOADS_AVX2)
     if constexpr (hn::MaxLanes(D()) == 4) {
         (void)index3;
         const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-        const __m256d r0 = _mm256_maskload_pd(row(0), first3), r1 = _mm256_maskload_pd(row(1), first3),
-                      r2 = _mm256_maskload_pd(row(2), first3), r3 = _mm256_maskload_pd(row(3), first3);
-        const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), y01 = _mm256_unpackhi_pd(r0, r1);  // x0 x1 z0 z1
-        const __m256d xz23 = _mm256_unpacklo_pd(r2, r3), y23 = _mm256_unpackhi_pd(r2, r3);
-        x = hn::Vec<D>{_mm256_permute2f128_pd(xz01, xz23, 0x20)};
-        y = hn::Vec<D>{_mm256_permute2f128_pd(y01, y23, 0x20)};
-        z = hn::Vec<D>{_mm256_permute2f128_pd(xz01, xz23, 0x31)};
+        __m256d v[4];
+        for (std::size_t k = 0; k < 4; ++k) v[k] = _mm256_maskload_pd(row(k), first3);
+        __m256d unused;
+        Transpose(v, x.raw, y.raw, z.raw, unused);
         return;
     }
 #endif
@@ -241,6 +258,39 @@ HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY
     x = Component(d, vectors, 0, index3);
     y = Component(d, vectors, 1, index3);
     z = Component(d, vectors, 2, index3);
+}
+
+// The centres and radii of the lanes' slots from the packed array (PairSources::sphere: slot s's
+// x, y, z, R at 4 s, 32-byte aligned), index4 their slots times four: with AVX-512 and AVX2 one
+// aligned load of each lane's four doubles and Vectors' transposition, whose fourth vector is
+// then the radii (no gather of them: the whole step at 10^4 took 0.93 / 0.95 of the time with
+// them gathered); elsewhere four gathers.
+template <class D, typename Slot, class VI>
+HWY_INLINE void Spheres(D d, const double* HWY_RESTRICT spheres, const Slot* HWY_RESTRICT slots, VI index4,
+                        hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z, hn::Vec<D>& r) {
+    const auto row = [&](std::size_t k) { return spheres + 4 * static_cast<std::size_t>(slots[k]); };
+#if defined(DEMMAT_LANE_LOADS_AVX512)
+    if constexpr (hn::MaxLanes(D()) == 8) {
+        (void)index4;
+        __m256d v[8];
+        for (std::size_t k = 0; k < 8; ++k) v[k] = _mm256_load_pd(row(k));
+        Transpose(v, x.raw, y.raw, z.raw, r.raw);
+        return;
+    }
+#elif defined(DEMMAT_LANE_LOADS_AVX2)
+    if constexpr (hn::MaxLanes(D()) == 4) {
+        (void)index4;
+        __m256d v[4];
+        for (std::size_t k = 0; k < 4; ++k) v[k] = _mm256_load_pd(row(k));
+        Transpose(v, x.raw, y.raw, z.raw, r.raw);
+        return;
+    }
+#endif
+    (void)row;
+    x = hn::GatherIndex(d, spheres, index4);
+    y = hn::GatherIndex(d, spheres + 1, index4);
+    z = hn::GatherIndex(d, spheres + 2, index4);
+    r = hn::GatherIndex(d, spheres + 3, index4);
 }
 
 // `count` consecutive entries of the pair list from first_entry (rows row[], partners partner[]):
@@ -282,12 +332,10 @@ std::uint32_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_RE
         };
         const auto i = slot(rows), j = slot(partners);
         farthest = hn::Max(farthest, j);
-        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
-        V xi, yi, zi, xj, yj, zj;
-        Vectors(d, src.position, rows, i3, xi, yi, zi);
-        Vectors(d, src.position, partners, j3, xj, yj, zj);
+        V xi, yi, zi, ri, xj, yj, zj, rj;
+        Spheres(d, src.sphere, rows, hn::ShiftLeft<2>(i), xi, yi, zi, ri);
+        Spheres(d, src.sphere, partners, hn::ShiftLeft<2>(j), xj, yj, zj, rj);
         const V dx = hn::Sub(xi, xj), dy = hn::Sub(yi, yj), dz = hn::Sub(zi, zj);
-        const V ri = hn::GatherIndex(d, src.radius, i), rj = hn::GatherIndex(d, src.radius, j);
         const V reach = hn::Add(ri, rj);
         const V d2 = hn::Add(hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy)), hn::Mul(dz, dz));
         const auto valid = hn::FirstN(d, count - k);
@@ -402,12 +450,11 @@ std::size_t PlaneWallLanes(double* HWY_RESTRICT base, std::size_t lanes, const P
         }
         const auto i = hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(slots)));
         const auto i3 = hn::Add(hn::Add(i, i), i);
-        V x, y, z;
-        Vectors(d, src.position, slots, i3, x, y, z);
+        V x, y, z, r;
+        Spheres(d, src.sphere, slots, hn::ShiftLeft<2>(i), x, y, z, r);
         // the centre's distance dot(x - point, n), and the overlap h = R - distance
         const V distance = hn::Add(hn::Add(hn::Mul(hn::Sub(x, qx), nx), hn::Mul(hn::Sub(y, qy), ny)),
                                    hn::Mul(hn::Sub(z, qz), nz));
-        const V r = hn::GatherIndex(d, src.radius, i);
         const V h = hn::Sub(r, distance);
         const auto valid = hn::FirstN(d, count - k);
         const auto touching = hn::And(hn::Gt(h, zero), valid);
@@ -478,6 +525,15 @@ std::size_t plane_wall_lanes(PairTile& tile, std::size_t lanes, const PairSource
                              std::size_t* forget_count) {
     return HWY_DYNAMIC_DISPATCH(PlaneWallLanes)(tile.data, lanes, src, slot, count, first_entry, plane, lane_slot,
                                                 lane_entry, forget, forget_count);
+}
+
+void pack_spheres(const double* position, const double* radius, std::size_t begin, std::size_t end, double* sphere) {
+    for (std::size_t s = begin; s < end; ++s) {
+        sphere[4 * s] = position[3 * s];
+        sphere[4 * s + 1] = position[3 * s + 1];
+        sphere[4 * s + 2] = position[3 * s + 2];
+        sphere[4 * s + 3] = radius[s];
+    }
 }
 
 void PairQueue::pop(std::size_t lanes) {
