@@ -576,7 +576,9 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
 }
 
 // Pair contacts of rows [begin, end) into one sink, whose own slots [begin, split) the pass
-// clears first, each stretch just ahead of its first addition (ClearAhead).
+// clears first, each stretch just ahead of its first addition (ClearAhead). tile, queue and
+// spheres (the packed centres and radii of every slot, pack_spheres) are the vectorised kernel's:
+// all three or none.
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
@@ -759,7 +761,8 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
 
 // Wall contacts of the particles in slots [begin, end) (each wall's list is sorted by
 // particle), adding the reaction into wall_force/wall_torque[w]. Within one wall a particle
-// appears once, so threads given disjoint slot ranges never write the same particle.
+// appears once, so threads given disjoint slot ranges never write the same particle. tile and
+// spheres: the vectorised kernel's, both or neither (as accumulate_pair_rows').
 template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
