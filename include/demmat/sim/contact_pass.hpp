@@ -13,6 +13,7 @@
 // contact instead of four.
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -510,6 +511,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
                                 ContactStats& stats, PairTile& tile, PairQueue& queue, const double* spheres) {
     static_assert(Law::history_width == 1);
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    assert(spheres != nullptr && "the tiled path reads the packed centres (pack_spheres)");
     using T = PairTile;
     constexpr std::size_t C = T::capacity;
     const PairList::View list = pairs.view();
@@ -650,6 +652,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
                                    Vec3& torque_on_wall, std::size_t& contacts, std::size_t& sliding,
                                    OverlapWatch& watch, PairTile& tile, const double* spheres) {
     static_assert(Law::history_width == 1);
+    assert(spheres != nullptr && "the tiled path reads the packed centres (pack_spheres)");
     using T = PairTile;
     const TileParameters<Law> params(materials, history_dt);  // the lever rule is unused: the levers are given
     const Vec3 wall_point = wall.reference_point();

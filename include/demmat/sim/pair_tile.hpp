@@ -12,7 +12,8 @@
 // torques and stores the springs in list order. A lane's centre and radius are one load of
 // four doubles from a packed copy the force pass makes each step (pack_spheres), its velocity or
 // spin one masked load of three, the lanes transposed in registers, on AVX-512 and AVX2 (the
-// CPU's gather instructions, which load a double at a time, elsewhere and for masses). Gathering every listed pair's inputs into the tile with scalar stores, as the loop
+// CPU's gather instructions, which load a double at a time, elsewhere and for masses).
+// Gathering every listed pair's inputs into the tile with scalar stores, as the loop
 // did before, was half of a step at 10^5 particles: a third of the listed pairs do not touch,
 // and the stores were the bottleneck (docs/performance.md).
 //
