@@ -262,10 +262,10 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
         row[k] = static_cast<std::uint32_t>(2 * k), partner[k] = static_cast<std::uint32_t>(2 * k + 1);
     }
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-    alignas(64) double sphere[4 * 2 * n];
+    alignas(64) double sphere[4 * 2 * n], motion[8 * 2 * n];
     pack_spheres(doubles(position), radius, 0, 2 * n, sphere);
-    const PairSources src{doubles(position), doubles(velocity), doubles(spin), radius,
-                          mass,              doubles(spring),   sphere};
+    pack_motions(doubles(velocity), doubles(spin), mass, 0, 2 * n, motion);
+    const PairSources src{sphere, motion, doubles(spring)};
     ParticleView view(ParticleStore{});
     view.position = position, view.velocity = velocity, view.angular_velocity = spin;
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
@@ -377,10 +377,10 @@ private:
 
 }  // namespace
 
-// The kernels read a lane's velocity and spin as one load with the fourth double masked off
-// (AVX-512, AVX2), and its packed centre and radius as one load of four: the last slot of arrays
-// that end at an unreadable page is read without a fault (an unmasked load of a Vec3 would take
-// the page's first double), on every instruction set, and gives the scalar law's bits.
+// The kernels read a lane's packed rows by whole aligned loads (AVX-512, AVX2: the centre and
+// radius one load of four, the velocity, mass and spin two of four) or by gathers: the last slot
+// of packed rows that end at an unreadable page is read without a fault (no load reaches past a
+// row), on every instruction set, and gives the scalar law's bits.
 TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     using Law = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
     const PairParams pp = lane_test_params();
@@ -394,10 +394,10 @@ TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     int material[2] = {};
     const std::uint32_t row[1] = {0}, partner[1] = {1};  // j is the arrays' last slot
     const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-    const GuardedVectors sphere(4 * 2, sizeof(double));
+    const GuardedVectors sphere(4 * 2, sizeof(double)), motion(8 * 2, sizeof(double));
     pack_spheres(doubles(position.data()), radius, 0, 2, sphere.doubles());
-    const PairSources src{doubles(position.data()), doubles(velocity.data()), doubles(spin.data()), radius, mass,
-                          doubles(spring.data()),     sphere.doubles()};
+    pack_motions(doubles(velocity.data()), doubles(spin.data()), mass, 0, 2, motion.doubles());
+    const PairSources src{sphere.doubles(), motion.doubles(), doubles(spring.data())};
     ParticleView view(ParticleStore{});
     view.position = position.data(), view.velocity = velocity.data(), view.angular_velocity = spin.data();
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;

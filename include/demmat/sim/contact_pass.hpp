@@ -485,14 +485,12 @@ inline constexpr std::size_t kPrefetchFromRows = 65536;
 // of each sum their results go into. From L3 or memory (10^5, 10^6 particles) the gathers and
 // the additions would otherwise wait for them one miss at a time (docs/performance.md,
 // "Prefetching the next batch's partners").
-DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const double* spheres, const std::uint32_t* partner,
+DEMMAT_ALWAYS_INLINE void prefetch_partners(const PackedSlots& packed, const std::uint32_t* partner,
                                             const ForceSink& sink, std::size_t from, std::size_t to) {
     for (std::size_t k = from; k < to; ++k) {
         const std::uint32_t j = partner[k];
-        hwy::Prefetch(spheres + 4 * std::size_t{j});  // centre and radius, one aligned 32 bytes
-        hwy::Prefetch(p.velocity + j);
-        hwy::Prefetch(p.angular_velocity + j);
-        hwy::Prefetch(p.mass + j);
+        hwy::Prefetch(packed.sphere + 4 * std::size_t{j});  // centre and radius, one aligned 32 bytes
+        hwy::Prefetch(packed.motion + 8 * std::size_t{j});  // velocity, mass, spin: one line
         sink.prefetch_partner(j);
     }
 }
@@ -508,10 +506,10 @@ DEMMAT_ALWAYS_INLINE void prefetch_partners(const ParticleView& p, const double*
 template <class Law>
 void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& materials, PairList& pairs,
                                 std::size_t begin, std::size_t end, double history_dt, const ForceSink& out,
-                                ContactStats& stats, PairTile& tile, PairQueue& queue, const double* spheres) {
+                                ContactStats& stats, PairTile& tile, PairQueue& queue, const PackedSlots& packed) {
     static_assert(Law::history_width == 1);
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
-    assert(spheres != nullptr && "the tiled path reads the packed centres (pack_spheres)");
+    assert(packed && "the tiled path reads the packed rows (pack_spheres, pack_motions)");
     using T = PairTile;
     constexpr std::size_t C = T::capacity;
     const PairList::View list = pairs.view();
@@ -519,10 +517,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const TileParameters<Law> params(materials, history_dt);
     const PairTileSettings& settings = params.settings();
     const bool uniform = params.uniform();
-    const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-    const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
-                          p.radius,            p.mass,              doubles(list.history),
-                          spheres};
+    const PairSources src{packed.sphere, packed.motion, reinterpret_cast<const double*>(list.history)};
     std::int64_t forgotten[C + kGatherSlack];  // entries whose contact is over
     std::size_t forgetting = 0, contacts = 0, sliding = 0;
     queue.count = 0;
@@ -563,7 +558,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     for (std::size_t e = first; e < last; e += C) {
         const std::size_t batch_end = std::min(last, e + C);
         // the next batch's partners, while this one is tested
-        if (prefetch) prefetch_partners(p, spheres, list.partner, sink, batch_end, std::min(last, e + 2 * C));
+        if (prefetch) prefetch_partners(packed, list.partner, sink, batch_end, std::min(last, e + 2 * C));
         const std::uint32_t farthest = filter_touching(src, list.row + e, list.partner + e, batch_end - e,
                                                        static_cast<std::int64_t>(e), queue, forgotten, &forgetting);
         // the batch's slots are cleared before its pairs are added in (j > i: up to its farthest partner)
@@ -579,19 +574,19 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
 
 // Pair contacts of rows [begin, end) into one sink, whose own slots [begin, split) the pass
 // clears first, each stretch just ahead of its first addition (ClearAhead). tile, queue and
-// spheres (the packed centres and radii of every slot, pack_spheres) are the vectorised kernel's:
+// packed (the packed rows of every slot, pack_spheres and pack_motions) are the vectorised kernel's:
 // all three or none.
 template <class Law>
 void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materials, PairList& pairs,
                           std::size_t begin, std::size_t end, double history_dt, double law_reach, bool budget,
                           const ForceSink& out, ContactStats& stats, PairTile* tile = nullptr,
-                          PairQueue* queue = nullptr, const double* spheres = nullptr) {
+                          PairQueue* queue = nullptr, const PackedSlots& packed = {}) {
     // the vectorised kernel where it applies and is asked for (tile); the energy budget's
     // rates are measured by this loop only
     if constexpr (kTiledLaw<Law>) {
         if (tile && !budget) {
             accumulate_pair_rows_tiled<Law>(view, materials, pairs, begin, end, history_dt, out, stats, *tile,
-                                            *queue, spheres);
+                                            *queue, packed);
             return;
         }
     }
@@ -650,9 +645,9 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
                                    const Wall& wall, std::size_t w, std::uint32_t first, std::uint32_t last,
                                    double history_dt, const ForceArrays& own, Vec3& force_on_wall,
                                    Vec3& torque_on_wall, std::size_t& contacts, std::size_t& sliding,
-                                   OverlapWatch& watch, PairTile& tile, const double* spheres) {
+                                   OverlapWatch& watch, PairTile& tile, const PackedSlots& packed) {
     static_assert(Law::history_width == 1);
-    assert(spheres != nullptr && "the tiled path reads the packed centres (pack_spheres)");
+    assert(packed && "the tiled path reads the packed rows (pack_spheres, pack_motions)");
     using T = PairTile;
     const TileParameters<Law> params(materials, history_dt);  // the lever rule is unused: the levers are given
     const Vec3 wall_point = wall.reference_point();
@@ -690,10 +685,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
     if (wall.is_translating_plane()) {
         // the entries, as many at a time as the tile has room for, and the tile's lanes evaluated
         // when fewer than a vector of 16 would fit
-        const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-        const PairSources src{doubles(p.position), doubles(p.velocity), doubles(p.angular_velocity),
-                              p.radius,            p.mass,              doubles(list.records()),
-                              spheres};
+        const PairSources src{packed.sphere, packed.motion, reinterpret_cast<const double*>(list.records())};
         PlaneWallSettings plane;
         const Vec3 point = wall.plane_point(), normal = wall.plane_normal(), velocity = wall.velocity();
         for (int c = 0; c < 3; ++c)
@@ -765,13 +757,13 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
 // Wall contacts of the particles in slots [begin, end) (each wall's list is sorted by
 // particle), adding the reaction into wall_force/wall_torque[w]. Within one wall a particle
 // appears once, so threads given disjoint slot ranges never write the same particle. tile and
-// spheres: the vectorised kernel's, both or neither (as accumulate_pair_rows').
+// packed: the vectorised kernel's, both or neither (as accumulate_pair_rows').
 template <class Law>
 void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials, WallList& list,
                           const std::vector<Wall>& walls, std::size_t begin, std::size_t end, double history_dt,
                           double law_reach, bool budget, const ForceArrays& own, Vec3* wall_force,
                           Vec3* wall_torque, ContactStats& stats, PairTile* tile = nullptr,
-                          const double* spheres = nullptr) {
+                          const PackedSlots& packed = {}) {
     const double reach = Law::outlasts_touching ? law_reach : 0.0;
     ContactGeometry g(materials.lever_arm());
     std::size_t contacts = 0, sliding = 0;
@@ -828,7 +820,7 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
             if (tile && !budget) {
                 accumulate_wall_entries_tiled<Law>(p, materials, list, wall, w, first, last, history_dt, own,
                                                    force_on_wall, torque_on_wall, contacts, sliding, watch, *tile,
-                                                   spheres);
+                                                   packed);
                 done = true;
             }
         }
@@ -857,12 +849,14 @@ struct ContactPassScratch {
         }
         return tiles[thread].get();
     }
-    // the packed centres and radii the kernels read (pack_spheres), 64-byte aligned, for n slots
-    std::vector<double> sphere_storage;
-    double* spheres(std::size_t n) {
-        if (sphere_storage.size() < 4 * n + 8) sphere_storage.resize(4 * n + 8);
-        const auto address = reinterpret_cast<std::uintptr_t>(sphere_storage.data());
-        return sphere_storage.data() + (((address + 63) & ~std::uintptr_t{63}) - address) / sizeof(double);
+    // the packed rows the kernels read (pack_spheres, pack_motions), 64-byte aligned, for n slots
+    std::vector<double> sphere_storage, motion_storage;
+    double* spheres(std::size_t n) { return aligned(sphere_storage, 4 * n); }
+    double* motions(std::size_t n) { return aligned(motion_storage, 8 * n); }
+    static double* aligned(std::vector<double>& storage, std::size_t size) {
+        if (storage.size() < size + 8) storage.resize(size + 8);
+        const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+        return storage.data() + (((address + 63) & ~std::uintptr_t{63}) - address) / sizeof(double);
     }
     std::vector<ContactScratch> bands;
     std::vector<ContactStats> stats;
@@ -902,16 +896,20 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     const auto queue_of = [&](std::size_t t) { return tiled ? scratch.queues[t].get() : nullptr; };
     double* const spheres = tiled ? scratch.spheres(n) : nullptr;
+    double* const motions = tiled ? scratch.motions(n) : nullptr;
+    const PackedSlots packed{spheres, motions};
     const auto pack = [&](std::size_t first, std::size_t last) {
-        if (tiled)
-            pack_spheres(reinterpret_cast<const double*>(p.position), p.radius, first, last, spheres);
+        if (!tiled) return;
+        const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
+        pack_spheres(doubles(p.position), p.radius, first, last, spheres);
+        pack_motions(doubles(p.velocity), doubles(p.angular_velocity), p.mass, first, last, motions);
     };
     if (T == 1) {
         pack(0, n);
         accumulate_pair_rows<Law>(p, materials, pairs, 0, pairs.rows(), history_dt, reach, budget, {direct, {}, n},
-                                  stats, tile_of(0), queue_of(0), spheres);
+                                  stats, tile_of(0), queue_of(0), packed);
         accumulate_wall_rows<Law>(p, materials, wall_list, walls, 0, n, history_dt, reach, budget, direct,
-                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0), spheres);
+                                  scratch.wall_force.data(), scratch.wall_torque.data(), stats, tile_of(0), packed);
         for (std::size_t w = 0; w < nw; ++w) {
             walls[w].force += scratch.wall_force[w];
             walls[w].torque += scratch.wall_torque[w];
@@ -938,11 +936,11 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
             band.reset(end, band_end - end);
             accumulate_pair_rows<Law>(p, materials, pairs, begin, end, history_dt, reach, budget,
                                       {direct, band.arrays(), end}, scratch.stats[t], tile_of(t), queue_of(t),
-                                      spheres);
+                                      packed);
             // data() + offset: with no walls the vectors are empty, and [0] of one is undefined
             accumulate_wall_rows<Law>(p, materials, wall_list, walls, begin, end, history_dt, reach, budget, direct,
                                       scratch.wall_force.data() + t * nw, scratch.wall_torque.data() + t * nw,
-                                      scratch.stats[t], tile_of(t), spheres);
+                                      scratch.stats[t], tile_of(t), packed);
         }
         // add the bands in: each thread adds into its own block, whose data its cache holds, the
         // touched entries of the bands of the threads before it, in thread order for every slot

@@ -4,15 +4,16 @@
 // rolling resistance, no cohesion), over a tile of pairs held as structure of arrays.
 //
 // The force loop (contact_pass.hpp: accumulate_pair_rows_tiled) runs it in two vector passes
-// that read their lanes straight from the particle arrays: the pair list, `capacity` entries at
-// a time, is tested for contact (filter_touching: positions and radii), the touching pairs
-// queued with what the test read (PairQueue) and the springs of the others cleared;
+// that read their lanes from packed copies of the particle arrays: the pair list, `capacity`
+// entries at a time, is tested for contact (filter_touching: positions and radii), the touching
+// pairs queued with what the test read (PairQueue) and the springs of the others cleared;
 // evaluate_queued then reads the rest of a tile of queued pairs' inputs (velocities, spins,
 // masses) and computes every lane's geometry and law at once, and the loop adds the forces and
 // torques and stores the springs in list order. A lane's centre and radius are one load of
-// four doubles from a packed copy the force pass makes each step (pack_spheres), its velocity or
-// spin one masked load of three, the lanes transposed in registers, on AVX-512 and AVX2 (the
-// CPU's gather instructions, which load a double at a time, elsewhere and for masses).
+// four doubles from a packed copy the force pass makes each step (pack_spheres), its velocity,
+// mass and spin two loads from one cache line of another (pack_motions), the lanes transposed in
+// registers, on AVX-512 and AVX2 (the CPU's gather instructions, which load a double at a time,
+// elsewhere).
 // Gathering every listed pair's inputs into the tile with scalar stores, as the loop
 // did before, was half of a step at 10^5 particles: a third of the listed pairs do not touch,
 // and the stores were the bottleneck (docs/performance.md).
@@ -74,19 +75,34 @@ struct PairTileSettings {
 // writes what evaluate_queued writes but the geometry (levers, overlap).
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
 
-// Where the gathering kernels read their lanes: the particle arrays (a Vec3 array as its
-// doubles, slot s's x, y, z at 3 s, 3 s + 1, 3 s + 2) and the pair list's springs (entry e's
-// delta_t at 3 e: a history of one vector).
+// Where the gathering kernels read their lanes: packed copies of the particle arrays that the
+// force pass makes each evaluation (a lane's inputs in one aligned row, loaded whole), and the
+// pair list's springs (entry e's delta_t at 3 e: a history of one vector).
 struct PairSources {
-    const double *position, *velocity, *angular_velocity, *radius, *mass, *spring;
     // slot s's centre and radius side by side, x, y, z, R at 4 s, 32-byte aligned (pack_spheres):
     // the contact tests read a lane's four with one load
     const double* sphere;
+    // slot s's velocity, mass and angular velocity, vx, vy, vz, m, wx, wy, wz, 0 at 8 s, a 64-byte
+    // aligned line (pack_motions): the evaluation reads a lane's seven from one cache line
+    const double* motion;
+    const double* spring;
+};
+
+// The packed rows of every slot (ghosts included), as the force pass hands them to its loops.
+struct PackedSlots {
+    const double* sphere = nullptr;  // PairSources::sphere
+    const double* motion = nullptr;  // PairSources::motion
+    explicit operator bool() const { return sphere != nullptr && motion != nullptr; }
 };
 
 // Slots [begin, end) of the centres (a Vec3 array as doubles) and radii into `sphere`'s packed
 // form (PairSources::sphere); the force pass packs every slot before its kernels.
 void pack_spheres(const double* position, const double* radius, std::size_t begin, std::size_t end, double* sphere);
+
+// Slots [begin, end) of the velocities, angular velocities (Vec3 arrays as doubles) and masses
+// into `motion`'s packed form (PairSources::motion), as pack_spheres.
+void pack_motions(const double* velocity, const double* angular_velocity, const double* mass, std::size_t begin,
+                  std::size_t end, double* motion);
 
 // The touching pairs that wait for their evaluation, in list order: their slots and list entries,
 // and what the test read of them (x_i - x_j, the radii, the spring before the step).

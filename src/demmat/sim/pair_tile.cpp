@@ -187,12 +187,11 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
 using Lanes16 = hn::CappedTag<double, 16>;
 static_assert(PairTile::capacity % 16 == 0);
 
-// A Vec3 array's component c (0, 1, 2) of the lanes' particles, whose indices are 3 x slot.
-template <class D, class VI>
-HWY_INLINE hn::Vec<D> Component(D d, const double* HWY_RESTRICT vectors, int c, VI index3) {
-    return hn::GatherIndex(d, vectors + c, index3);
-}
-
+// The packed rows' loads (Spheres, Motions): with AVX-512 and AVX2 each lane's four doubles are
+// one aligned load and the lanes are transposed in registers, where a gather loads a double at a
+// time: in a probe on this project's AMD EPYC, x, y, z and the radius of random slots in L1 took
+// 1.2 ns an entry this way against 1.7 by four gathers, and the whole step at 10^5 0.80 of the
+// gathers' time (docs/performance.md, "Loads and a transposition instead of gathers").
 #if defined(DEMMAT_LANE_LOADS_AVX512)
 // Eight lanes' four doubles each (lane k's in v[k]) as four vectors of eight: their first,
 // second, third and fourth doubles.
@@ -222,47 +221,51 @@ HWY_INLINE void Transpose(const __m256d* v, __m256d& a, __m256d& b, __m256d& c, 
 }
 #endif
 
-// The three components of a Vec3 array (as doubles, slot s's at 3 s) for the lanes' slots,
-// slots[0] to slots[lanes - 1] (their indices times three in index3). With AVX-512 and AVX2 each
-// lane's vector is one load (the fourth double masked off: fault-free past the array's end) and
-// the lanes are transposed in registers, where three gathers load a double at a time: in a probe
-// on this project's AMD EPYC, x, y, z and the radius of random slots in L1 took 1.2 ns an entry
-// this way against 1.7 by four gathers, and the whole step at 10^5 0.80 of the gathers' time
-// (docs/performance.md, "Loads and a transposition instead of gathers"). Elsewhere, three
-// gathers. The bits are the same either way.
+// The velocities, masses and angular velocities of the lanes' slots from the packed array
+// (PairSources::motion: slot s's vx, vy, vz, m, wx, wy, wz at 8 s, a 64-byte line), index8 their
+// slots times eight: with AVX-512 and AVX2 two aligned loads of each lane's line and two
+// transpositions (a lane's inputs in one cache line, where the particle arrays spread them over
+// three or four, and no gather of the masses); elsewhere seven gathers. The bits are the same
+// either way.
 template <class D, typename Slot, class VI>
-HWY_INLINE void Vectors(D d, const double* HWY_RESTRICT vectors, const Slot* HWY_RESTRICT slots, VI index3,
-                        hn::Vec<D>& x, hn::Vec<D>& y, hn::Vec<D>& z) {
-    const auto row = [&](std::size_t k) { return vectors + 3 * static_cast<std::size_t>(slots[k]); };
+HWY_INLINE void Motions(D d, const double* HWY_RESTRICT motions, const Slot* HWY_RESTRICT slots, VI index8,
+                        hn::Vec<D>& vx, hn::Vec<D>& vy, hn::Vec<D>& vz, hn::Vec<D>& m, hn::Vec<D>& wx,
+                        hn::Vec<D>& wy, hn::Vec<D>& wz) {
+    const auto row = [&](std::size_t k) { return motions + 8 * static_cast<std::size_t>(slots[k]); };
 #if defined(DEMMAT_LANE_LOADS_AVX512)
     if constexpr (hn::MaxLanes(D()) == 8) {
-        (void)index3;
-        __m256d v[8];
-        for (std::size_t k = 0; k < 8; ++k) v[k] = _mm256_maskz_loadu_pd(0x7, row(k));
+        (void)index8;
+        __m256d v[8], w[8];
+        for (std::size_t k = 0; k < 8; ++k) v[k] = _mm256_load_pd(row(k)), w[k] = _mm256_load_pd(row(k) + 4);
         __m512d unused;
-        Transpose(v, x.raw, y.raw, z.raw, unused);
+        Transpose(v, vx.raw, vy.raw, vz.raw, m.raw);
+        Transpose(w, wx.raw, wy.raw, wz.raw, unused);
         return;
     }
 #elif defined(DEMMAT_LANE_LOADS_AVX2)
     if constexpr (hn::MaxLanes(D()) == 4) {
-        (void)index3;
-        const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-        __m256d v[4];
-        for (std::size_t k = 0; k < 4; ++k) v[k] = _mm256_maskload_pd(row(k), first3);
+        (void)index8;
+        __m256d v[4], w[4];
+        for (std::size_t k = 0; k < 4; ++k) v[k] = _mm256_load_pd(row(k)), w[k] = _mm256_load_pd(row(k) + 4);
         __m256d unused;
-        Transpose(v, x.raw, y.raw, z.raw, unused);
+        Transpose(v, vx.raw, vy.raw, vz.raw, m.raw);
+        Transpose(w, wx.raw, wy.raw, wz.raw, unused);
         return;
     }
 #endif
     (void)row;
-    x = Component(d, vectors, 0, index3);
-    y = Component(d, vectors, 1, index3);
-    z = Component(d, vectors, 2, index3);
+    vx = hn::GatherIndex(d, motions, index8);
+    vy = hn::GatherIndex(d, motions + 1, index8);
+    vz = hn::GatherIndex(d, motions + 2, index8);
+    m = hn::GatherIndex(d, motions + 3, index8);
+    wx = hn::GatherIndex(d, motions + 4, index8);
+    wy = hn::GatherIndex(d, motions + 5, index8);
+    wz = hn::GatherIndex(d, motions + 6, index8);
 }
 
 // The centres and radii of the lanes' slots from the packed array (PairSources::sphere: slot s's
 // x, y, z, R at 4 s, 32-byte aligned), index4 their slots times four: with AVX-512 and AVX2 one
-// aligned load of each lane's four doubles and Vectors' transposition, whose fourth vector is
+// aligned load of each lane's four doubles and their transposition, whose fourth vector is
 // then the radii (no gather of them: the whole step at 10^4 took 0.93 / 0.95 of the time with
 // them gathered); elsewhere four gathers.
 template <class D, typename Slot, class VI>
@@ -382,19 +385,16 @@ void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const Pai
     for (std::size_t k = 0; k < count; k += lanes) {
         const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
         const auto i = hn::Load(di, q.i + k), j = hn::Load(di, q.j + k);
-        const auto i3 = hn::Add(hn::Add(i, i), i), j3 = hn::Add(hn::Add(j, j), j);
         out(T::hx, hn::Load(d, q.hx + k));
         out(T::hy, hn::Load(d, q.hy + k));
         out(T::hz, hn::Load(d, q.hz + k));
-        V vix, viy, viz, vjx, vjy, vjz, wix, wiy, wiz, wjx, wjy, wjz;
-        Vectors(d, src.velocity, q.i + k, i3, vix, viy, viz);
-        Vectors(d, src.velocity, q.j + k, j3, vjx, vjy, vjz);
-        Vectors(d, src.angular_velocity, q.i + k, i3, wix, wiy, wiz);
-        Vectors(d, src.angular_velocity, q.j + k, j3, wjx, wjy, wjz);
+        V vix, viy, viz, mi, wix, wiy, wiz, vjx, vjy, vjz, mj, wjx, wjy, wjz;
+        Motions(d, src.motion, q.i + k, hn::ShiftLeft<3>(i), vix, viy, viz, mi, wix, wiy, wiz);
+        Motions(d, src.motion, q.j + k, hn::ShiftLeft<3>(j), vjx, vjy, vjz, mj, wjx, wjy, wjz);
         PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, hn::Load(d, q.dx + k),
                   hn::Load(d, q.dy + k), hn::Load(d, q.dz + k), hn::Sub(vix, vjx), hn::Sub(viy, vjy),
                   hn::Sub(viz, vjz), wix, wiy, wiz, wjx, wjy, wjz, hn::Load(d, q.ri + k), hn::Load(d, q.rj + k),
-                  hn::GatherIndex(d, src.mass, i), hn::GatherIndex(d, src.mass, j), hn::FirstN(d, count - k));
+                  mi, mj, hn::FirstN(d, count - k));
     }
 }
 
@@ -449,7 +449,6 @@ std::size_t PlaneWallLanes(double* HWY_RESTRICT base, std::size_t lanes, const P
             slots = last_slot, records = last_springs;
         }
         const auto i = hn::PromoteTo(di, hn::LoadU(d32, reinterpret_cast<const std::int32_t*>(slots)));
-        const auto i3 = hn::Add(hn::Add(i, i), i);
         V x, y, z, r;
         Spheres(d, src.sphere, slots, hn::ShiftLeft<2>(i), x, y, z, r);
         // the centre's distance dot(x - point, n), and the overlap h = R - distance
@@ -465,9 +464,8 @@ std::size_t PlaneWallLanes(double* HWY_RESTRICT base, std::size_t lanes, const P
         // (a contact ends at one step of its many: a store of none mostly, skipped)
         if (!hn::AllFalse(di, drop)) forgotten += hn::CompressStore(entry, drop, di, forget + forgotten);
         // v_i - lever (w_i x n) - u, with lever = R - fraction h
-        V vx, vy, vz, wx, wy, wz;
-        Vectors(d, src.velocity, slots, i3, vx, vy, vz);
-        Vectors(d, src.angular_velocity, slots, i3, wx, wy, wz);
+        V vx, vy, vz, m, wx, wy, wz;
+        Motions(d, src.motion, slots, hn::ShiftLeft<3>(i), vx, vy, vz, m, wx, wy, wz);
         const V lever = hn::Sub(r, hn::Mul(fraction, h));
         const V cx = hn::Sub(hn::Mul(wy, nz), hn::Mul(wz, ny)), cy = hn::Sub(hn::Mul(wz, nx), hn::Mul(wx, nz)),
                 cz = hn::Sub(hn::Mul(wx, ny), hn::Mul(wy, nx));
@@ -477,7 +475,7 @@ std::size_t PlaneWallLanes(double* HWY_RESTRICT base, std::size_t lanes, const P
         put(T::vy, hn::Sub(hn::Sub(vy, hn::Mul(lever, cy)), uy));
         put(T::vz, hn::Sub(hn::Sub(vz, hn::Mul(lever, cz)), uz));
         put(T::overlap, h), put(T::contact_radius, hn::Sqrt(hn::Mul(r, h)));
-        put(T::m_eff, hn::GatherIndex(d, src.mass, i)), put(T::lever_i, lever);
+        put(T::m_eff, m), put(T::lever_i, lever);
         put(T::hx, hx), put(T::hy, hy), put(T::hz, hz);
         const auto keep = hn::RebindMask(di, touching);
         hn::CompressStore(i, keep, di, lane_slot + added);
@@ -527,12 +525,26 @@ std::size_t plane_wall_lanes(PairTile& tile, std::size_t lanes, const PairSource
                                                 lane_entry, forget, forget_count);
 }
 
+// The packed rows, stored a double at a time: a version that built each row in registers from
+// masked loads and stored it whole was slower at 10^5 (the pass is bound by memory, not by its
+// stores), and one with non-temporal stores much slower (the kernels then read the rows from memory).
 void pack_spheres(const double* position, const double* radius, std::size_t begin, std::size_t end, double* sphere) {
     for (std::size_t s = begin; s < end; ++s) {
         sphere[4 * s] = position[3 * s];
         sphere[4 * s + 1] = position[3 * s + 1];
         sphere[4 * s + 2] = position[3 * s + 2];
         sphere[4 * s + 3] = radius[s];
+    }
+}
+
+void pack_motions(const double* velocity, const double* angular_velocity, const double* mass, std::size_t begin,
+                  std::size_t end, double* motion) {
+    for (std::size_t s = begin; s < end; ++s) {
+        double* row = motion + 8 * s;
+        row[0] = velocity[3 * s], row[1] = velocity[3 * s + 1], row[2] = velocity[3 * s + 2];
+        row[3] = mass[s];
+        row[4] = angular_velocity[3 * s], row[5] = angular_velocity[3 * s + 1], row[6] = angular_velocity[3 * s + 2];
+        row[7] = 0.0;
     }
 }
 
