@@ -225,7 +225,7 @@ HWY_INLINE void Transpose(const __m256d* v, __m256d& a, __m256d& b, __m256d& c, 
 // (PairSources::motion: slot s's vx, vy, vz, m, wx, wy, wz at 8 s, a 64-byte line), index8 their
 // slots times eight: with AVX-512 and AVX2 two aligned loads of each lane's line and two
 // transpositions (a lane's inputs in one cache line, where the particle arrays spread them over
-// three or four, and no gather of the masses); elsewhere seven gathers. The bits are the same
+// three to five, and no gather of the masses); elsewhere seven gathers. The bits are the same
 // either way.
 template <class D, typename Slot, class VI>
 HWY_INLINE void Motions(D d, const double* HWY_RESTRICT motions, const Slot* HWY_RESTRICT slots, VI index8,
