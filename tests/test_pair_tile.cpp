@@ -265,7 +265,7 @@ TEST(PairTile, EachLaneIsTheScalarLaw) {
     alignas(64) double sphere[4 * 2 * n], motion[8 * 2 * n];
     pack_spheres(doubles(position), radius, 0, 2 * n, sphere);
     pack_motions(doubles(velocity), doubles(spin), mass, 0, 2 * n, motion);
-    const PairSources src{sphere, motion, doubles(spring)};
+    const PairSources src{{sphere, motion}, doubles(spring)};
     ParticleView view(ParticleStore{});
     view.position = position, view.velocity = velocity, view.angular_velocity = spin;
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;
@@ -397,7 +397,7 @@ TEST(PairTile, LaneLoadsStopAtTheArraysEnd) {
     const GuardedVectors sphere(4 * 2, sizeof(double)), motion(8 * 2, sizeof(double));
     pack_spheres(doubles(position.data()), radius, 0, 2, sphere.doubles());
     pack_motions(doubles(velocity.data()), doubles(spin.data()), mass, 0, 2, motion.doubles());
-    const PairSources src{sphere.doubles(), motion.doubles(), doubles(spring.data())};
+    const PairSources src{{sphere.doubles(), motion.doubles()}, doubles(spring.data())};
     ParticleView view(ParticleStore{});
     view.position = position.data(), view.velocity = velocity.data(), view.angular_velocity = spin.data();
     view.radius = radius, view.mass = mass, view.inertia = inertia, view.material = material;

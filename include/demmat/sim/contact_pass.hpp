@@ -517,7 +517,7 @@ void accumulate_pair_rows_tiled(const ParticleView& p, const MaterialTable& mate
     const TileParameters<Law> params(materials, history_dt);
     const PairTileSettings& settings = params.settings();
     const bool uniform = params.uniform();
-    const PairSources src{packed.sphere, packed.motion, reinterpret_cast<const double*>(list.history)};
+    const PairSources src{packed, reinterpret_cast<const double*>(list.history)};
     std::int64_t forgotten[C + kGatherSlack];  // entries whose contact is over
     std::size_t forgetting = 0, contacts = 0, sliding = 0;
     queue.count = 0;
@@ -685,7 +685,7 @@ void accumulate_wall_entries_tiled(const ParticleView& p, const MaterialTable& m
     if (wall.is_translating_plane()) {
         // the entries, as many at a time as the tile has room for, and the tile's lanes evaluated
         // when fewer than a vector of 16 would fit
-        const PairSources src{packed.sphere, packed.motion, reinterpret_cast<const double*>(list.records())};
+        const PairSources src{packed, reinterpret_cast<const double*>(list.records())};
         PlaneWallSettings plane;
         const Vec3 point = wall.plane_point(), normal = wall.plane_normal(), velocity = wall.velocity();
         for (int c = 0; c < 3; ++c)

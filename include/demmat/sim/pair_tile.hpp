@@ -75,32 +75,30 @@ struct PairTileSettings {
 // writes what evaluate_queued writes but the geometry (levers, overlap).
 void evaluate_contact_tile(PairTile& tile, std::size_t count, const PairTileSettings& settings);
 
-// Where the gathering kernels read their lanes: packed copies of the particle arrays that the
-// force pass makes each evaluation (a lane's inputs in one aligned row, loaded whole), and the
-// pair list's springs (entry e's delta_t at 3 e: a history of one vector).
-struct PairSources {
+// The packed rows of every slot (ghosts included): copies of the particle arrays that the force
+// pass makes each evaluation (a lane's inputs in one aligned row, loaded whole).
+struct PackedSlots {
     // slot s's centre and radius side by side, x, y, z, R at 4 s, 32-byte aligned (pack_spheres):
     // the contact tests read a lane's four with one load
-    const double* sphere;
+    const double* sphere = nullptr;
     // slot s's velocity, mass and angular velocity, vx, vy, vz, m, wx, wy, wz, 0 at 8 s, a 64-byte
     // aligned line (pack_motions): the evaluation reads a lane's seven from one cache line
-    const double* motion;
-    const double* spring;
-};
-
-// The packed rows of every slot (ghosts included), as the force pass hands them to its loops.
-struct PackedSlots {
-    const double* sphere = nullptr;  // PairSources::sphere
-    const double* motion = nullptr;  // PairSources::motion
+    const double* motion = nullptr;
     explicit operator bool() const { return sphere != nullptr && motion != nullptr; }
 };
 
+// Where the gathering kernels read their lanes: the packed rows and the pair list's springs
+// (entry e's delta_t at 3 e: a history of one vector).
+struct PairSources : PackedSlots {
+    const double* spring = nullptr;
+};
+
 // Slots [begin, end) of the centres (a Vec3 array as doubles) and radii into `sphere`'s packed
-// form (PairSources::sphere); the force pass packs every slot before its kernels.
+// form (PackedSlots::sphere); the force pass packs every slot before its kernels.
 void pack_spheres(const double* position, const double* radius, std::size_t begin, std::size_t end, double* sphere);
 
 // Slots [begin, end) of the velocities, angular velocities (Vec3 arrays as doubles) and masses
-// into `motion`'s packed form (PairSources::motion), as pack_spheres.
+// into `motion`'s packed form (PackedSlots::motion), as pack_spheres.
 void pack_motions(const double* velocity, const double* angular_velocity, const double* mass, std::size_t begin,
                   std::size_t end, double* motion);
 

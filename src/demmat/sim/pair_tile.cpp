@@ -222,7 +222,7 @@ HWY_INLINE void Transpose(const __m256d* v, __m256d& a, __m256d& b, __m256d& c, 
 #endif
 
 // The velocities, masses and angular velocities of the lanes' slots from the packed array
-// (PairSources::motion: slot s's vx, vy, vz, m, wx, wy, wz at 8 s, a 64-byte line), index8 their
+// (PackedSlots::motion: slot s's vx, vy, vz, m, wx, wy, wz at 8 s, a 64-byte line), index8 their
 // slots times eight: with AVX-512 and AVX2 two aligned loads of each lane's line and two
 // transpositions (a lane's inputs in one cache line, where the particle arrays spread them over
 // three to five, and no gather of the masses); elsewhere seven gathers. The bits are the same
@@ -263,7 +263,7 @@ HWY_INLINE void Motions(D d, const double* HWY_RESTRICT motions, const Slot* HWY
     wz = hn::GatherIndex(d, motions + 6, index8);
 }
 
-// The centres and radii of the lanes' slots from the packed array (PairSources::sphere: slot s's
+// The centres and radii of the lanes' slots from the packed array (PackedSlots::sphere: slot s's
 // x, y, z, R at 4 s, 32-byte aligned), index4 their slots times four: with AVX-512 and AVX2 one
 // aligned load of each lane's four doubles and their transposition, whose fourth vector is
 // then the radii (no gather of them: the whole step at 10^4 took 0.93 / 0.95 of the time with
