@@ -5,13 +5,15 @@ thread counts given. Usage: report.py WORK "1 2" [PHASES], PHASES naming LAMMPS'
 (default "settle,dense"; demmat's stages carry the same names).
 
 Columns: microseconds per particle-step of each timed phase; demmat/LAMMPS, the ratio to the
-LAMMPS run with as many MPI ranks as demmat has threads, measured in the same bench run; the
+LAMMPS runs with as many MPI ranks as demmat has threads, measured in the same bench run; the
 speed-up over the same code on one thread; peak resident memory per particle (the whole
-process: LAMMPS per rank, from GNU time; demmat from getrusage). Repeated demmat runs
-(directories demmat_INTEGRATOR_tT.rN) give the median of each phase, the largest memory and
-the range of the runs. Then the physics check: the
-kinetic energy of both codes every 500 steps, and the settled bed (mean and top of the centres)
-at the end."""
+process: LAMMPS per rank, from GNU time; demmat from getrusage). Repeated runs of either code
+(lammps_tT.rN.log, directories demmat_INTEGRATOR_tT.rN: run N of the repeats) give the median
+of each phase, the largest memory and the range of the runs; demmat/LAMMPS is then the ratio of
+the medians, and "paired" the median of the ratios run by run (run N of demmat against run N of
+LAMMPS, taken minutes apart, so a drift of the machine's speed cancels). Then the physics
+check: the kinetic energy of both codes every 500 steps, and the settled bed (mean and top of
+the centres) at the end, from the first run of each."""
 import csv
 import glob
 import json
@@ -23,56 +25,86 @@ import sys
 work, threads = sys.argv[1], [int(t) for t in sys.argv[2].split()]
 phases = (sys.argv[3] if len(sys.argv) > 3 else "settle,dense").split(",")
 rows = []  # (code, threads, phase, us, bytes per particle, runs, (lowest, highest))
+per_run = {}  # (code, threads, phase) -> {run number: us}
 
 
-def lammps(t):
-    path = f"{work}/lammps_t{t}.log"
-    if not os.path.exists(path):
-        return None
-    log = open(path).read()
-    loops = re.findall(r"Loop time of ([0-9.e+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", log)
-    rss = f"{work}/lammps_t{t}.rss"
-    kb = float(open(rss).read().split()[-1]) if os.path.exists(rss) else float("nan")
-    return log, loops, kb
+def repeat_of(path):
+    """Run N of the repeats, from the .rN suffix of a log or directory (none: run 1)."""
+    found = re.search(r"\.r(\d+)(?:\.log|/run\.json)$", path)
+    return int(found.group(1)) if found else 1
+
+
+def lammps_runs(t):
+    """The LAMMPS runs on t ranks, each (log text, [(seconds, procs, steps, atoms)], peak kB, run number)."""
+    runs = []
+    for path in [f"{work}/lammps_t{t}.log"] + glob.glob(f"{work}/lammps_t{t}.r*.log"):
+        if not os.path.exists(path):
+            continue
+        log = open(path).read()
+        loops = re.findall(r"Loop time of ([0-9.e+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", log)
+        rss = path[: -len(".log")] + ".rss"
+        kb = float(open(rss).read().split()[-1]) if os.path.exists(rss) else float("nan")
+        runs.append((log, loops, kb, repeat_of(path)))
+    return sorted(runs, key=lambda run: run[3])
+
+
+def add_row(code, t, phase, us_by_run, mem):
+    per_run[(code, t, phase)] = us_by_run
+    us = list(us_by_run.values())
+    rows.append((code, t, phase, statistics.median(us), mem, len(us), (min(us), max(us))))
 
 
 for t in threads:
-    got = lammps(t)
-    if got and len(got[1]) >= len(phases):
-        _, loops, kb = got
-        n = int(loops[0][3])
-        for phase, (sec, _, steps, atoms) in zip(phases, loops):
-            us = 1e6 * float(sec) / (int(steps) * int(atoms))
-            rows.append(("LAMMPS verlet", t, phase, us, 1024 * kb / n, 1, (us, us)))
+    runs = [run for run in lammps_runs(t) if len(run[1]) >= len(phases)]
+    if runs:
+        n = int(runs[0][1][0][3])
+        mem = max(1024 * run[2] / n for run in runs)
+        for k, phase in enumerate(phases):
+            add_row("LAMMPS verlet", t, phase,
+                    {run[3]: 1e6 * float(run[1][k][0]) / (int(run[1][k][2]) * int(run[1][k][3])) for run in runs}, mem)
     for integ in ("verlet", "verlet-scalar", "gear5"):
-        paths = sorted(glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json"))
+        paths = sorted(glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json"),
+                       key=repeat_of)
         if not paths:
             continue
-        runs = [json.load(open(path)) for path in paths]
-        mem = max(r["performance"].get("peak_memory_per_particle_bytes", float("nan")) for r in runs)
-        for k, st in enumerate(runs[0]["stages"]):
-            us = [1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
-                  for r in runs]
-            kernel = runs[0]["performance"].get("pair_kernel", "")
-            label = f"demmat {integ.replace('-scalar', '')}" + (f" {kernel}" if kernel else "")
-            rows.append((label, t, st["name"], statistics.median(us), mem, len(us), (min(us), max(us))))
+        runs = {repeat_of(path): json.load(open(path)) for path in paths}
+        first = runs[min(runs)]
+        mem = max(r["performance"].get("peak_memory_per_particle_bytes", float("nan")) for r in runs.values())
+        kernel = first["performance"].get("pair_kernel", "")
+        label = f"demmat {integ.replace('-scalar', '')}" + (f" {kernel}" if kernel else "")
+        for k, st in enumerate(first["stages"]):
+            add_row(label, t, st["name"],
+                    {n: 1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
+                     for n, r in runs.items()}, mem)
 
 ref = {(t, ph): us for code, t, ph, us, *_ in rows if code.startswith("LAMMPS")}
 one = {(code, ph): us for code, t, ph, us, *_ in rows if t == 1}
-print(f"\n{'code':22} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'speed-up':>9} "
-      f"{'B/particle':>11} {'runs':>5} {'range':>15}")
+
+
+def paired(code, t, ph):
+    """The median over the repeats that both codes ran of demmat's run N / LAMMPS's run N."""
+    mine, peer = per_run[(code, t, ph)], per_run.get(("LAMMPS verlet", t, ph), {})
+    both = sorted(set(mine) & set(peer))
+    return statistics.median(mine[n] / peer[n] for n in both) if len(both) > 1 else None
+
+
+print(f"\n{'code':22} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'paired':>7} "
+      f"{'speed-up':>9} {'B/particle':>11} {'runs':>5} {'range':>15}")
 for code, t, ph, us, mem, count, (low, high) in rows:
-    ratio = f"{us / ref[(t, ph)]:.2f}" if (t, ph) in ref and not code.startswith("LAMMPS") else ""
+    peer = code.startswith("LAMMPS")
+    ratio = f"{us / ref[(t, ph)]:.2f}" if (t, ph) in ref and not peer else ""
+    pair = paired(code, t, ph) if not peer else None
+    pair = f"{pair:.2f}" if pair is not None else ""
     speedup = f"{one[(code, ph)] / us:.2f}" if (code, ph) in one and t > 1 else ""
     spread = f"{low:.4f}-{high:.4f}" if count > 1 else ""
-    print(f"{code:22} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
+    print(f"{code:22} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {pair:>7} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
 
 # physics: kinetic energy every 500 steps (LAMMPS's thermo interval) and the settled bed
 t = threads[0]
-got = lammps(t)
+got = lammps_runs(t)
 series_path = f"{work}/demmat_verlet_t{t}/series.csv"
 if got and os.path.exists(series_path):
-    log = got[0]
+    log = got[0][0]
     demmat_ke = {int(r["step"]): float(r["kinetic_energy"]) for r in csv.DictReader(open(series_path))}
     thermo = {int(m[0]): float(m[2]) for m in
               re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.e+-]+)\s+([0-9.e+-]+)\s+([0-9.e+-]+)\s*$", log, re.M)}

@@ -8,8 +8,10 @@
 # Usage: bench/run.sh [nx ny nz nsettle ndense ["THREADS..."] [lammps|nolammps] ["INTEGRATORS..."] [REPEATS]]
 #   INTEGRATORS: verlet, gear5, and verlet-scalar (Verlet with the scalar pair loop)
 #   defaults: 22 22 21 12000 3000 "1 2" lammps "verlet gear5" 1   (10,648 spheres)
-# REPEATS > 1 runs demmat that many times, the thread counts taking turns, and reports the
-# median of each phase (LAMMPS runs once per rank count).
+# REPEATS > 1 runs both codes that many times, in turn (LAMMPS on each rank count, then demmat on
+# each thread count, then the next repeat: this VM's speed drifts within minutes, and runs taken
+# in turn share the drift), and reports the median and range of each phase and the ratios of the
+# medians and of the runs taken together (bench/report.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nx=${1:-22}; ny=${2:-22}; nz=${3:-21}; nsettle=${4:-12000}; ndense=${5:-3000}; thread_list=${6:-"1 2"}; peer=${7:-lammps}; integrators=${8:-"verlet gear5"}
@@ -22,20 +24,19 @@ fi
 root=$PWD
 source bench/box_setup.sh
 box_setup "$nx" "$ny" "$nz" "$nsettle" "$ndense"
-rm -rf "$work"/demmat_*  # a report reads only this invocation's runs
-if [ "$peer" = lammps ]; then
-  for threads in $thread_list; do
-    echo "== LAMMPS ($threads MPI rank(s))"
-    launcher=(); [ "$threads" -gt 1 ] && launcher=(mpirun --allow-run-as-root --oversubscribe -np "$threads")
-    (cd "$work" && /usr/bin/time -f %M -o "lammps_t$threads.rss" "${launcher[@]}" lmp -in "$root/bench/lammps_bed.in" -var input "$root/bench/lammps-settle.in" \
-       -var nx "$nx" -var ny "$ny" -var nz "$nz" -var nsettle "$nsettle" -var ndense "$ndense" \
-       -log "lammps_t$threads.log" -screen none) || echo "LAMMPS failed (see $work/lammps_t$threads.log)"
-  done
-else
-  rm -f "$work"/lammps_t*
-fi
+rm -rf "$work"/demmat_* "$work"/lammps_t*  # a report reads only this invocation's runs
 for repeat in $(seq "$repeats"); do
   suffix=""; [ "$repeat" -gt 1 ] && suffix=".r$repeat"
+  if [ "$peer" = lammps ]; then
+    for threads in $thread_list; do
+      echo "== LAMMPS ($threads MPI rank(s), run $repeat of $repeats)"
+      launcher=(); [ "$threads" -gt 1 ] && launcher=(mpirun --allow-run-as-root --oversubscribe -np "$threads")
+      (cd "$work" && /usr/bin/time -f %M -o "lammps_t$threads$suffix.rss" "${launcher[@]}" lmp -in "$root/bench/lammps_bed.in" \
+         -var input "$root/bench/lammps-settle.in" -var nx "$nx" -var ny "$ny" -var nz "$nz" -var nsettle "$nsettle" \
+         -var ndense "$ndense" -log "lammps_t$threads$suffix.log" -screen none) ||
+        echo "LAMMPS failed (see $work/lammps_t$threads$suffix.log)"
+    done
+  fi
   for threads in $thread_list; do
     for integrator in $integrators; do
       echo "== demmat ($integrator, $threads thread(s), run $repeat of $repeats)"

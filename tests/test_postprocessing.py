@@ -38,6 +38,10 @@ wall frames .vtp + .pvd written with the vtk python API; run.json):
   * each command-line script runs and writes non-empty PNG files (filter.py writes the csv
     expected), and bad input (missing column, empty stage, missing files) exits nonzero with
     a message naming the file and what was wanted.
+The bench scripts' reports on synthetic inputs with known answers: bench/keel_force_report.py's
+paired differences and their significance; bench/report.py on three repeats of both codes
+(medians, ranges, largest memory, the ratio of the medians and the median of the run-by-run
+ratios, which differ when the runs drift).
 """
 
 import csv
@@ -523,6 +527,59 @@ def test_keel_force_report(tmp):
           f"keel_force_report.py: paired difference of the paper's rule: '{paper_line}'")
 
 
+def test_bench_report(tmp):
+    # bench/report.py on repeated runs of both codes whose figures are known: 100 particles,
+    # 10 steps a phase; LAMMPS takes 1.0, 3.0, 2.0 s in the settle phase (runs 1-3), demmat
+    # 0.5, 1.2, 0.9 s. Medians: LAMMPS 2.0, demmat 0.9 (ratio of medians 0.45); run by run
+    # 0.5, 0.4, 0.45 (median 0.45); the dense phase, LAMMPS 4, 4, 4 s against demmat 1, 2, 3 s:
+    # ratio of medians 0.5, paired median 0.5, range 1000-3000 us. Run 3 is the .r3 files, run
+    # 1 the unsuffixed ones, so a report that mixes the order up gets other numbers.
+    work = os.path.join(tmp, "bench")
+    os.makedirs(work)
+    settle_lammps, dense_lammps = (1.0, 3.0, 2.0), (4.0, 4.0, 4.0)
+    settle_demmat, dense_demmat = (0.5, 1.2, 0.9), (1.0, 2.0, 3.0)
+    for k in range(3):
+        suffix = "" if k == 0 else f".r{k + 1}"
+        with open(os.path.join(work, f"lammps_t1{suffix}.log"), "w") as fh:
+            fh.write(f"Loop time of {settle_lammps[k]} on 1 procs for 10 steps with 100 atoms\n")
+            fh.write(f"Loop time of {dense_lammps[k]} on 1 procs for 10 steps with 100 atoms\n")
+        with open(os.path.join(work, f"lammps_t1{suffix}.rss"), "w") as fh:
+            fh.write(f"{10 * (k + 1)}\n")  # kB: the largest, 30 kB, is 307 B a particle
+        run = os.path.join(work, f"demmat_verlet_t1{suffix}")
+        os.makedirs(run)
+        with open(os.path.join(run, "run.json"), "w") as fh:
+            json.dump({"stages": [{"name": "settle", "wall_time_s": settle_demmat[k], "steps": 10},
+                                  {"name": "dense", "wall_time_s": dense_demmat[k], "steps": 10}],
+                       "derived": {"particles": 100},
+                       "performance": {"peak_memory_per_particle_bytes": 500.0 + k, "pair_kernel": "AVX3"}}, fh)
+    script = os.path.join(os.path.dirname(HERE), "bench", "report.py")
+    p = subprocess.run([sys.executable, script, work, "1"], capture_output=True, text=True)
+    lines = p.stdout.splitlines()
+    lammps_settle = next((line.split() for line in lines if line.startswith("LAMMPS verlet")), [])
+    demmat = [line.split() for line in lines if line.startswith("demmat verlet")]
+    check(p.returncode == 0 and len(demmat) == 2, f"report.py: two demmat rows: {p.stdout} {p.stderr}")
+    if len(demmat) == 2:
+        settle, dense = demmat
+        # code (3 words) threads phase us ratio paired memory runs range
+        check(settle[4:8] == ["settle", "900.0000", "0.45", "0.45"] and settle[-3:] == ["502", "3", "500.0000-1200.0000"],
+              f"report.py: demmat's settle row (median 900 us, 0.45 both ways, 3 runs): {settle}")
+        check(dense[4:8] == ["dense", "2000.0000", "0.50", "0.50"] and dense[-1] == "1000.0000-3000.0000",
+              f"report.py: demmat's dense row (median 2000 us, 0.50): {dense}")
+    check(lammps_settle[4:5] == ["2000.0000"] and lammps_settle[-3:] == ["307", "3", "1000.0000-3000.0000"],
+          f"report.py: LAMMPS's settle row (median of three runs, largest memory): {lammps_settle}")
+    # paired differs from the ratio of the medians where the runs drift: demmat's run 3 of the
+    # settle phase at 1.8 s makes the medians 1.2 / 2.0 = 0.60, the runs 0.5, 0.4, 0.9 (0.50)
+    with open(os.path.join(work, "demmat_verlet_t1.r3", "run.json")) as fh:
+        doc = json.load(fh)
+    doc["stages"][0]["wall_time_s"] = 1.8
+    with open(os.path.join(work, "demmat_verlet_t1.r3", "run.json"), "w") as fh:
+        json.dump(doc, fh)
+    p = subprocess.run([sys.executable, script, work, "1"], capture_output=True, text=True)
+    settle = next((line.split() for line in p.stdout.splitlines() if line.startswith("demmat verlet")), [])
+    check(settle[4:8] == ["settle", "1200.0000", "0.60", "0.50"],
+          f"report.py: ratio of the medians 0.60 and paired median 0.50 when the runs drift: {settle}")
+
+
 def main():
     keep = "--keep" in sys.argv[1:]
     test_constant()
@@ -540,6 +597,7 @@ def main():
         test_keel_summary(d1, d2)
         test_cli(tmp, d1, d2)
         test_keel_force_report(tmp)
+        test_bench_report(tmp)
     finally:
         if keep:
             print(f"synthetic runs and PNGs kept in {tmp}")
