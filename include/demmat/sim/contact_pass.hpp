@@ -867,9 +867,6 @@ struct ContactPassScratch {
 // step; 0 for the evaluation of the initial state, which must not advance history).
 // budget: measure the energy rates (ContactStats::power) too; off, they stay zero and cost a
 // branch per contact.
-// prepacked: slots [0, prepacked) of scratch's packed rows already hold this state (the world
-// packs its owned slots in the predictor's pass, while their data are in the cache); the pass
-// packs the rest, and all of them if the rows' storage had to grow.
 // The particles' force, torque, force_sum and contact_count are set to the contacts' sums (every
 // slot's, ghosts too; cleared by the pair rows' pass). threads > 1 splits the particle slots
 // into that many equal blocks, one per OpenMP thread: thread t takes the pair rows and the wall
@@ -880,8 +877,7 @@ struct ContactPassScratch {
 template <class Law>
 ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& materials, NeighborSearch& search,
                                  std::vector<Wall>& walls, double history_dt, int threads,
-                                 ContactPassScratch& scratch, bool budget = false, bool vectorised = true,
-                                 std::size_t prepacked = 0) {
+                                 ContactPassScratch& scratch, bool budget = false, bool vectorised = true) {
     ContactStats stats;
     const ParticleView p(store);
     PairList& pairs = search.pairs();
@@ -899,17 +895,11 @@ ContactStats accumulate_contacts(ParticleStore& store, const MaterialTable& mate
         for (std::size_t t = 0; t < T; ++t) scratch.tile(t);
     const auto tile_of = [&](std::size_t t) { return tiled ? scratch.tiles[t].get() : nullptr; };
     const auto queue_of = [&](std::size_t t) { return tiled ? scratch.queues[t].get() : nullptr; };
-    const double* const sphere_storage = scratch.sphere_storage.data();
-    const double* const motion_storage = scratch.motion_storage.data();
     double* const spheres = tiled ? scratch.spheres(n) : nullptr;
     double* const motions = tiled ? scratch.motions(n) : nullptr;
-    if (sphere_storage != scratch.sphere_storage.data() || motion_storage != scratch.motion_storage.data())
-        prepacked = 0;  // moved: the rows' alignment may differ
-    prepacked = std::min(prepacked, n);
     const PackedSlots packed{spheres, motions};
     const auto pack = [&](std::size_t first, std::size_t last) {
         if (!tiled) return;
-        first = std::max(first, std::min(prepacked, last));
         const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
         pack_spheres(doubles(p.position), p.radius, first, last, spheres);
         pack_motions(doubles(p.velocity), doubles(p.angular_velocity), p.mass, first, last, motions);

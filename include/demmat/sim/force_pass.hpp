@@ -25,7 +25,6 @@ struct ForcePassInput {
     ContactPassScratch& scratch;
     bool budget;
     bool vectorised = true;  // the SIMD pair kernel where the law has one (pair_tile.hpp)
-    std::size_t prepacked = 0;  // accumulate_contacts' prepacked
 };
 
 ContactStats force_pass(const LawChoice& choice, const ForcePassInput& in);

@@ -210,20 +210,16 @@ private:
     void ensure_ready();
     // The forces at time t: the contacts' and, unless body_forces is false (a step adds them in
     // its corrector pass), the body forces. owned_move2: the skin rule's scan, if already made.
-    // prepacked: the owned slots' packed rows were written in the predictor's pass (StepPasses);
-    // they are used unless the lists' refresh moved particles between slots.
     void evaluate_forces(double t, double history_dt, bool body_forces = true,
-                         std::optional<double> owned_move2 = std::nullopt, bool prepacked = false);
-    bool packs_rows() const;  // whether the force pass reads packed rows (the tiled pair kernel)
+                         std::optional<double> owned_move2 = std::nullopt);
     void update_contact_reach();  // a cohesive law's reach for the lists, from the current stiffness
     // With ghosts (periodic or distributed): the decomposition at the first step; the collective
     // rebuild (migration, ghosts, lists) when the skin is used up; the ghosts' refresh; forces
     // and the global sums after the force pass.
     bool uses_halo() const;
     void set_up_decomposition();
-    // search_.update, or its collective form with ghosts; true if particles changed slots (a
-    // rebuild with ghosts: migration, periodic wrapping)
-    bool refresh_lists(std::optional<double> owned_move2 = std::nullopt);
+    // search_.update, or its collective form with ghosts
+    void refresh_lists(std::optional<double> owned_move2 = std::nullopt);
     void rebuild_with_halo(bool rebalance);
     void sync_ghosts();    // the ghosts' positions and velocities as their owners' now
     void detach_ghosts();  // keeps their histories aside (pending_) and drops them

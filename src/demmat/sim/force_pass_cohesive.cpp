@@ -7,7 +7,7 @@ ContactStats force_pass_cohesive(const LawChoice& choice, const ForcePassInput& 
     return with_cohesive_law(choice, [&](auto law) {
         return accumulate_contacts<decltype(law)>(in.particles, in.materials, in.search, in.walls, in.history_dt,
                                                   in.threads, in.scratch, in.budget,
-                                                  in.vectorised, in.prepacked);
+                                                  in.vectorised);
     });
 }
 

@@ -7,7 +7,7 @@ ContactStats force_pass_hertz(const LawChoice& choice, const ForcePassInput& in)
     return with_hertz_law(choice, [&](auto law) {
         return accumulate_contacts<decltype(law)>(in.particles, in.materials, in.search, in.walls, in.history_dt,
                                                   in.threads, in.scratch, in.budget,
-                                                  in.vectorised, in.prepacked);
+                                                  in.vectorised);
     });
 }
 

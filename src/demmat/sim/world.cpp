@@ -39,36 +39,21 @@ double nan_keeping_max(double a, double b) {
 // stability check's scan), each array where it was last written: the positions after the
 // predictor of a scheme whose corrector leaves them (velocity Verlet), where the drift has just
 // written them, else after the corrector, with the velocities (at 10^6 particles the positions'
-// scan after the corrector read them back from memory: 3.5 % of a step); and, after the
-// predictor, the packed rows the tiled pair kernel reads (pack_spheres, pack_motions), from the
-// positions and velocities the predictor has just written (at 10^6 particles the force pass's
-// pack read them back from memory; docs/performance.md, "The rows packed in the predictor's
-// pass"). Each block keeps its own entries.
-struct PackTargets {
-    double* spheres = nullptr;  // the scratch's packed rows, sized for every slot; null: no pack
-    double* motions = nullptr;
-};
-
+// scan after the corrector read them back from memory: 3.5 % of a step). Each block keeps its
+// own entries.
 class StepPasses final : public StepBlockHooks {
 public:
     StepPasses(const NeighborSearch& search, const std::vector<std::unique_ptr<BodyForce>>& body_forces,
-               std::size_t blocks, bool measure_moves, bool positions_final_after_predict, PackTargets pack,
+               std::size_t blocks, bool measure_moves, bool positions_final_after_predict,
                std::vector<double>& moves, std::vector<char>& finite)
         : search_(search), body_forces_(body_forces), measure_moves_(measure_moves),
-          positions_final_after_predict_(positions_final_after_predict), pack_(pack), moves_(moves),
-          finite_(finite) {
+          positions_final_after_predict_(positions_final_after_predict), moves_(moves), finite_(finite) {
         moves_.assign(blocks, 0.0);
         finite_.assign(blocks, 1);
     }
     void set_force_time(double t) { force_time_ = t; }
 
     void after_predict(ParticleStore& p, std::size_t block, std::size_t begin, std::size_t end) override {
-        if (pack_.spheres) {
-            const auto doubles = [](const Vec3* v) { return reinterpret_cast<const double*>(v); };
-            pack_spheres(doubles(p.position.data()), p.radius.data(), begin, end, pack_.spheres);
-            pack_motions(doubles(p.velocity.data()), doubles(p.angular_velocity.data()), p.mass.data(), begin, end,
-                         pack_.motions);
-        }
         if (positions_final_after_predict_ && !positions_are_finite(p, begin, end)) finite_[block] = 0;
         if (!measure_moves_) return;
         moves_[block] = nan_keeping_max(moves_[block], search_.largest_move2(p, begin, end));
@@ -96,7 +81,6 @@ private:
     const std::vector<std::unique_ptr<BodyForce>>& body_forces_;
     bool measure_moves_;
     bool positions_final_after_predict_;
-    PackTargets pack_;
     double force_time_ = 0;
     std::vector<double>& moves_;
     std::vector<char>& finite_;
@@ -324,10 +308,10 @@ void World::detach_ghosts() {
     search_.discard();
 }
 
-bool World::refresh_lists(std::optional<double> owned_move2) {
+void World::refresh_lists(std::optional<double> owned_move2) {
     if (!halo_) {
-        search_.update(particles_, walls_, owned_move2);  // moves no particle
-        return false;
+        search_.update(particles_, walls_, owned_move2);
+        return;
     }
     const auto start = std::chrono::steady_clock::now();
     const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_, owned_move2));
@@ -335,7 +319,6 @@ bool World::refresh_lists(std::optional<double> owned_move2) {
     else halo_->forward(particles_);
     (rebuild ? rebuild_seconds_ : halo_seconds_) +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return rebuild;
 }
 
 void World::rebuild_with_halo(bool rebalance) {
@@ -398,13 +381,11 @@ void World::set_dt(double dt) {
     origin_step_ = steps_;
 }
 
-bool World::packs_rows() const {
+std::string World::pair_kernel() const {
     bool tiled = false;
     with_law(config_.law, [&](auto law) { tiled = kTiledLaw<decltype(law)>; });
-    return tiled && config_.vectorised_kernel && !config_.energy_budget;  // accumulate_contacts' `tiled`
+    return tiled && config_.vectorised_kernel && !config_.energy_budget ? pair_tile_target() : "scalar";
 }
-
-std::string World::pair_kernel() const { return packs_rows() ? pair_tile_target() : "scalar"; }
 
 void World::set_material(int i, const MaterialDef& def) {
     materials_.replace(i, def);
@@ -452,17 +433,15 @@ void World::update_contact_reach() {
     });
 }
 
-void World::evaluate_forces(double t, double history_dt, bool body_forces, std::optional<double> owned_move2,
-                            bool prepacked) {
+void World::evaluate_forces(double t, double history_dt, bool body_forces, std::optional<double> owned_move2) {
     for (auto& w : walls_) {
         w.move_to(t);
         w.force = w.torque = Vec3{};
     }
     update_contact_reach();
-    if (refresh_lists(owned_move2)) prepacked = false;
+    refresh_lists(owned_move2);
     stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
-                                      config_.energy_budget, config_.vectorised_kernel,
-                                      prepacked ? particles_.owned : 0});
+                                      config_.energy_budget, config_.vectorised_kernel});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
     if (halo_) {
         const auto start = std::chrono::steady_clock::now();
@@ -484,17 +463,12 @@ void World::step() {
         steps_ % config_.balance_interval == 0 && imbalance() > config_.balance_threshold)
         rebuild_with_halo(true);
     const double dt = config_.dt;
-    const bool packs = packs_rows();
-    const PackTargets pack_targets{packs ? scratch_.spheres(particles_.size()) : nullptr,
-                                   packs ? scratch_.motions(particles_.size()) : nullptr};
     StepPasses passes(search_, body_forces_, block_count(config_.threads, particles_.owned),
-                      search_.tracks(particles_), !integrator_->corrects_positions(), pack_targets, block_moves_,
-                      block_finite_);
+                      search_.tracks(particles_), !integrator_->corrects_positions(), block_moves_, block_finite_);
     integrator_->begin_step(particles_, dt, &passes);
     const double force_time = time_ + integrator_->force_time_fraction() * dt;
     passes.set_force_time(force_time);
-    // the body forces come in end_step
-    evaluate_forces(force_time, dt, false, passes.largest_move2(), packs);
+    evaluate_forces(force_time, dt, false, passes.largest_move2());  // the body forces come in end_step
     const ContactPower& power = stats_.power;  // the rates at the force time, over this step
     budget_.normal_damping += power.normal_damping * dt;
     budget_.tangential_damping += power.tangential_damping * dt;
