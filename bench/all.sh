@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The whole benchmark of docs/performance.md in one command: problem (a), the keel slab
 # (bench/keel.sh), and problem (b), the box of shared/bench/lammps-settle.in at 10,648 spheres
-# (bench/run.sh), each with 1 and 2 threads / MPI ranks, against LAMMPS; demmat's runs of (b)
-# three times each (medians). About 15 minutes.
-# `bench/all.sh full` adds (b) at 104,742 spheres against LAMMPS (velocity Verlet, demmat three
-# times: about 35 minutes more) and at 1,045,528 spheres for demmat alone, velocity Verlet on
+# (bench/run.sh), each with 1 and 2 threads / MPI ranks, against LAMMPS; both codes' runs of (b)
+# three times each, in turn (medians). About 20 minutes.
+# `bench/all.sh full` adds (b) at 104,742 spheres against LAMMPS (velocity Verlet, both codes three
+# times: about an hour more) and at 1,045,528 spheres for demmat alone, velocity Verlet on
 # 2 threads (about 26 minutes more).
 set -euo pipefail
 cd "$(dirname "$0")/.."
