@@ -24,8 +24,7 @@ import sys
 
 work, threads = sys.argv[1], [int(t) for t in sys.argv[2].split()]
 phases = (sys.argv[3] if len(sys.argv) > 3 else "settle,dense").split(",")
-rows = []  # (code, threads, phase, us, bytes per particle, runs, (lowest, highest))
-per_run = {}  # (code, threads, phase) -> {run number: us}
+rows = []  # (code, threads, phase, {run number: us}, bytes per particle)
 
 
 def repeat_of(path):
@@ -48,23 +47,17 @@ def lammps_runs(t):
     return sorted(runs, key=lambda run: run[3])
 
 
-def add_row(code, t, phase, us_by_run, mem):
-    per_run[(code, t, phase)] = us_by_run
-    us = list(us_by_run.values())
-    rows.append((code, t, phase, statistics.median(us), mem, len(us), (min(us), max(us))))
-
-
 for t in threads:
     runs = [run for run in lammps_runs(t) if len(run[1]) >= len(phases)]
     if runs:
         n = int(runs[0][1][0][3])
         mem = max(1024 * run[2] / n for run in runs)
         for k, phase in enumerate(phases):
-            add_row("LAMMPS verlet", t, phase,
-                    {run[3]: 1e6 * float(run[1][k][0]) / (int(run[1][k][2]) * int(run[1][k][3])) for run in runs}, mem)
+            rows.append(("LAMMPS verlet", t, phase,
+                         {run[3]: 1e6 * float(run[1][k][0]) / (int(run[1][k][2]) * int(run[1][k][3])) for run in runs},
+                         mem))
     for integ in ("verlet", "verlet-scalar", "gear5"):
-        paths = sorted(glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json"),
-                       key=repeat_of)
+        paths = glob.glob(f"{work}/demmat_{integ}_t{t}/run.json") + glob.glob(f"{work}/demmat_{integ}_t{t}.r*/run.json")
         if not paths:
             continue
         runs = {repeat_of(path): json.load(open(path)) for path in paths}
@@ -73,31 +66,35 @@ for t in threads:
         kernel = first["performance"].get("pair_kernel", "")
         label = f"demmat {integ.replace('-scalar', '')}" + (f" {kernel}" if kernel else "")
         for k, st in enumerate(first["stages"]):
-            add_row(label, t, st["name"],
-                    {n: 1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
-                     for n, r in runs.items()}, mem)
+            rows.append((label, t, st["name"],
+                         {n: 1e6 * r["stages"][k]["wall_time_s"] / (r["stages"][k]["steps"] * r["derived"]["particles"])
+                          for n, r in runs.items()}, mem))
 
-ref = {(t, ph): us for code, t, ph, us, *_ in rows if code.startswith("LAMMPS")}
-one = {(code, ph): us for code, t, ph, us, *_ in rows if t == 1}
+peers = {(t, ph): by_run for code, t, ph, by_run, _ in rows if code.startswith("LAMMPS")}
+ones = {(code, ph): by_run for code, t, ph, by_run, _ in rows if t == 1}
 
 
-def paired(code, t, ph):
-    """The median over the repeats that both codes ran of demmat's run N / LAMMPS's run N."""
-    mine, peer = per_run[(code, t, ph)], per_run.get(("LAMMPS verlet", t, ph), {})
-    both = sorted(set(mine) & set(peer))
+def median(by_run):
+    return statistics.median(by_run.values())
+
+
+def paired(mine, peer):
+    """The median, over the repeats both codes ran, of demmat's run N / LAMMPS's run N."""
+    both = set(mine) & set(peer)
     return statistics.median(mine[n] / peer[n] for n in both) if len(both) > 1 else None
 
 
 print(f"\n{'code':22} {'threads':>7} {'phase':7} {'us/particle-step':>17} {'demmat/LAMMPS':>14} {'paired':>7} "
       f"{'speed-up':>9} {'B/particle':>11} {'runs':>5} {'range':>15}")
-for code, t, ph, us, mem, count, (low, high) in rows:
-    peer = code.startswith("LAMMPS")
-    ratio = f"{us / ref[(t, ph)]:.2f}" if (t, ph) in ref and not peer else ""
-    pair = paired(code, t, ph) if not peer else None
+for code, t, ph, by_run, mem in rows:
+    us = median(by_run)
+    peer = peers.get((t, ph)) if not code.startswith("LAMMPS") else None
+    ratio = f"{us / median(peer):.2f}" if peer else ""
+    pair = paired(by_run, peer) if peer else None
     pair = f"{pair:.2f}" if pair is not None else ""
-    speedup = f"{one[(code, ph)] / us:.2f}" if (code, ph) in one and t > 1 else ""
-    spread = f"{low:.4f}-{high:.4f}" if count > 1 else ""
-    print(f"{code:22} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {pair:>7} {speedup:>9} {mem:11.0f} {count:5d} {spread:>15}")
+    speedup = f"{median(ones[(code, ph)]) / us:.2f}" if (code, ph) in ones and t > 1 else ""
+    spread = f"{min(by_run.values()):.4f}-{max(by_run.values()):.4f}" if len(by_run) > 1 else ""
+    print(f"{code:22} {t:7d} {ph:7} {us:17.4f} {ratio:>14} {pair:>7} {speedup:>9} {mem:11.0f} {len(by_run):5d} {spread:>15}")
 
 # physics: kinetic energy every 500 steps (LAMMPS's thermo interval) and the settled bed
 t = threads[0]
