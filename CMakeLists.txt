@@ -51,7 +51,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/geometry/mesh.cpp src/demmat/geometry/mesh_builder.cpp src/demmat/geometry/wall.cpp
   src/demmat/model/law_choice.cpp src/demmat/model/material.cpp src/demmat/model/restitution.cpp
   src/demmat/particles/particles.cpp
-  src/demmat/neighbor/cell_grid.cpp src/demmat/neighbor/neighbor_search.cpp src/demmat/neighbor/pair_list.cpp
+  src/demmat/neighbor/cell_grid.cpp src/demmat/neighbor/crowded_cells.cpp src/demmat/neighbor/neighbor_search.cpp src/demmat/neighbor/pair_list.cpp
   src/demmat/neighbor/spatial_order.cpp src/demmat/neighbor/wall_list.cpp
   src/demmat/integrate/gear5.cpp src/demmat/integrate/integrator.cpp src/demmat/integrate/taylor.cpp
   src/demmat/integrate/velocity_verlet.cpp

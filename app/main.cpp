@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <algorithm>
+#include <cmath>
 #include <thread>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -50,6 +51,26 @@ CLI::Validator thread_count() {
         "THREADS");
 }
 
+// --checkpoint-every and --checkpoint-minutes: a finite number >= 0 (CLI11's NonNegativeNumber
+// lets "nan" through, and its message for -1 spells out DBL_MAX in 300 digits).
+CLI::Validator non_negative(const char* what, bool whole) {
+    return CLI::Validator(
+        [what, whole](std::string& value) -> std::string {
+            double x = 0;
+            std::size_t used = 0;
+            try {
+                x = std::stod(value, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            const bool ok = used != 0 && used == value.size() && std::isfinite(x) && x >= 0 &&
+                            (!whole || (x == std::floor(x) && x < 1.8e19));
+            if (!ok) return fmt::format("expected {} (a {} >= 0), got '{}'", what, whole ? "whole number" : "finite number", value);
+            return {};
+        },
+        whole ? "STEPS" : "MINUTES");
+}
+
 int main(int argc, char** argv) {
     // under mpirun: MPI is started (and finalised on return); run plainly: nothing happens
     demmat::MpiSession mpi(argc, argv);
@@ -77,10 +98,10 @@ int main(int argc, char** argv) {
     cmd_run->add_option("--restart", run.restart, "Continue from this checkpoint (same scenario and --set values)")
         ->check(CLI::ExistingFile);
     cmd_run->add_option("--checkpoint-every", run.checkpoint_every, "Write a checkpoint every N steps (default: off)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(non_negative("a step count", true));
     cmd_run->add_option("--checkpoint-minutes", run.checkpoint_minutes,
                         "Write a checkpoint every M minutes of wall time (default 10; 0: off)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(non_negative("minutes", false));
     cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
         ->group("");
     cmd_run->add_flag("--scalar-kernel", run.scalar_kernel,
@@ -96,9 +117,9 @@ int main(int argc, char** argv) {
                            "the same as an uninterrupted run)")
         ->check(thread_count());
     cmd_resume->add_option("--checkpoint-every", resume.checkpoint_every, "Write a checkpoint every N steps")
-        ->check(CLI::NonNegativeNumber);
+        ->check(non_negative("a step count", true));
     cmd_resume->add_option("--checkpoint-minutes", resume.checkpoint_minutes, "Checkpoint interval in minutes")
-        ->check(CLI::NonNegativeNumber);
+        ->check(non_negative("minutes", false));
     cmd_resume->add_flag("-q,--quiet", resume.quiet, "No progress or summary");
     cmd_resume->add_flag("--force", resume.force, "Run even when dt cannot resolve the stiffest collision");
     cmd_resume->add_flag("--scalar-kernel", resume.scalar_kernel,
@@ -111,6 +132,10 @@ int main(int argc, char** argv) {
     cmd_check->add_option("--set", check.overrides, "Override a scenario value, KEY=VALUE (repeatable)");
     cmd_check->add_flag("--force", check.force, "Accept a dt that cannot resolve the stiffest collision");
 
+    // every command-line error as every other error of demmat's: "demmat: error: ...", exit 2
+    app.failure_message([](const CLI::App*, const CLI::Error& e) {
+        return fmt::format("demmat: error: {}\nRun with --help for more information.\n", e.what());
+    });
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

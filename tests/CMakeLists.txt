@@ -128,6 +128,8 @@ if(DEMMAT_MPI)
   endforeach()
   # the command line under mpirun: outputs, errors, kill / SIGTERM / rank death and resume
   add_test(NAME mpi_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_cli.sh $<TARGET_FILE:demmat> ${MPIEXEC_EXECUTABLE})
+  add_test(NAME mpi_grid COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi_grid.sh $<TARGET_FILE:demmat> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_grid PROPERTIES TIMEOUT 300 LABELS mpi ENVIRONMENT "${DEMMAT_MPI_TEST_ENV}")
   set_tests_properties(mpi_cli PROPERTIES TIMEOUT 900 LABELS mpi
                        ENVIRONMENT "${DEMMAT_MPI_TEST_ENV}")
 endif()

@@ -610,6 +610,29 @@ TEST(Restitution, HertzCalibratedGammaMatchesAtTheCalibrationSpeedOnly) {
                 at.e_measured, pair.e_measured, 10 * v, fast.e_measured, predicted);
 }
 
+// Low restitutions (issue: e <= 0.03 hung `check` for minutes). A signed Hertz contact damped
+// beyond g_c = 1.12 creeps and never separates (e = 0, found by the invariant region of
+// restitution.cpp, not by running to the time cap); below that the calibration reaches e down
+// to 1e-6 with the signed force (1e-6 relative: the bisection's own accuracy is far finer, the
+// check is the one hertz_damping applies), and e beyond reach is refused, naming the remedy.
+TEST(Restitution, HertzCalibrationOfLowRestitutionsEnds) {
+    EXPECT_EQ(hertz_restitution(1.5, false), 0.0) << "a creeping contact never separates";
+    EXPECT_EQ(hertz_restitution(40.0, false), 0.0);
+    EXPECT_GT(hertz_restitution(1.1, false), 0.0);
+    for (bool clipped : {false, true}) {
+        for (double e : {0.03, 0.01, 1e-3, 1e-6}) {
+            const double g = hertz_damping(e, clipped);
+            EXPECT_NEAR(hertz_restitution(g, clipped), e, 1e-6 * e) << e << " clipped " << clipped;
+        }
+        try {
+            hertz_damping(1e-300, clipped);
+            ADD_FAILURE() << "e = 1e-300 accepted";
+        } catch (const std::invalid_argument& error) {
+            EXPECT_NE(std::string(error.what()).find("as low as 1e-300"), std::string::npos) << error.what();
+        }
+    }
+}
+
 // The material table: e and pair overrides mixed as documented, wrong combinations refused.
 TEST(Restitution, MaterialTableMixesE) {
     auto material = [](const std::string& name, double e) {

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "demmat/io/scenario.hpp"
+#include "demmat/parallel/decomposition.hpp"
 
 using namespace demmat;
 
@@ -285,4 +286,49 @@ TEST(Periodic, BadSetUpsAreRefusedWithTheKey) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("periodic x"), std::string::npos) << e.what();
     }
+}
+
+// A plane whose normal has a component along a periodic axis cuts every image of the period:
+// it was accepted by `check` and failed later as "dt too large"; refused at load, naming the
+// wall and the axis (a floor normal to another axis is accepted).
+TEST(Periodic, PlaneAcrossAPeriodicAxisIsRefused) {
+    const std::string text = stack(true) + R"(
+[[walls]]
+name = "side"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "glass"
+)";
+    try {
+        io::parse_scenario(text, "stack.toml");
+        FAIL() << "a plane across the periodic x was accepted";
+    } catch (const io::ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("walls[2].normal"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("plane 'side' crosses the periodic axis x"), std::string::npos) << e.what();
+    }
+    std::string tilted = text;
+    tilted.replace(tilted.find("normal = [1.0, 0.0, 0.0]"), 24, "normal = [0.1, 0.0, 1.0]");
+    EXPECT_THROW(io::parse_scenario(tilted, "stack.toml"), io::ScenarioError);
+    std::string lid = text;
+    lid.replace(lid.find("normal = [1.0, 0.0, 0.0]"), 24, "normal = [0.0, 1.0, 0.0]");
+    EXPECT_NO_THROW(io::parse_scenario(lid, "stack.toml"));
+}
+
+// The grid of ranks (Decomposition::choose_dims): the least cut area, among the grids whose
+// layers can hold the ghost reach. 3 ranks along a 0.0125 m period with a 0.0046 m reach cannot
+// (0.0042 m a layer), so 1 x 3 x 1 is taken where the area alone takes 3 x 1 x 1 (which was then
+// refused: "run on fewer ranks"); an open axis's two outer layers reach to infinity, so 2 ranks
+// along any extent fit; with no grid that fits, the area decides.
+TEST(Decomposition, GridsFitTheGhostReach) {
+    using D = Decomposition;
+    const Vec3 flat{0.0125, 0.012, 0.01};
+    EXPECT_EQ(D::choose_dims(3, flat, {true, false, false}, 0.0), (std::array<int, 3>{3, 1, 1}));
+    EXPECT_EQ(D::choose_dims(3, flat, {true, false, false}, 0.0046), (std::array<int, 3>{1, 3, 1}));
+    EXPECT_EQ(D::choose_dims(2, {0.001, 1e-4, 1e-4}, {false, false, false}, 0.01), (std::array<int, 3>{2, 1, 1}));
+    EXPECT_EQ(D::choose_dims(2, {0.001, 1e-4, 1e-4}, {true, false, false}, 0.01), (std::array<int, 3>{1, 1, 2}));
+    EXPECT_EQ(D::choose_dims(4, {0.2, 0.2, 0.04}, {false, false, false}, 0.007), (std::array<int, 3>{2, 2, 1}));
+    EXPECT_EQ(D::choose_dims(4, {0.001, 0.001, 0.001}, {true, true, true}, 0.01), (std::array<int, 3>{1, 2, 2}))
+        << "nothing fits: the least area, ties to z then y";
+    EXPECT_NEAR(D::cut_area({2, 2, 1}, {0.2, 0.2, 0.04}), 2 * 0.2 * 0.04, 1e-15);
 }

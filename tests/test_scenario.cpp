@@ -191,6 +191,26 @@ TEST(ScenarioErrors, OverlappingExplicitParticles) {
     EXPECT_THROW(io::build_world(parse_scenario(beyond, "case.toml")), ScenarioError);
 }
 
+// Coincident particles (a duplicated row) overlap by 2 R and are refused like any overlap
+// (they were accepted: a pair at zero distance is no contact of the lists' force pass); a crowd
+// of 20,000 at one point is refused at once and in bounded memory (it took 26 s and 6.3 GB
+// through the lists), and one with allow_overlap stops the run at its first step
+// (World.CoincidentParticlesStopTheRun).
+TEST(ScenarioErrors, CoincidentExplicitParticles) {
+    const auto twice = replace(kBase, "[0.0, 0.0, 0.03]", "[0.0, 0.0, 0.01]");
+    const auto msg = error_of(twice, 0, "particles");
+    EXPECT_NE(msg.find("particles 0 and 1 are at the same position"), std::string::npos) << msg;
+    std::string crowd = "positions = [";
+    for (int k = 0; k < 20000; ++k) crowd += "[0.0, 0.0, 0.01], ";
+    crowd += "[0.0, 0.0, 0.01]]";
+    const auto many = replace(kBase, "positions = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.03]]", crowd);
+    const auto crowded = error_of(many, 0, "particles");
+    EXPECT_NE(crowded.find("are at the same position"), std::string::npos) << crowded;
+    // two 0.1 um apart overlap by 2 R less that
+    const auto near = replace(kBase, "[0.0, 0.0, 0.03]", "[0.0, 0.0, 0.0100001]");
+    EXPECT_NE(error_of(near, 0, "particles").find("overlap by 0.01 m"), std::string::npos);
+}
+
 TEST(ScenarioErrors, ParticleStartingOutsideTheWalls) {
     const auto text = replace(kBase, "[0.0, 0.0, 0.01]", "[0.0, 0.0, -0.01]");
     const auto s = parse_scenario(text, "case.toml");
@@ -421,6 +441,57 @@ TEST(ScenarioErrors, WallReferencesMustExistWithDidYouMean) {
               std::string::npos);
     EXPECT_NE(error_of(with("\n[output]\ngroups = { floor = [\"floor\"] }\n"), 0, "output.groups.floor")
                   .find("wall"), std::string::npos);
+}
+
+// Names that head series.csv's columns or fill its stage column: a comma, a double quote or a
+// newline changed a row's field count (they were accepted), so each is refused where it is
+// given; two stages of one name are refused too (`--set stages.NAME` changed the last one).
+TEST(ScenarioErrors, NamesThatWouldBreakTheSeriesAreRefused) {
+    struct Case { std::string from, to, key, expected; };
+    for (const auto& c : {Case{"name = \"floor\"", "name = \"floor,1\"", "walls[0].name", "a comma"},
+                          Case{"name = \"floor\"", "name = 'fl\"oor'", "walls[0].name", "a double quote"},
+                          Case{"name = \"floor\"", "name = \"\"", "walls[0].name", "empty"}}) {
+        const auto msg = error_of(replace(kBase, c.from, c.to), 0, c.key);
+        EXPECT_NE(msg.find(c.expected), std::string::npos) << msg;
+    }
+    const auto stage = error_of(with("\n[[stages]]\nname = \"settle\\nnow\"\nduration = 0.1\n"), 0, "stages[0].name");
+    EXPECT_NE(stage.find("a control character"), std::string::npos) << stage;
+    EXPECT_NE(stage.find("settle\\x0anow"), std::string::npos) << stage;
+    const auto group = error_of(with("\n[output]\ngroups = { \"a,b\" = [\"floor\"] }\n"), 0, "output.groups.a,b");
+    EXPECT_NE(group.find("a comma"), std::string::npos) << group;
+    const auto twice =
+        error_of(with("\n[[stages]]\nname = \"go\"\nduration = 0.1\n[[stages]]\nname = \"go\"\nduration = 0.1\n"),
+                 0, "stages[1].name");
+    EXPECT_NE(twice.find("two stages are named 'go'"), std::string::npos) << twice;
+    // spaces and other text are kept
+    EXPECT_NO_THROW(parse_scenario(with("\n[[stages]]\nname = \"settle (bed) \u00e9\"\nduration = 0.1\n"), "case.toml"));
+}
+
+// A misspelt required table got "simulation: is required" alone; now the spelling given is
+// named, at its line, with the table meant.
+TEST(ScenarioErrors, MisspeltRequiredTableIsNamed) {
+    const auto text = replace(kBase, "[simulation]", "[simulaton]");
+    const auto msg = error_of(text, line_of(text, "[simulaton]"), "simulation");
+    EXPECT_NE(msg.find("the file has 'simulaton': did you mean 'simulation'?"), std::string::npos) << msg;
+    // a missing key whose neighbour is no misspelling of it keeps the plain message
+    const auto plain = error_of(replace(kBase, "E = 1e7\n", ""), 0, "materials.grain.E");
+    EXPECT_EQ(plain.find("did you mean"), std::string::npos) << plain;
+}
+
+// A skin beyond 10 x the largest radius (1e300 was accepted, and would list every pair: one cell
+// for the whole bed) is refused at its line; simulation.ranks must be three whole numbers (their
+// product is checked against the rank count under mpirun: tests/test_mpi_grid.sh).
+TEST(ScenarioErrors, SkinAndRankGridBounds) {
+    for (const char* skin : {"1e300", "0.051"}) {
+        const auto text = replace(kBase, "dt = 1e-5", std::string("dt = 1e-5\nskin = ") + skin);
+        const auto msg = error_of(text, line_of(text, "skin = "), "simulation.skin");
+        EXPECT_NE(msg.find("more than 10 x the largest radius (0.005 m)"), std::string::npos) << msg;
+    }
+    EXPECT_NO_THROW(parse_scenario(replace(kBase, "dt = 1e-5", "dt = 1e-5\nskin = 0.05"), "case.toml"));
+    for (const char* ranks : {"[2, 2]", "[2, 0, 1]", "[1.5, 2, 1]"})
+        error_of(replace(kBase, "dt = 1e-5", std::string("dt = 1e-5\nranks = ") + ranks), 0, "simulation.ranks");
+    const auto s = parse_scenario(replace(kBase, "dt = 1e-5", "dt = 1e-5\nranks = [2, 1, 3]"), "case.toml");
+    EXPECT_EQ(s.world.rank_grid, (std::array<int, 3>{2, 1, 3})) << "one process: kept, not checked";
 }
 
 TEST(ScenarioErrors, WallMaterialMustExistWithDidYouMean) {

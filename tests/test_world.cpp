@@ -270,6 +270,42 @@ TEST(World, NonFiniteStateIsFoundInEveryThreadsBlock) {
     }
 }
 
+// Two particles at one point have no contact normal (eq 3 divides by the distance): the force
+// pass cannot evaluate them, and the step used to go on with no force between them (0 contacts,
+// no overlap stop). The list build records such a pair and the step stops with both ids, in
+// serial and in a threaded build (the pair in the second thread's block), and with each
+// integrator (Taylor evaluates before its step, the others after the predictor).
+TEST(World, CoincidentParticlesStopTheRun) {
+    for (const IntegratorKind kind : {IntegratorKind::gear5, IntegratorKind::velocity_verlet, IntegratorKind::taylor})
+    for (const int threads : {1, 2}) {
+        WorldConfig c;
+        c.dt = 1e-5;
+        c.threads = threads;
+        c.integrator = kind;
+        World world(c);
+        world.add_material(material("grain", 1e7, 0.3, 2000, 0, 0, 0.5));
+        const std::size_t n = 2 * kParallelMinimum;
+        for (std::size_t k = 0; k < n; ++k) {
+            ParticleDef p;
+            p.radius = 0.001;
+            p.id = static_cast<ParticleId>(1000 + k);
+            p.position = {0.003 * static_cast<double>(k % 40), 0.003 * static_cast<double>(k / 40), 0.0};
+            const std::size_t target = n / 2 + 100;  // in the second thread's block
+            if (k == n - 1)
+                p.position = {0.003 * static_cast<double>(target % 40), 0.003 * static_cast<double>(target / 40), 0.0};
+            world.add_particle(p);
+        }
+        try {
+            world.step();
+            FAIL() << "no SimulationUnstable";
+        } catch (const SimulationUnstable& e) {
+            EXPECT_TRUE(contains(e.what(), "zero distance")) << e.what();
+            EXPECT_TRUE(contains(e.what(), fmt::format("id {} and id {}", 1000 + n / 2 + 100, 1000 + n - 1)))
+                << e.what();
+        }
+    }
+}
+
 // The skin rule's scan rides in the integrator's predictor pass, chunk by chunk (sim/world.cpp,
 // StepPasses): with one particle moving, in the first chunk, a middle chunk of the second block
 // or the last chunk, on one and two threads and with each integrator, the lists are rebuilt

@@ -23,6 +23,11 @@
 //    hertz_damping inverts it by bisection. gamma_n = g / T depends on v: a fixed gamma_n gives e
 //    at the calibration speed only; T falls as v^(-1/5), so faster impacts see a smaller g and
 //    rebound more (and slower ones less).
+//    With the signed force e(g) falls to 0 at g_c = 1.12: a contact damped beyond it creeps out
+//    (x' = -x^(3/2) / g) and never separates, which hertz_restitution detects by an invariant
+//    region of the phase plane (restitution.cpp) instead of integrating to its time cap. e down
+//    to about 1e-6 is reached just below g_c; an e no g reaches within 1e-6 relative is refused
+//    (the clipped force, whose e falls as g grows without such a limit, reaches lower values).
 namespace demmat {
 
 // zeta with which the linear contact rebounds with e (0 < e <= 1); throws std::invalid_argument

@@ -51,6 +51,14 @@ public:
     View view() { return {offsets_.data(), partner_.data(), row_.data(), history_.data()}; }
     // The entry of pair (i, j), i < j, or -1 when it is not listed.
     std::ptrdiff_t find(std::uint32_t i, std::uint32_t j) const;
+    // A pair at zero distance seen by the last build (the lowest row's, its first partner), or
+    // {0, 0} when none: such a pair has no contact normal (eq 3 divides by the distance), so the
+    // force pass leaves it out and the world refuses the state (World::local_instability).
+    struct Coincident {
+        std::uint32_t i = 0, j = 0;
+        explicit operator bool() const { return i != j; }
+    };
+    Coincident coincident() const { return coincident_; }
     // Empties the list and the previous one (nothing is carried into the next build) and frees them.
     void release() { *this = PairList{width_}; }
     // The particles were reordered, the particle of old slot s now in slot new_slot[s]: every
@@ -74,6 +82,8 @@ private:
     std::vector<Vec3> old_history_;
     // a threaded build's rows, block by block, before they are copied into place
     std::vector<std::vector<std::uint32_t>> block_partners_;
+    Coincident coincident_;
+    std::vector<Coincident> block_coincident_;
 
     void fill_history(std::size_t row, bool carry);
     void fill_rows(std::size_t begin, std::size_t end);

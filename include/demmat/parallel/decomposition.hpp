@@ -28,10 +28,16 @@ public:
     Decomposition(const Comm& comm, std::array<bool, 3> periodic, const Vec3& lo, const Vec3& hi,
                   std::array<int, 3> dims);
 
-    // The grid of ranks that cuts the fewest (area-weighted) planes through a bed spanning
+    // The grid of ranks that cuts the fewest (area-weighted) planes through a region spanning
     // extent: the factorisation of `ranks` with the least sum of (p_a - 1) x the cross-section
-    // normal to a; ties go to cutting x, then y.
-    static std::array<int, 3> choose_dims(int ranks, const Vec3& extent);
+    // normal to a, among those whose layers can be `min_width` thick (the ghost reach: p_a layers
+    // in a period, p_a - 2 inner ones in an open axis's extent) when any can; ties go to the
+    // first found, cutting z, then y, then x.
+    static std::array<int, 3> choose_dims(int ranks, const Vec3& extent, const std::array<bool, 3>& periodic = {},
+                                          double min_width = 0.0);
+    // The sum that choose_dims minimises, for a grid dims over extent.
+    static double cut_area(const std::array<int, 3>& dims, const Vec3& extent);
+    const std::array<int, 3>& dims() const { return dims_; }
 
     // Cuts moved so that each layer of ranks along each axis holds N / p_a of the particles
     // (positions: this rank's owned ones; counted over all ranks by bisection on the cut's

@@ -62,6 +62,12 @@ struct WorldConfig {
     // balance_threshold x the least loaded one's.
     std::uint64_t balance_interval = 1000;
     double balance_threshold = 1.1;
+    // The grid of ranks, px x py x pz (simulation.ranks), or {0, 0, 0}: chosen at the first step
+    // from the region the particles can reach (the bed, reach_min..reach_max, the axis-aligned
+    // planes beyond them, within the domain; periodic axes their period), and chosen again at
+    // the balancing cadence once the bed's shape favours another grid clearly.
+    std::array<int, 3> rank_grid{0, 0, 0};
+    Vec3 reach_min{1, 1, 1}, reach_max{-1, -1, -1};  // where pours place particles; none when min > max
 };
 
 // Thrown when the state stops being physical: a NaN or infinite value, or an overlap beyond
@@ -192,6 +198,14 @@ public:
     void save_state(BinaryWriter& out) const;
     void load_state(BinaryReader& in);
 
+    // The ids of a pair at zero distance seen by the last list build (no contact normal: the
+    // step refuses it), if any; this rank's.
+    std::optional<std::pair<ParticleId, ParticleId>> coincident_pair() const {
+        const auto c = search_.pairs().coincident();
+        if (!c) return std::nullopt;
+        return std::pair{particles_.id[c.i], particles_.id[c.j]};
+    }
+
     // Calls fn(slot_i, partner, const ContactGeometry&, const ContactForce&) for each current
     // contact; partner is a slot, or -1 - wall index. For output, not for the step. Distributed:
     // each rank visits the contacts it evaluates (each contact on one rank; partner may be a
@@ -221,6 +235,10 @@ private:
     // search_.update, or its collective form with ghosts
     void refresh_lists(std::optional<double> owned_move2 = std::nullopt);
     void rebuild_with_halo(bool rebalance);
+    // The grid of ranks: the configured one, or the one chosen for the region the particles can
+    // reach (bed_lo..bed_hi the whole bed's box; reach the ghost reach a layer must hold).
+    std::array<int, 3> grid_of_ranks(const Vec3& bed_lo, const Vec3& bed_hi, double reach) const;
+    bool regrid(double reach);  // at the balancing cadence: another grid, if clearly better
     void sync_ghosts();    // the ghosts' positions and velocities as their owners' now
     void detach_ghosts();  // keeps their histories aside (pending_) and drops them
     void reduce_contact_sums();

@@ -13,6 +13,7 @@
 #include "demmat/io/particle_sources.hpp"
 #include "demmat/io/stl_reader.hpp"
 #include "demmat/io/toml_reader.hpp"
+#include "demmat/neighbor/crowded_cells.hpp"
 
 namespace demmat::io {
 
@@ -45,6 +46,15 @@ void read_simulation(TomlReader r, Scenario& s) {
     s.world.balance_threshold = r.number("balance_threshold", 1.1, Range{1.0, 1e300, true, false},
                                          "most loaded rank's particles over the least loaded's");
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    // under mpirun: the grid of ranks, as LAMMPS's `processors` (absent: chosen by demmat)
+    if (r.has("ranks")) {
+        const auto dims = r.number_list("ranks", Range::positive());
+        bool whole = dims.size() == 3;
+        for (double d : dims) whole = whole && d == std::floor(d) && d <= 1e6;
+        if (!whole) r.fail("ranks", "expected [px, py, pz]: three whole numbers >= 1 whose product is the rank count");
+        for (int a = 0; a < 3; ++a) s.world.rank_grid[a] = static_cast<int>(dims[a]);
+    }
+
     if (auto domain = r.optional_table("domain")) {
         s.world.domain_min = domain->vec3("min", std::nullopt);
         s.world.domain_max = domain->vec3("max", std::nullopt);
@@ -482,16 +492,34 @@ void set_motion(WallDef& w, const MotionSpec& m) {
     w.axis = m.motion.rotation_axis();
 }
 
+// Wall, body, group and stage names head series.csv's columns and fill its stage column: a
+// comma, a double quote or a control character (a newline) would change a row's field count,
+// so they are refused (docs/scenario.md, "Names").
+void check_column_name(TomlReader& r, const std::string& key, const std::string& name) {
+    const auto bad = std::find_if(name.begin(), name.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return c == ',' || c == '"' || u < 0x20 || u == 0x7f;
+    });
+    if (name.empty()) r.fail(key, "a name must not be empty");
+    if (bad != name.end())
+        r.fail(key, fmt::format("'{}' holds {}: names appear in series.csv, whose fields must not hold a comma, a "
+                                "double quote or a control character",
+                                clipped(name),
+                                *bad == ',' ? "a comma" : *bad == '"' ? "a double quote" : "a control character"));
+}
+
 void read_walls(std::vector<TomlReader> entries, Scenario& s) {
     std::set<std::string> names;
     std::map<std::string, Body> bodies;
     for (std::size_t k = 0; k < entries.size(); ++k) {
         auto& r = entries[k];
         const auto name = r.string("name", std::nullopt);
+        check_column_name(r, "name", name);
         if (!names.insert(name).second) r.fail("name", fmt::format("two walls are named '{}'", name));
         const auto type = r.string("type", std::nullopt, {"plane", "rectangle", "polygon", "stl"});
         const int mat = material_index(s, r, "material");
         const std::optional<std::string> body = r.has("body") ? std::optional(r.string("body", std::nullopt)) : std::nullopt;
+        if (body) check_column_name(r, "body", *body);
         if (body && type == "plane") r.fail("body", "a plane cannot be part of a body (only rectangle, polygon and stl walls)");
         WallDef made;
         std::vector<std::vector<Vec3>> faces;
@@ -521,6 +549,16 @@ void read_walls(std::vector<TomlReader> entries, Scenario& s) {
         }
         const MotionSpec motion = read_motion(r.optional_table("motion"));
         r.finish();
+        // a plane is infinite: one whose normal has a component along a periodic axis cuts
+        // through every image of the period, and its contacts would meet particles from the
+        // far side of it across the seam
+        if (type == "plane")
+            for (int a = 0; a < 3; ++a)
+                if (s.world.periodic[a] && made.normal[a] != 0.0)
+                    r.fail(type == "plane" && r.has("coefficients") ? "coefficients" : "normal",
+                           fmt::format("plane '{}' crosses the periodic axis {} (its normal has a {} component): a "
+                                       "plane may only bound a periodic domain along another axis (a floor, a lid)",
+                                       clipped(name), "xyz"[a], "xyz"[a]));
         if (!body) {
             made.name = name;
             set_motion(made, motion);
@@ -639,6 +677,10 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
     for (auto& r : entries) {
         StageSpec st;
         st.name = r.string("name", fmt::format("stage{}", s.stages.size() + 1));
+        check_column_name(r, "name", st.name);
+        // --set stages.NAME.KEY and the progress lines name a stage: two of one name are ambiguous
+        for (const auto& earlier : s.stages)
+            if (earlier.name == st.name) r.fail("name", fmt::format("two stages are named '{}'", st.name));
         st.duration = r.number("duration", 0.0, Range::non_negative(), "s");
         st.kinetic_energy_below = r.optional_number("stop_kinetic_energy_below", Range::positive(), "J");
         st.min_duration = r.number("min_duration", 0.0, Range::non_negative(), "s");
@@ -741,6 +783,7 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     if (auto groups = r->optional_table("groups")) {
         const auto walls = wall_names(s);
         for (const auto& g : groups->keys()) {
+            check_column_name(*groups, g, g);
             // a group's series columns are NAME_fx ..: a wall's name would give two columns alike
             if (std::find(walls.begin(), walls.end(), g) != walls.end())
                 groups->fail(g, fmt::format("a wall is named '{}' too: a group needs a name of its own (its "
@@ -806,8 +849,35 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     // explicitly placed particles must not overlap one another: a world of them alone (as
     // distributed as the run, each rank holding its share) finds their contacts
     std::optional<ScenarioError> overlap;
+    // by: the overlap, or 0 for two at the same position
+    const auto refuse_pair = [&](ParticleId a, ParticleId b, double by) {
+        overlap.emplace(name, 0, "particles",
+                        fmt::format("particles {} and {} {}: explicitly placed particles must not overlap (a bed "
+                                    "saved from a run: set allow_overlap = true on its [[particles]] entry)",
+                                    a, b, by > 0 ? fmt::format("overlap by {:.3g} m", by) : "are at the same position"));
+    };
     std::uint64_t placed = 0;
     for (bool e : explicit_source) placed += e;
+    {
+        // first the cells that hold more spheres than fit (this rank's share): a check by the
+        // world's lists below would list every pair of a crowd at one point (N^2 / 2)
+        std::vector<Vec3> x;
+        std::vector<double> r;
+        std::vector<std::size_t> index;
+        for (std::size_t k = 0; k < s.particles.size(); ++k) {
+            if (!explicit_source[k]) continue;
+            x.push_back(s.particles[k].position);
+            r.push_back(s.particles[k].radius);
+            index.push_back(k);
+        }
+        if (const auto pair = crowded_cell_overlap(x, r, 1e-9)) {
+            const auto [a, b] = *pair;
+            const double d = std::sqrt(norm2(x[a] - x[b]));
+            refuse_pair(static_cast<ParticleId>(bed_index[index[a]]), static_cast<ParticleId>(bed_index[index[b]]),
+                        d > 0 ? r[a] + r[b] - d : 0.0);
+        }
+        agree_on(comm, overlap);
+    }
     if (comm.sum(placed) > 1) {
         WorldConfig cfg;
         cfg.law = s.world.law;  // the materials may give e, which only a law reading it accepts
@@ -823,14 +893,46 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
         }
         probe.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce&) {
             if (overlap || j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
-            overlap.emplace(name, 0, "particles",
-                            fmt::format("particles {} and {} overlap by {:.3g} m: explicitly placed particles must "
-                                        "not overlap (a bed saved from a run: set allow_overlap = true on "
-                                        "its [[particles]] entry)", probe.particles().id[i],
-                                        probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap));
+            refuse_pair(probe.particles().id[i], probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap);
         });
+        // a pair at zero distance is no contact (it has no normal), but the lists saw it
+        if (!overlap)
+            if (const auto pair = probe.coincident_pair()) refuse_pair(pair->first, pair->second, 0.0);
     }
     agree_on(comm, overlap);
+    const auto line_at = [&](const char* path) {
+        const toml::node* n = root.at_path(path).node();
+        return n ? static_cast<int>(n->source().begin.line) : 0;
+    };
+    // the pours' regions: where particles appear that the bed does not hold yet (the grid of
+    // ranks is chosen for the region the particles can reach)
+    bool pours = false;
+    for (const auto& st : s.stages)
+        for (const auto& in : st.insert) {
+            Vec3& lo = s.world.reach_min;
+            Vec3& hi = s.world.reach_max;
+            if (!pours) lo = in.region_min, hi = in.region_max;
+            for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], in.region_min[a]), hi[a] = std::max(hi[a], in.region_max[a]);
+            pours = true;
+        }
+    const auto& grid = s.world.rank_grid;
+    if (grid[0] > 0 && comm.distributed() && grid[0] * grid[1] * grid[2] != comm.size())
+        throw ScenarioError(name, line_at("simulation.ranks"), "simulation.ranks",
+                            fmt::format("[{}, {}, {}] is {} ranks; this run has {} (mpirun -np)", grid[0], grid[1],
+                                        grid[2], grid[0] * grid[1] * grid[2], comm.size()));
+    // a skin far beyond the spheres lists every pair within it: (2 R + skin)^3 / (2 R)^3 times
+    // the contacts (1e300 made the whole bed one cell and the list N^2 / 2 pairs)
+    double r_max = 0;
+    for (const auto& d : s.particles) r_max = std::max(r_max, d.radius);
+    for (const auto& st : s.stages)
+        for (const auto& in : st.insert) r_max = std::max(r_max, in.radius.largest());
+    r_max = comm.max(r_max);
+    if (r_max > 0 && s.world.skin > 10.0 * r_max)
+        throw ScenarioError(name, line_at("simulation.skin"), "simulation.skin",
+                            fmt::format("{:.4g} m is more than 10 x the largest radius ({:.4g} m): the neighbour "
+                                        "lists would hold every pair that close; a skin of 0.1-0.5 x the radius is "
+                                        "usual (a negative skin: 0.3 x the smallest radius)",
+                                        s.world.skin, r_max));
     return s;
 }
 

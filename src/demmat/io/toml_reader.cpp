@@ -272,8 +272,21 @@ std::vector<std::string> TomlReader::string_list(std::string_view key, std::opti
 
 TomlReader TomlReader::table(std::string_view key) {
     auto t = optional_table(key);
-    if (!t) fail(key, "is required: expected a table");
-    return std::move(*t);
+    if (t) return std::move(*t);
+    // missing because misspelt ([simulaton]): name the table given, at its line, rather than
+    // only "is required" (finish() would name it as unknown, but is not reached)
+    std::string typo;
+    for (const auto& [k, v] : *table_) {
+        const std::string given(k.str());
+        if (v.is_table() && !asked_.count(given) && closest_match(given, {std::string(key)}) == key &&
+            (typo.empty() || given < typo))
+            typo = given;
+    }
+    if (!typo.empty())
+        throw ScenarioError(*file_, static_cast<int>(table_->get(typo)->source().begin.line), key_path(key),
+                            fmt::format("is required: expected a table (the file has '{}': did you mean '{}'?)",
+                                        clipped(typo), key));
+    fail(key, "is required: expected a table");
 }
 
 std::optional<TomlReader> TomlReader::optional_table(std::string_view key) {

@@ -68,6 +68,16 @@ double hertz_restitution(double g, bool clipped) {
     // the elastic impact lasts 3.218 (dimensionless); 1e-4 per step keeps RK4's error near 1e-13
     // away from xi = 0, where xi^(3/2) is not smooth: the end is found by bisecting the last step
     const double h = 1e-4;
+    // A signed contact damped beyond g_c = 1.12 never separates: the overlap creeps towards 0 as
+    // x' = -x^(3/2) / g. With v = -x' > 0 on the way out, v' = x^(3/2) - g v, and the region
+    // {v <= k x, x <= ((g - k) k)^2} (k = g / 2) is one the flow never leaves (on v = k x,
+    // (v - k x)' = x (x^(1/2) - (g - k) k) <= 0; x only falls; v >= 0 stays), inside which
+    // x >= x_0 exp(-k t) > 0. Entering it proves e = 0, so creeping contacts end there rather
+    // than at the time cap below (which they would reach at 10^8 steps, seconds each).
+    const double k_bound = 0.5 * g, x_bound = std::pow((g - k_bound) * k_bound, 2.0);
+    const auto never_separates = [&](double x, double u) {
+        return !clipped && u < 0.0 && x <= x_bound && -u <= k_bound * x;
+    };
     double x = 0.0, u = 1.0;
     for (long k = 0; k < 100000000L; ++k) {
         double xn = x, un = u;
@@ -85,6 +95,7 @@ double hertz_restitution(double g, bool clipped) {
         }
         x = xn;
         u = un;
+        if (never_separates(x, u)) return 0.0;
         if (k * h > 1e4) return 0.0;  // overdamped: the contact creeps and never ends in practice
     }
     return 0.0;
@@ -99,7 +110,18 @@ double hertz_damping(double e, bool clipped) {
         if (hi > 1e3)
             throw std::invalid_argument(fmt::format("no Hertz damping gives a restitution as low as {}", e));
     }
-    return bisect_decreasing([clipped](double g) { return hertz_restitution(g, clipped); }, e, 0.0, hi);
+    const auto restitution = [clipped](double g) { return hertz_restitution(g, clipped); };
+    const double g = bisect_decreasing(restitution, e, 0.0, hi);
+    // e(g) falls steeply to 0 near g_c for the signed force (the contact then creeps), so below
+    // some e the bisection's g resolution cannot reach it: refuse rather than return a g whose
+    // restitution is another
+    const double reached = restitution(g);
+    if (!(std::abs(reached - e) <= 1e-6 * e))
+        throw std::invalid_argument(fmt::format(
+            "no Hertz damping gives a restitution as low as {} with the {} normal force (the closest is {:.3g}); "
+            "contact.normal_force = \"clipped\" reaches lower values",
+            e, clipped ? "clipped" : "signed", reached));
+    return g;
 }
 
 double hertz_time_scale(double k, double m, double v) { return std::pow(m / (k * std::sqrt(v)), 0.4); }

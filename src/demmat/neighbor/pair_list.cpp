@@ -11,9 +11,11 @@ namespace {
 // Calls visit(j) for every j > i whose sphere lies within the skin of sphere i. Slots from
 // `owned` on are ghosts (parallel/halo.hpp): a pair with one is listed where the owned particle
 // has the lower id, so that of the two ranks (or the two images) that see the pair one
-// evaluates it; pairs of two ghosts are evaluated by their owners.
+// evaluates it; pairs of two ghosts are evaluated by their owners. A pair at zero distance is
+// listed and also recorded in `coincident` (the first of the row, if none is yet).
 template <class Visit>
-void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double skin, std::size_t i, Visit&& visit) {
+void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double skin, std::size_t i,
+                        PairList::Coincident& coincident, Visit&& visit) {
     // skin: the skin plus any contact reach
     const auto& sorted = grid.sorted();
     const Vec3& xi = p.position[i];
@@ -29,7 +31,9 @@ void for_each_candidate(const ParticleStore& p, const CellGrid& grid, double ski
                     const std::uint32_t j = sorted[k];
                     if (j <= i || (j >= owned && !(p.id[i] < p.id[j]))) continue;
                     const double reach = ri + p.radius[j];
-                    if (norm2(xi - p.position[j]) < reach * reach) visit(j);
+                    const double d2 = norm2(xi - p.position[j]);
+                    if (d2 < reach * reach) visit(j);
+                    if (d2 == 0.0 && !coincident) coincident = {static_cast<std::uint32_t>(i), j};
                 }
             }
 }
@@ -64,11 +68,12 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     const std::size_t old_rows = old_offsets_.empty() ? 0 : old_offsets_.size() - 1;
     const bool carry = old_rows > 0 && old_rows <= n;
     offsets_.assign(n + 1, 0);
+    coincident_ = {};
     if (!runs_parallel(threads, n)) {
         partner_.clear();
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t row_start = partner_.size();
-            for_each_candidate(p, grid, skin, i, [&](std::uint32_t j) { partner_.push_back(j); });
+            for_each_candidate(p, grid, skin, i, coincident_, [&](std::uint32_t j) { partner_.push_back(j); });
             offsets_[i + 1] = static_cast<std::uint32_t>(partner_.size());
             std::sort(partner_.begin() + static_cast<std::ptrdiff_t>(row_start), partner_.end());
         }
@@ -83,6 +88,7 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     // (searching twice, to count and then to fill in place, made the build 1.7 x dearer)
     const auto T = static_cast<std::size_t>(threads);
     block_partners_.resize(T);
+    block_coincident_.assign(T, Coincident{});
     const auto bound = [&](std::size_t t) { return block_start(n, t, T); };
 #pragma omp parallel num_threads(threads)
     {
@@ -92,13 +98,15 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
             rows.clear();
             for (std::size_t i = bound(t); i < bound(t + 1); ++i) {
                 const std::size_t row_start = rows.size();
-                for_each_candidate(p, grid, skin, i, [&](std::uint32_t j) { rows.push_back(j); });
+                for_each_candidate(p, grid, skin, i, block_coincident_[t], [&](std::uint32_t j) { rows.push_back(j); });
                 std::sort(rows.begin() + static_cast<std::ptrdiff_t>(row_start), rows.end());
                 offsets_[i + 1] = static_cast<std::uint32_t>(rows.size() - row_start);
             }
         }
 #pragma omp single
         {
+            for (const Coincident& c : block_coincident_)  // the lowest row's, as one thread finds it
+                if (c && !coincident_) coincident_ = c;
             for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
             resize_discarding(partner_, offsets_[n]);
             resize_discarding(history_, std::size_t{offsets_[n]} * width_);
@@ -135,6 +143,7 @@ void PairList::fill_history(std::size_t i, bool carry) {
 
 void PairList::permute(const std::vector<std::uint32_t>& new_slot) {
     const std::size_t n = new_slot.size(), entries = size();
+    if (coincident_) coincident_ = {new_slot[coincident_.i], new_slot[coincident_.j]};
     // the new list is laid out in the buffers of the one before (which nothing reads), then swapped in
     resize_discarding(old_offsets_, n + 1);
     std::fill(old_offsets_.begin(), old_offsets_.end(), 0u);

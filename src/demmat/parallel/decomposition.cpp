@@ -37,19 +37,34 @@ Decomposition::Decomposition(const Comm& comm, std::array<bool, 3> periodic, con
     }
 }
 
-std::array<int, 3> Decomposition::choose_dims(int ranks, const Vec3& extent) {
+double Decomposition::cut_area(const std::array<int, 3>& dims, const Vec3& extent) {
+    const double ex = std::max(extent.x, 1e-300), ey = std::max(extent.y, 1e-300), ez = std::max(extent.z, 1e-300);
+    return (dims[0] - 1) * ey * ez + (dims[1] - 1) * ex * ez + (dims[2] - 1) * ex * ey;
+}
+
+std::array<int, 3> Decomposition::choose_dims(int ranks, const Vec3& extent, const std::array<bool, 3>& periodic,
+                                              double w) {
     std::array<int, 3> best{ranks, 1, 1};
     double best_area = kInf;
-    const double ex = std::max(extent.x, 1e-300), ey = std::max(extent.y, 1e-300), ez = std::max(extent.z, 1e-300);
+    bool best_fits = false;
     for (int px = 1; px <= ranks; ++px) {
         if (ranks % px) continue;
         for (int py = 1; py <= ranks / px; ++py) {
             if ((ranks / px) % py) continue;
-            const int pz = ranks / px / py;
-            const double area = (px - 1) * ey * ez + (py - 1) * ex * ez + (pz - 1) * ex * ey;
-            if (area < best_area * (1 - 1e-12)) {
+            const std::array<int, 3> dims{px, py, ranks / px / py};
+            const double area = cut_area(dims, extent);
+            // what any placement of the cuts needs: p layers in a period, or p - 2 inner ones
+            // (the outer two reach to infinity) in the extent of an open axis
+            bool fits = true;
+            for (int a = 0; a < 3; ++a) {
+                const int inner = periodic[a] ? dims[a] : dims[a] - 2;
+                fits = fits && (dims[a] == 1 || inner <= 0 || extent[a] / inner >= w);
+            }
+            // a grid whose layers fit the ghost reach beats any that does not
+            if ((fits && !best_fits) || (fits == best_fits && area < best_area * (1 - 1e-12))) {
                 best_area = area;
-                best = {px, py, pz};
+                best_fits = fits;
+                best = dims;
             }
         }
     }

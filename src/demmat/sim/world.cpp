@@ -15,6 +15,36 @@ namespace demmat {
 
 namespace {
 
+// The extent of the region the particles can reach, for the grid of ranks: the bed's box
+// [bed_lo, bed_hi] (empty when lo > hi), widened to the pours' regions and on to the planes
+// normal to an axis beyond them (a bed poured onto a floor reaches down to it), cut to the
+// domain where it is set; along a periodic axis the period. A point (the first poured sphere)
+// or a plane (a monolayer) cost every grid the same: the region is what makes the choice.
+Vec3 reachable_extent(const WorldConfig& c, const std::vector<Wall>& walls, Vec3 lo, Vec3 hi) {
+    if (c.reach_min.x <= c.reach_max.x && c.reach_min.y <= c.reach_max.y && c.reach_min.z <= c.reach_max.z)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c.reach_min[a]), hi[a] = std::max(hi[a], c.reach_max[a]);
+    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return {1, 1, 1};
+    for (const Wall& w : walls) {
+        if (w.is_bounded()) continue;
+        const Vec3 n = w.plane_normal(), x = w.plane_point();
+        for (int a = 0; a < 3; ++a) {
+            const int b = (a + 1) % 3, d = (a + 2) % 3;
+            if (n[b] != 0.0 || n[d] != 0.0) continue;
+            // the plane faces into the domain: the particles lie on its normal's side
+            if (n[a] > 0) lo[a] = std::min(lo[a], x[a]);
+            if (n[a] < 0) hi[a] = std::max(hi[a], x[a]);
+        }
+    }
+    const bool domain = c.domain_min.x <= c.domain_max.x && c.domain_min.y <= c.domain_max.y &&
+                        c.domain_min.z <= c.domain_max.z;
+    Vec3 extent;
+    for (int a = 0; a < 3; ++a) {
+        if (domain) lo[a] = std::max(lo[a], c.domain_min[a]), hi[a] = std::min(hi[a], c.domain_max[a]);
+        extent[a] = c.periodic[a] ? c.domain_max[a] - c.domain_min[a] : std::max(hi[a] - lo[a], 0.0);
+    }
+    return extent;
+}
+
 // Whether slots [begin, end) have finite positions, or velocities and spins (the stability
 // check's scans).
 bool positions_are_finite(const ParticleStore& p, std::size_t begin, std::size_t end) {
@@ -271,14 +301,10 @@ void World::set_up_decomposition() {
         rmax = comm.max(rmax);
         next_id_ = static_cast<ParticleId>(comm.max(static_cast<std::uint64_t>(next_id_)));
     }
-    Vec3 extent = bed_lo.x <= bed_hi.x ? bed_hi - bed_lo : Vec3{1, 1, 1};
-    if (config_.periodic[0]) extent.x = hi.x - lo.x;
-    if (config_.periodic[1]) extent.y = hi.y - lo.y;
-    if (config_.periodic[2]) extent.z = hi.z - lo.z;
-    const std::array<int, 3> dims = comm.distributed() ? Decomposition::choose_dims(comm.size(), extent)
+    const double reach = 2 * rmax + std::max(config_.skin, 0.0) + search_.reach_for(rmax);
+    const std::array<int, 3> dims = comm.distributed() ? grid_of_ranks(bed_lo, bed_hi, reach)
                                                        : std::array<int, 3>{1, 1, 1};
     Decomposition d(comm, config_.periodic, lo, hi, dims);
-    const double reach = 2 * rmax + std::max(config_.skin, 0.0) + search_.reach_for(rmax);
     if (comm.distributed()) {
         d.balance(comm, p.position.data(), p.owned, reach);
         halo_ = std::make_unique<Halo>(comm, std::move(d));
@@ -321,6 +347,39 @@ void World::refresh_lists(std::optional<double> owned_move2) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+std::array<int, 3> World::grid_of_ranks(const Vec3& bed_lo, const Vec3& bed_hi, double reach) const {
+    const std::array<int, 3>& given = config_.rank_grid;
+    const int ranks = config_.comm.size();
+    if (given[0] > 0) {
+        if (given[0] * given[1] * given[2] != ranks)
+            throw std::invalid_argument(fmt::format("simulation.ranks = [{}, {}, {}] is {} ranks; the run has {}",
+                                                    given[0], given[1], given[2], given[0] * given[1] * given[2], ranks));
+        return given;
+    }
+    return Decomposition::choose_dims(ranks, reachable_extent(config_, walls_, bed_lo, bed_hi), config_.periodic, reach);
+}
+
+// At the balancing cadence: the grid chosen again for the bed as it is now, taken when it cuts
+// less than 0.8 of the current grid's area (a margin, so that a bed near a tie does not switch
+// back and forth). Collective; every rank computes the same from the same sums.
+bool World::regrid(double reach) {
+    if (config_.rank_grid[0] > 0) return false;
+    const Comm& comm = config_.comm;
+    const ParticleStore& p = particles_;
+    Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (std::size_t i = 0; i < p.owned; ++i)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.position[i][a]), hi[a] = std::max(hi[a], p.position[i][a]);
+    lo = {comm.min(lo.x), comm.min(lo.y), comm.min(lo.z)};
+    hi = {comm.max(hi.x), comm.max(hi.y), comm.max(hi.z)};
+    const Decomposition& now = halo_->decomposition();
+    const Vec3 extent = reachable_extent(config_, walls_, lo, hi);
+    const auto dims = Decomposition::choose_dims(comm.size(), extent, config_.periodic, reach);
+    if (dims == now.dims() || !(Decomposition::cut_area(dims, extent) < 0.8 * Decomposition::cut_area(now.dims(), extent)))
+        return false;
+    halo_->decomposition() = Decomposition(comm, config_.periodic, config_.domain_min, config_.domain_max, dims);
+    return true;
+}
+
 void World::rebuild_with_halo(bool rebalance) {
     Histories h = pending_ ? std::move(*pending_) : collect_histories();
     pending_.reset();
@@ -330,10 +389,12 @@ void World::rebuild_with_halo(bool rebalance) {
     for (std::size_t i = 0; i < particles_.owned; ++i) rmax = std::max(rmax, particles_.radius[i]);
     max_radius_ = comm.max(rmax);
     const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
+    // the grid may change at the balancing cadence; the cuts move then, and when the reach has
+    // grown past a layer's width (larger particles poured in than the bed had)
+    const bool regridded = rebalance && regrid(reach);
     Decomposition& d = halo_->decomposition();
-    // the cuts move at the balancing cadence, and when the reach has grown past a layer's width
-    // (larger particles poured in than the bed had)
-    if (rebalance || !d.wide_enough(reach)) d.balance(comm, particles_.position.data(), particles_.owned, reach);
+    if (rebalance || regridded || !d.wide_enough(reach))
+        d.balance(comm, particles_.position.data(), particles_.owned, reach);
     do halo_->exchange(particles_, h.contacts, h.mesh);
     while (!halo_->settled(particles_));
     d.check_width(reach);
@@ -733,6 +794,15 @@ std::string World::local_instability(bool finite) const {
             "v = ({}, {}, {})); {}",
             steps_, time_, p.id[i], p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
             p.velocity[i].y, p.velocity[i].z, advice()));
+    }
+    // a pair at zero distance has no normal (eq 3): the force pass cannot evaluate it, and a
+    // run that went on without its force would lose the contact silently
+    if (const auto c = search_.pairs().coincident()) {
+        const Vec3& x = p.position[c.i];
+        return fmt::format(
+            "unstable at step {} (t = {:.6g} s): particles id {} and id {} are both at ({:.6g}, {:.6g}, {:.6g}); "
+            "at zero distance a contact has no normal; {}",
+            steps_, time_, p.id[c.i], p.id[c.j], x.x, x.y, x.z, advice());
     }
     if (local_max_overlap_ratio_ > config_.max_overlap_ratio) {
         const auto i = static_cast<std::size_t>(stats_.worst_particle);
