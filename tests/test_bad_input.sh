@@ -94,4 +94,42 @@ grep -q "50000001 bytes" "$work/err.txt" || fail "big CSV field: the message doe
 size=$(wc -c < "$work/err.txt")
 [ "$size" -lt 1000 ] || fail "big CSV field: a $size-byte error message"
 
+# 11. command-line numbers: NaN and negative intervals refused, the message short and prefixed
+# like every other error (CLI11's own said "scenario: File does not exist" with no prefix, let
+# "nan" through, and spelt DBL_MAX in 300 digits for -1)
+expect_refused "checkpoint-minutes nan" "$demmat" run "$work/base.toml" -o "$work/nan" --checkpoint-minutes nan
+grep -q "^demmat: error: --checkpoint-minutes: expected minutes (a finite number >= 0), got 'nan'" "$work/err.txt" ||
+  fail "--checkpoint-minutes nan: message"
+[ ! -e "$work/nan" ] || fail "--checkpoint-minutes nan: wrote its output directory"
+expect_refused "checkpoint-every -1" "$demmat" run "$work/base.toml" -o "$work/neg" --checkpoint-every -1
+grep -q "^demmat: error: --checkpoint-every: expected a step count (a whole number >= 0), got '-1'" "$work/err.txt" ||
+  fail "--checkpoint-every -1: message"
+size=$(wc -c < "$work/err.txt")
+[ "$size" -lt 200 ] || fail "--checkpoint-every -1: a $size-byte message"
+expect_refused "checkpoint-minutes inf" "$demmat" resume "$work" --checkpoint-minutes inf
+expect_refused "missing scenario" "$demmat" check "$work/no_such.toml"
+grep -q "^demmat: error: scenario: File does not exist" "$work/err.txt" || fail "missing scenario: no demmat: error: prefix"
+
+# 12. names that would break series.csv, and two stages of one name
+printf '[[stages]]\nname = "fill, then settle"\nduration = 0.001\n' | cat "$work/base.toml" - > "$work/comma.toml"
+expect_refused "a stage named with a comma" "$demmat" check "$work/comma.toml"
+grep -q "stages\[0\].name: 'fill, then settle' holds a comma" "$work/err.txt" || fail "comma in a stage name: message"
+printf '[[stages]]\nname = "a"\nduration = 0.001\n[[stages]]\nname = "a"\nduration = 0.001\n' |
+  cat "$work/base.toml" - > "$work/twice.toml"
+expect_refused "two stages of one name" "$demmat" check "$work/twice.toml"
+grep -q "two stages are named 'a'" "$work/err.txt" || fail "two stages of one name: message"
+
+# 13. coincident particles (a duplicated row) are an overlap; a low restitution ends in time
+sed 's/\[0.0, 0.0, 0.03\]/[0.0, 0.0, 0.01]/' "$work/base.toml" > "$work/twin.toml"
+expect_refused "coincident particles" "$demmat" check "$work/twin.toml"
+grep -q "particles 0 and 1 are at the same position" "$work/err.txt" || fail "coincident particles: message"
+for e in 0.02 1e-300; do
+  sed "s/^E = 1e7/E = 1e7\nnu = 0.3\nmu = 0.5\ne = $e/" "$work/base.toml" > "$work/e.toml"
+  ( timeout 20 "$demmat" check "$work/e.toml" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?
+  [ $rc -eq 124 ] && fail "e = $e: check hung"
+  [ "$e" = 0.02 ] && { [ $rc -eq 0 ] || fail "e = 0.02: exit $rc"; }
+  [ "$e" = 1e-300 ] && { [ $rc -eq 2 ] && grep -q "no Hertz damping gives a restitution as low as 1e-300" "$work/err.txt" ||
+    fail "e = 1e-300: exit $rc"; }
+done
+
 echo "all bad-input checks passed"

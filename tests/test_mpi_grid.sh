@@ -52,6 +52,14 @@ imbalance=$(json "$work/pour/run.json" "d['performance']['load_imbalance']")
 /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < 1.5 else 1)" "$imbalance" ||
   fail "the pour's load imbalance is $imbalance"
 echo "pour onto a wide floor, 4 ranks: $grid, load imbalance $imbalance"
+# run.json's memory is reduced over the ranks (it was the root's): the largest and the sum
+/usr/bin/python3 - "$work/pour/run.json" <<'PY' || fail "run.json's memory is not reduced over the ranks"
+import json, sys
+p = json.load(open(sys.argv[1]))["performance"]
+most, total = p["peak_memory_bytes"], p["peak_memory_bytes_all_ranks"]
+assert most < total <= 4 * most, (most, total)
+assert total / 400 <= p["peak_memory_per_particle_bytes"] <= total / 300, p  # the spheres that stayed
+PY
 
 # the user's grid, and a grid of another rank count refused before anything is written
 mpi 4 "$demmat" run "$work/flatpour.toml" -o "$work/given" -q --set stages.fill.duration=0.01 \

@@ -180,4 +180,18 @@ PY
 expect_rc 137 "killed run (3)" "$demmat" run drop.toml -q -o thr --checkpoint-every 500 --kill-at-step 1200
 expect_rc 0 "resume with another thread count" "$demmat" resume thr -q --threads 2
 grep -q "no longer bitwise the same" err.txt || { cat err.txt; fail "no warning for another thread count"; }
+# --- a run killed before its first checkpoint is recorded as died by the resume that finds none
+expect_rc 137 "killed before a checkpoint" "$demmat" run drop.toml -q -o early --kill-at-step 50
+/usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['status'] == 'running'" early/run.json ||
+  fail "a killed run's run.json should still say running before anything looked at it"
+expect_rc 2 "resume without a checkpoint" "$demmat" resume early -q
+/usr/bin/python3 - early/run.json early/resume.toml <<'PY' || fail "the dead run is not recorded as died"
+import json, sys, tomllib
+d = json.load(open(sys.argv[1]))
+assert d["status"] == "died", d["status"]
+assert "before its first checkpoint" in d["message"], d["message"]
+assert d["attempts"][-1]["status"] == "died", d["attempts"]
+r = tomllib.load(open(sys.argv[2], "rb"))
+assert r["attempts"][-1]["status"] == "died", r["attempts"]
+PY
 echo PASS

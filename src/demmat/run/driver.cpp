@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <fmt/format.h>
 #include <sstream>
 #include <sys/resource.h>
@@ -140,6 +141,9 @@ struct Spread {
     double imbalance = 1.0;
     std::string decomposition = "1 rank";
     std::uint64_t ghosts = 0;  // over all ranks
+    // peak memory: the largest rank's and the sum over ranks; the halo's and the rebuilds' wall
+    // time: the largest rank's (the one the others wait for)
+    double memory_max = 0, memory_sum = 0, halo_seconds = 0, rebuild_seconds = 0;
 };
 
 Spread spread_of(const World& world) {
@@ -147,6 +151,11 @@ Spread spread_of(const World& world) {
     s.particles = world.particle_count();
     s.ranks = world.comm().size();
     s.imbalance = world.imbalance();
+    const Comm& comm = world.comm();
+    s.memory_max = comm.max(peak_memory_bytes());
+    s.memory_sum = comm.sum(peak_memory_bytes());
+    s.halo_seconds = comm.max(world.halo_seconds());
+    s.rebuild_seconds = comm.max(world.rebuild_seconds());
     if (const Halo* h = world.halo()) {
         s.decomposition = h->decomposition().describe();
         s.ghosts = world.comm().sum(std::uint64_t{h->ghosts()});
@@ -163,7 +172,6 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                                          {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason},
                                          {"wall_time_s", r.wall_seconds}});
     const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(spread.particles);
-    const double peak = peak_memory_bytes();  // this (the root) rank's
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"threads", world.config().threads},
                      // the pair kernel's instruction set on this CPU (sim/pair_tile.hpp), or
@@ -172,15 +180,17 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
-                     {"peak_memory_bytes", peak},
+                     // distributed: the largest rank's, and the sum over ranks per particle
+                     {"peak_memory_bytes", spread.memory_max},
+                     {"peak_memory_bytes_all_ranks", spread.memory_sum},
                      {"peak_memory_per_particle_bytes",
-                      peak / static_cast<double>(std::max<std::size_t>(world.particles().owned, 1))},
+                      spread.memory_sum / static_cast<double>(std::max<std::size_t>(spread.particles, 1))},
                      {"ranks", spread.ranks},
                      {"decomposition", spread.decomposition},
                      {"load_imbalance", spread.imbalance},
                      {"ghosts", static_cast<std::int64_t>(spread.ghosts)},
-                     {"halo_time_s", world.halo_seconds()},
-                     {"rebuild_time_s", world.rebuild_seconds()}};
+                     {"halo_time_s", spread.halo_seconds},
+                     {"rebuild_time_s", spread.rebuild_seconds}};
     toml::table root{{"demmat_version", DEMMAT_VERSION}, {"scenario_file", s.file},  {"status", status},
                      {"message", message},               {"time_s", world.time()},  {"derived", derived},
                      {"stages", stage_list},             {"performance", perf},     {"attempts", attempts_array(attempts)},
@@ -504,9 +514,11 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                        "particle-step)\n",
                        world.step_count(), world.time(), wall, psteps / wall, 1e6 * wall / psteps);
             oprint(o, "      {} contacts at the end, largest overlap {:.3g} of a radius, {} neighbour-list builds, "
-                       "{} frames, {} series rows, peak memory {:.1f} MB\n",
+                       "{} frames, {} series rows, peak memory {:.1f} MB{}\n",
                        world.contact_stats().contacts(), world.contact_stats().max_overlap_ratio,
-                       world.neighbor_search().builds(), out->frames(), out->series_rows(), peak_memory_bytes() / 1e6);
+                       world.neighbor_search().builds(), out->frames(), out->series_rows(), spread.memory_max / 1e6,
+                       comm.distributed() ? fmt::format(" (largest rank; {:.1f} MB over all)", spread.memory_sum / 1e6)
+                                          : std::string());
             for (const auto& r : records)
                 oprint(o, "      stage {}: {:.6g} .. {:.6g} s, {} steps in {:.2f} s ({:.3g} us per particle-step), "
                            "ended by {}\n",
@@ -545,6 +557,46 @@ int run_scenario(const RunOptions& o) {
     return execute(o, o.restart.empty() ? "run" : "run --restart", std::move(earlier));
 }
 
+namespace {
+
+// A run killed before its first checkpoint left run.json and resume.toml saying "running"; the
+// resume that finds no checkpoint records it as died, if no process holds the directory (the
+// lock is free), so that the directory tells the truth. run.json is ours (toml++'s JSON, keys in
+// order, four spaces an indent): its top-level status and message, and the last attempt's
+// status, are rewritten in place, atomically; nothing else changes.
+void record_death_before_checkpoint(const std::string& dir, ResumeInfo info) {
+    if (info.attempts.empty() || info.attempts.back().status != "running" || !Comm::world().is_root()) return;
+    std::string holder;
+    const auto lock = OutputDirLock::acquire(dir, holder);
+    if (!lock) return;  // alive: it has just not written a checkpoint yet
+    const std::string message = "the process ended before its first checkpoint (SIGKILL, a crash or a power cut); "
+                                "nothing to continue from: start it again with demmat run";
+    info.attempts.back().status = "died";
+    info.attempts.back().message = message;
+    const fs::path json = fs::path(dir) / "run.json";
+    try {
+        write_resume_file(dir, info);
+        std::ifstream in(json);
+        std::stringstream text;
+        text << in.rdbuf();
+        std::string s = text.str();
+        const auto replace_last = [&](const std::string& from, const std::string& to) {
+            const auto at = s.rfind(from);
+            if (at != std::string::npos) s.replace(at, from.size(), to);
+        };
+        replace_last("\n            \"status\" : \"running\"", "\n            \"status\" : \"died\"");
+        replace_last("\n    \"status\" : \"running\"", "\n    \"status\" : \"died\"");
+        const std::string empty = "\n    \"message\" : \"\"";
+        if (const auto at = s.find(empty); at != std::string::npos)
+            s.replace(at, empty.size(), fmt::format("\n    \"message\" : \"{}\"", message));
+        if (in) io::write_text_atomically(json.string(), s);
+    } catch (const std::exception&) {
+        // the refusal stands; the record is a courtesy
+    }
+}
+
+}  // namespace
+
 int resume_run(const std::string& dir, RunOptions o) {
     ResumeInfo info;
     try {
@@ -567,6 +619,7 @@ int resume_run(const std::string& dir, RunOptions o) {
     if (!fs::exists(o.restart)) {
         eprint(o, "demmat: error: {}: no checkpoint to continue from (the run finished, or never wrote one)\n",
                    o.restart);
+        record_death_before_checkpoint(dir, info);
         return 2;
     }
     return execute(o, "resume", std::move(info.attempts));
