@@ -181,6 +181,22 @@ assert len(a) == len(b), (len(a), len(b))
 fa, fb = float(a[-1]['pusher_fx']), float(b[-1]['pusher_fx'])
 assert abs(fa - fb) <= 0.2 * abs(fb), (fa, fb)
 PY
+  # nothing the dead attempt wrote after the checkpoint stays beside the new frames: each frame
+  # is a .vtu or a .pvtu whose pieces are exactly the _rK files of its number (a resume on
+  # another rank count left the old .pvtu and pieces next to the new .vtu)
+  /usr/bin/python3 - "$work/c$n" <<'PY' || fail "resumed on $n ranks: stale frames"
+import os, re, sys
+d = sys.argv[1]
+files = set(os.listdir(d))
+for stem, ext in (("particles", "vtu"), ("walls", "vtp")):
+    numbers = {m.group(1) for f in files if (m := re.match(stem + r"_(\d{6})", f))}
+    for k in numbers:
+        whole, parallel = f"{stem}_{k}.{ext}", f"{stem}_{k}.p{ext}"
+        pieces = {f for f in files if re.fullmatch(rf"{stem}_{k}_r\d+\.{ext}", f)}
+        assert (whole in files) != (parallel in files), (k, whole in files, parallel in files)
+        named = set(re.findall(r'Source="([^"]+)"', open(os.path.join(d, parallel)).read())) if parallel in files else set()
+        assert pieces == named, (k, sorted(pieces), sorted(named))
+PY
 done
 
 # SIGTERM to mpirun: every rank stops after the same step with a checkpoint; resumed on as many

@@ -43,7 +43,7 @@ public:
     // .pvd lists. Until then nothing in the directory has changed.
     void save_state(BinaryWriter& out) const;
     void restore(BinaryReader& in);
-    void continue_files();
+    void continue_files();  // and removes the frames written after the checkpoint
 
     std::size_t frames() const { return frames_; }
     std::size_t series_rows() const { return rows_; }
@@ -76,6 +76,8 @@ private:
     std::uint64_t series_bytes_ = 0;
     bool resumed_ = false;  // the next stage_begin continues a stage, it does not start one
     std::uint64_t steps_since_row_ = 0;
+
+    void remove_frames_from(std::size_t first) const;
 };
 
 }  // namespace demmat::io

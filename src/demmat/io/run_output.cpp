@@ -339,6 +339,34 @@ void RunOutput::restore(BinaryReader& in) {
     resumed_ = true;
 }
 
+// The frames numbered `first` and later: written after the checkpoint by the attempt that
+// died. The continued run writes them again, but under another rank count by other names (a
+// .vtu for a .pvtu and its pieces _rK, or fewer pieces), which would stay beside the new ones.
+void RunOutput::remove_frames_from(std::size_t first) const {
+    std::error_code ec;
+    std::vector<fs::path> stale;
+    for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+        const std::string name = entry.path().filename().string();
+        std::size_t prefix = 0;
+        for (const char* stem : {"particles_", "contacts_", "walls_"})
+            if (name.rfind(stem, 0) == 0) prefix = std::char_traits<char>::length(stem);
+        if (prefix == 0 || name.size() < prefix + 6) continue;
+        const std::string digits = name.substr(prefix, 6), rest = name.substr(prefix + 6);
+        if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+        // NNNNNN.ext, or NNNNNN_rK.ext (a rank's piece)
+        const auto dot = rest.find('.');
+        const std::string ext = dot == std::string::npos ? "" : rest.substr(dot), piece = rest.substr(0, std::min(dot, rest.size()));
+        if (!piece.empty() && piece.rfind("_r", 0) != 0) continue;
+        if (ext != ".vtu" && ext != ".pvtu" && ext != ".vtp" && ext != ".pvtp") continue;
+        if (std::stoul(digits) >= first) stale.push_back(entry.path());
+    }
+    for (const auto& path : stale) {
+        fs::remove(path, ec);
+        if (ec) throw std::runtime_error(fmt::format("{}: cannot remove a frame the checkpoint made stale: {}",
+                                                     path.string(), ec.message()));
+    }
+}
+
 void RunOutput::continue_files() {
     if (!comm_.is_root()) return;
     // the series as it was at the checkpoint: rows written after it are dropped. Checked before
@@ -354,6 +382,7 @@ void RunOutput::continue_files() {
     series_ = std::fopen(path.c_str(), "a");
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
+    remove_frames_from(frames_);
     // contacts.pvd only where the run writes contacts (a resumed run made an empty one before)
     for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_})
         if (pvd != &contacts_pvd_ || scenario_.output.contacts) pvd->rewrite();
