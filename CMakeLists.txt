@@ -58,7 +58,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
   src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
-  src/demmat/sim/pair_tile.cpp
+  src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
@@ -81,8 +81,10 @@ target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSIO
 target_compile_options(demmat_engine PRIVATE -fno-math-errno)
 # no fused multiply-add anywhere in the engine: the vectorised pair kernel (sim/pair_tile.cpp)
 # gives the scalar law's bits only if neither contracts a * b + c, and a -march=native build
-# then gives a portable build's bits too. Public: the force loop is a template in the headers.
-target_compile_options(demmat_engine PUBLIC -ffp-contract=off)
+# then gives a portable build's bits too. Private: every law is instantiated in the engine's
+# own files (World::for_each_contact included), so a consumer's flags never reach the physics;
+# the project's tests and tools (demmat_engine_internal) take it too, for their own arithmetic.
+target_compile_options(demmat_engine PRIVATE -ffp-contract=off)
 demmat_warnings(demmat_engine)
 target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 # Google Highway (libhwy-dev): the pair kernel's SIMD, one source for every instruction set,
@@ -90,8 +92,8 @@ target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 find_package(hwy REQUIRED)
 target_link_libraries(demmat_engine PRIVATE hwy::hwy)
 if(OpenMP_CXX_FOUND)
-  # public: the force loop's template (sim/contact_pass.hpp) carries its pragmas into the code
-  # that instantiates it
+  # public: loops in the public headers (core/parallel.hpp, sim/contact_pass.hpp) carry its
+  # pragmas
   target_link_libraries(demmat_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
 if(DEMMAT_MPI)
@@ -105,6 +107,7 @@ endif()
 # libraries they include.
 add_library(demmat_engine_internal INTERFACE)
 target_link_libraries(demmat_engine_internal INTERFACE demmat_engine fmt::fmt tomlplusplus::tomlplusplus)
+target_compile_options(demmat_engine_internal INTERFACE -ffp-contract=off)
 target_include_directories(demmat_engine_internal INTERFACE ${CMAKE_SOURCE_DIR}/src)
 
 add_executable(demmat app/main.cpp app/validate_command.cpp)

@@ -14,8 +14,13 @@ fail() { echo "FAIL: $*"; exit 1; }
 cmake --install "$build" --prefix "$work/prefix" > /dev/null
 test -f "$work/prefix/lib/cmake/demmat/demmatConfig.cmake" || fail "no demmatConfig.cmake installed"
 test -f "$work/prefix/include/demmat/sim/world.hpp" || fail "no public headers installed"
-if grep -rlE '#include <(toml\+\+|fmt)/' "$work/prefix/include" > /dev/null; then
-  fail "an installed header includes a third-party header: $(grep -rlE '#include <(toml\+\+|fmt)/' "$work/prefix/include")"
+# only the standard library's headers and demmat's own: a consumer needs no toml++, fmt or
+# Highway headers (contact_pass.hpp included <hwy/cache_control.h>)
+third_party=$(grep -rhoE '#include [<"][^>"]*/[^>"]*[>"]' "$work/prefix/include" | grep -vE '#include [<"]demmat/' | sort -u || true)
+[ -z "$third_party" ] || fail "installed headers include third-party headers: $third_party"
+# and no compile flag of the engine's is forced on a consumer (-ffp-contract=off was public)
+if grep -q "ffp-contract" "$work/prefix/lib/cmake/demmat/"*.cmake; then
+  fail "the exported target passes -ffp-contract to its consumers"
 fi
 cmake -S "$root/examples/cpp" -B "$work/driver" -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$work/driver" -j 2 > "$work/build.log" 2>&1 || { cat "$work/build.log"; fail "the driver did not build"; }

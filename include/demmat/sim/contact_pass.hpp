@@ -20,7 +20,6 @@
 #include <type_traits>
 #include <vector>
 
-#include <hwy/cache_control.h>
 
 #include "demmat/core/inline.hpp"
 #include "demmat/core/parallel.hpp"
@@ -489,8 +488,9 @@ DEMMAT_ALWAYS_INLINE void prefetch_partners(const PackedSlots& packed, const std
                                             const ForceSink& sink, std::size_t from, std::size_t to) {
     for (std::size_t k = from; k < to; ++k) {
         const std::uint32_t j = partner[k];
-        hwy::Prefetch(packed.sphere + 4 * std::size_t{j});  // centre and radius, one aligned 32 bytes
-        hwy::Prefetch(packed.motion + 8 * std::size_t{j});  // velocity, mass, spin: one line
+        // prefetcht0, as hwy::Prefetch (a public header includes no third-party header)
+        __builtin_prefetch(packed.sphere + 4 * std::size_t{j}, 0, 3);  // centre and radius, one aligned 32 bytes
+        __builtin_prefetch(packed.motion + 8 * std::size_t{j}, 0, 3);  // velocity, mass, spin: one line
         sink.prefetch_partner(j);
     }
 }

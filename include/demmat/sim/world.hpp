@@ -6,6 +6,7 @@
 // Built from plain definition structs (add_material, add_particle, add_wall), stepped, read:
 // that is the whole public surface, which a Python binding can mirror one to one.
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -210,14 +211,10 @@ public:
     // contact; partner is a slot, or -1 - wall index. For output, not for the step. Distributed:
     // each rank visits the contacts it evaluates (each contact on one rank; partner may be a
     // ghost slot, >= particles().owned). Collective.
-    template <class Fn>
-    void for_each_contact(Fn&& fn) {
-        ensure_ready();
-        refresh_lists();
-        with_law(config_.law, [&](auto law) {
-            visit_contacts<decltype(law)>(particles_, materials_, search_, walls_, fn);
-        });
-    }
+    // Compiled in the engine (sim/contact_visit.cpp) for every law: a program using World does not
+    // instantiate the force loop, so it builds with its own flags and gets the engine's bits.
+    using ContactVisitor = std::function<void(std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce&)>;
+    void for_each_contact(const ContactVisitor& fn);
 
 private:
     double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument
