@@ -1,16 +1,20 @@
 """Writes docs/reproduction.md from docs/keel_study.csv (scripts/keel_study.py report).
 
-Per run the CSV holds the mean filtered vertical keel reaction F_ky (eqs 45, 47, tau = 0.01 s)
-over the penetration after first contact and, for E > 1e6, two metrics against the E = 1e6 run
-of the same reading and seed (the same lattice and velocities):
+Per run the CSV holds the mean and the maximum of the filtered vertical keel reaction F_ky
+(eqs 45, 47, tau = 0.01 s) over the penetration after first contact and, for E > 1e6, two
+metrics against the E = 1e6 run of the same reading and seed (the same lattice and velocities):
   - ratio: the ratio of the two means;
   - rel_p10 .. rel_p90: percentiles of the relative curve of the paper's Fig 13, filtered
     F_ky(E)(t) / F_ky(1e6)(t), over t >= 0.05 s of the penetration.
-Here they are taken over the seeds: mean, standard deviation and the 95 % confidence interval
-of the mean ratio (Student's t), set against the paper's ranges. A reading agrees with the
-paper at an E when that interval overlaps the paper's range; the closest reading is the one
-whose mean ratio lies nearest the ranges (in log distance, 0 inside), summed over the moduli
-it was run at.
+Here they are taken over the seeds, for two quantities of a run, its mean filtered F_ky and its
+peak (the maximum of the filtered curve):
+  - the mean of the per-seed ratios, its standard deviation and the 95 % confidence interval of
+    that mean (Student's t over the seeds);
+  - the ratio of the means over the seeds, sum(at E) / sum(at 1e6), with a 95 % interval from
+    the linearised (delta-method) ratio estimator, Student's t over the seeds (ratio_of_means).
+A reading agrees with the paper at an E when the interval of the mean of its per-seed ratios
+overlaps the paper's range; the closest reading is the one whose mean of per-seed ratios lies
+nearest the ranges (in log distance, 0 inside), averaged over the moduli it was run at.
 """
 import csv
 import math
@@ -24,6 +28,9 @@ from stats import confidence_interval, mean_std, t_critical  # noqa: E402
 
 PAPER = {"1e8": (1.9, 2.9), "1e11": (2.2, 4.3)}
 BASELINE = ("paper", "0.3E", "radii", "stiffened")
+# What a ratio is of, by the CSV's column: a run's mean filtered F_ky, or its peak.
+METRICS = {"mean": "mean_fy", "peak": "max_fy"}
+METRIC_NAMES = {"mean": "mean filtered F_ky", "peak": "peak of the filtered F_ky"}
 
 
 def fnum(x, digits=3):
@@ -35,6 +42,63 @@ def ms(values, digits=3):
         return "-"
     m, s = mean_std(values)
     return f"{fnum(m, digits)} ± {fnum(s, digits)}" if len(values) > 1 else fnum(m, digits)
+
+
+def ratio_of_means(a, b):
+    """sum(a) / sum(b) over paired seeds and its 95 % interval: (R, lo, hi).
+
+    The interval is the linearised (delta-method) one of the ratio estimator: Student's t over
+    the n - 1 degrees of freedom of the residuals a_i - R b_i, whose standard error over
+    sqrt(n) mean(b) is R's. It is the ratio the paper's Figs 12-13 compare (one mean force
+    over another), where the mean of per-seed ratios is pulled up by the seeds whose reference
+    is small (E[a / b] > E[a] / E[b] when b scatters) and gains nothing from the pairing when a
+    and b are uncorrelated. NaN bounds with fewer than two seeds."""
+    a, b = [float(x) for x in a], [float(x) for x in b]
+    if not a or len(a) != len(b) or sum(b) == 0:
+        return math.nan, math.nan, math.nan
+    r = sum(a) / sum(b)
+    if len(a) < 2:
+        return r, math.nan, math.nan
+    residuals = [x - r * y for x, y in zip(a, b)]
+    half = t_critical(len(a) - 1) * mean_std(residuals)[1] / (math.sqrt(len(a)) * sum(b) / len(b))
+    return r, r - half, r + half
+
+
+def correlation(a, b):
+    """Pearson's r of paired samples (NaN where undefined)."""
+    if len(a) < 2 or len(a) != len(b):
+        return math.nan
+    (ma, sa), (mb, sb) = mean_std(a), mean_std(b)
+    if not sa > 0 or not sb > 0:
+        return math.nan
+    return sum((x - ma) * (y - mb) for x, y in zip(a, b)) / ((len(a) - 1) * sa * sb)
+
+
+def span(lo, hi, fmt=fnum):
+    """An interval as 'lo-hi', or 'lo to hi' where lo is negative (a dash would read as a sign)."""
+    return f"{fmt(lo)} to {fmt(hi)}" if lo < 0 else f"{fmt(lo)}-{fmt(hi)}"
+
+
+def f2(x):
+    return f"{x:.2f}"
+
+
+def mean_ci(values):
+    """'mean ± sd (lo-hi)' with the t interval of the mean, or '-'."""
+    if len(values) < 2:
+        return ms(values)
+    lo, hi = confidence_interval(values)
+    return f"{ms(values)} ({span(lo, hi)})"
+
+
+def rom_ci(r):
+    """A ratio_of_means() triple as 'R (lo-hi)'."""
+    return fnum(r[0]) if math.isnan(r[1]) else f"{fnum(r[0])} ({span(r[1], r[2])})"
+
+
+def in_range(values, e):
+    lo, hi = PAPER[e]
+    return sum(lo <= v <= hi for v in values)
 
 
 def label(reading):
@@ -63,13 +127,35 @@ class Study:
         rows = self.cases.get((reading, e), {})
         return [float(r[key]) for s, r in sorted(rows.items()) if r.get(key)]
 
-    def reference(self, reading, key="mean_fy"):
+    def pairs(self, reading, e, key):
+        """[(key's value at E, at 1e6)] over the seeds run at both, in seed order."""
         rule, _, grains, bed = reading
-        seeds = sorted(self.cases.get((reading, "1e8"), {}) or self.cases.get((reading, "1e11"), {}))
-        return [float(self.ref[(rule, grains, bed, s)][key]) for s in seeds if (rule, grains, bed, s) in self.ref]
+        out = []
+        for s, r in sorted(self.cases.get((reading, e), {}).items()):
+            ref = self.ref.get((rule, grains, bed, s))
+            if ref is not None and r.get(key) and ref.get(key):
+                out.append((float(r[key]), float(ref[key])))
+        return out
 
-    def verdict(self, reading, e):
-        ratios = self.metric(reading, e, "ratio")
+    def reference(self, reading, e, key="mean_fy"):
+        """The E = 1e6 values of the seeds run at E (the seeds its ratios are formed over)."""
+        return [b for _, b in self.pairs(reading, e, key)]
+
+    def ratios(self, reading, e, metric="mean"):
+        """Per-seed ratios to E = 1e6. 'mean': the CSV's ratio column (formed by collect from
+        the means at full precision); 'peak': the maximum filtered F_ky at E over the one at
+        1e6."""
+        if metric == "mean":
+            return self.metric(reading, e, "ratio")
+        return [a / b for a, b in self.pairs(reading, e, METRICS[metric])]
+
+    def of_means(self, reading, e, metric="mean"):
+        """ratio_of_means() of the metric over the seeds run at E and at 1e6."""
+        p = self.pairs(reading, e, METRICS[metric])
+        return ratio_of_means([a for a, _ in p], [b for _, b in p])
+
+    def verdict(self, reading, e, metric="mean"):
+        ratios = self.ratios(reading, e, metric)
         lo, hi = PAPER[e]
         if len(ratios) < 2:
             return "-", math.inf
@@ -82,36 +168,88 @@ class Study:
             return "above", distance
         return "consistent", distance
 
-    def closest(self):
+    def closest(self, metric="mean", with_score=False):
+        """The reading whose mean of per-seed ratios lies nearest the paper's ranges (log distance,
+        averaged over the moduli run; more moduli first); with_score: (reading, distance)."""
         best = None
         for rd in self.readings():
-            moduli = [e for e in PAPER if (rd, e) in self.cases and len(self.metric(rd, e, "ratio")) >= 2]
+            moduli = [e for e in PAPER if (rd, e) in self.cases and len(self.ratios(rd, e, metric)) >= 2]
             if not moduli:
                 continue
             # a reading run at both moduli is judged on both; one run at 1e8 only on that
-            score = (-len(moduli), sum(self.verdict(rd, e)[1] for e in moduli) / len(moduli))
+            score = (-len(moduli), sum(self.verdict(rd, e, metric)[1] for e in moduli) / len(moduli))
             if best is None or score < best[0]:
                 best = (score, rd)
+        if with_score:
+            return (best[1], best[0][1]) if best else (None, math.inf)
         return best[1] if best else None
 
 
 def readings_table(st):
     L = ["| reading (sliding rule, G, grains, bed) | E (Pa) | seeds | mean F_ky at 1e6 (N) | mean F_ky at E (N) "
-         "| ratio of means ± sd | 95 % CI | per seed | Fig 13 curve p10-p90 (median) | seeds in the paper's range "
-         "| paper | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| mean of per-seed ratios ± sd (95 % CI) | ratio of means (95 % CI) | per seed | seeds in the paper's range "
+         "| Fig 13 curve p10-p90 (median) | peak ratio: mean of per-seed ratios ± sd (95 % CI) "
+         "| peak ratio: ratio of mean peaks (95 % CI) | peak ratio per seed | peaks: seeds in the paper's range "
+         "| paper | verdict: means / peaks |", "|" + "---|" * 16]
     for e in PAPER:
         for rd in st.readings():
             if (rd, e) not in st.cases:
                 continue
-            ratios = st.metric(rd, e, "ratio")
+            ratios, peaks = st.ratios(rd, e, "mean"), st.ratios(rd, e, "peak")
             p10, p50, p90 = (st.metric(rd, e, k) for k in ("rel_p10", "rel_p50", "rel_p90"))
             lo, hi = PAPER[e]
-            a, b = confidence_interval(ratios) if len(ratios) > 1 else (math.nan, math.nan)
             band = (f"{fnum(mean_std(p10)[0])}-{fnum(mean_std(p90)[0])} ({fnum(mean_std(p50)[0])})"
                     if p10 else "-")
-            L.append(f"| {label(rd)} | {e} | {len(ratios)} | {ms(st.reference(rd))} | {ms(st.metric(rd, e, 'mean_fy'))} "
-                     f"| {ms(ratios)} | {fnum(a)}-{fnum(b)} | {', '.join(f'{r:.2f}' for r in ratios)} | {band} "
-                     f"| {sum(lo <= r <= hi for r in ratios)} of {len(ratios)} | {lo}-{hi} | {st.verdict(rd, e)[0]} |")
+            at_e = [a for a, _ in st.pairs(rd, e, "mean_fy")]
+            L.append(f"| {label(rd)} | {e} | {len(ratios)} | {ms(st.reference(rd, e))} | {ms(at_e)} "
+                     f"| {mean_ci(ratios)} | {rom_ci(st.of_means(rd, e, 'mean'))} "
+                     f"| {', '.join(f'{r:.2f}' for r in ratios)} | {in_range(ratios, e)} of {len(ratios)} | {band} "
+                     f"| {mean_ci(peaks)} | {rom_ci(st.of_means(rd, e, 'peak'))} "
+                     f"| {', '.join(f'{r:.2f}' for r in peaks)} | {in_range(peaks, e)} of {len(peaks)} "
+                     f"| {lo}-{hi} | {st.verdict(rd, e, 'mean')[0]} / {st.verdict(rd, e, 'peak')[0]} |")
+    return L
+
+
+def peak_sensitivity(st, study, best_peak, taus=(0.005, 0.01, 0.02, 0.05)):
+    """The peak ratio against the grain count (from the CSV) and the filter width (from the runs
+    on disk: the CSV holds the peaks at tau = 0.01 s only)."""
+    L = ["### The peak ratio: grain count and filter width", ""]
+    grains = [x for x in effects(st, metric="peak") if x[0] == "grains"]
+    other = tuple("diameters" if i == 2 else v for i, v in enumerate(BASELINE))
+    if grains and (other, "1e8") in st.cases:
+        _, _, d, se, t, n = grains[0]
+        m0, m1 = mean_std(st.ratios(BASELINE, "1e8"))[0], mean_std(st.ratios(other, "1e8"))[0]
+        L.append(f"- **Grain count.** The 2000-grain reading (*diameters*: 3-5 mm diameters, a slab 5 mm thick) "
+                 f"was run with the baseline's other choices only (paper's rule, G = 0.3 E, stiffened bed). There, "
+                 f"at E = 1e8, the peak ratio goes from {short(st, BASELINE, '1e8', 'peak')}, with 600 grains, to "
+                 f"{short(st, other, '1e8', 'peak')}, with 2000: {d:+.2f} ± {se:.2f} (Welch's standard error, "
+                 f"t = {t:.1f}). The mean-force ratio goes from {m0:.2f} to {m1:.2f}"
+                 f"{', the other way' if (m1 - m0) * d < 0 else ''}. The peak-closest reading "
+                 f"({label(best_peak)}) was run with 600 grains only.")
+    reading = dict(zip(("rule", "G", "grains", "bed"), best_peak)) if best_peak else None
+    on_disk = {}
+    if reading and hasattr(study, "peaks_on_disk"):
+        for e in PAPER:
+            if (best_peak, e) in st.cases:
+                by_tau = study.peaks_on_disk(reading, float(e), taus)
+                if by_tau:
+                    on_disk[e] = by_tau
+    if on_disk:
+        L += [f"- **Filter width.** The peak ratio of {label(best_peak)} recomputed from its runs on disk with other "
+              "widths of eq 47's filter (tau = 0.01 s is the paper's and the tables'):", "",
+              "| E (Pa) | tau (s) | seeds | peak ratio: mean of per-seed ratios ± sd (95 % CI) "
+              "| ratio of mean peaks (95 % CI) | seeds in the paper's range |", "|---|---|---|---|---|---|"]
+        for e, by_tau in on_disk.items():
+            for tau, pairs in by_tau.items():
+                r = [a / b for a, b in pairs]
+                rom = ratio_of_means([a for a, _ in pairs], [b for _, b in pairs])
+                L.append(f"| {e} | {tau:g} | {len(r)} | {mean_ci(r)} | {rom_ci(rom)} | {in_range(r, e)} of {len(r)} |")
+    else:
+        L.append("- **Filter width.** docs/keel_study.csv holds each run's peak at tau = 0.01 s only (the paper's "
+                 "width), so its dependence on the filter width cannot be read from it. With the runs in out/study/, "
+                 "`/usr/bin/python3 scripts/keel_study.py peaks --tau 0.005 0.01 0.02 0.05` (and the reading's "
+                 "options, as for `run`) prints it, and `report` adds it here.")
+    L.append("")
     return L
 
 
@@ -133,7 +271,7 @@ def bed_table(st):
     return L
 
 
-def lammps_section(root):
+def lammps_section(root, st=None):
     path = os.path.join(root, "docs", "keel_lammps_force.csv")
     if not os.path.exists(path):
         return []
@@ -141,20 +279,39 @@ def lammps_section(root):
     for r in csv.DictReader(open(path)):
         by.setdefault((r["E"], r["code"], r["rule"]), {})[int(r["seed"])] = float(r["mean_keel_fy_N"])
     L = ["## The LAMMPS cross-check", "",
-         "docs/keel_lammps.md (bench/keel_force.sh, LAMMPS 20220106 against demmat on the same 10 beds, relaxed "
-         "under a light drag, G = E / 2.4, velocity Verlet, mean keel F_y over 0.1-0.4 s). From its CSV, "
-         "docs/keel_lammps_force.csv:", "",
-         "| E (Pa) | demmat, its own keel / LAMMPS | paired difference | demmat, LAMMPS's keel / LAMMPS "
-         "| paired difference | paper's rule against LAMMPS's, demmat's keel |", "|---|---|---|---|---|---|"]
+         "docs/keel_lammps.md (bench/keel_force.sh): LAMMPS 20220106 against demmat on the same 10 beds. It checks "
+         "the two codes against each other on a set-up of its own, not the study's, so its numbers are not like for "
+         "like with the tables above:", "",
+         "- G = E / 2.4 (about 0.42 E, as LAMMPS's `hertz/material` derives it), where the study takes 0.3 E;",
+         "- beds settled by demmat and relaxed under a light drag (the study's *relaxed* bed, not the *stiffened* "
+         "bed of its closest reading), handed to both codes;",
+         "- walls 1.2 times stiffer than a wall of the grain's material: LAMMPS 20220106's `fix wall/gran` takes "
+         "E* = E / (2 (1 - nu)) for a wall where its pair style takes E / (2 (1 - nu^2)), and demmat's walls were "
+         "given a material that mixes to it. That is the 2022 LAMMPS's convention: current LAMMPS "
+         "(src/GRANULAR/gran_sub_mod.cpp, `mix_stiffnessE_wall`) takes E / (2 (1 - nu^2)) for a wall, the mixing "
+         "of a pair of grains, as the paper's walls of \"particles of infinite radius\" and the study's walls of "
+         "the grain material have it;",
+         "- velocity Verlet and Mindlin's 8 G* a (the study: Gear 5th order and 16/3 G* a, eq 26);",
+         "- the mean of the unfiltered keel F_y sampled every 1 ms over 0.1-0.4 s of a 0.4 s penetration (the "
+         "study: the filtered F_ky over 0.011-0.5 s).", "",
+         "Its CSV, docs/keel_lammps_force.csv, holds each run's mean force only, so the peak ratio of the table "
+         "above cannot be formed for it. Ratios of means with the delta-method t interval over the beds; paired "
+         "differences (demmat - LAMMPS) / LAMMPS per bed as mean ± sd, with the t interval of their mean:", "",
+         "| E (Pa) | demmat, its own keel / LAMMPS: ratio of means (95 % CI) | paired difference "
+         "| demmat, LAMMPS's keel / LAMMPS: ratio of means (95 % CI) | paired difference "
+         "| paper's rule against LAMMPS's, demmat's keel |", "|---|---|---|---|---|---|"]
 
     def paired(a, b):
         seeds = sorted(set(a) & set(b))
         rel = [(a[s] - b[s]) / b[s] for s in seeds]
         m, sd = mean_std(rel)
+        lo, hi = confidence_interval(rel)
         t = m / (sd / math.sqrt(len(rel))) if sd > 0 else math.inf
         sig = "significant" if abs(t) > t_critical(len(rel) - 1) else "not significant"
-        ratio = sum(a[s] for s in seeds) / sum(b[s] for s in seeds)
-        return ratio, f"{100 * m:+.0f} ± {100 * sd:.0f} % (n = {len(rel)}, t = {t:.1f}, {sig})"
+        rom = ratio_of_means([a[s] for s in seeds], [b[s] for s in seeds])
+        return rom, (lo, hi), (f"{100 * m:+.0f} ± {100 * sd:.0f} % (95 % CI {100 * lo:+.0f} to {100 * hi:+.0f} %, "
+                              f"n = {len(rel)}, t = {t:.1f}, {sig})")
+    same_keel = []
     for e in ("1e6", "1e8"):
         lammps = by.get((e, "lammps", "spring_direction"), {})
         own = by.get((e, "demmat", "spring_direction"), {})
@@ -162,24 +319,59 @@ def lammps_section(root):
         slip = by.get((e, "demmat", "slip_velocity"), {})
         if not (lammps and own and keel and slip):
             continue
-        r1, d1 = paired(own, lammps)
-        r2, d2 = paired(keel, lammps)
-        _, d3 = paired(slip, own)
-        L.append(f"| {e} | {r1:.2f} | {d1} | {r2:.2f} | {d2} | {d3} |")
+        r1, _, d1 = paired(own, lammps)
+        r2, c2, d2 = paired(keel, lammps)
+        _, _, d3 = paired(slip, own)
+        same_keel.append((e, r2, c2))
+        L.append(f"| {e} | {rom_ci(r1)} | {d1} | {rom_ci(r2)} | {d2} | {d3} |")
     L.append("")
+    if same_keel:
+        ok = [e for e, r, _ in same_keel if abs(r[0] - 1) <= 0.1]
+        n_beds = len(set(by[("1e6", "lammps", "spring_direction")]))
+        widest = max(max(abs(c[0]), abs(c[1])) for _, _, c in same_keel)
+        L += ["With the same keel (LAMMPS's two plates as demmat mesh walls), demmat's mean force over the beds is "
+              + " and ".join(f"{r[0]:.3f} of LAMMPS's at E = {e}" for e, r, _ in same_keel)
+              + ": as point estimates, " + " and ".join(f"{100 * (r[0] - 1):+.1f} %" for _, r, _ in same_keel)
+              + ". The 95 % intervals are " + " and ".join(f"{r[1]:.2f}-{r[2]:.2f}" for _, r, _ in same_keel)
+              + " for the ratio of means, and " + " and ".join(f"{100 * c[0]:+.0f} to {100 * c[1]:+.0f} %"
+                                                               for _, _, c in same_keel)
+              + " for the mean paired difference. Agreement within 10 % holds at most as a point estimate"
+              + (f" (at E = {', '.join(ok)} only)" if len(ok) < len(same_keel) else "")
+              + f": over {n_beds} beds the intervals do not exclude differences up to {100 * widest:.0f} %.", ""]
     rows = []
     for code, rule, name in (("lammps", "spring_direction", "LAMMPS"),
                              ("demmat", "spring_direction_lammps_keel", "demmat, LAMMPS's keel"),
                              ("demmat", "spring_direction", "demmat, its own keel, spring-direction rule"),
                              ("demmat", "slip_velocity", "demmat, its own keel, the paper's rule")):
         a, b = by.get(("1e8", code, rule), {}), by.get(("1e6", code, rule), {})
-        ratios = [a[s] / b[s] for s in sorted(set(a) & set(b))]
-        if len(ratios) > 1:
-            lo, hi = confidence_interval(ratios)
-            rows.append(f"{name}: {ms(ratios)} (95 % CI {fnum(lo)}-{fnum(hi)}, n = {len(ratios)})")
+        seeds = sorted(set(a) & set(b))
+        if len(seeds) > 1:
+            fa, fb = [a[s] for s in seeds], [b[s] for s in seeds]
+            rows.append((name, [x / y for x, y in zip(fa, fb)], ratio_of_means(fa, fb), correlation(fa, fb)))
     if rows:
-        L += ["On those relaxed beds, with G = E / 2.4 (about 0.42 E) and 0.1-0.4 s, the ratio of E = 1e8 to "
-              "E = 1e6 per bed is:", ""] + [f"- {r}" for r in rows] + [""]
+        L += ["The ratio of E = 1e8 to E = 1e6 on those beds (G = E / 2.4, mean F_y over 0.1-0.4 s):", "",
+              "| code | beds | mean of per-bed ratios ± sd (95 % CI) | ratio of means (95 % CI) "
+              "| r of a bed's forces at 1e6 and 1e8 |", "|---|---|---|---|---|"]
+        L += [f"| {name} | {len(ratios)} | {mean_ci(ratios)} | {rom_ci(rom)} | {r:.2f} |"
+              for name, ratios, rom, r in rows]
+        name, ratios, rom, r = rows[0]
+        L += [""]
+        if abs(r) < 0.2:
+            L[-1] += (f"A bed's two forces are nearly uncorrelated ({name}: r = {r:.2f}): pairing the beds removes "
+                      "none of their scatter, and ")
+        else:
+            L[-1] += f"With {name}'s r = {r:.2f}, "
+        L[-1] += ("a mean of per-bed ratios is pulled up by the beds whose E = 1e6 force is small: "
+                  f"for {name} it is {mean_std(ratios)[0]:.2f}, the ratio of means {rom[0]:.2f} (95 % CI "
+                  f"{span(rom[1], rom[2], f2)}). Neither is like for like with the study's ratios: G, the bed, the "
+                  "walls and the window differ (above).")
+        if st is not None:
+            study = [st.of_means(rd, "1e8", "mean")[0] for rd in st.readings()
+                     if rd[1] == "0.3E" and len(st.ratios(rd, "1e8")) >= 2]
+            if study:
+                L[-1] += (f" The study's ratios of means at E = 1e8 with G = 0.3 E are {min(study):.2f}-"
+                          f"{max(study):.2f} over its readings.")
+        L.append("")
     return L
 
 
@@ -290,13 +482,21 @@ def write_report(root, study, out_path=None, with_figures=True):
           "driven down at 0.1 m/s for 0.5 s. A seed sets the lattice's random radii and velocities: the E = 1e6 "
           "and stiffer runs of one seed start from the same spheres, and their ratio is formed per seed.",
           "", "## Readings against the paper", "",
-          "Mean filtered F_ky (eq 47, tau = 0.01 s) over the penetration after first contact (0.011 s after the "
-          "keel starts). Ratio: the mean at E over the mean at 1e6, per seed; its mean, standard deviation and "
-          "95 % confidence interval over the seeds. Fig 13 curve: the percentiles of the relative curve "
-          "F_ky(E)(t) / F_ky(1e6)(t) over t >= 0.05 s, averaged over the seeds. Verdict: *consistent* where the "
-          "confidence interval overlaps the paper's range (with few seeds and a wide interval that is a weak "
-          "statement), *below* or *above* where it lies wholly outside.", ""]
+          "Two quantities of each run's filtered F_ky (eq 47, tau = 0.01 s) over the penetration after first "
+          "contact (0.011-0.5 s after the keel starts): its time mean, and its peak (the maximum of the filtered "
+          "curve, the highest point of the paper's Fig 12). Each is set against the E = 1e6 run of the same seed "
+          "two ways: the *mean of per-seed ratios* (each seed's value at E over its value at 1e6, then averaged; "
+          "± its standard deviation, and the 95 % confidence interval of the mean, Student's t over the seeds), "
+          "and the *ratio of means* (the sum over the seeds at E over the sum at 1e6; its 95 % interval from the "
+          "linearised ratio estimator, Student's t over the seeds). The paper's Fig 13 plots "
+          "<F_ky(E)> / <F_ky(1e6)>, a ratio of two curves; its text quotes a range of factors without saying "
+          "which point of the curves they come from. Fig 13 curve: the percentiles of the relative curve "
+          "F_ky(E)(t) / F_ky(1e6)(t) over t >= 0.05 s, averaged over the seeds. Verdict, for the means and for "
+          "the peaks: *consistent* where the interval of the mean of per-seed ratios overlaps the paper's range "
+          "(with few seeds and a wide interval that is a weak statement), *below* or *above* where it lies "
+          "wholly outside.", ""]
     L += readings_table(st) + [""]
+    L += peak_sensitivity(st, study, best_peak=st.closest("peak"))
     L += ["Each row again, with its E = 1e6 runs (finished runs are skipped; `collect` and `report` follow):", ""]
     flags = {"rule": {"paper": "", "spring": " --rule spring"}, "G": {"0.3E": "", "printed": " --G printed"},
              "grains": {"radii": "", "diameters": " --grains diameters"},
@@ -316,7 +516,7 @@ def write_report(root, study, out_path=None, with_figures=True):
           "less where the side walls carry some weight by friction) or prestressed (above 1: it is expanding "
           "when the keel arrives). Settle stage: how long the bed took to come below 1e-6 J.", ""]
     L += bed_table(st) + [""]
-    L += lammps_section(root)
+    L += lammps_section(root, st)
     if best and with_figures:
         made = figures(root, study, best)
         L += ["## Figures", "",
@@ -346,16 +546,16 @@ def write_report(root, study, out_path=None, with_figures=True):
     print(f"wrote {path}")
 
 
-def effects(st, e="1e8"):
-    """Each single change from the baseline reading at E: the difference of the mean ratios,
-    its standard error (Welch) and t."""
-    base = st.metric(BASELINE, e, "ratio")
+def effects(st, e="1e8", metric="mean"):
+    """Each single change from the baseline reading at E: the difference of the means of the
+    per-seed ratios of the metric, its standard error (Welch) and t."""
+    base = st.ratios(BASELINE, e, metric)
     out = []
     for axis, k in (("rule", 0), ("G", 1), ("grains", 2), ("bed", 3)):
         for rd in st.readings():
             if sum(a != b for a, b in zip(rd, BASELINE)) != 1 or rd[k] == BASELINE[k]:
                 continue
-            other = st.metric(rd, e, "ratio")
+            other = st.ratios(rd, e, metric)
             if len(other) < 2 or len(base) < 2:
                 continue
             (m1, s1), (m2, s2) = mean_std(base), mean_std(other)
@@ -364,42 +564,112 @@ def effects(st, e="1e8"):
     return out
 
 
+def where(m, e):
+    """Where a value lies against the paper's range at E, and how far from its nearer end."""
+    lo, hi = PAPER[e]
+    if m < lo:
+        return f"{lo - m:.2f} below the paper's {lo}-{hi}"
+    if m > hi:
+        return f"{m - hi:.2f} above the paper's {lo}-{hi}"
+    if m - lo <= hi - m:
+        return f"inside the paper's {lo}-{hi}, {m - lo:.2f} above its lower end"
+    return f"inside the paper's {lo}-{hi}, {hi - m:.2f} below its upper end"
+
+
+def short(st, rd, e, metric):
+    """'X (95 % CI a-b; ratio of means Y), k of n seeds in the paper's range'."""
+    r = st.ratios(rd, e, metric)
+    a, b = confidence_interval(r)
+    return (f"{mean_std(r)[0]:.2f} (95 % CI {span(a, b, f2)}; ratio of means {st.of_means(rd, e, metric)[0]:.2f}), "
+            f"{in_range(r, e)} of {len(r)} seeds in the paper's range")
+
+
+def both_ratios(st, rd, e, metric):
+    """'mean of per-seed ratios X (95 % CI a-b), ratio of means Y (95 % CI c-d), k of n seeds in the
+    paper's range' for one reading, E and metric."""
+    r = st.ratios(rd, e, metric)
+    a, b = confidence_interval(r)
+    rom = st.of_means(rd, e, metric)
+    return (f"mean of per-seed ratios {mean_std(r)[0]:.2f} (95 % CI {span(a, b, f2)}), ratio of means "
+            f"{rom[0]:.2f} (95 % CI {span(rom[1], rom[2], f2)}), {in_range(r, e)} of {len(r)} seeds in the paper's "
+            f"{PAPER[e][0]}-{PAPER[e][1]}")
+
+
 def FINDINGS(st, best):
     """The answer, first: every number quoted is taken from the table it summarises."""
     L = ["## The answer", ""]
     if best is None:
         return L + ["Not enough runs yet (a reading needs at least two seeds at E = 1e8 or 1e11).", ""]
-    at8 = [(rd, st.verdict(rd, "1e8")[0]) for rd in st.readings() if len(st.metric(rd, "1e8", "ratio")) >= 2]
+    at8 = [(rd, st.verdict(rd, "1e8")[0]) for rd in st.readings() if len(st.ratios(rd, "1e8")) >= 2]
     below8 = [rd for rd, v in at8 if v == "below"]
-    top8 = max((mean_std(st.metric(rd, "1e8", "ratio"))[0], rd) for rd, _ in at8)
+    top8 = max((mean_std(st.ratios(rd, "1e8"))[0], rd) for rd, _ in at8)
+    rom8 = st.of_means(top8[1], "1e8")
+    roms_below = all(st.of_means(rd, "1e8")[2] < PAPER["1e8"][0] for rd, _ in at8)
     if len(below8) == len(at8):
-        L.append(f"- **No reading reproduces the paper at E = 1e8.** Over the {len(at8)} readings run, every 95 % "
-                 f"confidence interval of the ratio lies below the paper's 1.9-2.9; the highest mean is "
-                 f"{top8[0]:.2f} ({label(top8[1])}).")
+        L.append(f"- **No reading reproduces the paper's increase of the mean force at E = 1e8.** Over the "
+                 f"{len(at8)} readings run, every 95 % confidence interval of the mean of per-seed ratios of the "
+                 f"mean filtered F_ky lies below the paper's 1.9-2.9"
+                 + (", and so does every interval of the ratio of means" if roms_below else "")
+                 + f"; the highest is {top8[0]:.2f} ({label(top8[1])}; its ratio of means {rom8[0]:.2f}, 95 % CI "
+                 f"{rom8[1]:.2f}-{rom8[2]:.2f}).")
     else:
         ok = [label(rd) for rd, v in at8 if v != "below"]
-        L.append(f"- At E = 1e8, {len(ok)} of {len(at8)} readings have a 95 % interval reaching the paper's "
-                 f"1.9-2.9: {'; '.join(ok)}. The highest mean is {top8[0]:.2f} ({label(top8[1])}).")
-    at11 = [(rd, st.verdict(rd, "1e11")[0]) for rd in st.readings() if len(st.metric(rd, "1e11", "ratio")) >= 2]
-    for rd, v in at11:
-        r = st.metric(rd, "1e11", "ratio")
-        a, b = confidence_interval(r)
-        L.append(f"- E = 1e11, {label(rd)}: {mean_std(r)[0]:.2f} (95 % CI {a:.2f}-{b:.2f}, {len(r)} seeds) against "
-                 f"the paper's 2.2-4.3: {v}.")
-    parts = []
-    for e in PAPER:
-        ratios = st.metric(best, e, "ratio")
-        if len(ratios) >= 2:
-            a, b = confidence_interval(ratios)
-            lo, hi = PAPER[e]
-            parts.append(f"{e} / 1e6 = {mean_std(ratios)[0]:.2f} (95 % CI {a:.2f}-{b:.2f}, {len(ratios)} seeds) "
-                         f"against the paper's {lo}-{hi}")
-    L.append(f"- Closest reading (mean ratios nearest the paper's ranges, over the moduli run): **{label(best)}**: "
-             f"{'; '.join(parts)}.")
+        L.append(f"- At E = 1e8, {len(ok)} of {len(at8)} readings have a 95 % interval of the mean of per-seed "
+                 f"ratios of the mean force reaching the paper's 1.9-2.9: {'; '.join(ok)}. The highest is "
+                 f"{top8[0]:.2f} ({label(top8[1])}; its ratio of means {rom8[0]:.2f}).")
+    for rd in st.readings():
+        if len(st.ratios(rd, "1e11")) >= 2:
+            L.append(f"- E = 1e11, {label(rd)}, mean force: {both_ratios(st, rd, '1e11', 'mean')}: "
+                     f"{st.verdict(rd, '1e11')[0]}.")
+    parts = [f"{e} / 1e6: {both_ratios(st, best, e, 'mean')}" for e in PAPER if len(st.ratios(best, e)) >= 2]
+    L.append(f"- Closest reading by the mean force (mean of per-seed ratios nearest the paper's ranges, over the "
+             f"moduli run): **{label(best)}**: {'; '.join(parts)}.")
+    peak = st.closest("peak")
+    if peak is not None:
+        parts = []
+        for e in PAPER:
+            r = st.ratios(peak, e, "peak")
+            if len(r) < 2:
+                continue
+            a, b = confidence_interval(r)
+            rom = st.of_means(peak, e, "peak")
+            part = (f"At E = {e} the mean of per-seed ratios is {mean_std(r)[0]:.2f} (95 % CI {span(a, b, f2)}), "
+                    f"{where(mean_std(r)[0], e)}; the ratio of means {rom[0]:.2f} (95 % CI "
+                    f"{span(rom[1], rom[2], f2)}), {where(rom[0], e)}; {in_range(r, e)} of {len(r)} seeds inside (per seed "
+                    f"{', '.join(f'{x:.2f}' for x in r)})")
+            rest = sorted(r)[:-1]
+            if len(rest) >= 2 and max(r) > 2 * sorted(r)[len(r) // 2]:
+                # one seed far above the others carries a mean over few seeds: say what is left without it
+                part += (f"; without its highest seed the mean is {mean_std(rest)[0]:.2f}, "
+                         f"{where(mean_std(rest)[0], e)}")
+            parts.append(part)
+        mean_metrics = [v for rd in st.readings() if rd[1] == "0.3E" for e in PAPER
+                        if len(st.ratios(rd, e)) >= 2
+                        for v in (mean_std(st.ratios(rd, e))[0], st.of_means(rd, e)[0])]
+        medians = [mean_std(st.metric(rd, e, "rel_p50"))[0] for rd in st.readings() if rd[1] == "0.3E"
+                   for e in PAPER if len(st.metric(rd, e, "rel_p50")) >= 2]
+        # which metric comes closer: the distance of each metric's closest reading to the ranges
+        closer = st.closest("peak", with_score=True)[1] < st.closest("mean", with_score=True)[1]
+        L.append(("- **The peaks come closest.** Of the metrics here, the one that comes closest to the paper is "
+                  "the ratio of the peaks of the filtered curves (the highest points of Fig 12), on the reading "
+                  if closer else
+                  "- **The peaks.** The ratio of the peaks of the filtered curves (the highest points of Fig 12) "
+                  "comes no closer to the paper than the mean force's; its closest reading is ")
+                 + f"**{label(peak)}**. " + ". ".join(parts) + ". "
+                 f"Every mean-force metric of the readings with G = 0.3 E stays at {min(mean_metrics):.2f}-"
+                 f"{max(mean_metrics):.2f} (means of per-seed ratios and ratios of means, both moduli), and the "
+                 f"medians of the Fig 13 curve at {min(medians):.2f}-{max(medians):.2f}. A peak is one point of one "
+                 "curve: single events in the bed move it, and it depends on the filter width (the notes after the "
+                 "readings' table); it matches the paper's factors only if they were read off the peaks of "
+                 "Fig 12, which the paper does not say.")
     L += ["", "What each choice does, one at a time from the baseline (paper's rule, G = 0.3 E, radii, stiffened "
-          "bed) at E = 1e8 (difference of the mean ratios, Welch's standard error):", ""]
+          "bed) at E = 1e8 (difference of the means of per-seed ratios, Welch's standard error; of the mean force, "
+          "then of the peak):", ""]
+    peaks = {(axis, value): (d, se, t, n) for axis, value, d, se, t, n in effects(st, metric="peak")}
     for axis, value, d, se, t, n in effects(st):
-        L.append(f"- {axis} = {value}: {d:+.2f} ± {se:.2f} (t = {t:.1f}, {n} seeds)")
+        p = peaks.get((axis, value))
+        L.append(f"- {axis} = {value}: mean force {d:+.2f} ± {se:.2f} (t = {t:.1f}, {n} seeds)"
+                 + (f"; peak {p[0]:+.2f} ± {p[1]:.2f} (t = {p[2]:.1f})" if p else ""))
     floor = {rd: mean_std([float(r["floor_load"]) for r in st.cases[(rd, "1e8")].values()])[0]
              for rd in st.readings() if (rd, "1e8") in st.cases}
     stiffened = [v for rd, v in floor.items() if rd[3] == "stiffened" and rd[1] == "0.3E"]

@@ -5,6 +5,7 @@
             [--bed stiffened] [--E 1e6 1e8] [--seeds 1-5] [--jobs 2]
     /usr/bin/python3 scripts/keel_study.py collect
     /usr/bin/python3 scripts/keel_study.py report
+    /usr/bin/python3 scripts/keel_study.py peaks [--rule ...] [--E 1e8] [--tau 0.005 0.01 0.02]
 
 A *reading* is one answer to each question the paper leaves open (issue 14):
 
@@ -29,6 +30,8 @@ divides by (seed by seed), is shared by the two G readings (they coincide there)
 docs/keel_study.csv (one row per reading, E and seed; rows of runs no longer on disk are kept),
 which is what is committed. `report` writes docs/reproduction.md from that CSV, with figures in
 docs/img/keel/ made from the runs on disk of the reading the report finds closest to the paper.
+`peaks` prints, from the runs on disk, the ratio of the peaks of the filtered keel curves (E over
+1e6, seed by seed) for several filter widths: the CSV keeps each run's peak at tau = 0.01 s only.
 """
 import argparse
 import concurrent.futures as cf
@@ -210,6 +213,45 @@ def summarize(reading, e, seed):
     return row
 
 
+def peaks_on_disk(reading, e, taus):
+    """{tau: [(peak at E, peak at 1e6)]} over the seeds whose runs at E and 1e6 are both on disk:
+    the maximum of the filtered F_ky after first contact, as the CSV's max_fy at tau = 0.01 s.
+    Empty where no seed has both."""
+    from plot_keel import keel_summary  # scripts/post
+    seeds = []
+    tag = os.path.join(STUDY, bed_tag(reading))
+    if os.path.isdir(tag):
+        prefix = f"{case_tag(reading, e)}_s"
+        seeds = sorted(int(n[len(prefix):]) for n in os.listdir(tag)
+                       if n.startswith(prefix) and n[len(prefix):].isdigit())
+    seeds = [s for s in seeds if completed(run_dir(reading, e, s)) and completed(run_dir(reading, 1e6, s))]
+    out = {}
+    for tau in taus:
+        out[tau] = [tuple(keel_summary(run_dir(reading, x, s), group="keel", tau=tau, stage="penetrate",
+                                       t_from=FIRST_CONTACT)["max_fy"] for x in (e, 1e6)) for s in seeds]
+    return out if seeds else {}
+
+
+def cmd_peaks(args):
+    from keel_report import PAPER, mean_ci, ratio_of_means, rom_ci  # scripts/keel_report.py
+    lo, hi = PAPER.get(e_name(args.E), (None, None))
+    for reading in readings_of(args):
+        by_tau = peaks_on_disk(reading, args.E, args.tau)
+        if not by_tau:
+            print(f"{bed_tag(reading)} {case_tag(reading, args.E)}: no seed with this run and its E = 1e6 run on "
+                  f"disk under {STUDY}")
+            continue
+        print(f"{bed_tag(reading)} {case_tag(reading, args.E)}: peak of the filtered F_ky at E over at 1e6")
+        print(f"{'tau (s)':>8} {'seeds':>5}  mean of per-seed ratios ± sd (95 % CI)   ratio of means (95 % CI)"
+              + ("   in the paper's range" if lo else ""))
+        for tau, pairs in by_tau.items():
+            r = [a / b for a, b in pairs]
+            rom = ratio_of_means([a for a, _ in pairs], [b for _, b in pairs])
+            inside = f"   {sum(lo <= x <= hi for x in r)} of {len(r)}" if lo else ""
+            print(f"{tau:>8g} {len(r):>5}  {mean_ci(r):<40} {rom_ci(rom):<25}{inside}")
+            print(f"{'':>14} per seed: {', '.join(f'{x:.3f}' for x in r)}")
+
+
 def read_csv(path=None):
     path = path or CSV
     if not os.path.exists(path):
@@ -275,12 +317,20 @@ def main():
     rep = sub.add_parser("report", help="write docs/reproduction.md from docs/keel_study.csv")
     rep.add_argument("--out", help="write here instead of docs/reproduction.md")
     rep.add_argument("--no-figures", action="store_true", help="tables only (no plots, no example runs)")
+    pk = sub.add_parser("peaks", help="the peak ratio at several filter widths, from the runs on disk")
+    for axis, values in AXES.items():
+        pk.add_argument(f"--{axis}", nargs="+", choices=values, default=[DEFAULT[axis]])
+    pk.add_argument("--E", type=float, default=1e8, choices=[e for e in sorted(TIME_STEPS) if e != 1e6])
+    pk.add_argument("--tau", nargs="+", type=float, default=[0.005, 0.01, 0.02, 0.05],
+                    help="filter widths (s); 0.01 is the paper's and the CSV's")
     args = ap.parse_args()
     STUDY, CSV = os.path.abspath(args.study), os.path.abspath(args.csv)
     if args.cmd == "run":
         cmd_run(args)
     elif args.cmd == "collect":
         print(f"{len(collect())} rows in {CSV}")
+    elif args.cmd == "peaks":
+        cmd_peaks(args)
     else:
         from keel_report import write_report  # scripts/keel_report.py
         write_report(ROOT, sys.modules[__name__], out_path=args.out, with_figures=not args.no_figures)
