@@ -19,6 +19,9 @@ namespace {
 struct Incline {
     double theta_deg, mu;
     IntegratorKind scheme;
+    // >= 0: the sphere's material has mu = 0.5 and the incline's 0.8 (mixed: 0.63), and this is
+    // their pair's own mu ([materials.A.pairs.B]), which the contact must take
+    double pair_mu = -1.0;
 };
 
 // Acceleration along the slope, measured between 0.05 s and 0.25 s.
@@ -37,8 +40,19 @@ double incline_acceleration(const Incline& c, double& slip_speed) {
     m.gamma_t = 200.0;
     m.friction = c.mu;
     m.density = 2500.0;
-    const int mat = w.add_material(m);
-    w.add_wall(WallDef::plane(0, 0, 1, 0, mat));
+    int mat = w.add_material(m), floor = mat;
+    if (c.pair_mu >= 0) {
+        MaterialDef wall = m;
+        wall.name = "wall";
+        wall.friction = 0.8;
+        floor = w.add_material(wall);
+        m.name = "grain";
+        m.friction = 0.5;
+        m.pair_restitution.push_back({"wall"});
+        m.pair_restitution.back().friction = c.pair_mu;
+        mat = w.add_material(m);
+    }
+    w.add_wall(WallDef::plane(0, 0, 1, 0, floor));
     // start at the static overlap, so no bounce
     ParticleDef p;
     p.radius = R;
@@ -79,6 +93,16 @@ TEST(FrictionBenchmarks, SphereSlidesOnASteepIncline) {
         EXPECT_NEAR(a / (9.81 * (std::sin(th) - mu * std::cos(th))), 1.0, 5e-3) << to_string(scheme);
         EXPECT_GT(slip, 0.1) << "the contact point should slip";
     }
+}
+
+// A grain-wall mu of its own (the pair override, where the mixed mu would be 0.63 and the
+// sphere would roll): the sphere slides at g (sin - mu cos) with the pair's mu = 0.1, as above.
+TEST(FrictionBenchmarks, PairFrictionOverridesTheMixedValue) {
+    double slip = 0;
+    const double th = 60.0 * M_PI / 180.0, mu = 0.1;
+    const double a = incline_acceleration({60.0, 0.0, IntegratorKind::velocity_verlet, mu}, slip);
+    EXPECT_NEAR(a / (9.81 * (std::sin(th) - mu * std::cos(th))), 1.0, 5e-3);
+    EXPECT_GT(slip, 0.1) << "the contact point should slip";
 }
 
 TEST(FrictionBenchmarks, ObliqueImpactInGrossSlidingMatchesImpulseTheory) {

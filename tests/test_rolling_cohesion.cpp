@@ -411,6 +411,10 @@ TEST(Cohesion, AMaterialChangedBetweenStepsIsKeptByTheCheckpoint) {
         glass.youngs_modulus *= 3;
         glass.friction = 0.2;
         glass.surface_energy = 0.05;
+        // and a pair value of the newer kinds (mu, gamma_t: checkpoint flag 16)
+        glass.pair_restitution.push_back({"glass"});
+        glass.pair_restitution.back().friction = 0.15;
+        glass.pair_restitution.back().gamma_t = 3.0;
         whole->set_material(0, glass);
         whole->run(40);
         unchanged->run(40);
@@ -423,6 +427,8 @@ TEST(Cohesion, AMaterialChangedBetweenStepsIsKeptByTheCheckpoint) {
         EXPECT_TRUE(in.done());
         EXPECT_EQ(again->materials()[0].def.youngs_modulus, glass.youngs_modulus);
         EXPECT_EQ(again->materials().pair(0, 0).surface_energy, 0.05);
+        EXPECT_EQ(again->materials().pair(0, 0).friction, 0.15);
+        EXPECT_EQ(again->materials().pair(0, 0).gamma_t, 3.0);
         again->run(80);
         EXPECT_EQ(state_bytes(*again), state_bytes(*whole)) << threads;
         EXPECT_NE(whole->particles().position, unchanged->particles().position) << "the change had no effect";

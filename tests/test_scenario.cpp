@@ -2,6 +2,7 @@
 // message naming the file, the line and the key, and saying what was expected.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sys/stat.h>
@@ -9,6 +10,7 @@
 
 #include "demmat/io/input_file.hpp"
 #include "demmat/io/scenario.hpp"
+#include "demmat/sim/world.hpp"
 
 using namespace demmat;
 using demmat::io::parse_scenario;
@@ -492,6 +494,22 @@ TEST(ScenarioErrors, SkinAndRankGridBounds) {
         error_of(replace(kBase, "dt = 1e-5", std::string("dt = 1e-5\nranks = ") + ranks), 0, "simulation.ranks");
     const auto s = parse_scenario(replace(kBase, "dt = 1e-5", "dt = 1e-5\nranks = [2, 1, 3]"), "case.toml");
     EXPECT_EQ(s.world.rank_grid, (std::array<int, 3>{2, 1, 3})) << "one process: kept, not checked";
+}
+
+// Every mixed value has its pair override: a grain-wall mu and gamma_t of their own (only e, mu_r
+// and surface_energy had one), the others mixed; gamma_n with e in one pair table is refused.
+TEST(Scenario, PairValuesOverrideTheMixingRule) {
+    const std::string steel = "\n[materials.steel]\nE = 2e11\nnu = 0.3\ngamma_n = 40.0\nmu = 0.8\ndensity = 7800.0\n";
+    const auto text = kBase + steel + "\n[materials.grain.pairs.steel]\nmu = 0.3\ngamma_t = 9.0\n";
+    auto world = io::build_world(parse_scenario(text, "case.toml"));
+    const auto& t = world->materials();
+    const int grain = t.find("grain"), metal = t.find("steel");
+    EXPECT_EQ(t.pair(grain, metal).friction, 0.3);
+    EXPECT_EQ(t.pair(metal, grain).gamma_t, 9.0);
+    EXPECT_EQ(t.pair(grain, metal).gamma_n, std::sqrt(10.0 * 40.0)) << "not given: mixed";
+    EXPECT_EQ(t.pair(grain, grain).friction, 0.5);
+    const auto both = kBase + steel + "\n[materials.grain.pairs.steel]\ngamma_n = 5.0\ne = 0.5\n";
+    EXPECT_NE(error_of(both, 0, "materials.grain.pairs.steel.gamma_n").find("either e or gamma_n"), std::string::npos);
 }
 
 TEST(ScenarioErrors, WallMaterialMustExistWithDidYouMean) {

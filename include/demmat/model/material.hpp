@@ -13,8 +13,10 @@
 //    rule is symmetric, and a perfectly elastic partner with e = 1 gives the other's sqrt).
 //    The damping the run's law derives from it is set per pair (update_pairs, restitution.hpp).
 //  - rolling friction mu_r, rolling damping eta_r and surface energy gamma (not in the paper):
-//    the geometric mean, as for mu (LAMMPS mixes its rolling coefficients and `cohesion` so),
-//    or the pair's own mu_r and gamma where one material names the other in its pairs.
+//    the geometric mean, as for mu (LAMMPS mixes its rolling coefficients and `cohesion` so).
+//  - every mixed value (gamma_n, gamma_t, mu, e, mu_r, eta_r, gamma) may be given for a pair
+//    instead, where one material names the other in its pairs ([materials.A.pairs.B]): a
+//    grain-wall friction unlike the grains' own, as silo and drum benchmarks specify.
 // G may be given; when it is not (G <= 0 in the definition) it follows from isotropic
 // elasticity, G = E / (2 (1 + nu)).
 #include <limits>
@@ -51,6 +53,10 @@ struct MaterialDef {
         double restitution = -1.0;
         double rolling_friction = -1.0;
         double surface_energy = -1.0;
+        double friction = -1.0;         // mu
+        double gamma_n = -1.0;          // 1/s
+        double gamma_t = -1.0;          // 1/s
+        double rolling_damping = -1.0;  // eta_r
     };
     std::vector<PairRestitution> pair_restitution;
     bool gives_pair_restitution() const {

@@ -139,18 +139,26 @@ void read_materials(TomlReader r, Scenario& s) {
         d.rolling_friction = m.number("mu_r", 0.0, Range::non_negative());
         d.rolling_damping = m.number("rolling_damping", 0.0, Range::non_negative());
         d.surface_energy = m.number("surface_energy", 0.0, Range::non_negative(), "J/m^2");
-        // [materials.A.pairs.B] e, mu_r, surface_energy: the pair's own values, overriding the
-        // mixing rule
+        // [materials.A.pairs.B]: the pair's own values, overriding the mixing rule
         if (auto pairs = m.optional_table("pairs")) {
             for (const auto& partner : pairs->keys()) {
                 auto pr = pairs->table(partner);
                 MaterialDef::PairRestitution values{partner};
-                if (pr.has("e")) values.restitution = *pr.optional_number("e", restitution);
-                if (pr.has("mu_r")) values.rolling_friction = *pr.optional_number("mu_r", Range::non_negative());
-                if (pr.has("surface_energy"))
-                    values.surface_energy = *pr.optional_number("surface_energy", Range::non_negative(), "J/m^2");
-                if (values.restitution < 0 && values.rolling_friction < 0 && values.surface_energy < 0)
-                    pr.fail("", "give the pair's own e, mu_r or surface_energy");
+                bool any = false;
+                const auto read = [&](const char* key, double& into, Range range, const char* unit) {
+                    if (!pr.has(key)) return;
+                    into = *pr.optional_number(key, range, unit);
+                    any = true;
+                };
+                read("e", values.restitution, restitution, "");
+                read("mu", values.friction, Range::non_negative(), "");
+                read("gamma_n", values.gamma_n, Range::non_negative(), "1/s");
+                read("gamma_t", values.gamma_t, Range::non_negative(), "1/s");
+                read("mu_r", values.rolling_friction, Range::non_negative(), "");
+                read("rolling_damping", values.rolling_damping, Range::non_negative(), "");
+                read("surface_energy", values.surface_energy, Range::non_negative(), "J/m^2");
+                if (!any) pr.fail("", "give the pair's own e, mu, gamma_n, gamma_t, mu_r, rolling_damping or surface_energy");
+                if (values.gamma_n >= 0 && values.restitution >= 0) pr.fail("gamma_n", "give either e or gamma_n, not both");
                 d.pair_restitution.push_back(values);
                 pr.finish();
             }
@@ -191,6 +199,10 @@ void read_materials(TomlReader r, Scenario& s) {
                 r.table(d.name).fail("gamma_n", any_e ? "another material gives e: give e for every material "
                                                         "(or gamma_n for all)"
                                                       : "contact.damping = \"tsuji\" reads e: give e instead");
+            for (const auto& pr : d.pair_restitution)
+                if (pr.gamma_n >= 0)
+                    pairs_fail(d.name, pr.partner, any_e ? "gamma_n: the materials give e: give the pair's e instead"
+                                                         : "gamma_n: contact.damping = \"tsuji\" reads e: give e instead");
             if (d.restitution >= 0) continue;
             // a material without e is allowed only when each of its pairs is given
             for (const auto& other : s.materials) {

@@ -26,6 +26,10 @@ PairParams mix(const Material& a, const Material& b) {
             if (pr.partner == (m == &a ? b : a).def.name) {
                 if (pr.rolling_friction >= 0) p.rolling_friction = pr.rolling_friction;
                 if (pr.surface_energy >= 0) p.surface_energy = pr.surface_energy;
+                if (pr.friction >= 0) p.friction = pr.friction;
+                if (pr.gamma_n >= 0) p.gamma_n = pr.gamma_n;
+                if (pr.gamma_t >= 0) p.gamma_t = pr.gamma_t;
+                if (pr.rolling_damping >= 0) p.rolling_damping = pr.rolling_damping;
             }
     return p;
 }
@@ -59,9 +63,13 @@ std::string validate(const MaterialDef& d) {
                                                          : "surface energy gamma (J/m^2)",
                                *x);
     for (const auto& pr : d.pair_restitution)
-        if (!(pr.rolling_friction >= -1 && std::isfinite(pr.rolling_friction)) ||
-            !(pr.surface_energy >= -1 && std::isfinite(pr.surface_energy)))
-            return fmt::format("rolling friction and surface energy against '{}' must be >= 0", pr.partner);
+        for (double x : {pr.rolling_friction, pr.surface_energy, pr.friction, pr.gamma_n, pr.gamma_t, pr.rolling_damping})
+            if (!(x >= -1 && std::isfinite(x)))  // -1: not given
+                return fmt::format("mu, gamma_n, gamma_t, mu_r, rolling_damping and surface energy against '{}' must "
+                                   "be >= 0, got {}", pr.partner, x);
+    for (const auto& pr : d.pair_restitution)
+        if (pr.gamma_n >= 0 && !(pr.restitution < 0))
+            return fmt::format("give either e or gamma_n against '{}', not both", pr.partner);
     for (const auto& pr : d.pair_restitution)
         if (!(pr.restitution < 0) && !valid_e(pr.restitution))
             return fmt::format("coefficient of restitution e against '{}' must lie in (0, 1], got {}", pr.partner,

@@ -147,6 +147,23 @@ std::string check_report(const World& world, const io::Scenario& s, const RunAss
                    mat.def.name, mat.def.youngs_modulus, mat.def.poisson_ratio, mat.shear_modulus, damping,
                    mat.def.gamma_t, mat.def.friction, mat.def.density);
     }
+    // the pairs as the force loop reads them: mixed (eqs 19, 26, geometric means) or given by
+    // [materials.A.pairs.B]; with one material and no override, the material's own values
+    const auto& table = world.materials();
+    bool overrides = false;
+    for (int m = 0; m < table.size(); ++m) overrides = overrides || !table[m].def.pair_restitution.empty();
+    if (table.size() > 1 || overrides) {
+        fmt::format_to(out, "pairs (mixed, or given by [materials.A.pairs.B]):\n");
+        for (int a = 0; a < table.size(); ++a)
+            for (int b = a; b < table.size(); ++b) {
+                const PairParams& pp = table.pair(a, b);
+                fmt::format_to(out, "  {}-{}: E* = {:.4g} Pa, G* = {:.4g} Pa, {}, gamma_t = {:g} 1/s, mu = {:g}\n",
+                               table[a].def.name, table[b].def.name, pp.e_eff, pp.g_eff,
+                               pp.restitution >= 0 ? fmt::format("e = {:g}", pp.restitution)
+                                                   : fmt::format("gamma_n = {:g} 1/s", pp.gamma_n),
+                               pp.gamma_t, pp.friction);
+            }
+    }
     // what the laws beyond the paper read, per pair (the smallest and largest particle's R_ij)
     const auto& law = s.world.law;
     if (law.rolling != RollingModel::none || law.cohesion != CohesionModel::none) {

@@ -913,11 +913,14 @@ void put_material(BinaryWriter& out, const MaterialDef& d) {
     out.put<std::uint64_t>(d.pair_restitution.size());
     for (const auto& pr : d.pair_restitution) {
         out.put_string(pr.partner);
-        for (double x : {pr.restitution, pr.rolling_friction, pr.surface_energy}) out.put(x);
+        for (double x : {pr.restitution, pr.rolling_friction, pr.surface_energy, pr.friction, pr.gamma_n, pr.gamma_t,
+                         pr.rolling_damping})
+            out.put(x);
     }
 }
 
-MaterialDef get_material(BinaryReader& in) {
+// wide: the pairs' seven values (flag 16 of the checkpoint); else the three that came first
+MaterialDef get_material(BinaryReader& in, bool wide) {
     MaterialDef d;
     d.name = in.get_string();
     for (double* x : {&d.youngs_modulus, &d.poisson_ratio, &d.shear_modulus, &d.gamma_n, &d.gamma_t, &d.friction,
@@ -928,6 +931,8 @@ MaterialDef get_material(BinaryReader& in) {
     for (std::uint64_t k = 0; k < pairs; ++k) {
         MaterialDef::PairRestitution pr{in.get_string()};
         for (double* x : {&pr.restitution, &pr.rolling_friction, &pr.surface_energy}) *x = in.get<double>();
+        if (wide)
+            for (double* x : {&pr.friction, &pr.gamma_n, &pr.gamma_t, &pr.rolling_damping}) *x = in.get<double>();
         d.pair_restitution.push_back(pr);
     }
     return d;
@@ -973,7 +978,7 @@ void World::save_state(BinaryWriter& out) const {
     // distributed format, 2 alone, is refused)
     // flag 8: the material table follows (a driver changed a material; a scenario's run does
     // not, and its checkpoints stay as they were)
-    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 : 0));
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 | 16 : 0));
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -1072,7 +1077,7 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const auto flags = in.get<std::uint8_t>();
-    if (flags > 15 || (flags & 6) == 4) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if (flags > 31 || (flags & 6) == 4 || (flags & 24) == 16) throw std::runtime_error("checkpoint: corrupt integrator flag");
     if ((flags & 6) == 2)
         throw std::runtime_error("checkpoint: written by an earlier demmat's distributed run (the first format, "
                                  "before each rank read its own slice); resume it with that version");
@@ -1100,7 +1105,7 @@ void World::load_state(BinaryReader& in) {
             throw std::runtime_error("checkpoint: its material table is not the scenario's");
         for (int m = 0; m < materials_.size(); ++m) {
             try {
-                materials_.replace(m, get_material(in));
+                materials_.replace(m, get_material(in, (flags & 16) != 0));
             } catch (const std::invalid_argument& e) {
                 throw std::runtime_error(fmt::format("checkpoint: {}", e.what()));
             }
