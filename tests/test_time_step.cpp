@@ -181,6 +181,37 @@ TEST(TimeStep, AdvicePicksSmallestParticleAndStiffWall) {
     EXPECT_LT(rel(a.rayleigh_step, 3.8701789669649513e-4), 1e-12);
 }
 
+// Spheres a pour will add count as if present: an empty world with the smallest grain to come
+// gets the T_c above (a scenario that only pours printed "T_c = inf" and skipped the checks);
+// one larger than the world's smallest changes nothing.
+TEST(TimeStep, AdviceCountsTheSpheresAPourWillAdd) {
+    WorldConfig c;
+    World empty(c);
+    MaterialDef grain;
+    grain.name = "grain";
+    grain.youngs_modulus = 1e7;
+    grain.poisson_ratio = 0.3;
+    grain.density = 2000;
+    grain.gamma_n = 10;
+    empty.add_material(grain);
+    MaterialDef steel = grain;
+    steel.name = "steel";
+    steel.youngs_modulus = 2e11;
+    steel.density = 0;
+    empty.add_material(steel);
+    WallDef floor = WallDef::plane(0, 0, 1, 0, 1);
+    floor.name = "floor";
+    empty.add_wall(floor);
+    EXPECT_TRUE(std::isinf(advise_time_step(empty, 1.0).collision_time));
+    const TimeStepAdvice a = advise_time_step(empty, 1.0, false, {{0, 0.008}, {0, 0.005}});
+    EXPECT_EQ(a.stiffest_pair, "grain-wall:floor");
+    EXPECT_LT(rel(a.collision_time, 8.118243402391157e-4), 1e-12);
+    EXPECT_LT(rel(a.rayleigh_step, 3.8701789669649513e-4), 1e-12);
+    AdviceWorld w(true);
+    EXPECT_EQ(advise_time_step(w.world, 1.0, false, {{0, 0.009}}).collision_time,
+              advise_time_step(w.world, 1.0).collision_time);
+}
+
 TEST(TimeStep, AdviceWithoutWallPicksSmallestPair) {
     AdviceWorld w(false);
     const TimeStepAdvice a = advise_time_step(w.world, 1.0);

@@ -10,6 +10,7 @@
 // The paper's accuracy criterion is dt <= T_c / 30.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "demmat/model/law_choice.hpp"
 #include "demmat/model/material.hpp"
@@ -40,7 +41,15 @@ struct TimeStepAdvice {
 // particle of each material, which has the shortest T_c under both laws; of several alike, the
 // lightest). In a distributed world it looks at every rank's particles and is collective;
 // this_rank_only looks at this rank's alone (for a message one rank writes).
-TimeStepAdvice advise_time_step(const World& world, double impact_speed, bool this_rank_only = false);
+// incoming: spheres the run will add that the world does not hold yet (each pour's smallest,
+// of its material, with the material's density), considered as if present: a scenario that only
+// pours has no T_c otherwise.
+struct IncomingSphere {
+    int material = 0;
+    double radius = 0;  // m
+};
+TimeStepAdvice advise_time_step(const World& world, double impact_speed, bool this_rank_only = false,
+                                const std::vector<IncomingSphere>& incoming = {});
 
 // A warning with the numbers when dt exceeds T_c/30 of the stiffest pair; nothing otherwise.
 std::optional<std::string> time_step_warning(const World& world, double dt, double impact_speed);

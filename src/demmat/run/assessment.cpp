@@ -9,9 +9,21 @@
 
 namespace demmat::run {
 
+namespace {
+
+// The spheres the pours will add: the smallest of each, the stiffest collision they can make.
+std::vector<IncomingSphere> poured(const io::Scenario& s) {
+    std::vector<IncomingSphere> in;
+    for (const auto& st : s.stages)
+        for (const auto& spec : st.insert) in.push_back({spec.material, spec.radius.smallest()});
+    return in;
+}
+
+}  // namespace
+
 void resolve_time_step(World& world, io::Scenario& s) {
     if (!s.dt_fraction) return;
-    const auto a = advise_time_step(world, s.impact_speed);
+    const auto a = advise_time_step(world, s.impact_speed, false, poured(s));
     s.world.dt = a.collision_time / *s.dt_fraction;
     world.set_dt(s.world.dt);
 }
@@ -26,7 +38,7 @@ std::unique_ptr<World> prepare_world(io::Scenario& s, int threads, bool decompos
 
 RunAssessment assess(World& world, const io::Scenario& s) {
     RunAssessment d;
-    d.advice = advise_time_step(world, s.impact_speed);
+    d.advice = advise_time_step(world, s.impact_speed, false, poured(s));
     d.dt = world.dt();
     for (double m : world.particles().mass) d.total_mass += m;
     d.total_mass = world.comm().sum(d.total_mass);
@@ -34,7 +46,7 @@ RunAssessment assess(World& world, const io::Scenario& s) {
     for (int m = 0; m < world.materials().size(); ++m) max_e = std::max(max_e, world.materials()[m].def.youngs_modulus);
     const auto check = [&](const std::string& where, double dt, double scale) {
         world.set_stiffness_scale(scale);
-        const auto a = advise_time_step(world, s.impact_speed);
+        const auto a = advise_time_step(world, s.impact_speed, false, poured(s));
         world.set_stiffness_scale(1.0);
         if (dt > a.collision_time / 5.0)
             d.refusals.push_back(fmt::format(

@@ -38,7 +38,8 @@ double collision_time(NormalModel law, const PairParams& p, double r_eff, double
                                      : hertz_collision_time(p, r_eff, m_eff, v);
 }
 
-TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_only) {
+TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_only,
+                                const std::vector<IncomingSphere>& incoming) {
     const auto& mats = world.materials();
     const auto& p = world.particles();
     const double inf = std::numeric_limits<double>::infinity();
@@ -57,6 +58,14 @@ TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_onl
             mmin[m] = comm.min(rmin[m] == r ? mmin[m] : inf);
             rmin[m] = r;
         }
+    for (const auto& in : incoming) {  // the same on every rank
+        const auto m = static_cast<std::size_t>(in.material);
+        const double mass = mats[in.material].def.density * 4.0 / 3.0 * M_PI * in.radius * in.radius * in.radius;
+        if (m < rmin.size() && mass > 0 && (in.radius < rmin[m] || (in.radius == rmin[m] && mass < mmin[m]))) {
+            rmin[m] = in.radius;
+            mmin[m] = mass;
+        }
+    }
     TimeStepAdvice a;
     a.impact_speed = v;
     a.collision_time = inf;
