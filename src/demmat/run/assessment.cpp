@@ -146,7 +146,8 @@ std::string check_report(const World& world, const io::Scenario& s, const RunAss
     rmax = world.comm().max(rmax);
     const std::size_t count = world.particle_count();
     fmt::format_to(out, "scenario: {}\n", s.file);
-    fmt::format_to(out, "particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", count, rmin, rmax, d.total_mass);
+    if (count == 0) fmt::format_to(out, "particles: 0 at the start (the stages pour them)\n");
+    else fmt::format_to(out, "particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", count, rmin, rmax, d.total_mass);
     fmt::format_to(out, "walls: {}\n", world.walls().size());
     fmt::format_to(out, "contact law: {}; integrator {}\n", describe(s.world.law), to_string(s.world.integrator));
     fmt::format_to(out, "materials:\n");
