@@ -87,4 +87,15 @@ grep -q 'ball-ball: mu_r = 0.5, eta_r = 0' "$work/epsd.txt" || fail "check does 
   --set simulation.dt=0.0006 2>&1 | grep -q "T_c/40" && fail "EPSD step warning at mu_r = 0.1"
 "$demmat" check "$src/examples/box_fig6b.toml" --set contact.cohesion=jkr --set contact.normal=hooke > "$work/jkr.txt" 2>&1
 [ $? -eq 2 ] && grep -q 'contact.cohesion: .*needs contact.normal = "hertz"' "$work/jkr.txt" || { cat "$work/jkr.txt"; fail "JKR with Hooke not refused by key"; }
+# a frame at each stage's end (output.frame_at_stage_end; a stage's frame_at_end overrides it):
+# frames at 0, the end of "fall" and the end of the run (vtk_interval = 0: else the first and last only)
+frames() { grep -c '<DataSet' "$1/particles.pvd"; }
+"$demmat" run "$work/drop.toml" -q -o "$work/ends" --set output.vtk_interval=0 --set output.frame_at_stage_end=true || fail "frame_at_stage_end"
+[ "$(frames "$work/ends")" = 3 ] || fail "frame_at_stage_end: $(frames "$work/ends") frames, expected 3"
+grep -q 'timestep="0.05"' "$work/ends/particles.pvd" || { cat "$work/ends/particles.pvd"; fail "no frame at the end of stage fall"; }
+"$demmat" run "$work/drop.toml" -q -o "$work/ends_off" --set output.vtk_interval=0 --set output.frame_at_stage_end=true \
+  --set stages.fall.frame_at_end=false || fail "frame_at_end = false"
+[ "$(frames "$work/ends_off")" = 2 ] || fail "a stage's frame_at_end = false: $(frames "$work/ends_off") frames"
+"$demmat" run "$work/drop.toml" -q -o "$work/ends_one" --set output.vtk_interval=0 --set stages.fall.frame_at_end=true || fail "frame_at_end"
+[ "$(frames "$work/ends_one")" = 3 ] || fail "a stage's frame_at_end = true: $(frames "$work/ends_one") frames"
 echo "PASS"

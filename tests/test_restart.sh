@@ -199,7 +199,8 @@ assert key(a) == key(b), (key(a), key(b))
 " "$1" "$2" || fail "$3: run.json stages differ after restart"
 }
 for integrator in gear5 verlet taylor; do
-  set_args=(--set simulation.integrator=$integrator)
+  # with a frame at each stage's end, which the resumed run must write again as the first did
+  set_args=(--set simulation.integrator=$integrator --set output.frame_at_stage_end=true)
   "$demmat" run "$work/stages.toml" "${set_args[@]}" -q -o "$work/s_$integrator" || fail "$integrator: stages run"
   ends=$(/usr/bin/python3 -c "
 import json, sys

@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ public:
 
     void stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval);
     void after_step(World& world);
+    // After a stage's last step (not when it was stopped): a frame, if the stage asks for one
+    // (its frame_at_end, else output.frame_at_stage_end) and none was written at this time.
+    void stage_end(World& world, std::optional<bool> frame_at_end);
     // Writes the last frame and series row (if not just written) and closes the series.
     void finish(World& world);
 

@@ -22,6 +22,7 @@ struct OutputSpec {
     double series_interval = 0;   // s; 0 = every 100 steps
     bool contacts = false;        // write the contact network
     bool energy_budget = false;   // series.csv: the energy budget's columns (docs/models.md)
+    bool frame_at_stage_end = false;  // a frame after each stage's last step (a stage may say otherwise)
     std::vector<ParticleId> track;
     std::map<std::string, std::vector<std::string>> wall_groups;  // summed force of several walls
 };

@@ -30,6 +30,7 @@ struct StageSpec {
     std::vector<std::string> place_on_bed;      // walls lowered onto the bed at the stage start ...
     double place_gap = 0;                       // ... leaving this gap (m) above the highest particle
     std::optional<double> output_interval;      // s; VTK frames
+    std::optional<bool> frame_at_end;           // a frame after the stage's last step (else output.frame_at_stage_end)
     std::vector<InsertSpec> insert;             // particles poured during the stage (sim/inserter.hpp)
 };
 

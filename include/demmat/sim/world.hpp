@@ -192,7 +192,8 @@ public:
     double shear_stiffness_scale() const { return materials_.shear_stiffness_scale(); }
 
     // Everything a continued run needs, for checkpoints: time, step, dt, settling aids, every
-    // particle field (Gear's derivatives included), wall motions and contact histories, and
+    // particle field (Gear's derivatives included), wall motions and their last force and torque
+    // (a frame written before the first step after a resume shows them), contact histories, and
     // the material table once set_material has changed it (flag 8 of the third field; a
     // scenario's run never sets it, so its checkpoints are as before). load_state expects a world built from the same scenario; it continues bitwise as the
     // saved one would have (for the same thread count).

@@ -128,6 +128,11 @@ void RunOutput::after_step(World& world) {
     }
 }
 
+void RunOutput::stage_end(World& world, std::optional<bool> frame_at_end) {
+    if (frame_at_end.value_or(scenario_.output.frame_at_stage_end) && world.time() != last_frame_time_)
+        write_frame(world);
+}
+
 void RunOutput::finish(World& world) {
     if (world.time() != last_row_time_) write_series_row(world);
     if (world.time() != last_frame_time_) write_frame(world);

@@ -707,6 +707,7 @@ void read_stages(std::vector<TomlReader> entries, std::optional<double> default_
         if (st.stiffness_cap_G && !st.stiffness_cap) r.fail("stiffness_cap_G", "needs stiffness_cap (the cap on E) too");
         st.stiffness_ramp = r.boolean("stiffness_ramp", false);
         st.output_interval = r.optional_number("output_interval", Range::positive(), "s");
+        if (r.has("frame_at_end")) st.frame_at_end = r.boolean("frame_at_end", std::nullopt);
         if (auto walls = r.optional_table("walls")) {
             for (const auto& wname : walls->keys()) {
                 require_wall(*walls, wname, wname, s);
@@ -790,6 +791,7 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     s.output.series_interval = r->number("series_interval", 0.0, Range::non_negative(), "s; 0: every 100 steps");
     s.output.contacts = r->boolean("contacts", false);
     s.output.energy_budget = r->boolean("energy_budget", false);
+    s.output.frame_at_stage_end = r->boolean("frame_at_stage_end", false);
     s.world.energy_budget = s.output.energy_budget;
     read_track(*r, s);
     if (auto groups = r->optional_table("groups")) {

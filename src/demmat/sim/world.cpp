@@ -978,7 +978,10 @@ void World::save_state(BinaryWriter& out) const {
     // distributed format, 2 alone, is refused)
     // flag 8: the material table follows (a driver changed a material; a scenario's run does
     // not, and its checkpoints stay as they were)
-    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 | 16 : 0));
+    // flag 32: the walls' force and torque follow their motion states (a frame written before the
+    // first step of a resumed run, at a stage's end, shows the forces of the step before)
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 | 16 : 0) |
+                          32);
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -1007,6 +1010,10 @@ void World::save_state(BinaryWriter& out) const {
         const_cast<ParticleStore&>(particles_).for_each_array([&](const auto& a) { out.put_vector(a); });
     out.put(removed_);
     for (const auto& w : walls_) put_motion_state(out, w.motion_state());
+    for (const auto& w : walls_) {  // summed over the ranks: the same on every one
+        out.put(w.force);
+        out.put(w.torque);
+    }
     // each record as its ids and history_width vectors (one: the layout of earlier versions)
     const std::size_t width = history_width();
     if (halo) {
@@ -1077,7 +1084,7 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const auto flags = in.get<std::uint8_t>();
-    if (flags > 31 || (flags & 6) == 4 || (flags & 24) == 16) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if (flags > 63 || (flags & 6) == 4 || (flags & 24) == 16) throw std::runtime_error("checkpoint: corrupt integrator flag");
     if ((flags & 6) == 2)
         throw std::runtime_error("checkpoint: written by an earlier demmat's distributed run (the first format, "
                                  "before each rank read its own slice); resume it with that version");
@@ -1143,6 +1150,11 @@ void World::load_state(BinaryReader& in) {
     particles_.owned = static_cast<std::size_t>(mine);
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(get_motion_state(in), time_);
+    if ((flags & 32) != 0)
+        for (auto& w : walls_) {
+            w.force = in.get<Vec3>();
+            w.torque = in.get<Vec3>();
+        }
     // the histories carried by this slice's particles (keyed_history.hpp: a pair's by its lower id)
     std::vector<ParticleId> ids(particles_.id.begin(), particles_.id.end());
     std::sort(ids.begin(), ids.end());
