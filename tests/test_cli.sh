@@ -98,4 +98,47 @@ grep -q 'timestep="0.05"' "$work/ends/particles.pvd" || { cat "$work/ends/partic
 [ "$(frames "$work/ends_off")" = 2 ] || fail "a stage's frame_at_end = false: $(frames "$work/ends_off") frames"
 "$demmat" run "$work/drop.toml" -q -o "$work/ends_one" --set output.vtk_interval=0 --set stages.fall.frame_at_end=true || fail "frame_at_end"
 [ "$(frames "$work/ends_one")" = 3 ] || fail "a stage's frame_at_end = true: $(frames "$work/ends_one") frames"
+# mass flow: three spheres fall through a counting plane and out of the domain; the series
+# counts them and their mass as crossed (net, along the plane's normal) and as removed, and a run
+# killed after a checkpoint and resumed writes the same series byte for byte
+cat > "$work/fall.toml" <<'TOML'
+[simulation]
+integrator = "verlet"
+dt = 1e-5
+gravity = [0.0, 0.0, -9.81]
+domain = { min = [-0.1, -0.1, -0.03], max = [0.1, 0.1, 0.1] }
+duration = 0.2
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 20.0
+mu = 0.5
+density = 2500.0
+[[particles]]
+kind = "list"
+material = "grain"
+positions = [[0.0, 0.0, 0.05], [0.02, 0.0, 0.04], [0.04, 0.0, 0.06]]
+radius = 0.002
+[output]
+series_interval = 0.01
+counters = { outlet = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, -1.0] } }
+TOML
+"$demmat" run "$work/fall.toml" -q -o "$work/fall" || fail "the falling spheres"
+/usr/bin/python3 - "$work/fall/series.csv" <<'PY' || fail "mass flow columns"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m = 2500.0 * 4.0 / 3.0 * math.pi * 0.002 ** 3
+last = rows[-1]
+assert int(last["removed"]) == 3 and float(last["outlet_crossed"]) == 3, last
+for key in ("removed_mass", "outlet_crossed_mass"):
+    assert abs(float(last[key]) - 3 * m) < 1e-12, (key, last[key], 3 * m)
+assert float(last["inserted_mass"]) == 0.0
+# the count rises as each crosses z = 0 (after sqrt(2 z0 / g) = 0.090, 0.101 and 0.111 s of
+# free fall: the rows at 0.10, 0.11 and 0.12 s), never falls
+counts = [float(r["outlet_crossed"]) for r in rows]
+assert counts[:13] == [0.0] * 10 + [1.0, 2.0, 3.0] and counts == sorted(counts), counts
+PY
+"$demmat" run "$work/fall.toml" -q -o "$work/fall_k" --checkpoint-every 10000 --kill-at-step 10500
+"$demmat" resume "$work/fall_k" -q || fail "resume of the falling spheres"
+cmp -s "$work/fall/series.csv" "$work/fall_k/series.csv" || fail "the counters differ after a resume"
 echo "PASS"

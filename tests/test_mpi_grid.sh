@@ -14,7 +14,8 @@ fail() { echo "FAIL: $*"; exit 1; }
 mpi() { local n=$1; shift; OMP_NUM_THREADS=1 "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$@"; }
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 
-# 400 spheres poured onto a 0.2 m x 0.2 m floor: a bed one or two spheres thick
+# 400 spheres poured onto a 0.2 m x 0.2 m floor: a bed one sphere thick (damped enough that
+# they do not bounce back above 0.015 m, where a counter sees them fall)
 cat > "$work/flatpour.toml" <<'TOML'
 [simulation]
 dt = 1e-5
@@ -24,7 +25,7 @@ domain = { min = [-0.01, -0.01, -0.05], max = [0.21, 0.21, 0.2], on_leaving = "r
 [materials.grain]
 E = 5e6
 nu = 0.3
-gamma_n = 1000.0
+gamma_n = 5000.0
 gamma_t = 100.0
 mu = 0.3
 density = 2500.0
@@ -44,8 +45,20 @@ radius = { distribution = "uniform", min = 0.002, max = 0.003 }
 count_per_second = 5000.0
 count = 400
 velocity = [0.0, 0.0, -0.5]
+[output]
+counters = { fallen = { point = [0.0, 0.0, 0.015], normal = [0.0, 0.0, -1.0] } }
 TOML
 mpi 4 "$demmat" run "$work/flatpour.toml" -o "$work/pour" -q || fail "the pour on 4 ranks"
+# every poured sphere falls through z = 0.015 m onto the floor (the bed is one or two thick),
+# counted by the rank that holds it at the step it crosses: the sum over ranks is the pour
+/usr/bin/python3 - "$work/pour/series.csv" <<'PY' || fail "the counter over 4 ranks"
+import csv, sys
+last = list(csv.DictReader(open(sys.argv[1])))[-1]
+inserted, removed, crossed = int(last["inserted"]), int(last["removed"]), float(last["fallen_crossed"])
+assert inserted == 400 and inserted - removed <= crossed <= inserted, last
+mass_in, mass_out, mass_crossed = (float(last[k]) for k in ("inserted_mass", "removed_mass", "fallen_crossed_mass"))
+assert mass_in - mass_out - 1e-12 <= mass_crossed <= mass_in + 1e-12, last
+PY
 grid=$(json "$work/pour/run.json" "d['performance']['decomposition']")
 [ "$grid" = "2 x 2 x 1 ranks" ] || fail "the pour's grid is '$grid', not 2 x 2 x 1"
 imbalance=$(json "$work/pour/run.json" "d['performance']['load_imbalance']")

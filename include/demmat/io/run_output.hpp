@@ -82,6 +82,8 @@ private:
     std::uint64_t steps_since_row_ = 0;
 
     void remove_frames_from(std::size_t first) const;
+    void count_crossings(const World& world);
+    std::vector<double> crossed_;  // per counter: net count and mass of this rank's crossings
 };
 
 }  // namespace demmat::io

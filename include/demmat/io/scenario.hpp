@@ -25,6 +25,12 @@ struct OutputSpec {
     bool frame_at_stage_end = false;  // a frame after each stage's last step (a stage may say otherwise)
     std::vector<ParticleId> track;
     std::map<std::string, std::vector<std::string>> wall_groups;  // summed force of several walls
+    // [output.counters.NAME]: particles crossing a plane, net along its normal (count and mass)
+    struct PlaneCounter {
+        std::string name;
+        Vec3 point, normal;  // normal: unit
+    };
+    std::vector<PlaneCounter> counters;
 };
 
 struct Scenario {

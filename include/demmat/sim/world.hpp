@@ -151,6 +151,8 @@ public:
     const Gravity* gravity() const { return gravity_; }
     // Particles removed so far for leaving the domain.
     std::uint64_t removed() const { return removed_; }
+    double removed_mass() const { return removed_mass_; }    // kg, of those
+    double inserted_mass() const { return inserted_mass_; }  // kg, of inserted()
     // Particles poured in so far, and those due that found no free place yet (set by whoever
     // runs the inserters before each step; both are checkpoint state).
     std::uint64_t inserted() const { return inserted_; }
@@ -289,6 +291,7 @@ private:
     double time_origin_ = 0.0;
     std::uint64_t origin_step_ = 0;
     std::uint64_t removed_ = 0;
+    double removed_mass_ = 0, inserted_mass_ = 0;  // kg, over all ranks
     std::uint64_t inserted_ = 0, insertion_shortfall_ = 0;
     EnergyBudget budget_;
     ParticleId next_id_ = 0;

@@ -22,6 +22,12 @@ constexpr const char* kBudgetColumns[] = {
 bool pours(const Scenario& s) {
     return std::any_of(s.stages.begin(), s.stages.end(), [](const StageSpec& st) { return !st.insert.empty(); });
 }
+// One that pours or removes (a domain) has the masses of both, `removed_mass` and `inserted_mass`.
+bool exchanges_mass(const Scenario& s) {
+    const WorldConfig& w = s.world;
+    return pours(s) || (w.domain_min.x <= w.domain_max.x && w.domain_min.y <= w.domain_max.y &&
+                        w.domain_min.z <= w.domain_max.z);
+}
 }  // namespace
 
 RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
@@ -64,6 +70,7 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         tracked_.push_back(id);
         tracked_slot_.push_back(slot);
     }
+    crossed_.assign(2 * scenario.output.counters.size(), 0.0);
     if (resume) return;  // restore() reopens the series where the checkpoint left it
     if (!comm_.is_root()) return;
     const std::string path = (fs::path(dir_) / "series.csv").string();
@@ -75,6 +82,7 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     std::string header =
         "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed,inserted";
     if (pours(scenario)) header += ",insert_shortfall";
+    if (exchanges_mass(scenario)) header += ",removed_mass,inserted_mass";
     const auto vector_columns = [&](const std::string& name) {
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
     };
@@ -83,6 +91,7 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
         if (wall_turns_[b]) header += fmt::format(",{}_taxis", wall_bases_[b]);
     }
     for (const auto& g : groups_) vector_columns(g.first);
+    for (const auto& c : scenario.output.counters) header += fmt::format(",{}_crossed,{}_crossed_mass", c.name, c.name);
     for (ParticleId id : scenario.output.track)
         for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
     if (scenario.output.energy_budget)
@@ -114,7 +123,31 @@ void RunOutput::stage_begin(World& world, const std::string& stage, std::optiona
     next_row_ = scenario_.output.series_interval > 0 ? last_row_time_ + scenario_.output.series_interval : 0;
 }
 
+// A particle crossed a counter's plane in the last step when its centre now and a step back along
+// its velocity, x - v dt, lie on the two sides: +1 (and its mass) along the normal, -1 against.
+// Stateless, so a resumed run counts as the uninterrupted one; a particle that crosses and
+// leaves the domain in the same step is removed before it is seen (keep the plane a step's
+// travel inside the domain).
+void RunOutput::count_crossings(const World& world) {
+    const auto& p = world.particles();
+    const double dt = world.dt();
+    for (std::size_t c = 0; c < scenario_.output.counters.size(); ++c) {
+        const auto& plane = scenario_.output.counters[c];
+        double count = 0, mass = 0;
+        for (std::size_t i = 0; i < p.owned; ++i) {
+            const double now = dot(p.position[i] - plane.point, plane.normal);
+            const double before = now - dt * dot(p.velocity[i], plane.normal);
+            const int side = (now >= 0) - (before >= 0);
+            count += side;
+            mass += side * p.mass[i];
+        }
+        crossed_[2 * c] += count;
+        crossed_[2 * c + 1] += mass;
+    }
+}
+
 void RunOutput::after_step(World& world) {
+    if (!crossed_.empty()) count_crossings(world);
     const double t = world.time(), half = 0.5 * world.dt();
     ++steps_since_row_;
     const double si = scenario_.output.series_interval;
@@ -161,6 +194,7 @@ void RunOutput::write_series_row(World& world) {
                                   st.max_overlap_ratio, world.stiffness_scale(), world.removed());
     row += fmt::format(",{}", world.inserted());
     if (pours(scenario_)) row += fmt::format(",{}", world.insertion_shortfall());
+    if (exchanges_mass(scenario_)) row += fmt::format(",{:.9g},{:.9g}", world.removed_mass(), world.inserted_mass());
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
     std::vector<double> axis_torque(wall_bases_.size(), 0.0);
     for (std::size_t w = 0; w < world.walls().size(); ++w) {
@@ -182,6 +216,11 @@ void RunOutput::write_series_row(World& world) {
             t += torque[b];
         }
         put(f, t);
+    }
+    if (!crossed_.empty()) {  // each rank counted its own particles
+        std::vector<double> total = crossed_;
+        comm_.sum(total);
+        for (std::size_t c = 0; c < total.size(); c += 2) row += fmt::format(",{:.0f},{:.9g}", total[c], total[c + 1]);
     }
     // a tracked particle's state from the rank that owns it (a sum: the others add zeros)
     std::vector<double> track(10 * tracked_.size(), 0.0);
@@ -329,6 +368,12 @@ void RunOutput::save_state(BinaryWriter& out) const {
     put_entries(out, particles_pvd_);
     put_entries(out, walls_pvd_);
     put_entries(out, contacts_pvd_);
+    // the counters over all ranks (collective: every rank saves), held by the root on restore
+    if (!crossed_.empty()) {
+        std::vector<double> total = crossed_;
+        comm_.sum(total);
+        for (double v : total) out.put(v);
+    }
 }
 
 void RunOutput::restore(BinaryReader& in) {
@@ -341,6 +386,7 @@ void RunOutput::restore(BinaryReader& in) {
     get_entries(in, particles_pvd_);
     get_entries(in, walls_pvd_);
     get_entries(in, contacts_pvd_);
+    for (double& v : crossed_) v = comm_.is_root() ? in.get<double>() : (in.get<double>(), 0.0);
     resumed_ = true;
 }
 

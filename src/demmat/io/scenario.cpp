@@ -794,6 +794,20 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     s.output.frame_at_stage_end = r->boolean("frame_at_stage_end", false);
     s.world.energy_budget = s.output.energy_budget;
     read_track(*r, s);
+    // planes that count the particles crossing them (an outlet's discharge as a mass flow)
+    if (auto counters = r->optional_table("counters")) {
+        for (const auto& name : counters->keys()) {
+            check_column_name(*counters, name, name);
+            auto c = counters->table(name);
+            OutputSpec::PlaneCounter pc{name, c.vec3("point", std::nullopt), c.vec3("normal", std::nullopt)};
+            const double n = norm(pc.normal);
+            if (!(n > 0)) c.fail("normal", "expected a nonzero vector: the direction counted as crossing");
+            pc.normal = pc.normal * (1.0 / n);
+            c.finish();
+            s.output.counters.push_back(pc);
+        }
+        counters->finish();
+    }
     if (auto groups = r->optional_table("groups")) {
         const auto walls = wall_names(s);
         for (const auto& g : groups->keys()) {

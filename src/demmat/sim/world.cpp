@@ -218,6 +218,7 @@ void World::insert_particles(const std::vector<ParticleDef>& defs) {
         next_id_ = next;
     }
     inserted_ += defs.size();
+    for (const auto& d : defs) inserted_mass_ += checked_mass(d);  // every rank sees every definition
 }
 
 std::size_t World::add_wall(const WallDef& def) {
@@ -582,6 +583,9 @@ void World::remove_escaped() {
         throw SimulationUnstable(message);
     }
     removed_ += leaving;
+    double mass = 0;
+    for (std::size_t i : out) mass += p.mass[i];
+    removed_mass_ += comm.sum(mass);
     remove_slots(std::move(out));
 }
 
@@ -1014,6 +1018,8 @@ void World::save_state(BinaryWriter& out) const {
         out.put(w.force);
         out.put(w.torque);
     }
+    out.put(removed_mass_);
+    out.put(inserted_mass_);
     // each record as its ids and history_width vectors (one: the layout of earlier versions)
     const std::size_t width = history_width();
     if (halo) {
@@ -1150,11 +1156,14 @@ void World::load_state(BinaryReader& in) {
     particles_.owned = static_cast<std::size_t>(mine);
     removed_ = in.get<std::uint64_t>();
     for (auto& w : walls_) w.restore_motion_state(get_motion_state(in), time_);
-    if ((flags & 32) != 0)
+    if ((flags & 32) != 0) {
         for (auto& w : walls_) {
             w.force = in.get<Vec3>();
             w.torque = in.get<Vec3>();
         }
+        removed_mass_ = in.get<double>();
+        inserted_mass_ = in.get<double>();
+    }
     // the histories carried by this slice's particles (keyed_history.hpp: a pair's by its lower id)
     std::vector<ParticleId> ids(particles_.id.begin(), particles_.id.end());
     std::sort(ids.begin(), ids.end());
