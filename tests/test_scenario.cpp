@@ -424,6 +424,36 @@ track = [7, 3, 8]
     std::filesystem::remove_all(dir);
 }
 
+// The whitespace-separated exchange format (`Radius X Y Z`, capitalised, blanks and tabs) is read
+// like the CSV (it needed a converter: its blanks were dropped, "1 2" read as 12); list
+// particles take ids of their own (they were always the next free ones).
+TEST(Scenario, ParticleFilesSeparatedByBlanksAndListIds) {
+    const auto dir = std::filesystem::temp_directory_path() / "demmat_scenario_blanks";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "bed.txt") << "# exported bed\nRadius   X\tY Z id\n0.005 0.1 0 0.01   7\n0.004\t0.2 0 0.01 3\n";
+    const std::string text = kBase + R"(
+[[particles]]
+kind = "csv"
+material = "grain"
+file = "bed.txt"
+)";
+    const auto s = parse_scenario(replace(text, "radius = 0.005\n", "radius = 0.005\nids = [20, 10]\n"),
+                                  (dir / "case.toml").string());
+    ASSERT_EQ(s.particles.size(), 4u);
+    EXPECT_EQ(s.particles[0].id, 20);
+    EXPECT_EQ(s.particles[1].id, 10);
+    EXPECT_EQ(s.particles[2].id, 7);
+    EXPECT_EQ(s.particles[2].radius, 0.005);
+    EXPECT_EQ(s.particles[3].position.x, 0.2);
+    EXPECT_EQ(s.particles[3].radius, 0.004);
+    // a list's ids clash with a file's like any repeated id, and must be one per position
+    const auto clash = replace(text, "radius = 0.005\n", "radius = 0.005\nids = [7, 1]\n");
+    EXPECT_THROW(parse_scenario(clash, (dir / "case.toml").string()), ScenarioError);
+    const auto short_ids = replace(kBase, "radius = 0.005\n", "radius = 0.005\nids = [4]\n");
+    EXPECT_NE(error_of(short_ids, 0, "particles[0].ids").find("1 entries for 2 positions"), std::string::npos);
+    std::filesystem::remove_all(dir);
+}
+
 TEST(ScenarioErrors, WallReferencesMustExistWithDidYouMean) {
     struct Case { std::string extra, key; };
     for (const auto& c : {Case{"\n[[stages]]\nduration = 0.1\nplace_on_bed = { walls = [\"flor\"] }\n",

@@ -1,6 +1,7 @@
 #include "demmat/io/particle_sources.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fmt/format.h>
@@ -32,6 +33,12 @@ std::size_t lattice_fill(const Vec3& lo, const Vec3& hi, const RadiusDistributio
     if (std::min(sites, max_count ? static_cast<double>(max_count) : sites) > static_cast<double>(limit))
         throw std::runtime_error(fmt::format("the lattice would hold {:.3g} particles, more than the limit of {}",
                                              sites, limit));
+    // a count beyond the sites was cut to them without a word: the bed would hold fewer
+    // particles than the scenario says
+    if (max_count && static_cast<double>(max_count) > sites)
+        throw std::runtime_error(fmt::format("count = {} does not fit: the region holds {} x {} x {} = {:.0f} lattice sites "
+                                             "of spacing {:g} m (enlarge the region, or give count = 0 to fill it)",
+                                             max_count, n[0], n[1], n[2], sites, spacing));
     // fill along the up axis last, so a count limit leaves complete lower layers
     const int a0 = (up + 1) % 3, a1 = (up + 2) % 3;
     std::size_t made = 0;
@@ -111,19 +118,30 @@ std::vector<ParticleDef> random_fill(const Vec3& lo, const Vec3& hi, std::size_t
 
 namespace {
 
-std::vector<std::string> split_csv(const std::string& line) {
+// A row's fields: split at commas (blanks around a field dropped), or, in a file whose header
+// has no comma, at runs of blanks (the whitespace-separated exchange format, `Radius X Y Z`).
+std::vector<std::string> split_fields(const std::string& line, bool commas) {
     std::vector<std::string> out;
     std::string cur;
+    bool in_field = false;
     for (char c : line) {
-        if (c == ',') {
+        const bool blank = c == ' ' || c == '\t' || c == '\r';
+        if (commas ? c == ',' : (blank && in_field)) {
             out.push_back(cur);
             cur.clear();
-        } else if (c != '\r' && c != ' ' && c != '\t') {
+            in_field = false;
+        } else if (!blank) {
             cur += c;
+            in_field = true;
         }
     }
-    out.push_back(cur);
+    if (commas || in_field) out.push_back(cur);
     return out;
+}
+
+std::string lower(std::string s) {
+    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
 }
 
 }  // namespace
@@ -136,22 +154,25 @@ std::size_t read_particle_csv(const std::string& path, int material, const Parti
     std::string line;
     int lineno = 0;
     std::map<std::string, std::size_t> col;
+    bool commas = true;
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line[0] == '#') continue;
-        const auto names = split_csv(line);
-        for (std::size_t k = 0; k < names.size(); ++k) col[names[k]] = k;
+        commas = line.find(',') != std::string::npos;
+        const auto names = split_fields(line, commas);
+        for (std::size_t k = 0; k < names.size(); ++k) col[lower(names[k])] = k;  // `Radius` is `radius`
         break;
     }
     for (const char* required : {"x", "y", "z", "radius"})
         if (!col.count(required))
             throw std::runtime_error(fmt::format("{}:{}: the header must name the column '{}' (x, y, z, radius required; "
-                                                 "vx, vy, vz, wx, wy, wz, id optional)", path, lineno, required));
+                                                 "vx, vy, vz, wx, wy, wz, id optional; separated by commas, or by "
+                                                 "blanks in a file whose header has no comma)", path, lineno, required));
     std::size_t made = 0;
     while (std::getline(in, line)) {
         ++lineno;
         if (line.empty() || line[0] == '#') continue;
-        const auto fields = split_csv(line);
+        const auto fields = split_fields(line, commas);
         const auto value = [&](const std::string& name, double fallback) {
             const auto it = col.find(name);
             if (it == col.end()) return fallback;

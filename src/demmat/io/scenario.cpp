@@ -348,11 +348,23 @@ void read_particles(std::vector<TomlReader> entries, Scenario& s, Rng& rng, BedB
                 if (r.has("angular_velocities")) spin = r.vec3_list("angular_velocities");
                 if (vel.size() != pos.size()) r.fail("velocities", "needs one entry per position");
                 if (spin.size() != pos.size()) r.fail("angular_velocities", "needs one entry per position");
+                // ids of one's own (for output.track), or the next free ones
+                std::vector<ParticleId> ids(pos.size(), ParticleId(-1));
+                if (r.has("ids")) {
+                    const auto given = r.number_list("ids", Range::non_negative());
+                    if (given.size() != pos.size())
+                        r.fail("ids", fmt::format("has {} entries for {} positions", given.size(), pos.size()));
+                    for (std::size_t k = 0; k < given.size(); ++k) {
+                        if (given[k] != std::floor(given[k]) || given[k] > 9e15)
+                            r.fail("ids", fmt::format("expected whole numbers >= 0, got {}", given[k]));
+                        ids[k] = static_cast<ParticleId>(given[k]);
+                    }
+                }
                 v_all = r.vec3("velocity", Vec3{});
                 if (pos.size() > room)
                     r.fail("kind", fmt::format("brings the scenario to {} particles, more than the limit of {}",
                                                bed.seen() + pos.size(), bed.limit()));
-                for (std::size_t k = 0; k < pos.size(); ++k) emit({pos[k], vel[k], spin[k], radii[k], mat, -1, 0.0});
+                for (std::size_t k = 0; k < pos.size(); ++k) emit({pos[k], vel[k], spin[k], radii[k], mat, ids[k], 0.0});
             } else if (kind == "csv") {
                 const auto path = resolve_path(s.file, r.string("file", std::nullopt));
                 try {
