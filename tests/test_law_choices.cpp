@@ -216,6 +216,67 @@ TEST(LawChoices, SlidingRulesOnOneHandBuiltContact) {
     }
 }
 
+// Other codes' conventions (contact.tangential_damping = "normal", contact.shear_mixing =
+// "arithmetic"), against their closed forms on a grain (E = 1e7, nu = 0.2) against steel
+// (E = 2e11, nu = 0.3), gamma_n 10 and 40, gamma_t 2 and 3 1/s:
+//  - c_t = c_n: the pair's gamma_t is its gamma_n, sqrt(10 x 40) = 20 1/s, and a sticking
+//    contact's first evaluation is F_t = -k_t v_t dt - gamma_n m_ij v_t exactly;
+//  - Yade's k_t = 2 sqrt(4 R) G_avg / (2 - nu_avg) sqrt(h) (HertzMindlin.cpp, Kso) equals 8 G* a
+//    with the arithmetic G* (to 1e-14): 4748 x the k_t of eq 26 for this soft grain on steel
+//    (eq 26 is ruled by the softer material, the mean by the stiffer).
+TEST(LawChoices, OtherCodesConventionsMatchTheirClosedForms) {
+    const auto table = [](bool damping_from_normal, bool arithmetic) {
+        MaterialTable t;
+        LawChoice law;
+        law.tangential_stiffness = TangentialStiffness::mindlin;
+        law.tangential_damping_from_normal = damping_from_normal;
+        law.shear_modulus_arithmetic = arithmetic;
+        t.set_law_parameters(law_parameters(law));
+        MaterialDef grain;
+        grain.name = "grain";
+        grain.youngs_modulus = 1e7;
+        grain.poisson_ratio = 0.2;
+        grain.gamma_n = 10.0;
+        grain.gamma_t = 2.0;
+        grain.friction = 0.5;
+        grain.density = 2500.0;
+        MaterialDef steel = grain;
+        steel.name = "steel";
+        steel.youngs_modulus = 2e11;
+        steel.poisson_ratio = 0.3;
+        steel.gamma_n = 40.0;
+        steel.gamma_t = 3.0;
+        t.add(grain);
+        t.add(steel);
+        return t;
+    };
+    const MaterialTable paper = table(false, false), dashpot = table(true, false), yade = table(false, true);
+    EXPECT_EQ(paper.pair(0, 1).gamma_t, std::sqrt(2.0 * 3.0));
+    EXPECT_EQ(dashpot.pair(0, 1).gamma_t, 20.0);
+    EXPECT_EQ(dashpot.pair(0, 0).gamma_t, 10.0);
+    EXPECT_EQ(dashpot.pair(0, 1).g_eff, paper.pair(0, 1).g_eff) << "the stiffness is not changed";
+    using Law = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<SlipVelocitySliding>>;
+    const Vec3 vt = 1e-4 * kT1;
+    const ContactKinematics c = hand_contact(-0.5 * kN + vt);
+    Vec3 delta;
+    const double dt = 1e-5;
+    const auto f = Law::evaluate(dashpot.pair(0, 1), c, delta, dt);
+    ASSERT_FALSE(f.sliding);
+    const double kt = 8.0 * dashpot.pair(0, 1).g_eff * c.contact_radius;
+    // to the rounding of f.force - f.normal n (|F_n| = 0.4 N)
+    expect_vec_near(f.force - f.normal * kN, -kt * dt * vt - 20.0 * c.m_eff * vt, 1e-15);
+    // Yade's Kso with G and nu averaged
+    const double g_avg = 0.5 * (1e7 / 2.4 + 2e11 / 2.6), nu_avg = 0.25, r = c.r_eff, h = c.overlap;
+    const double kso = 2.0 * std::sqrt(4.0 * r) * g_avg / (2.0 - nu_avg);
+    const double ours = 8.0 * yade.pair(0, 1).g_eff * std::sqrt(r * h);
+    EXPECT_NEAR(ours / (kso * std::sqrt(h)), 1.0, 1e-14);
+    const double ratio = yade.pair(0, 1).g_eff / paper.pair(0, 1).g_eff;
+    EXPECT_NEAR(ratio, 4747.8, 0.1);
+    EXPECT_NEAR(yade.pair(0, 0).g_eff, paper.pair(0, 0).g_eff, 1e-9 * paper.pair(0, 0).g_eff)
+        << "like materials: the two rules agree";
+    std::printf("arithmetic G* over eq 26's for grain on steel: %.1f\n", ratio);
+}
+
 // Two impacts where the rules part, with the ratio r = tan(alpha) / mu = v_t / (mu v_n) of the
 // approach (rigid-body theory: the contact ends rolling below r = 7/2 (1 + e) = 7, sliding
 // above; a scan of r at this material gave identical exit spins for both rules below r = 3.5

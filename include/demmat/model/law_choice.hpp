@@ -64,6 +64,13 @@ struct LawChoice {
     double calibration_speed = 1.0;  // m/s (the scenario's simulation.impact_speed)
     RollingModel rolling = RollingModel::none;
     CohesionModel cohesion = CohesionModel::none;
+    // conventions of other codes, opt in (docs/models.md "Other codes' conventions"): the
+    // tangential dashpot equal to the normal one, c_t = c_n (Yade's Mindlin law; here
+    // gamma_t = gamma_n per pair, exact for the viscous dashpot -gamma m_ij v), and G* from the
+    // arithmetic means of G and nu, G* = G_avg / (2 (2 - nu_avg)) (Yade's
+    // Ip2_FrictMat_FrictMat_MindlinPhys), in place of eq 26
+    bool tangential_damping_from_normal = false;
+    bool shear_modulus_arithmetic = false;
 };
 
 // Empty when the choices compose into a law, else why not (naming the scenario keys).

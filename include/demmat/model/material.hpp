@@ -96,6 +96,9 @@ struct LawParameters {
     enum class Restitution { none, hooke_scaled, hertz_viscous, tsuji };
     Restitution restitution = Restitution::none;
     double calibration_speed = 1.0;  // m/s, for hertz_viscous
+    // every pair's gamma_t = its gamma_n (c_t = c_n), and G* from arithmetic means (LawChoice)
+    bool tangential_damping_from_normal = false;
+    bool shear_modulus_arithmetic = false;
 };
 
 // Effective parameters of one material pair, computed once when the material table changes.

@@ -99,6 +99,11 @@ void read_contact(std::optional<TomlReader> r, Scenario& s) {
     // beyond the paper: rolling resistance and cohesion (docs/models.md)
     law.rolling = parse_rolling_model(r->string("rolling", "none", {"none", "constant", "epsd"}));
     law.cohesion = parse_cohesion_model(r->string("cohesion", "none", {"none", "dmt", "jkr"}));
+    // other codes' conventions, opt in (docs/models.md)
+    law.tangential_damping_from_normal = r->string("tangential_damping", "gamma_t", {"gamma_t", "normal"}) == "normal";
+    law.shear_modulus_arithmetic = r->string("shear_mixing", "eq26", {"eq26", "arithmetic"}) == "arithmetic";
+    if (law.tangential_damping_from_normal && law.damping == DampingRule::tsuji)
+        r->fail("tangential_damping", "\"normal\" takes each pair's gamma_t = gamma_n, which Tsuji's damping has not");
     if (auto err = validate(law); !err.empty())
         r->fail(law.rolling != RollingModel::none && law.tangential == TangentialModel::none ? "rolling" : "cohesion",
                 err);
@@ -218,6 +223,9 @@ void read_materials(TomlReader r, Scenario& s) {
             }
         }
         s.world.law.restitution_input = any_e;
+        if (any_e && s.world.law.tangential_damping_from_normal)
+            r.fail("", "contact.tangential_damping = \"normal\" takes each pair's gamma_t = gamma_n: give gamma_n, not e "
+                       "(a dashpot calibrated from e differs from contact to contact)");
     }
     s.world.law.calibration_speed = s.impact_speed;
 }

@@ -129,6 +129,8 @@ std::string describe(const LawChoice& c) {
     std::string extra;
     if (c.rolling != RollingModel::none) extra += fmt::format("; rolling resistance {}", to_string(c.rolling));
     if (c.cohesion != CohesionModel::none) extra += fmt::format("; cohesion {}", to_string(c.cohesion));
+    if (c.tangential_damping_from_normal) extra += "; tangential damping = normal (gamma_t = gamma_n)";
+    if (c.shear_modulus_arithmetic) extra += "; G* from arithmetic means of G and nu";
     return fmt::format("{} normal ({} force{}), {} tangential; lever arm {}{}", to_string(c.normal),
                        to_string(c.normal_force), damping.empty() ? "" : ", " + damping, tangential,
                        c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2", extra);
@@ -152,6 +154,8 @@ LawParameters law_parameters(const LawChoice& c) {
     if (c.lever_arm == LeverArmRule::radius) p.lever.overlap_fraction = 0.0;
     p.restitution = restitution_rule(c);
     p.calibration_speed = c.calibration_speed;
+    p.tangential_damping_from_normal = c.tangential_damping_from_normal;
+    p.shear_modulus_arithmetic = c.shear_modulus_arithmetic;
     return p;
 }
 

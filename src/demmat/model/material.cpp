@@ -213,7 +213,16 @@ void MaterialTable::update_pairs() {
     pairs_.assign(static_cast<size_t>(n * n), PairParams{});
     for (int a = 0; a < n; ++a)
         for (int b = 0; b < n; ++b) {
-            PairParams p = mix(materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
+            const Material &ma = materials_[static_cast<size_t>(a)], &mb = materials_[static_cast<size_t>(b)];
+            PairParams p = mix(ma, mb);
+            if (law_.shear_modulus_arithmetic) {
+                // Yade's k_t = 4 G_avg / (2 - nu_avg) a is 8 G* a with this G* (the run's
+                // tangential_stiffness then says 8, Mindlin's factor, to match it)
+                const double g = 0.5 * (ma.shear_modulus + mb.shear_modulus);
+                const double nu = 0.5 * (ma.def.poisson_ratio + mb.def.poisson_ratio);
+                p.g_eff = g / (2.0 * (2.0 - nu));
+            }
+            if (law_.tangential_damping_from_normal) p.gamma_t = p.gamma_n;
             p.e_eff *= stiffness_scale_;
             p.g_eff *= shear_scale_;
             p.kt_factor = law_.tangential_stiffness_factor;
