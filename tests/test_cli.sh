@@ -141,4 +141,11 @@ PY
 "$demmat" run "$work/fall.toml" -q -o "$work/fall_k" --checkpoint-every 10000 --kill-at-step 10500
 "$demmat" resume "$work/fall_k" -q || fail "resume of the falling spheres"
 cmp -s "$work/fall/series.csv" "$work/fall_k/series.csv" || fail "the counters differ after a resume"
+# which pair kernel the run takes, and why not the vectorised one (Tsuji damping fell back to the
+# scalar loop with no word)
+"$demmat" check "$work/drop.toml" | grep -q "^pair kernel: vectorised (.*), every stage" || fail "check: no vectorised kernel line"
+"$demmat" check "$work/drop.toml" --set contact.normal=hooke | grep -q "^pair kernel: scalar, every stage: the vectorised kernel covers Hertz" ||
+  fail "check: no reason for the scalar loop"
+/usr/bin/python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['performance']; assert p['pair_kernel_reason'].startswith('vectorised'), p" \
+  "$work/fall/run.json" || fail "run.json: pair_kernel_reason"
 echo "PASS"

@@ -112,6 +112,9 @@ public:
     // "AVX2", sim/pair_tile.hpp), or "scalar" (a law it does not cover, the energy budget, or
     // WorldConfig::vectorised_kernel off).
     std::string pair_kernel() const;
+    // Why the pairs take the scalar loop (the law is not one the vectorised kernel covers, the
+    // energy budget is measured, or it was asked for), or empty when they take the kernel.
+    std::string scalar_kernel_reason() const;
     ParticleId add_particle(const ParticleDef& def);  // throws std::invalid_argument
     // All of them or none (throws std::invalid_argument, the world unchanged): a whole bed in
     // O(n log n), whatever the order of its ids. Ids are given as add_particle would, in order.

@@ -150,6 +150,11 @@ std::string check_report(const World& world, const io::Scenario& s, const RunAss
     else fmt::format_to(out, "particles: {} (radius {:.4g} .. {:.4g} m), total mass {:.6g} kg\n", count, rmin, rmax, d.total_mass);
     fmt::format_to(out, "walls: {}\n", world.walls().size());
     fmt::format_to(out, "contact law: {}; integrator {}\n", describe(s.world.law), to_string(s.world.integrator));
+    // the same for every stage: the law is the run's
+    if (const auto why = world.scalar_kernel_reason(); why.empty())
+        fmt::format_to(out, "pair kernel: vectorised ({}), every stage\n", world.pair_kernel());
+    else
+        fmt::format_to(out, "pair kernel: scalar, every stage: {}\n", why);
     fmt::format_to(out, "materials:\n");
     for (int m = 0; m < world.materials().size(); ++m) {
         const auto& mat = world.materials()[m];

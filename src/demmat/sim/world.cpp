@@ -449,6 +449,18 @@ std::string World::pair_kernel() const {
     return tiled && config_.vectorised_kernel && !config_.energy_budget ? pair_tile_target() : "scalar";
 }
 
+std::string World::scalar_kernel_reason() const {
+    bool tiled = false;
+    with_law(config_.law, [&](auto law) { tiled = kTiledLaw<decltype(law)>; });
+    if (!tiled)
+        return fmt::format("the vectorised kernel covers Hertz with viscous damping and the Kohring-Mindlin spring "
+                           "(either sliding rule, any normal force, lever arm or k_t), not this law ({})",
+                           describe(config_.law));
+    if (config_.energy_budget) return "the energy budget is measured (output.energy_budget), which the kernel does not do";
+    if (!config_.vectorised_kernel) return "the scalar loop was asked for (--scalar-kernel)";
+    return {};
+}
+
 void World::set_material(int i, const MaterialDef& def) {
     materials_.replace(i, def);
     materials_replaced_ = true;
