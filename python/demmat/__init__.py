@@ -12,7 +12,9 @@
 A whole run (run, resume) is the command line's `demmat run` / `demmat resume`: the same
 files in the output directory, bit for bit, for the same inputs and thread count.
 """
+import os as _os
 import signal as _signal
+import sys as _sys
 
 from ._demmat import (ParticleForces, RunError, Scenario, ScenarioError, Unstable, Wall, World, __version__,  # noqa: F401
                       load_scenario, mpi_rank, mpi_size, run_stages, scenario_from_dict,
@@ -51,7 +53,33 @@ def _finish(status, out, err, output_dir):
         raise Unstable(message)
     if status == 128 + _signal.SIGINT:
         raise KeyboardInterrupt(message)
+    if status == 128 + _signal.SIGTERM:
+        _end_as_terminated(message, status)
     raise RunError(message)
+
+
+def _end_as_terminated(message, status):
+    """SIGTERM stopped the run (its checkpoint is written): the script ends as the signal would
+    have ended it outside the run. The run has given back the handler it found, so the signal is
+    raised again: Python's default ends the process by SIGTERM, and a handler of the script's own
+    runs. Should that handler return, SystemExit (a BaseException, not an Exception) ends the
+    script all the same, so that a sweep's `except Exception` does not carry on."""
+    print(message, file=_sys.stderr, flush=True)
+    _sys.stdout.flush()
+    _signal.raise_signal(_signal.SIGTERM)
+    raise SystemExit(status)
+
+
+def _scenario_path(scenario):
+    if isinstance(scenario, Scenario):
+        raise TypeError("scenario: run() takes the path of a scenario file (str or os.PathLike), not a "
+                        "demmat.Scenario: pass the file and its overrides (run(path, out, overrides=[...])), "
+                        "or write a dict's scenario_to_toml(d) to a file and pass that")
+    try:
+        return _os.fspath(scenario)
+    except TypeError:
+        raise TypeError(f"scenario: expected the path of a scenario file (str or os.PathLike), "
+                        f"got {type(scenario).__name__}") from None
 
 
 def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=False, quiet=True,
@@ -60,10 +88,11 @@ def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=Fa
 
     Raises ScenarioError (bad input, nothing written), Unstable (the run stopped with its
     diagnostic; the last good checkpoint and frames stay), KeyboardInterrupt (Ctrl-C: the run
-    stopped cleanly with a checkpoint; resume(output_dir) continues it) or RunError. Returns a
-    RunResult. A scenario built from a dict runs by writing scenario_to_toml(d) to a file first.
+    stopped cleanly with a checkpoint; resume(output_dir) continues it) or RunError; SIGTERM
+    ends the script after the checkpoint, as it would outside the run. Returns a RunResult. A
+    scenario built from a dict runs by writing scenario_to_toml(d) to a file first.
     """
-    status, out, err = _run(str(scenario), str(output_dir), [str(o) for o in overrides], int(threads), bool(force),
+    status, out, err = _run(_scenario_path(scenario), _os.fspath(output_dir), [str(o) for o in overrides], int(threads), bool(force),
                             bool(overwrite), bool(quiet), int(checkpoint_every), "")
     return _finish(status, out, err, str(output_dir))
 
@@ -72,7 +101,7 @@ def resume(output_dir, threads=0, quiet=True, checkpoint_every=0):
     """Continues the run in output_dir from its checkpoint, as `demmat resume OUTPUT_DIR` does
     (threads 0: as many as it was started with)."""
     status, out, err = _run("", "", [], int(threads), False, False, bool(quiet), int(checkpoint_every),
-                            str(output_dir))
+                            _os.fspath(output_dir))
     return _finish(status, out, err, str(output_dir))
 
 

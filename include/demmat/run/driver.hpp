@@ -30,8 +30,9 @@ struct RunOptions {
 
 // Each returns the exit status of the command line: 0 done, 2 bad input or a refused start
 // (nothing written), 3 unstable (stopped with a diagnostic), 1 another failure, 128 + N stopped
-// by signal N (SIGINT, SIGTERM) with a checkpoint to resume from. A run takes SIGINT and SIGTERM
-// while it lasts and gives the previous handlers back when it ends.
+// by signal N (SIGINT, SIGTERM) with a checkpoint to resume from. A run in the process's main
+// thread takes SIGINT and SIGTERM while it lasts and gives the previous actions back, flags and
+// all, when it ends; a run in another thread takes no signal (its caller's handlers stay).
 
 int run_scenario(const RunOptions& options);
 // Continues the run in OUTDIR from its checkpoint (OUTDIR/resume.toml names the scenario and

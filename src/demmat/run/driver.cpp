@@ -12,8 +12,10 @@
 #include <fstream>
 #include <fmt/format.h>
 #include <sstream>
+#include <signal.h>
 #include <sys/resource.h>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include "demmat/run/output_dir.hpp"
 #include "demmat/run/progress.hpp"
@@ -92,6 +94,42 @@ extern "C" void on_signal(int sig) {
     const std::int64_t first = g_first_signal_ns.load();
     if (first != 0 && now - first >= 1'000'000'000) std::_Exit(128 + sig);
 }
+
+// The run's handlers for SIGINT and SIGTERM while it lasts, taken by a run in the process's main
+// thread only, as Python's signal module takes them: a front end handles signals there, and two
+// runs in two threads would each save the other's handler and give back the wrong one (demmat's
+// stayed installed, and Ctrl-C was swallowed for the rest of the process). A run in another
+// thread takes no signal; Ctrl-C is then its caller's. The previous actions come back whole, by
+// sigaction: restored by std::signal, Python's handler came back with SA_RESTART, and Ctrl-C
+// no longer broke a blocking read.
+class SignalHandlers {
+public:
+    SignalHandlers() : taken_(getpid() == gettid()) {
+        if (!taken_) return;
+        g_stop_signal.store(0);
+        g_first_signal_ns.store(0);
+        struct sigaction ours {};
+        ours.sa_handler = on_signal;
+        sigemptyset(&ours.sa_mask);
+        ours.sa_flags = SA_RESTART;  // the run's own reads and writes go on after a signal
+        sigaction(SIGINT, &ours, &interrupt_);
+        sigaction(SIGTERM, &ours, &terminate_);
+    }
+    ~SignalHandlers() {
+        if (!taken_) return;
+        sigaction(SIGINT, &interrupt_, nullptr);
+        sigaction(SIGTERM, &terminate_, nullptr);
+    }
+    SignalHandlers(const SignalHandlers&) = delete;
+    SignalHandlers& operator=(const SignalHandlers&) = delete;
+
+    // The signal that asked this run to stop, or 0 (always 0 for a run that took no signals).
+    int stop_signal() const { return taken_ ? g_stop_signal.load() : 0; }
+
+private:
+    bool taken_;
+    struct sigaction interrupt_ {}, terminate_ {};
+};
 
 toml::table derived_table(const World& world, const RunAssessment& d) {
     toml::table t{{"particles", static_cast<std::int64_t>(world.particle_count())},
@@ -177,6 +215,8 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                      // the pair kernel's instruction set on this CPU (sim/pair_tile.hpp), or
                      // "scalar" (--scalar-kernel, or a law it does not cover)
                      {"pair_kernel", world.pair_kernel()},
+                     {"pair_kernel_reason", world.scalar_kernel_reason().empty() ? "vectorised: the law is on the kernel"
+                                                                                  : world.scalar_kernel_reason()},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},
@@ -203,11 +243,16 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
 class RunObserver final : public StageObserver {
 public:
     RunObserver(io::RunOutput& out, Progress& progress, const StageRunner& runner, const RunOptions& options,
-                std::function<void()> checkpoint)
-        : out_(out), progress_(progress), runner_(runner), options_(options), checkpoint_(std::move(checkpoint)) {}
+                const SignalHandlers& signals, std::function<void()> checkpoint)
+        : out_(out), progress_(progress), runner_(runner), options_(options), signals_(signals),
+          checkpoint_(std::move(checkpoint)) {}
     void stage_begin(const World& world, std::size_t, const StageSpec& st) override {
         stage_ = st.name;
+        frame_at_end_ = st.frame_at_end;
         out_.stage_begin(const_cast<World&>(world), st.name, st.output_interval);
+    }
+    void stage_end(const World& world, const StageRecord& record) override {
+        if (record.reason != "stopped") out_.stage_end(const_cast<World&>(world), frame_at_end_);
     }
     bool after_step(World& world, std::size_t, const StageSpec&) override {
         out_.after_step(world);
@@ -232,15 +277,17 @@ public:
         }
         // distributed: every rank stops after the same step, the first multiple of 16 at which
         // any has seen a signal (a sum over the ranks each step would cost more than the wait)
-        if (comm.distributed()) return (step & 15) != 0 || !comm.any(g_stop_signal.load() != 0);
-        return g_stop_signal.load() == 0;
+        if (comm.distributed()) return (step & 15) != 0 || !comm.any(signals_.stop_signal() != 0);
+        return signals_.stop_signal() == 0;
     }
 
 private:
+    std::optional<bool> frame_at_end_;
     io::RunOutput& out_;
     Progress& progress_;
     const StageRunner& runner_;
     const RunOptions& options_;
+    const SignalHandlers& signals_;
     std::function<void()> checkpoint_;
     std::string stage_;
     std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
@@ -413,16 +460,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                    kParallelMinimum);
 
     // the run's handlers while it lasts; the caller's (Python's) back afterwards
-    g_stop_signal.store(0);
-    g_first_signal_ns.store(0);
-    struct Handlers {
-        void (*interrupt)(int) = std::signal(SIGINT, on_signal);
-        void (*terminate)(int) = std::signal(SIGTERM, on_signal);
-        ~Handlers() {
-            std::signal(SIGINT, interrupt);
-            std::signal(SIGTERM, terminate);
-        }
-    } handlers;
+    const SignalHandlers signals;
     const auto start = std::chrono::steady_clock::now();
     const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     std::vector<StageRecord> records;
@@ -479,7 +517,7 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
             }
         };
         Progress progress(o.quiet, world.step_count());
-        RunObserver observer(*out, progress, runner, o, checkpoint);
+        RunObserver observer(*out, progress, runner, o, signals, checkpoint);
         try {
             records = runner.run(observer);
         } catch (const SimulationUnstable& e) {  // on every rank alike (World::check_stability)
@@ -492,8 +530,8 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
         }
         progress.done();
         // a signal to mpirun reaches every rank, but not at one step: the largest any rank saw
-        const int sig = comm.distributed() ? static_cast<int>(comm.max(static_cast<double>(g_stop_signal.load())))
-                                           : g_stop_signal.load();
+        const int sig = comm.distributed() ? static_cast<int>(comm.max(static_cast<double>(signals.stop_signal())))
+                                           : signals.stop_signal();
         if (sig) checkpoint();  // before the last frame: its outputs are the checkpoint's
         out->finish(world);
         spread = spread_of(world);
