@@ -123,9 +123,12 @@ grep -q "two stages are named 'a'" "$work/err.txt" || fail "two stages of one na
 sed 's/\[0.0, 0.0, 0.03\]/[0.0, 0.0, 0.01]/' "$work/base.toml" > "$work/twin.toml"
 expect_refused "coincident particles" "$demmat" check "$work/twin.toml"
 grep -q "particles 0 and 1 are at the same position" "$work/err.txt" || fail "coincident particles: message"
+# (e = 0.02 took 14 s, smaller ones minutes: the calibration ran creeping contacts to its time
+# cap; now under a second, and 1e-300 is refused in a few)
 for e in 0.02 1e-300; do
   sed "s/^E = 1e7/E = 1e7\nnu = 0.3\nmu = 0.5\ne = $e/" "$work/base.toml" > "$work/e.toml"
-  ( timeout 20 "$demmat" check "$work/e.toml" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?
+  limit=20; [ "$e" = 0.02 ] && limit=8
+  ( timeout $limit "$demmat" check "$work/e.toml" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?
   [ $rc -eq 124 ] && fail "e = $e: check hung"
   [ "$e" = 0.02 ] && { [ $rc -eq 0 ] || fail "e = 0.02: exit $rc"; }
   [ "$e" = 1e-300 ] && { [ $rc -eq 2 ] && grep -q "no Hertz damping gives a restitution as low as 1e-300" "$work/err.txt" ||

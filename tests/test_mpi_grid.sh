@@ -86,13 +86,14 @@ echo "$out" | grep -q "simulation.ranks: \[2, 1, 1\] is 2 ranks; this run has 4"
 [ ! -e "$work/wrong/run.json" ] || fail "a refused grid wrote run.json"
 
 # a bed periodic along a short x (0.0125 m, less than 3 ghost reaches of 2 R_max + skin =
-# 0.0058 m): 3 x 1 x 1 cuts the least area but cannot hold the reach; 1 x 3 x 1 can
+# 0.0058 m) and narrower along y (centres 0.010 m apart): 3 x 1 x 1 cuts the least area but
+# cannot hold the reach (it was refused: "run on fewer ranks"); 1 x 3 x 1 can
 cat > "$work/short.toml" <<'TOML'
 [simulation]
 integrator = "verlet"
 dt = 1e-5
 periodic = ["x"]
-domain = { min = [0.0, 0.0, -0.01], max = [0.0125, 0.03, 0.1] }
+domain = { min = [0.0, 0.0, -0.01], max = [0.0125, 0.02, 0.1] }
 [materials.grain]
 E = 1e7
 nu = 0.3
@@ -102,7 +103,7 @@ density = 2500.0
 [[particles]]
 kind = "lattice"
 material = "grain"
-region = { min = [0.0, 0.0, 0.0], max = [0.0125, 0.03, 0.006] }
+region = { min = [0.0, 0.0, 0.0], max = [0.0125, 0.02, 0.012] }
 radius = 0.0025
 [[walls]]
 name = "floor"
