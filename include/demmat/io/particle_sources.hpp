@@ -32,8 +32,8 @@ inline constexpr std::size_t kMaxGeneratedParticles = GenerationLimits{}.max_par
 using ParticleSink = std::function<void(const ParticleDef&)>;
 
 // Centres on a cubic lattice of the given spacing (>= twice the largest radius), centred in
-// the region so that every sphere lies inside it; at most max_count particles (0: no limit;
-// more than `limit` sites throws std::runtime_error),
+// the region so that every sphere lies inside it; max_count particles (0: every site; a count
+// beyond the sites, or more than `limit` sites, throws std::runtime_error),
 // filled layer by layer from the low end of the `up` axis (0, 1, 2 = x, y, z).
 // Each particle gets a random velocity of components uniform in [-jitter, jitter]. Returns how
 // many it gave to `emit`.
