@@ -82,9 +82,11 @@ def _scenario_path(scenario):
                         f"got {type(scenario).__name__}") from None
 
 
-def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=False, quiet=True,
+def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=False, quiet=False,
         checkpoint_every=0):
     """Runs a scenario file as `demmat run SCENARIO -o OUTPUT_DIR --set ... --threads N` does.
+
+    Unless quiet, a progress line every few seconds goes to sys.stderr (a notebook shows it).
 
     Raises ScenarioError (bad input, nothing written), Unstable (the run stopped with its
     diagnostic; the last good checkpoint and frames stay), KeyboardInterrupt (Ctrl-C: the run
@@ -97,7 +99,7 @@ def run(scenario, output_dir, overrides=(), threads=1, force=False, overwrite=Fa
     return _finish(status, out, err, str(output_dir))
 
 
-def resume(output_dir, threads=0, quiet=True, checkpoint_every=0):
+def resume(output_dir, threads=0, quiet=False, checkpoint_every=0):
     """Continues the run in output_dir from its checkpoint, as `demmat resume OUTPUT_DIR` does
     (threads 0: as many as it was started with)."""
     status, out, err = _run("", "", [], int(threads), False, False, bool(quiet), int(checkpoint_every),

@@ -685,6 +685,14 @@ validated as a file is. Values may be bool, int, float, str, lists, dicts and Nu
         std::string err, out;
         o.print_err = [&](const std::string& text) { err += text; };
         o.print_out = [&](const std::string& text) { out += text; };
+        // progress through sys.stderr, which a notebook shows (the C stream it does not)
+        if (!quiet)
+            o.print_progress = [](const std::string& line) {
+                py::gil_scoped_acquire gil;
+                const auto stream = py::module_::import("sys").attr("stderr");
+                stream.attr("write")(line);
+                stream.attr("flush")();
+            };
         int status;
         {
             py::gil_scoped_release release;

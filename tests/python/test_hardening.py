@@ -407,3 +407,43 @@ def test_a_lattice_count_that_does_not_fit_is_refused():
     with pytest.raises(demmat.ScenarioError, match=r"particles\[0\]\.region: count = 28 does not fit.* 27 "):
         demmat.scenario_from_dict(crowded)
     assert demmat.scenario_from_dict(box()).check()["particles"] == 27
+
+
+def test_progress_goes_through_sys_stderr(tmp_path, capsys):
+    """A run shows its progress by default, through sys.stderr (a notebook sees nothing that goes
+    to the C stream; the default was quiet)."""
+    import demmat
+    scenario = tmp_path / "long.toml"
+    scenario.write_text(_progress_scenario())
+    demmat.run(scenario, tmp_path / "out")
+    assert "progress: stage" in capsys.readouterr().err
+    demmat.run(scenario, tmp_path / "quiet", quiet=True, overrides=["simulation.duration=0.01"])
+    assert "progress" not in capsys.readouterr().err
+
+
+def _progress_scenario():
+    # three to four seconds of stepping: a progress line is due every two
+    return """
+[simulation]
+integrator = "verlet"
+dt = 1e-6
+duration = 0.8
+gravity = [0.0, 0.0, -9.81]
+[materials.grain]
+E = 1e7
+nu = 0.3
+gamma_n = 20.0
+mu = 0.5
+density = 2500.0
+[[particles]]
+kind = "lattice"
+material = "grain"
+region = { min = [0.0, 0.0, 0.0], max = [0.03, 0.03, 0.03] }
+radius = 0.0024
+[[walls]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, -0.001]
+normal = [0.0, 0.0, 1.0]
+material = "grain"
+"""

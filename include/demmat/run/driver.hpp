@@ -26,6 +26,9 @@ struct RunOptions {
     // errors) and stdout (notes, the check report, the summary). Python collects them. Only the
     // root rank speaks. The progress line goes to stderr unless quiet.
     std::function<void(const std::string&)> print_err, print_out;
+    // Where the progress lines go (one every 2 s), if set; else to stderr
+    // (a bar redrawn in place on a terminal). Python sends them to sys.stderr.
+    std::function<void(const std::string&)> print_progress;
 };
 
 // Each returns the exit status of the command line: 0 done, 2 bad input or a refused start

@@ -516,7 +516,8 @@ int execute(const RunOptions& o, const std::string& command, std::vector<Attempt
                 payload(discard);
             }
         };
-        Progress progress(o.quiet, world.step_count());
+        // the root's alone: every rank printed its own copy of each line
+        Progress progress(o.quiet || !speaks(), world.step_count(), o.print_progress);
         RunObserver observer(*out, progress, runner, o, signals, checkpoint);
         try {
             records = runner.run(observer);

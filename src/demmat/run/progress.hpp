@@ -1,9 +1,10 @@
 #pragma once
 // Progress on the terminal: a bar redrawn in place when stderr is a terminal, otherwise one
-// line every few seconds (for logs and batch jobs).
+// line every few seconds (for logs and batch jobs), to stderr or to a sink of the caller's.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <unistd.h>
 
@@ -16,8 +17,9 @@ namespace demmat::run {
 class Progress {
 public:
     // first_step: where the run starts (a resumed run counts its rate from there).
-    Progress(bool quiet, std::uint64_t first_step)
-        : quiet_(quiet), tty_(isatty(fileno(stderr)) != 0), last_steps_(first_step) {}
+    // sink: where the lines go (a notebook's sys.stderr); none: stderr.
+    Progress(bool quiet, std::uint64_t first_step, std::function<void(const std::string&)> sink = {})
+        : quiet_(quiet), tty_(!sink && isatty(fileno(stderr)) != 0), last_steps_(first_step), sink_(std::move(sink)) {}
 
     // remaining: the steps left in the run (an upper bound when a stage may end by its condition).
     // ranks: a distributed run's ranks and load imbalance ("4 ranks, imbalance 1.02"), else empty
@@ -26,7 +28,7 @@ public:
         if (quiet_) return;
         const auto now = std::chrono::steady_clock::now();
         const double since = std::chrono::duration<double>(now - last_).count();
-        if (since < (tty_ ? 0.25 : 5.0)) return;
+        if (since < (tty_ ? 0.25 : sink_ ? 2.0 : 5.0)) return;  // a notebook's reader waits less than a log
         const double rate = static_cast<double>(steps - last_steps_) / since;
         last_ = now;
         last_steps_ = steps;
@@ -40,9 +42,12 @@ public:
                        std::string(static_cast<std::size_t>(filled), '#'), std::string(static_cast<std::size_t>(width - filled), '.'),
                        100 * frac, stage, t, rate, eta, ranks.empty() ? "" : ", " + ranks);
         } else {
-            fmt::print(stderr, "progress: stage {} t = {:.6g} s, step {} ({} more{}), {:.0f} steps/s, ETA {}{}\n", stage,
-                       t, steps, remaining.steps, remaining.at_most ? " at most" : "", rate, eta,
-                       ranks.empty() ? "" : ", " + ranks);
+            const std::string line =
+                fmt::format("progress: stage {} t = {:.6g} s, step {} ({} more{}), {:.0f} steps/s, ETA {}{}\n", stage, t,
+                            steps, remaining.steps, remaining.at_most ? " at most" : "", rate, eta,
+                            ranks.empty() ? "" : ", " + ranks);
+            if (sink_) sink_(line);
+            else fmt::print(stderr, "{}", line);
         }
     }
     void done() {
@@ -60,6 +65,7 @@ private:
     bool quiet_, tty_;
     std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
     std::uint64_t last_steps_;
+    std::function<void(const std::string&)> sink_;
 };
 
 }  // namespace demmat::run
