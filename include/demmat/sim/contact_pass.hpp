@@ -114,7 +114,9 @@ inline double inertia_about_contact(const ParticleView& p, std::size_t i, double
 
 // Sphere-sphere (eqs 1-8). False when the spheres do not overlap, or with a law whose
 // contacts outlast touching (JKR) when they are farther apart than `extra` (the contact
-// reach; 0 for every other law, which the compiler then folds away). The overlap is negative
+// reach; 0 for every other law, which the compiler then folds away). False too at zero
+// distance, where eq 3 has no normal: the lists record such a pair and the step refuses the
+// state (PairList::coincident, World::local_instability). The overlap is negative
 // for such a stretched contact, and its Hertz contact radius 0.
 template <bool kRolling = false>
 DEMMAT_ALWAYS_INLINE bool pair_geometry(const ParticleView& p, std::size_t i, std::size_t j, ContactGeometry& g,
