@@ -435,6 +435,69 @@ TEST(NeighborSearch, PermutedListsAreTheRebuiltListsWithTheirHistories) {
     }
 }
 
+// Particles appended to valid lists (a pour, NeighborSearch::append): in two rounds without the
+// others moving, the lists equal a fresh build's at the same positions, pair for pair in the same
+// order, and each wall's entries too; the old entries keep their histories, the new start at
+// zero; nothing is rebuilt. Appends are refused after a permutation (the grid names old slots),
+// for a sphere larger than the cells were sized for, and when the lists are not valid.
+TEST(NeighborSearch, AppendedParticlesJoinTheListsAsABuildListsThem) {
+    ParticleStore p = random_packing(29, 2000);
+    const double skin = 0.5 * kR0;
+    const std::vector<std::vector<Vec3>> faces{{{0.02, 0.02, 0.03}, {0.08, 0.02, 0.03}, {0.05, 0.08, 0.035}}};
+    const std::vector<Wall> walls{Wall(WallDef::plane_through({0, 0, 0.01}, {0, 0, 1})),
+                                  Wall(WallDef::rectangle({0.05, 0.05, 0.05}, {0.01, 0, 0}, {0, 0, 0.01})),
+                                  Wall(WallDef::from_mesh(Mesh::from_polygons(faces)))};
+    NeighborSearch search(skin);
+    search.set_history_width(2);
+    search.update(p, walls);
+    PairList& pairs = search.pairs();
+    WallList& list = search.wall_contacts();
+    for (std::uint32_t e = 0; e < pairs.size(); ++e) pairs.record(e)[1] = {double(e), 1.0, 2.0};
+    for (std::uint32_t e = 0; e < list.size(); ++e) list.record(e)[1] = {double(e), 3.0, 4.0};
+    const std::size_t old_pairs = pairs.size(), old_wall = list.size(), builds = search.builds();
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 0.1);
+    for (int round = 0; round < 2; ++round) {
+        const std::size_t first = p.size();
+        for (int k = 0; k < 150; ++k)
+            p.append(static_cast<ParticleId>(5000 + 150 * round + k), kR0 * (1.0 + 3.0 * u(rng) * 10), 1.0, 0,
+                     {u(rng), u(rng), u(rng)}, {}, {});
+        ASSERT_TRUE(search.append(p, walls)) << round;
+        EXPECT_FALSE(search.needs_rebuild(p, walls));
+        EXPECT_EQ(search.positions_at_build().size(), p.size());
+        for (std::uint32_t i = 0; i < pairs.rows(); ++i)
+            for (std::uint32_t e = pairs.row_begin(i); e < pairs.row_end(i); ++e)
+                if (pairs.partner(e) >= first) EXPECT_EQ(pairs.record(e)[1], Vec3{}) << "a new pair starts at zero";
+    }
+    EXPECT_EQ(search.builds(), builds) << "nothing rebuilt";
+    NeighborSearch fresh(skin);
+    fresh.set_history_width(2);
+    fresh.update(p, walls);
+    ASSERT_TRUE(listed_pairs(pairs) == listed_pairs(fresh.pairs()));
+    for (std::size_t w = 0; w < walls.size(); ++w)
+        ASSERT_EQ(listed_wall(list, w), listed_wall(fresh.wall_contacts(), w)) << "wall " << w;
+    // the old entries' histories, found by their pairs
+    std::size_t kept = 0;
+    for (std::uint32_t e = 0; e < pairs.size(); ++e) kept += pairs.record(e)[1].y == 1.0;
+    EXPECT_EQ(kept, old_pairs);
+    kept = 0;
+    for (std::uint32_t e = 0; e < list.size(); ++e) kept += list.record(e)[1].y == 3.0;
+    EXPECT_EQ(kept, old_wall);
+    EXPECT_GT(list.size(), old_wall) << "some new spheres are near a wall";
+    // refused: larger than the cells, after a permutation, on invalid lists
+    ParticleStore big = p;
+    big.append(9999, 8 * kR0, 1.0, 0, {0.05, 0.05, 0.05}, {}, {});
+    EXPECT_FALSE(search.append(big, walls));
+    std::vector<std::size_t> order(p.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = order.size() - 1 - k;
+    p.permute(order);
+    search.permute(order);
+    p.append(9998, kR0, 1.0, 0, {0.05, 0.05, 0.06}, {}, {});
+    EXPECT_FALSE(search.append(p, walls));
+    search.invalidate();
+    EXPECT_FALSE(search.append(p, walls));
+}
+
 // The spatial order (neighbor/spatial_order.hpp) on a lattice of one particle per cell, two
 // tiles wide and longer along y than x: a permutation that keeps same-cell particles in their
 // slot order, and whose neighbours along the shortest axis (z) are one tile layer apart,

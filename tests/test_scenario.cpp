@@ -542,6 +542,20 @@ TEST(Scenario, PairValuesOverrideTheMixingRule) {
     EXPECT_NE(error_of(both, 0, "materials.grain.pairs.steel.gamma_n").find("either e or gamma_n"), std::string::npos);
 }
 
+// The other codes' conventions as scenario keys: read into the law, and c_t = c_n refused where
+// the normal dashpot is not a gamma_n (e given, or Tsuji's).
+TEST(Scenario, OtherCodesConventionsAsKeys) {
+    const auto keys = with("\n[contact]\ntangential_damping = \"normal\"\nshear_mixing = \"arithmetic\"\n");
+    const auto s = parse_scenario(keys, "case.toml");
+    EXPECT_TRUE(s.world.law.tangential_damping_from_normal);
+    EXPECT_TRUE(s.world.law.shear_modulus_arithmetic);
+    EXPECT_EQ(io::build_world(s)->materials().pair(0, 0).gamma_t, 10.0) << "gamma_n of the grain";
+    const auto with_e = replace(replace(keys, "gamma_n = 10.0\n", "e = 0.5\n"), "mu = 0.5\n", "mu = 0.5\n");
+    EXPECT_NE(error_of(with_e, 0, "contact.tangential_damping").find("give gamma_n, not e"), std::string::npos);
+    error_of(with("\n[contact]\ntangential_damping = \"normal\"\ndamping = \"tsuji\"\n"), 0, "contact.tangential_damping");
+    error_of(with("\n[contact]\nshear_mixing = \"mean\"\n"), 0, "contact.shear_mixing");
+}
+
 TEST(ScenarioErrors, WallMaterialMustExistWithDidYouMean) {
     const auto text = replace(kBase, "normal = [0.0, 0.0, 1.0]\nmaterial = \"grain\"", "normal = [0.0, 0.0, 1.0]\nmaterial = \"grian\"");
     const auto msg = error_of(text, line_of(text, "\"grian\""), "walls[0].material");

@@ -78,6 +78,16 @@ public:
     // predictor, sim/world.cpp); the largest over the blocks is needs_rebuild's owned_move2.
     double largest_move2(const ParticleStore& particles, std::size_t begin, std::size_t end) const;
     void rebuild(const ParticleStore& particles, const std::vector<Wall>& walls, double max_radius);
+    // Particles appended since the lists were last built or appended to (a pour): their pairs
+    // with every particle within the skin, and their wall candidates, added to the valid lists,
+    // as a rebuild would list them, without searching the other particles again (a pour used to
+    // rebuild at every step that inserts). Their positions join those of the build for the skin
+    // rule: a pair listed at its distance now is listed soundly, as an old particle has moved
+    // less since the build than the rule allows from it. False, nothing changed, where it
+    // cannot: the lists not valid, ghosts, a new sphere larger than the cells were sized for, or
+    // many appended since the build (the new ones are searched one against another).
+    bool append(const ParticleStore& particles, const std::vector<Wall>& walls);
+    std::size_t appends() const { return appends_; }
     // The cohesive reach the lists would get for a largest radius (0 for non-cohesive laws).
     double reach_for(double max_radius) const;
 
@@ -99,7 +109,10 @@ private:
     double reach_coefficient_ = 0.0, built_reach_coefficient_ = 0.0, built_reach_ = 0.0;
     int threads_ = 1;
     bool valid_ = false;
-    std::size_t builds_ = 0;
+    std::size_t builds_ = 0, appends_ = 0;
+    double built_max_radius_ = 0;  // the cells' sizing radius at the build
+    std::size_t built_count_ = 0;  // the slots in the cell grid (those of the build)
+    static constexpr std::size_t kGridStale = ~std::size_t{0};  // after a permutation
     CellGrid grid_;
     PairList pairs_;
     WallList walls_;

@@ -8,6 +8,7 @@
 // the list forget theirs.
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "demmat/core/vec3.hpp"
@@ -59,6 +60,15 @@ public:
         explicit operator bool() const { return i != j; }
     };
     Coincident coincident() const { return coincident_; }
+    // Particles appended after the rows (a pour): the list grows to `rows` rows and takes the
+    // pairs `added` (row, partner; row < partner, sorted), each at the end of its row (its
+    // partner is a new slot, above every old one), with no history; the old entries keep
+    // theirs. The list is then what a build would list for those pairs, in a build's order.
+    void insert(std::size_t rows, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& added);
+    // A pair at zero distance found while inserting (as a build records one).
+    void note_coincident(std::uint32_t i, std::uint32_t j) {
+        if (!coincident_) coincident_ = {i, j};
+    }
     // Empties the list and the previous one (nothing is carried into the next build) and frees them.
     void release() { *this = PairList{width_}; }
     // The particles were reordered, the particle of old slot s now in slot new_slot[s]: every

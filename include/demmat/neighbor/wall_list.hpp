@@ -65,6 +65,11 @@ public:
     // The first entry of `wall` whose particle slot is >= slot (entries are sorted by slot).
     std::uint32_t lower_bound(std::size_t wall, std::size_t slot) const;
 
+    // Particles appended (slots [first, particles.size()), a pour): each wall's candidates among
+    // them, found as build() finds them, go at the end of its entries (their slots are above
+    // every old one), with no history; the old entries keep theirs.
+    void insert(const ParticleStore& particles, std::size_t first, const std::vector<Wall>& walls, double skin,
+                double reach);
     // Empties the lists (nothing is carried into the next build) and frees them.
     void release() {
         const std::size_t width = width_;

@@ -224,8 +224,9 @@ void read_materials(TomlReader r, Scenario& s) {
         }
         s.world.law.restitution_input = any_e;
         if (any_e && s.world.law.tangential_damping_from_normal)
-            r.fail("", "contact.tangential_damping = \"normal\" takes each pair's gamma_t = gamma_n: give gamma_n, not e "
-                       "(a dashpot calibrated from e differs from contact to contact)");
+            throw ScenarioError(r.file(), 0, "contact.tangential_damping",
+                                "\"normal\" takes each pair's gamma_t = gamma_n: give gamma_n, not e (a dashpot "
+                                "calibrated from e differs from contact to contact)");
     }
     s.world.law.calibration_speed = s.impact_speed;
 }

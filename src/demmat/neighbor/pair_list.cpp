@@ -122,6 +122,42 @@ void PairList::build(const ParticleStore& p, const CellGrid& grid, double list_s
     }
 }
 
+void PairList::insert(std::size_t n, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& added) {
+    const std::size_t old = this->rows();
+    // laid out in the buffers of the list before (which nothing reads), then swapped in
+    resize_discarding(old_offsets_, n + 1);
+    old_offsets_[0] = 0;
+    std::size_t a = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        std::size_t count = i < old ? offsets_[i + 1] - offsets_[i] : 0;
+        while (a < added.size() && added[a].first == i) ++count, ++a;
+        old_offsets_[i + 1] = old_offsets_[i] + static_cast<std::uint32_t>(count);
+    }
+    const std::size_t entries = old_offsets_[n];
+    resize_discarding(old_partner_, entries);
+    resize_discarding(old_history_, entries * width_);
+    a = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint32_t e = old_offsets_[i];
+        if (i < old) {
+            const std::uint32_t from = offsets_[i], count = offsets_[i + 1] - from;
+            std::copy_n(partner_.begin() + from, count, old_partner_.begin() + e);
+            std::copy_n(history_.begin() + std::size_t{from} * width_, std::size_t{count} * width_,
+                        old_history_.begin() + std::size_t{e} * width_);
+            e += count;
+        }
+        for (; a < added.size() && added[a].first == i; ++a, ++e) {
+            old_partner_[e] = added[a].second;
+            std::fill_n(old_history_.begin() + std::size_t{e} * width_, width_, Vec3{});
+        }
+    }
+    std::swap(offsets_, old_offsets_);
+    std::swap(partner_, old_partner_);
+    std::swap(history_, old_history_);
+    resize_discarding(row_, entries);
+    fill_rows(0, n);
+}
+
 void PairList::fill_rows(std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i)
         std::fill(row_.begin() + offsets_[i], row_.begin() + offsets_[i + 1], static_cast<std::uint32_t>(i));

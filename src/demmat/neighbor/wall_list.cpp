@@ -84,6 +84,49 @@ void WallList::build(const ParticleStore& p, const CellGrid& grid, const std::ve
     }
 }
 
+void WallList::insert(const ParticleStore& p, std::size_t first, const std::vector<Wall>& walls, double skin,
+                      double reach) {
+    const std::size_t nw = walls.size();
+    per_wall_.resize(nw);
+    for (std::size_t w = 0; w < nw; ++w) {
+        std::vector<std::uint32_t>& mine = per_wall_[w];
+        mine.clear();
+        for (auto i = static_cast<std::uint32_t>(first); i < p.owned; ++i) {
+            const bool near = walls[w].mesh() ? walls[w].mesh_within(p.position[i], p.radius[i] + skin + reach)
+                                              : walls[w].proximity(p.position[i]).distance < p.radius[i] + skin + reach;
+            if (near) mine.push_back(i);
+        }
+    }
+    // laid out in the buffers of the list before (which nothing reads), then swapped in
+    old_offsets_.assign(nw + 1, 0);
+    old_slot_base_.assign(nw + 1, 0);
+    for (std::size_t w = 0; w < nw; ++w) {
+        const std::uint32_t count = offsets_[w + 1] - offsets_[w] + static_cast<std::uint32_t>(per_wall_[w].size());
+        old_offsets_[w + 1] = old_offsets_[w] + count;
+        old_slot_base_[w + 1] = old_slot_base_[w] + (walls[w].mesh() ? kMaxMeshContacts * count : 0);
+    }
+    old_particle_.resize(old_offsets_[nw]);
+    old_history_.assign(std::size_t{old_offsets_[nw]} * width_, Vec3{});
+    old_mesh_slots_.assign(old_slot_base_[nw], MeshSlot{});
+    for (std::size_t w = 0; w < nw; ++w) {
+        const std::uint32_t from = offsets_[w], count = offsets_[w + 1] - from, to = old_offsets_[w];
+        std::copy_n(particle_.begin() + from, count, old_particle_.begin() + to);
+        std::copy(per_wall_[w].begin(), per_wall_[w].end(), old_particle_.begin() + to + count);
+        std::copy_n(history_.begin() + std::size_t{from} * width_, std::size_t{count} * width_,
+                    old_history_.begin() + std::size_t{to} * width_);
+        if (slot_base_[w + 1] > slot_base_[w])
+            std::copy(mesh_slots_.begin() + static_cast<std::ptrdiff_t>(slot_base_[w]),
+                      mesh_slots_.begin() + static_cast<std::ptrdiff_t>(slot_base_[w + 1]),
+                      old_mesh_slots_.begin() + static_cast<std::ptrdiff_t>(old_slot_base_[w]));
+    }
+    std::swap(offsets_, old_offsets_);
+    std::swap(particle_, old_particle_);
+    std::swap(history_, old_history_);
+    std::swap(slot_base_, old_slot_base_);
+    std::swap(mesh_slots_, old_mesh_slots_);
+    old_particle_count_ = p.size();
+}
+
 void WallList::permute(const std::vector<std::uint32_t>& new_slot) {
     // laid out in the buffers of the list before (which nothing reads), then swapped in
     old_offsets_ = offsets_;

@@ -195,7 +195,10 @@ void World::append_particles(const std::vector<ParticleDef>& defs) {
         particles_.append(ids[k], d.radius, mass[k], d.material, d.position, d.velocity, d.angular_velocity);
     }
     next_id_ = next;
-    state_changed();
+    // the integrator prepares the new ones (Gear's derivatives at zero); a pour's spheres join
+    // the valid lists where they can (NeighborSearch::append), else the next step rebuilds them
+    ready_ = false;
+    if (halo_ || !search_.append(particles_, walls_)) search_.invalidate();
 }
 
 void World::insert_particles(const std::vector<ParticleDef>& defs) {
