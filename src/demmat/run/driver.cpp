@@ -210,13 +210,13 @@ void write_run_json(const std::string& dir, const io::Scenario& s, const toml::t
                                          {"steps", static_cast<std::int64_t>(r.steps)}, {"ended_by", r.reason},
                                          {"wall_time_s", r.wall_seconds}});
     const double psteps = static_cast<double>(world.step_count()) * static_cast<double>(spread.particles);
+    const std::string scalar_reason = world.scalar_kernel_reason();
     toml::table perf{{"steps", static_cast<std::int64_t>(world.step_count())},
                      {"threads", world.config().threads},
                      // the pair kernel's instruction set on this CPU (sim/pair_tile.hpp), or
                      // "scalar" (--scalar-kernel, or a law it does not cover)
                      {"pair_kernel", world.pair_kernel()},
-                     {"pair_kernel_reason", world.scalar_kernel_reason().empty() ? "vectorised: the law is on the kernel"
-                                                                                  : world.scalar_kernel_reason()},
+                     {"pair_kernel_reason", scalar_reason.empty() ? "vectorised: the law is on the kernel" : scalar_reason},
                      {"wall_time_s", wall_seconds},
                      {"particle_steps_per_s", wall_seconds > 0 ? psteps / wall_seconds : 0.0},
                      {"neighbor_list_builds", static_cast<std::int64_t>(world.neighbor_search().builds())},

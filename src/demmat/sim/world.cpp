@@ -15,6 +15,15 @@ namespace demmat {
 
 namespace {
 
+// The owned particles' bounding box over every rank (lo > hi without particles). Collective.
+std::pair<Vec3, Vec3> bed_box(const ParticleStore& p, const Comm& comm) {
+    Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (std::size_t i = 0; i < p.owned; ++i)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.position[i][a]), hi[a] = std::max(hi[a], p.position[i][a]);
+    if (!comm.distributed()) return {lo, hi};
+    return {{comm.min(lo.x), comm.min(lo.y), comm.min(lo.z)}, {comm.max(hi.x), comm.max(hi.y), comm.max(hi.z)}};
+}
+
 // The extent of the region the particles can reach, for the grid of ranks: the bed's box
 // [bed_lo, bed_hi] (empty when lo > hi), widened to the pours' regions and on to the planes
 // normal to an axis beyond them (a bed poured onto a floor reaches down to it), cut to the
@@ -292,16 +301,10 @@ void World::set_up_decomposition() {
             if (x >= hi[a]) x -= period;
             if (x < lo[a]) x += period;
         }
-    Vec3 bed_lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, bed_hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    const auto [bed_lo, bed_hi] = bed_box(p, comm);
     double rmax = 0;
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        bed_lo = {std::min(bed_lo.x, p.position[i].x), std::min(bed_lo.y, p.position[i].y), std::min(bed_lo.z, p.position[i].z)};
-        bed_hi = {std::max(bed_hi.x, p.position[i].x), std::max(bed_hi.y, p.position[i].y), std::max(bed_hi.z, p.position[i].z)};
-        rmax = std::max(rmax, p.radius[i]);
-    }
+    for (std::size_t i = 0; i < p.owned; ++i) rmax = std::max(rmax, p.radius[i]);
     if (comm.distributed()) {
-        bed_lo = {comm.min(bed_lo.x), comm.min(bed_lo.y), comm.min(bed_lo.z)};
-        bed_hi = {comm.max(bed_hi.x), comm.max(bed_hi.y), comm.max(bed_hi.z)};
         rmax = comm.max(rmax);
         next_id_ = static_cast<ParticleId>(comm.max(static_cast<std::uint64_t>(next_id_)));
     }
@@ -369,12 +372,7 @@ std::array<int, 3> World::grid_of_ranks(const Vec3& bed_lo, const Vec3& bed_hi, 
 bool World::regrid(double reach) {
     if (config_.rank_grid[0] > 0) return false;
     const Comm& comm = config_.comm;
-    const ParticleStore& p = particles_;
-    Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (std::size_t i = 0; i < p.owned; ++i)
-        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.position[i][a]), hi[a] = std::max(hi[a], p.position[i][a]);
-    lo = {comm.min(lo.x), comm.min(lo.y), comm.min(lo.z)};
-    hi = {comm.max(hi.x), comm.max(hi.y), comm.max(hi.z)};
+    const auto [lo, hi] = bed_box(particles_, comm);
     const Decomposition& now = halo_->decomposition();
     const Vec3 extent = reachable_extent(config_, walls_, lo, hi);
     const auto dims = Decomposition::choose_dims(comm.size(), extent, config_.periodic, reach);
@@ -446,11 +444,7 @@ void World::set_dt(double dt) {
     origin_step_ = steps_;
 }
 
-std::string World::pair_kernel() const {
-    bool tiled = false;
-    with_law(config_.law, [&](auto law) { tiled = kTiledLaw<decltype(law)>; });
-    return tiled && config_.vectorised_kernel && !config_.energy_budget ? pair_tile_target() : "scalar";
-}
+std::string World::pair_kernel() const { return scalar_kernel_reason().empty() ? pair_tile_target() : "scalar"; }
 
 std::string World::scalar_kernel_reason() const {
     bool tiled = false;
