@@ -37,7 +37,7 @@ normal = [0.0, 0.0, 1.0]
 material = "grain"
 [[stages]]
 name = "fill"
-duration = 0.15
+duration = 0.125
 [[stages.insert]]
 material = "grain"
 region = { min = [0.0, 0.0, 0.02], max = [0.2, 0.2, 0.04] }
