@@ -14,6 +14,14 @@ option(DEMMAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(DEMMAT_FUZZ "Build the libFuzzer targets (clang)" OFF)
 option(DEMMAT_PYTHON "Build the Python module (pybind11 from Debian: pybind11-dev, python3-dev)" ON)
 option(DEMMAT_MPI "Build with MPI (Open MPI from Debian), so that `mpirun -np N demmat run` runs distributed" ON)
+# The contact laws compiled (model/law_choice.hpp, law_compiled): every registered law, or the
+# paper's only (6 instantiations of the force loop instead of 49), for quick development builds
+# and the fuzzing build; a scenario asking for another law is then refused at load.
+set(DEMMAT_LAWS "all" CACHE STRING "Contact laws to compile: all, or paper (the paper's laws only)")
+set_property(CACHE DEMMAT_LAWS PROPERTY STRINGS all paper)
+if(NOT DEMMAT_LAWS MATCHES "^(all|paper)$")
+  message(FATAL_ERROR "DEMMAT_LAWS must be 'all' or 'paper', not '${DEMMAT_LAWS}'")
+endif()
 
 # Build-wide modes (every target instrumented alike); warnings and the engine's flags are set per
 # target below.
@@ -56,8 +64,8 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/integrate/gear5.cpp src/demmat/integrate/integrator.cpp src/demmat/integrate/taylor.cpp
   src/demmat/integrate/velocity_verlet.cpp
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
-  src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
-  src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
+  src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_part0.cpp
+  src/demmat/sim/force_pass_part1.cpp src/demmat/sim/force_pass_part2.cpp src/demmat/sim/inserter.cpp
   src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
@@ -76,6 +84,10 @@ target_include_directories(demmat_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE
                                          PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_features(demmat_engine PUBLIC cxx_std_20)
 target_compile_definitions(demmat_engine PUBLIC DEMMAT_VERSION="${PROJECT_VERSION}")
+if(DEMMAT_LAWS STREQUAL "paper")
+  # public: law_choice.hpp's dispatch must compile the same set in the engine and its users
+  target_compile_definitions(demmat_engine PUBLIC DEMMAT_PAPER_LAWS_ONLY)
+endif()
 # sqrt may then compile to the bare instruction, with no errno branch; results are unchanged
 # (the code never reads errno after a math call)
 target_compile_options(demmat_engine PRIVATE -fno-math-errno)

@@ -6,9 +6,10 @@
 // compiled for it and makes no virtual call per contact. The same law serves particle pairs
 // and particle-wall contacts.
 //
-// A contact's history record is history_width vectors: [0] the tangential displacement delta_t
-// (eq 16), [1] the rolling spring (EpsdRolling), [2] a cohesive contact's state (JkrNormal).
-// A law that needs none of the later ones keeps today's record of one vector.
+// A contact's history record is history_width vectors, each slot's at its offset (the slots
+// declare how many they keep, slot.hpp): [0] the tangential displacement delta_t (eq 16), [1]
+// the rolling spring (EpsdRolling), [2] the normal law's state (JkrNormal's bond). A law that
+// needs none of the later ones keeps a record of one vector.
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
@@ -17,6 +18,7 @@
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/model/rolling_resistance.hpp"
+#include "demmat/model/slot.hpp"
 
 namespace demmat {
 
@@ -41,34 +43,35 @@ struct ContactForce {
     double tangential_damping_power() const { return dot(tangential_viscous, tangential_velocity); }
 };
 
-template <class T, class = void>
-struct is_cohesive : std::false_type {};
-template <class T>
-struct is_cohesive<T, std::void_t<decltype(T::cohesive)>> : std::bool_constant<T::cohesive> {};
-
-template <class Normal, class Damping, class Tangential, class Rolling = NoRolling>
+template <NormalSlot Normal, DampingSlot Damping, TangentialSlot Tangential, RollingSlot Rolling = NoRolling>
 struct ContactLaw {
     using normal_model = Normal;
     using damping_model = Damping;
     using tangential_model = Tangential;
     using rolling_model = Rolling;
     static constexpr bool has_history = Tangential::has_history || Rolling::has_history;
-    static constexpr bool cohesive = is_cohesive<Normal>::value;
-    static constexpr bool has_state = [] {
-        if constexpr (is_cohesive<Normal>::value) return Normal::has_state;
-        return false;
-    }();
-    static constexpr std::size_t rolling_slot = 1, state_slot = 2;
-    static constexpr std::size_t history_width = has_state ? 3 : Rolling::has_history ? 2 : 1;
+    // the normal law gives contact() (a state, an adhesion), not a force of the overlap alone
+    static constexpr bool normal_contact = requires(const PairParams& p, const ContactKinematics& c, Vec3& s) {
+        Normal::contact(p, c, s);
+    };
+    static constexpr bool has_state = Normal::history_vectors > 0;
+    // The record's layout, each slot's vectors at its offset: the tangential spring at 0, the
+    // rolling spring at 1, the normal law's state from 2; a law keeps the prefix it needs, and
+    // at least the one vector every list's record has.
+    static constexpr std::size_t tangential_slot = 0, rolling_slot = 1, state_slot = 2;
+    static_assert(Tangential::history_vectors <= rolling_slot - tangential_slot &&
+                  Rolling::history_vectors <= state_slot - rolling_slot);
+    static constexpr std::size_t history_width =
+        has_state ? state_slot + Normal::history_vectors : rolling_slot + Rolling::history_vectors;
     // a contact can outlast touching (the geometry must hand over separated pairs within the
     // contact reach, and the law decides)
-    static constexpr bool outlasts_touching = has_state;
+    static constexpr bool outlasts_touching = Normal::outlasts_touching;
 
     // history: the contact's record (history_width vectors); dt: the time the history
     // integrates over (0: evaluate without advancing it)
     DEMMAT_ALWAYS_INLINE static ContactForce evaluate(const PairParams& p, const ContactKinematics& c, Vec3* history,
                                                       double dt) {
-        if constexpr (cohesive) {
+        if constexpr (normal_contact) {
             Vec3 no_state;
             const auto s = Normal::contact(p, c, has_state ? history[state_slot] : no_state);
             if (!s.touching) {

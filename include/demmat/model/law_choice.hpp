@@ -1,52 +1,33 @@
 #pragma once
 // Run-time choice of the contact law, resolved once per run into a compile-time ContactLaw
 // (the slots) and a set of numbers (LawParameters, material.hpp), never into a branch per
-// contact. Adding a law: write its slot file (like normal_hertz.hpp) and add one case here.
+// contact. The keys, their values and the slots they name are the registry's
+// (law_registry.hpp); with_law below composes a choice's slots into its ContactLaw.
 //
 // What is a type and what is a number (docs/models.md):
 //  - types (one instantiation of the force loop each): the normal elastic law, the normal
-//    damping, the tangential law and, for the spring-dashpot tangential law, its sliding rule.
-//    Damping: the paper's constant gamma_n (viscous), the stiffness-scaled form (tsuji, and
-//    Hooke's law with a restitution given) and, for Hertz only, gamma_n calibrated from e
-//    per contact: (3 + 2) x (1 + 2) = 15 laws. Beyond the paper: rolling resistance (constant
-//    torque or EPSD) with either spring tangential law, 5 x 2 x 2 = 20 more, and the cohesive
-//    normal laws (DMT, JKR, with viscous damping) with every tangential and rolling choice,
-//    2 x (1 + 2 x 3) = 14 more: 49 in all. Combinations outside these are refused
-//    (validate(LawChoice)), each with its reason.
+//    damping, the tangential law and, for the spring-dashpot tangential law, its sliding rule,
+//    and the rolling resistance. Damping: the paper's constant gamma_n (viscous), the
+//    stiffness-scaled form (tsuji), and, for a normal law that takes a restitution, the type
+//    its restitution_damping names when the materials give e (Hertz: gamma_n calibrated from e
+//    per contact; Hooke: the stiffness-scaled form). A cohesive or plastic normal law takes the
+//    materials' gamma_n only. With every tangential and rolling choice (a rolling model needs
+//    the spring-dashpot tangential law): 7 per normal law and damping, 49 for the laws
+//    registered today. Combinations outside these are refused (validate(LawChoice)), each with
+//    its reason.
 //  - numbers: the tangential stiffness (16/3 G* a, 8 G* a or a constant), the clipping of the
 //    normal force and the lever arm. Each is exactly the paper's arithmetic at its default.
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <type_traits>
+#include <vector>
 
 #include "demmat/model/contact_law.hpp"
-#include "demmat/model/damping_tsuji.hpp"
-#include "demmat/model/damping_viscous.hpp"
-#include "demmat/model/damping_viscous_calibrated.hpp"
-#include "demmat/model/normal_cohesive.hpp"
-#include "demmat/model/normal_hertz.hpp"
-#include "demmat/model/normal_hooke.hpp"
-#include "demmat/model/tangential_kohring_mindlin.hpp"
-#include "demmat/model/rolling_resistance.hpp"
-#include "demmat/model/tangential_none.hpp"
+#include "demmat/model/law_registry.hpp"
 
 namespace demmat {
-
-enum class NormalModel { hertz, hooke };
-enum class TangentialModel { kohring_mindlin, none };
-// when the Coulomb limit is reached: against the slip velocity (eq 17) or along the spring
-enum class SlidingRule { slip_velocity, spring_direction };
-// the normal force as the paper has it (may be attractive) or clipped at zero
-enum class NormalForceRule { signed_force, clipped };
-// the torque's lever arm: R - h/2 (eq 5) or R
-enum class LeverArmRule { reduced, radius };
-// k_t: 16/3 G* a (eq 26), 8 G* a (Mindlin) or a constant (tangential_stiffness_value, N/m)
-enum class TangentialStiffness { kohring_mindlin, mindlin, constant };
-// normal damping: the paper's -gamma_n m_ij v_n (eq 21) or Tsuji's -alpha(e) sqrt(m_ij F_e / h) v_n
-enum class DampingRule { viscous, tsuji };
-// rolling resistance (rolling_resistance.hpp): none (the paper), constant torque, or EPSD
-enum class RollingModel { none, constant, epsd };
-// cohesion (normal_cohesive.hpp): none (the paper), DMT or JKR on Hertz's contact
-enum class CohesionModel { none, dmt, jkr };
 
 struct LawChoice {
     NormalModel normal = NormalModel::hertz;
@@ -73,27 +54,51 @@ struct LawChoice {
     bool shear_modulus_arithmetic = false;
 };
 
-// Empty when the choices compose into a law, else why not (naming the scenario keys).
+// Empty when the choices compose into a law that this build compiles, else why not (naming the
+// scenario keys).
 std::string validate(const LawChoice& choice);
 
-NormalModel parse_normal_model(const std::string& name);          // throws std::invalid_argument
-TangentialModel parse_tangential_model(const std::string& name);  // throws std::invalid_argument
-SlidingRule parse_sliding_rule(const std::string& name);          // throws std::invalid_argument
-NormalForceRule parse_normal_force_rule(const std::string& name);  // throws std::invalid_argument
-LeverArmRule parse_lever_arm_rule(const std::string& name);       // throws std::invalid_argument
-TangentialStiffness parse_tangential_stiffness(const std::string& name);  // throws std::invalid_argument
-DampingRule parse_damping_rule(const std::string& name);          // throws std::invalid_argument
-RollingModel parse_rolling_model(const std::string& name);        // throws std::invalid_argument
-CohesionModel parse_cohesion_model(const std::string& name);      // throws std::invalid_argument
-std::string to_string(RollingModel m);
-std::string to_string(CohesionModel m);
-std::string to_string(NormalModel m);
-std::string to_string(TangentialModel m);
-std::string to_string(SlidingRule m);
-std::string to_string(NormalForceRule m);
-std::string to_string(LeverArmRule m);
-std::string to_string(TangentialStiffness m);
-std::string to_string(DampingRule m);
+// The names a key takes, in the registry's order (the first is its default).
+template <class E>
+std::vector<std::string> choice_names() {
+    std::vector<std::string> out;
+    for (const auto& v : ContactKey<E>::values) out.emplace_back(v.name);
+    return out;
+}
+// "unknown WHAT 'NAME' (expected 'a', 'b' or 'c')"
+std::string unknown_value_message(std::string_view what, std::string_view name, const std::vector<std::string>& names);
+
+// A key's value from its name, and back (the registry's names; ContactKey<E>). parse_choice
+// throws std::invalid_argument naming the key's values.
+template <class E>
+E parse_choice(std::string_view name) {
+    for (const auto& v : ContactKey<E>::values)
+        if (v.name == name) return v.value;
+    if constexpr (requires { ContactKey<E>::aliases; })
+        for (const auto& v : ContactKey<E>::aliases)
+            if (v.name == name) return v.value;
+    throw std::invalid_argument(unknown_value_message(ContactKey<E>::what, name, choice_names<E>()));
+}
+template <class E>
+std::string to_string(E value)
+    requires requires { ContactKey<E>::values; }
+{
+    for (const auto& v : ContactKey<E>::values)
+        if (v.value == value) return std::string(v.name);
+    return "?";
+}
+inline NormalModel parse_normal_model(const std::string& name) { return parse_choice<NormalModel>(name); }
+inline TangentialModel parse_tangential_model(const std::string& name) { return parse_choice<TangentialModel>(name); }
+inline SlidingRule parse_sliding_rule(const std::string& name) { return parse_choice<SlidingRule>(name); }
+inline NormalForceRule parse_normal_force_rule(const std::string& name) { return parse_choice<NormalForceRule>(name); }
+inline LeverArmRule parse_lever_arm_rule(const std::string& name) { return parse_choice<LeverArmRule>(name); }
+inline TangentialStiffness parse_tangential_stiffness(const std::string& name) {
+    return parse_choice<TangentialStiffness>(name);
+}
+inline DampingRule parse_damping_rule(const std::string& name) { return parse_choice<DampingRule>(name); }
+inline RollingModel parse_rolling_model(const std::string& name) { return parse_choice<RollingModel>(name); }
+inline CohesionModel parse_cohesion_model(const std::string& name) { return parse_choice<CohesionModel>(name); }
+
 // One line naming every choice, for `demmat check`.
 std::string describe(const LawChoice& choice);
 
@@ -104,59 +109,126 @@ LawParameters law_parameters(const LawChoice& choice);
 // How the choice turns a restitution into damping (none: the materials' gamma_n).
 LawParameters::Restitution restitution_rule(const LawChoice& choice);
 
-// The three families of laws, each instantiated by its own translation unit (sim/force_pass_*.cpp)
-// so that the force loop's 49 instantiations compile in parallel: Hertz's (the paper's and its
-// damping and rolling variants), Hooke's, and the cohesive ones (DMT, JKR).
-enum class LawFamily { hertz, hooke, cohesive };
-inline LawFamily law_family(const LawChoice& c) {
-    if (c.cohesion != CohesionModel::none) return LawFamily::cohesive;
-    return c.normal == NormalModel::hooke ? LawFamily::hooke : LawFamily::hertz;
+// ---- composing the law -----------------------------------------------------------------
+// fn(std::type_identity<Slot>{}) for the slot that `value` names in the option list (the last
+// one for a value not listed: callers pass validated choices).
+template <class List, std::size_t K = 0, class Fn>
+decltype(auto) with_option(typename List::value_type value, Fn&& fn) {
+    using Slot = std::tuple_element_t<K, typename List::slots>;
+    if constexpr (K + 1 == List::size) {
+        return fn(std::type_identity<Slot>{});
+    } else {
+        if (value == List::values[K]) return fn(std::type_identity<Slot>{});
+        return with_option<List, K + 1>(value, fn);
+    }
 }
 
-// Calls fn(ContactLaw<N, D, T, R>{}) for the tangential law and rolling model of `choice`.
+// The laws this build compiles: every registered composition, or with -DDEMMAT_LAWS=paper
+// (a development build, and the sanitizer and fuzzing builds, CMakeLists.txt) the paper's
+// laws only: Hertz or Hooke, viscous damping, the Kohring-Mindlin spring (either sliding rule:
+// the vectorised kernel's two) or none, no rolling resistance, no cohesion.
+template <class Law>
+constexpr bool law_compiled() {
+#if defined(DEMMAT_PAPER_LAWS_ONLY)
+    using N = typename Law::normal_model;
+    return (std::is_same_v<N, HertzNormal> || std::is_same_v<N, HookeNormal>) &&
+           std::is_same_v<typename Law::damping_model, ViscousNormalDamping> &&
+           std::is_same_v<typename Law::rolling_model, NoRolling>;
+#else
+    return true;
+#endif
+}
+inline constexpr bool kAllLawsCompiled =
+#if defined(DEMMAT_PAPER_LAWS_ONLY)
+    false;
+#else
+    true;
+#endif
+
+namespace detail {
+// The paper's law, the type a dispatch names when it must name one it cannot reach.
+using PaperLaw = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
+
+template <class Law, class Fn>
+decltype(auto) call_compiled(Fn& fn) {
+    if constexpr (law_compiled<Law>()) {
+        return fn(Law{});
+    } else {
+        throw std::invalid_argument("this build compiles the paper's laws only (DEMMAT_LAWS=paper)");
+        return fn(PaperLaw{});  // never reached; names the return type
+    }
+}
+
+// The rolling and tangential slots of the choice, after N and D.
 template <class N, class D, class Fn>
-decltype(auto) with_tangential_law(const LawChoice& choice, Fn&& fn) {
-    if (choice.tangential == TangentialModel::none) return fn(ContactLaw<N, D, NoTangential>{});
-    auto with_rolling = [&](auto tangential) -> decltype(auto) {
-        using T = decltype(tangential);
-        if (choice.rolling == RollingModel::constant) return fn(ContactLaw<N, D, T, ConstantTorqueRolling>{});
-        if (choice.rolling == RollingModel::epsd) return fn(ContactLaw<N, D, T, EpsdRolling>{});
-        return fn(ContactLaw<N, D, T>{});
-    };
-    if (choice.sliding == SlidingRule::spring_direction)
-        return with_rolling(SpringCoulombTangential<SpringDirectionSliding>{});
-    return with_rolling(KohringMindlinTangential{});
+decltype(auto) with_tangential_law(const LawChoice& choice, Fn& fn) {
+    if (choice.tangential == TangentialModel::none) return call_compiled<ContactLaw<N, D, NoTangential>>(fn);
+    return with_option<SlidingRules>(choice.sliding, [&]<class S>(std::type_identity<S>) -> decltype(auto) {
+        return with_option<RollingLaws>(choice.rolling, [&]<class R>(std::type_identity<R>) -> decltype(auto) {
+            return call_compiled<ContactLaw<N, D, SpringCoulombTangential<S>, R>>(fn);
+        });
+    });
 }
 
-// fn(Law{}) for a choice of each family (law_family(choice) must be it).
-template <class Fn>
-decltype(auto) with_cohesive_law(const LawChoice& choice, Fn&& fn) {
-    if (choice.cohesion == CohesionModel::jkr) return with_tangential_law<JkrNormal, ViscousNormalDamping>(choice, fn);
-    return with_tangential_law<DmtNormal, ViscousNormalDamping>(choice, fn);
+// The damping slot for normal law N: the materials' gamma_n (viscous), or, for a law that takes
+// a restitution, Tsuji's damping or the type its restitution_damping names when e is given.
+template <class N, class Fn>
+decltype(auto) with_damping_law(const LawChoice& choice, Fn& fn) {
+    if constexpr (N::takes_restitution) {
+        if (choice.damping == DampingRule::tsuji) return with_tangential_law<N, TsujiNormalDamping>(choice, fn);
+        if (choice.restitution_input) return with_tangential_law<N, typename N::restitution_damping>(choice, fn);
+    }
+    return with_tangential_law<N, ViscousNormalDamping>(choice, fn);
 }
+}  // namespace detail
+
+// fn(std::type_identity<N>{}) for the normal slot of the choice: the cohesive law where
+// contact.cohesion names one, else contact.normal's.
 template <class Fn>
-decltype(auto) with_hooke_law(const LawChoice& choice, Fn&& fn) {
-    if (restitution_rule(choice) == LawParameters::Restitution::none)
-        return with_tangential_law<HookeNormal, ViscousNormalDamping>(choice, fn);
-    return with_tangential_law<HookeNormal, TsujiNormalDamping>(choice, fn);
-}
-template <class Fn>
-decltype(auto) with_hertz_law(const LawChoice& choice, Fn&& fn) {
-    using R = LawParameters::Restitution;
-    const R rule = restitution_rule(choice);
-    if (rule == R::tsuji) return with_tangential_law<HertzNormal, TsujiNormalDamping>(choice, fn);
-    if (rule == R::hertz_viscous) return with_tangential_law<HertzNormal, CalibratedViscousDamping>(choice, fn);
-    return with_tangential_law<HertzNormal, ViscousNormalDamping>(choice, fn);
+decltype(auto) with_normal_slot(const LawChoice& choice, Fn&& fn) {
+    if (choice.cohesion != CohesionModel::none) return with_option<CohesiveLaws>(choice.cohesion, fn);
+    return with_option<NormalLaws>(choice.normal, fn);
 }
 
 // Calls fn(Law{}) with the ContactLaw type that `choice` names (a valid choice: validate()).
 template <class Fn>
 decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
-    switch (law_family(choice)) {
-        case LawFamily::cohesive: return with_cohesive_law(choice, fn);
-        case LawFamily::hooke: return with_hooke_law(choice, fn);
-        default: return with_hertz_law(choice, fn);
-    }
+    return with_normal_slot(choice, [&]<class N>(std::type_identity<N>) -> decltype(auto) {
+        return detail::with_damping_law<N>(choice, fn);
+    });
+}
+
+// The force pass's instantiations are spread over kLawParts translation units
+// (sim/force_pass_part*.cpp) so that they compile in parallel: a law's part is its place in
+// the registry's lists, counted with the rolling model fastest, modulo kLawParts.
+inline constexpr std::size_t kLawParts = 3;
+namespace detail {
+template <class T, class Tuple>
+struct IndexIn;
+template <class T, class... Ts>
+struct IndexIn<T, std::tuple<Ts...>> {
+    static constexpr std::size_t value = [] {
+        constexpr bool same[] = {std::is_same_v<T, Ts>..., false};
+        std::size_t k = 0;
+        while (k < sizeof...(Ts) && !same[k]) ++k;
+        return k;
+    }();
+};
+}  // namespace detail
+template <class Law>
+constexpr std::size_t law_part() {
+    using Normals = decltype(std::tuple_cat(std::declval<NormalLaws::slots>(), std::declval<CohesiveLaws::slots>()));
+    using Dampings = std::tuple<ViscousNormalDamping, TsujiNormalDamping, CalibratedViscousDamping>;
+    using Tangentials = std::tuple<NoTangential, SpringCoulombTangential<SlipVelocitySliding>,
+                                   SpringCoulombTangential<SpringDirectionSliding>>;
+    constexpr std::size_t n = detail::IndexIn<typename Law::normal_model, Normals>::value;
+    constexpr std::size_t d = detail::IndexIn<typename Law::damping_model, Dampings>::value;
+    constexpr std::size_t t = detail::IndexIn<typename Law::tangential_model, Tangentials>::value;
+    constexpr std::size_t r = detail::IndexIn<typename Law::rolling_model, RollingLaws::slots>::value;
+    return (((n * 4 + d) * 4 + t) * 4 + r) % kLawParts;
+}
+inline std::size_t law_part(const LawChoice& choice) {
+    return with_law(choice, [](auto law) { return law_part<decltype(law)>(); });
 }
 
 }  // namespace demmat

@@ -19,6 +19,7 @@
 //    grain-wall friction unlike the grains' own, as silo and drum benchmarks specify.
 // G may be given; when it is not (G <= 0 in the definition) it follows from isotropic
 // elasticity, G = E / (2 (1 + nu)).
+#include <array>
 #include <limits>
 #include <string>
 #include <utility>
@@ -27,6 +28,15 @@
 #include "demmat/model/lever_arm.hpp"
 
 namespace demmat {
+
+// Room for the values of the parameters the laws' slots declare beyond the named ones
+// (slot.hpp, LawParameter): the registry checks that its slots' parameters fit.
+inline constexpr std::size_t kLawValueCapacity = 4;
+inline constexpr std::array<double, kLawValueCapacity> unset_law_values() {
+    std::array<double, kLawValueCapacity> a{};
+    a.fill(std::numeric_limits<double>::quiet_NaN());
+    return a;
+}
 
 struct MaterialDef {
     std::string name;
@@ -57,8 +67,13 @@ struct MaterialDef {
         double gamma_n = -1.0;          // 1/s
         double gamma_t = -1.0;          // 1/s
         double rolling_damping = -1.0;  // eta_r
+        std::array<double, kLawValueCapacity> law_values = unset_law_values();  // NaN: not given
     };
     std::vector<PairRestitution> pair_restitution;
+    // the values of the laws' own parameters (LawParameter, slot.hpp), at the places the
+    // registry (law_registry.hpp) gives them; NaN: not given (the parameter's default). A pair's
+    // own value, where it gives one, is in its PairRestitution::law_values.
+    std::array<double, kLawValueCapacity> law_values = unset_law_values();
     bool gives_pair_restitution() const {
         for (const auto& pr : pair_restitution)
             if (pr.restitution >= 0) return true;
@@ -122,6 +137,8 @@ struct PairParams {
     double rolling_friction = 0.0;  // mu_r
     double rolling_damping = 0.0;   // eta_r
     double surface_energy = 0.0;    // gamma, J/m^2
+    // the pair's values of the laws' own parameters (MaterialDef::law_values), mixed
+    std::array<double, kLawValueCapacity> law_values{};
 };
 
 PairParams mix(const Material& a, const Material& b);

@@ -19,13 +19,9 @@
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/model/normal_hertz.hpp"
+#include "demmat/model/slot.hpp"
 
 namespace demmat {
-
-struct CohesiveContact {
-    bool touching = false;
-    double force = 0, load = 0, contact_radius = 0;
-};
 
 // DMT (Derjaguin, Muller & Toporov 1975): Hertz plus a constant attraction while the spheres
 // overlap,
@@ -35,13 +31,22 @@ struct CohesiveContact {
 struct DmtNormal {
     static constexpr const char* name = "dmt";
     static constexpr double alpha = 1.5;
-    static constexpr bool cohesive = true;
-    static constexpr bool has_state = false;
+    // declared for the registry (slot.hpp, NormalSlot): no state; contacts end at touching; the
+    // materials' gamma_n damps it (a restitution assumes a contact without adhesion); Hertz's T_c
+    static constexpr std::size_t history_vectors = 0;
+    static constexpr bool outlasts_touching = false;
+    static constexpr bool takes_restitution = false;
+    static double collision_time(const PairParams& p, double r_eff, double m_eff, double v) {
+        return HertzNormal::collision_time(p, r_eff, m_eff, v);
+    }
+    static double peak_stiffness(const PairParams& p, double r_eff, double m_eff, double v) {
+        return HertzNormal::peak_stiffness(p, r_eff, m_eff, v);
+    }
 
     static double pulloff_force(const PairParams& p, double r_eff) { return 4.0 * M_PI * p.surface_energy * r_eff; }
     static double pulloff_separation(const PairParams&, double) { return 0.0; }
-    static CohesiveContact contact(const PairParams& p, const ContactKinematics& c, Vec3& /*state*/) {
-        CohesiveContact out;
+    static NormalContact contact(const PairParams& p, const ContactKinematics& c, Vec3& /*state*/) {
+        NormalContact out;
         out.touching = c.overlap > 0.0;
         const double f_po = pulloff_force(p, c.r_eff);
         out.force = HertzNormal::force(p, c) - f_po;
@@ -77,8 +82,17 @@ struct DmtNormal {
 struct JkrNormal {
     static constexpr const char* name = "jkr";
     static constexpr double alpha = 1.5;
-    static constexpr bool cohesive = true;
-    static constexpr bool has_state = true;
+    // declared for the registry (slot.hpp, NormalSlot): one state vector (bonded or not);
+    // contacts outlast touching, to pulloff_separation; the materials' gamma_n damps it; Hertz's T_c
+    static constexpr std::size_t history_vectors = 1;
+    static constexpr bool outlasts_touching = true;
+    static constexpr bool takes_restitution = false;
+    static double collision_time(const PairParams& p, double r_eff, double m_eff, double v) {
+        return HertzNormal::collision_time(p, r_eff, m_eff, v);
+    }
+    static double peak_stiffness(const PairParams& p, double r_eff, double m_eff, double v) {
+        return HertzNormal::peak_stiffness(p, r_eff, m_eff, v);
+    }
 
     static double work_of_adhesion(const PairParams& p) { return 2.0 * p.surface_energy; }
     static double pulloff_force(const PairParams& p, double r_eff) { return 3.0 * M_PI * p.surface_energy * r_eff; }
@@ -104,8 +118,8 @@ struct JkrNormal {
         return 4.0 * p.e_eff * a * a * a / (3.0 * r_eff) -
                std::sqrt(8.0 * M_PI * work_of_adhesion(p) * p.e_eff * a * a * a);
     }
-    static CohesiveContact contact(const PairParams& p, const ContactKinematics& c, Vec3& state) {
-        CohesiveContact out;
+    static NormalContact contact(const PairParams& p, const ContactKinematics& c, Vec3& state) {
+        NormalContact out;
         const bool bonded = state.x != 0.0;
         out.touching = bonded ? c.overlap > -pulloff_separation(p, c.r_eff) : c.overlap > 0.0;
         if (!out.touching) return out;

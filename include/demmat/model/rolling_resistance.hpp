@@ -19,6 +19,7 @@ namespace demmat {
 struct NoRolling {
     static constexpr const char* name = "none";
     static constexpr bool has_torque = false;
+    static constexpr std::size_t history_vectors = 0;
     static constexpr bool has_history = false;
     static Vec3 torque(const PairParams&, const ContactKinematics&, double, double, Vec3&, double, double& power,
                        double&) {
@@ -42,6 +43,7 @@ inline Vec3 rolling_velocity(const ContactKinematics& c) {
 struct ConstantTorqueRolling {
     static constexpr const char* name = "constant";
     static constexpr bool has_torque = true;
+    static constexpr std::size_t history_vectors = 0;
     static constexpr bool has_history = false;
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double /*k_n*/, Vec3& /*spring*/,
                        double /*dt*/, double& power, double& /*spring_before2*/) {
@@ -71,6 +73,7 @@ struct ConstantTorqueRolling {
 struct EpsdRolling {
     static constexpr const char* name = "epsd";
     static constexpr bool has_torque = true;
+    static constexpr std::size_t history_vectors = 1;  // the spring torque M_k (record slot 1)
     static constexpr bool has_history = true;
     // spring_before2: |M_k|^2 before this step's increment, for the energy budget
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double k_n, Vec3& spring,

@@ -42,6 +42,7 @@ namespace demmat {
 template <class Sliding>
 struct SpringCoulombTangential {
     static constexpr const char* name = "kohring_mindlin";
+    static constexpr std::size_t history_vectors = 1;  // delta_t (record slot 0)
     static constexpr bool has_history = true;
     using sliding_rule = Sliding;
 

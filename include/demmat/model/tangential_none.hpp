@@ -8,6 +8,7 @@ namespace demmat {
 
 struct NoTangential {
     static constexpr const char* name = "none";
+    static constexpr std::size_t history_vectors = 0;
     static constexpr bool has_history = false;
     static double stiffening_power(const PairParams&, const ContactKinematics&, double, double, double) { return 0.0; }
     static double energy(const PairParams&, const ContactKinematics&, const Vec3&) { return 0.0; }

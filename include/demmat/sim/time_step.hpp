@@ -25,8 +25,10 @@ double hertz_max_overlap(const PairParams& p, double r_eff, double m_eff, double
 double hertz_collision_time(const PairParams& p, double r_eff, double m_eff, double impact_speed);
 double rayleigh_step(double radius, double density, double shear_modulus, double poisson_ratio);
 
-// The collision time of one contact under the chosen normal law.
-double collision_time(NormalModel law, const PairParams& p, double r_eff, double m_eff, double impact_speed);
+// The collision time of one contact under the run's normal law (its NormalSlot::collision_time).
+double collision_time(const LawChoice& law, const PairParams& p, double r_eff, double m_eff, double impact_speed);
+// The same for a law that differs from the paper's in its normal law only.
+double collision_time(NormalModel normal, const PairParams& p, double r_eff, double m_eff, double impact_speed);
 
 struct TimeStepAdvice {
     std::string stiffest_pair;   // e.g. "grain-grain" or "grain-wall:floor"

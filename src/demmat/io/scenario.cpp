@@ -82,23 +82,27 @@ void read_simulation(TomlReader r, Scenario& s) {
 void read_contact(std::optional<TomlReader> r, Scenario& s) {
     if (!r) return;
     LawChoice& law = s.world.law;
-    law.normal = parse_normal_model(r->string("normal", "hertz", {"hertz", "hooke"}));
-    law.tangential = parse_tangential_model(r->string("tangential", "kohring_mindlin", {"kohring_mindlin", "none"}));
-    law.sliding = parse_sliding_rule(r->string("sliding", "slip_velocity", {"slip_velocity", "spring_direction"}));
-    law.normal_force = parse_normal_force_rule(r->string("normal_force", "signed", {"signed", "clipped"}));
-    law.lever_arm = parse_lever_arm_rule(r->string("lever_arm", "reduced", {"reduced", "radius"}));
-    law.tangential_stiffness = parse_tangential_stiffness(
-        r->string("tangential_stiffness", "kohring_mindlin", {"kohring_mindlin", "mindlin", "constant"}));
+    // each key's values and default are the registry's (model/law_registry.hpp)
+    const auto choice = [&]<class E>(E& into) {
+        const auto names = choice_names<E>();
+        into = parse_choice<E>(r->string(ContactKey<E>::key, names.front(), names));
+    };
+    choice(law.normal);
+    choice(law.tangential);
+    choice(law.sliding);
+    choice(law.normal_force);
+    choice(law.lever_arm);
+    choice(law.tangential_stiffness);
     // k_t of a constant spring: required with it and meaningless without it
     if (law.tangential_stiffness == TangentialStiffness::constant)
         law.tangential_stiffness_value = r->number("k_t", std::nullopt, Range::positive(), "N/m");
     else if (r->has("k_t"))
         r->fail("k_t", "is the constant spring of tangential_stiffness = \"constant\"; remove it or set that");
     // normal damping: the paper's gamma_n (or e through it, per material) or Tsuji's form from e
-    law.damping = parse_damping_rule(r->string("damping", "viscous", {"viscous", "tsuji"}));
+    choice(law.damping);
     // beyond the paper: rolling resistance and cohesion (docs/models.md)
-    law.rolling = parse_rolling_model(r->string("rolling", "none", {"none", "constant", "epsd"}));
-    law.cohesion = parse_cohesion_model(r->string("cohesion", "none", {"none", "dmt", "jkr"}));
+    choice(law.rolling);
+    choice(law.cohesion);
     // other codes' conventions, opt in (docs/models.md)
     law.tangential_damping_from_normal = r->string("tangential_damping", "gamma_t", {"gamma_t", "normal"}) == "normal";
     law.shear_modulus_arithmetic = r->string("shear_mixing", "eq26", {"eq26", "arithmetic"}) == "arithmetic";

@@ -5,69 +5,14 @@
 
 namespace demmat {
 
-NormalModel parse_normal_model(const std::string& name) {
-    if (name == "hertz") return NormalModel::hertz;
-    if (name == "hooke") return NormalModel::hooke;
-    throw std::invalid_argument("unknown normal contact model '" + name + "' (expected 'hertz' or 'hooke')");
+std::string unknown_value_message(std::string_view what, std::string_view name, const std::vector<std::string>& names) {
+    std::string expected;
+    for (std::size_t k = 0; k < names.size(); ++k) {
+        if (k > 0) expected += k + 1 == names.size() ? " or " : ", ";
+        expected += "'" + names[k] + "'";
+    }
+    return fmt::format("unknown {} '{}' (expected {})", what, name, expected);
 }
-
-TangentialModel parse_tangential_model(const std::string& name) {
-    if (name == "kohring_mindlin" || name == "mindlin") return TangentialModel::kohring_mindlin;
-    if (name == "none") return TangentialModel::none;
-    throw std::invalid_argument("unknown tangential contact model '" + name +
-                                "' (expected 'kohring_mindlin' or 'none')");
-}
-
-SlidingRule parse_sliding_rule(const std::string& name) {
-    if (name == "slip_velocity") return SlidingRule::slip_velocity;
-    if (name == "spring_direction") return SlidingRule::spring_direction;
-    throw std::invalid_argument("unknown sliding rule '" + name + "' (expected 'slip_velocity' or 'spring_direction')");
-}
-
-NormalForceRule parse_normal_force_rule(const std::string& name) {
-    if (name == "signed") return NormalForceRule::signed_force;
-    if (name == "clipped") return NormalForceRule::clipped;
-    throw std::invalid_argument("unknown normal force rule '" + name + "' (expected 'signed' or 'clipped')");
-}
-
-LeverArmRule parse_lever_arm_rule(const std::string& name) {
-    if (name == "reduced") return LeverArmRule::reduced;
-    if (name == "radius") return LeverArmRule::radius;
-    throw std::invalid_argument("unknown lever arm rule '" + name + "' (expected 'reduced' or 'radius')");
-}
-
-TangentialStiffness parse_tangential_stiffness(const std::string& name) {
-    if (name == "kohring_mindlin") return TangentialStiffness::kohring_mindlin;
-    if (name == "mindlin") return TangentialStiffness::mindlin;
-    if (name == "constant") return TangentialStiffness::constant;
-    throw std::invalid_argument("unknown tangential stiffness '" + name +
-                                "' (expected 'kohring_mindlin', 'mindlin' or 'constant')");
-}
-
-DampingRule parse_damping_rule(const std::string& name) {
-    if (name == "viscous") return DampingRule::viscous;
-    if (name == "tsuji") return DampingRule::tsuji;
-    throw std::invalid_argument("unknown normal damping '" + name + "' (expected 'viscous' or 'tsuji')");
-}
-
-RollingModel parse_rolling_model(const std::string& name) {
-    if (name == "none") return RollingModel::none;
-    if (name == "constant") return RollingModel::constant;
-    if (name == "epsd") return RollingModel::epsd;
-    throw std::invalid_argument("unknown rolling resistance model '" + name + "' (expected 'none', 'constant' or 'epsd')");
-}
-
-CohesionModel parse_cohesion_model(const std::string& name) {
-    if (name == "none") return CohesionModel::none;
-    if (name == "dmt") return CohesionModel::dmt;
-    if (name == "jkr") return CohesionModel::jkr;
-    throw std::invalid_argument("unknown cohesion model '" + name + "' (expected 'none', 'dmt' or 'jkr')");
-}
-
-std::string to_string(RollingModel m) {
-    return m == RollingModel::constant ? "constant" : m == RollingModel::epsd ? "epsd" : "none";
-}
-std::string to_string(CohesionModel m) { return m == CohesionModel::dmt ? "dmt" : m == CohesionModel::jkr ? "jkr" : "none"; }
 
 std::string validate(const LawChoice& c) {
     if (c.rolling != RollingModel::none && c.tangential == TangentialModel::none)
@@ -82,29 +27,24 @@ std::string validate(const LawChoice& c) {
         if (c.normal_force == NormalForceRule::clipped)
             return law + " is attractive by design: contact.normal_force = \"clipped\" would remove the adhesion";
     }
+    if (!kAllLawsCompiled && !with_law(c, [](auto law) { return law_compiled<decltype(law)>(); }))
+        return fmt::format("this build compiles the paper's laws only (built with -DDEMMAT_LAWS=paper), not {}: "
+                           "build with -DDEMMAT_LAWS=all",
+                           describe(c));
     return {};
 }
 
-std::string to_string(DampingRule m) { return m == DampingRule::tsuji ? "tsuji" : "viscous"; }
 
 LawParameters::Restitution restitution_rule(const LawChoice& c) {
     using R = LawParameters::Restitution;
     if (c.damping == DampingRule::tsuji) return R::tsuji;
     if (!c.restitution_input) return R::none;
-    return c.normal == NormalModel::hooke ? R::hooke_scaled : R::hertz_viscous;
-}
-
-std::string to_string(NormalModel m) { return m == NormalModel::hooke ? "hooke" : "hertz"; }
-std::string to_string(TangentialModel m) { return m == TangentialModel::none ? "none" : "kohring_mindlin"; }
-std::string to_string(SlidingRule m) { return m == SlidingRule::spring_direction ? "spring_direction" : "slip_velocity"; }
-std::string to_string(NormalForceRule m) { return m == NormalForceRule::clipped ? "clipped" : "signed"; }
-std::string to_string(LeverArmRule m) { return m == LeverArmRule::radius ? "radius" : "reduced"; }
-std::string to_string(TangentialStiffness m) {
-    switch (m) {
-        case TangentialStiffness::mindlin: return "mindlin";
-        case TangentialStiffness::constant: return "constant";
-        default: return "kohring_mindlin";
-    }
+    // the normal law's own rule (NormalSlot::restitution_rule); a law that takes none is refused
+    // by validate()
+    return with_normal_slot(c, []<class N>(std::type_identity<N>) {
+        if constexpr (N::takes_restitution) return N::restitution_rule;
+        else return R::none;
+    });
 }
 
 std::string describe(const LawChoice& c) {

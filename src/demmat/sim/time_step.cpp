@@ -13,29 +13,29 @@ namespace demmat {
 double cundall_strack_step(double mass, double stiffness) { return 2.0 * std::sqrt(mass / stiffness); }
 
 double hooke_collision_time(const PairParams& p, double r_eff, double m_eff, bool with_damping) {
-    const double w0 = std::sqrt(HookeNormal::stiffness(p, r_eff) / m_eff);
-    const double half_gamma = with_damping ? 0.5 * p.gamma_n : 0.0;
-    const double wd2 = w0 * w0 - half_gamma * half_gamma;
-    return wd2 > 0 ? M_PI / std::sqrt(wd2) : std::numeric_limits<double>::infinity();  // overdamped: no rebound
+    return HookeNormal::collision_time(p, r_eff, m_eff, 0.0, with_damping);
 }
 
 double hertz_max_overlap(const PairParams& p, double r_eff, double m_eff, double v) {
-    const double k = (4.0 / 3.0) * p.e_eff * std::sqrt(r_eff);  // F = k h^(3/2)
-    return std::pow(5.0 * m_eff * v * v / (4.0 * k), 0.4);
+    return HertzNormal::max_overlap(p, r_eff, m_eff, v);
 }
 
 double hertz_collision_time(const PairParams& p, double r_eff, double m_eff, double v) {
-    static const double c = 2.0 * std::tgamma(1.4) * std::tgamma(0.5) / std::tgamma(0.9);
-    return c * hertz_max_overlap(p, r_eff, m_eff, v) / v;
+    return HertzNormal::collision_time(p, r_eff, m_eff, v);
 }
 
 double rayleigh_step(double radius, double density, double shear_modulus, double nu) {
     return M_PI * radius * std::sqrt(density / shear_modulus) / (0.1631 * nu + 0.8766);
 }
 
-double collision_time(NormalModel law, const PairParams& p, double r_eff, double m_eff, double v) {
-    return law == NormalModel::hooke ? hooke_collision_time(p, r_eff, m_eff)
-                                     : hertz_collision_time(p, r_eff, m_eff, v);
+double collision_time(const LawChoice& law, const PairParams& p, double r_eff, double m_eff, double v) {
+    return with_normal_slot(law, [&]<class N>(std::type_identity<N>) { return N::collision_time(p, r_eff, m_eff, v); });
+}
+
+double collision_time(NormalModel normal, const PairParams& p, double r_eff, double m_eff, double v) {
+    LawChoice law;
+    law.normal = normal;
+    return collision_time(law, p, r_eff, m_eff, v);
 }
 
 TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_only,
@@ -71,17 +71,16 @@ TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_onl
     a.collision_time = inf;
     a.critical_step = inf;
     a.rayleigh_step = inf;
-    const NormalModel law = world.config().law.normal;
+    // the run's normal law's own estimates (NormalSlot: collision_time, peak_stiffness)
     const auto consider = [&](const PairParams& pp, double r_eff, double m_eff, std::string name) {
-        const double tc = collision_time(law, pp, r_eff, m_eff, v);
-        if (tc < a.collision_time) {
-            a.collision_time = tc;
-            a.stiffest_pair = std::move(name);
-            const double k = law == NormalModel::hooke
-                                 ? HookeNormal::stiffness(pp, r_eff)
-                                 : HertzNormal::stiffness(pp, r_eff, hertz_max_overlap(pp, r_eff, m_eff, v));
-            a.critical_step = cundall_strack_step(m_eff, k);
-        }
+        with_normal_slot(world.config().law, [&]<class N>(std::type_identity<N>) {
+            const double tc = N::collision_time(pp, r_eff, m_eff, v);
+            if (tc < a.collision_time) {
+                a.collision_time = tc;
+                a.stiffest_pair = std::move(name);
+                a.critical_step = cundall_strack_step(m_eff, N::peak_stiffness(pp, r_eff, m_eff, v));
+            }
+        });
     };
     for (int ma = 0; ma < mats.size(); ++ma) {
         const auto ua = static_cast<std::size_t>(ma);
