@@ -39,6 +39,7 @@
 
 #include "demmat/io/checkpoint.hpp"
 #include "demmat/io/scenario.hpp"
+#include "demmat/model/law_registry.hpp"
 #include "demmat/parallel/comm.hpp"
 #include "demmat/run/assessment.hpp"
 #include "demmat/run/driver.hpp"
@@ -454,6 +455,10 @@ py::dict material_dict(const Material& m) {
     out["mu_r"] = d.rolling_friction;
     out["rolling_damping"] = d.rolling_damping;
     out["surface_energy"] = d.surface_energy;
+    // the laws' own parameters (model/law_registry.hpp): None where not given
+    for (std::size_t k = 0; k < registered_parameters.size(); ++k)
+        out[py::str(std::string(registered_parameters[k].parameter.key))] =
+            std::isnan(d.law_values[k]) ? py::object(py::none()) : py::object(py::float_(d.law_values[k]));
     return out;
 }
 
@@ -469,9 +474,17 @@ void change_material(MaterialDef& d, const py::kwargs& values) {
     for (const auto& [key, value] : values) {
         const auto name = key.cast<std::string>();
         const auto known = std::find_if(keys.begin(), keys.end(), [&](const auto& k) { return name == k.first; });
+        const auto law_value = std::find_if(registered_parameters.begin(), registered_parameters.end(),
+                                            [&](const RegisteredParameter& rp) { return name == rp.parameter.key; });
+        if (law_value != registered_parameters.end()) {
+            d.law_values[static_cast<std::size_t>(law_value - registered_parameters.begin())] =
+                finite_number(value, "material '" + d.name + "': " + name);
+            continue;
+        }
         if (known == keys.end()) {
             std::string message = "material '" + d.name + "': no key '" + name + "' (keys:";
             for (const auto& k : keys) message.append(" ").append(k.first);
+            for (const auto& rp : registered_parameters) message.append(" ").append(rp.parameter.key);
             throw py::value_error(message + ")");
         }
         d.*(known->second) = finite_number(value, "material '" + d.name + "': " + name);

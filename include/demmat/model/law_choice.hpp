@@ -99,6 +99,10 @@ inline DampingRule parse_damping_rule(const std::string& name) { return parse_ch
 inline RollingModel parse_rolling_model(const std::string& name) { return parse_choice<RollingModel>(name); }
 inline CohesionModel parse_cohesion_model(const std::string& name) { return parse_choice<CohesionModel>(name); }
 
+// Empty when the energy budget (WorldConfig::energy_budget) can book the law's work, else why
+// not (a normal law that declares energy_budget = false).
+std::string energy_budget_refusal(const LawChoice& choice);
+
 // One line naming every choice, for `demmat check`.
 std::string describe(const LawChoice& choice);
 

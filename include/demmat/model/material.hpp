@@ -111,6 +111,9 @@ struct LawParameters {
     enum class Restitution { none, hooke_scaled, hertz_viscous, tsuji };
     Restitution restitution = Restitution::none;
     double calibration_speed = 1.0;  // m/s, for hertz_viscous
+    // the laws' own parameters (slot.hpp) this run's law reads and that have no default: every
+    // pair must have them (registry order, law_registry.hpp)
+    std::array<bool, kLawValueCapacity> required_values{};
     // every pair's gamma_t = its gamma_n (c_t = c_n), and G* from arithmetic means (LawChoice)
     bool tangential_damping_from_normal = false;
     bool shear_modulus_arithmetic = false;

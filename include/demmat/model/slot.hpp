@@ -21,16 +21,20 @@ namespace demmat {
 // A material value a slot reads beyond those MaterialDef names (E, nu, G, gamma_n, gamma_t, mu,
 // density, e, mu_r, rolling_damping, surface_energy): its key in [materials.NAME] and in a
 // pair's table [materials.A.pairs.B], its unit and meaning (for messages and `check`), the
-// range it must lie in (lo < x <= hi with lo_open, else lo <= x <= hi) and its default (NaN:
-// required of every material while the slot is in use). A pair's value is the geometric mean
-// of its materials' (the rule of every mixed value but E* and G*, material.hpp), unless the
-// pair gives its own. The registry hands each parameter its place in MaterialDef::law_values
-// and PairParams::law_values; the slot reads it with law_value<Slot, K>(pair).
+// range it must lie in (lo < x <= hi with lo_open, else lo <= x <= hi), its default (NaN:
+// required of every material while the slot is in use), and whether it is a stiffness (the
+// settling aid's stiffness scale then scales it as it scales E*). A pair's value is the
+// geometric mean of its materials' (the rule of every mixed value but E* and G*, material.hpp),
+// unless the pair gives its own. The registry hands each parameter its place in
+// MaterialDef::law_values and PairParams::law_values; the slot reads it with
+// law_value<Slot, K>(pair).
 struct LawParameter {
     std::string_view key, unit, meaning;
     double lo = 0.0, hi = std::numeric_limits<double>::infinity();
     bool lo_open = true;
     double fallback = std::numeric_limits<double>::quiet_NaN();
+    bool stiffness = false;
+    bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && x <= hi; }
 };
 
 // The K-th parameter a slot declares, of one pair: defined by the registry (law_registry.hpp),

@@ -126,6 +126,27 @@ int material_index(const Scenario& s, TomlReader& r, std::string_view key) {
                             guess.empty() ? "" : fmt::format(" (did you mean '{}'?)", guess)));
 }
 
+// The registered laws' parameters given in a material's (or a pair's) table; true if any.
+bool read_law_values(TomlReader& t, std::array<double, kLawValueCapacity>& into) {
+    bool any = false;
+    for (std::size_t k = 0; k < registered_parameters.size(); ++k) {
+        const LawParameter& p = registered_parameters[k].parameter;
+        if (!t.has(p.key)) continue;
+        into[k] = *t.optional_number(p.key, Range{p.lo, p.hi, p.lo_open, false}, p.unit);
+        any = true;
+    }
+    return any;
+}
+
+// "e, mu, ... or surface_energy": the keys a pair's table takes, for messages
+std::string pair_value_keys() {
+    std::vector<std::string> keys{"e", "mu", "gamma_n", "gamma_t", "mu_r", "rolling_damping", "surface_energy"};
+    for (const auto& rp : registered_parameters) keys.emplace_back(rp.parameter.key);
+    std::string out;
+    for (std::size_t k = 0; k < keys.size(); ++k) out += (k == 0 ? "" : k + 1 == keys.size() ? " or " : ", ") + keys[k];
+    return out;
+}
+
 void read_materials(TomlReader r, Scenario& s) {
     for (const auto& name : r.keys()) {
         auto m = r.table(name);
@@ -148,6 +169,10 @@ void read_materials(TomlReader r, Scenario& s) {
         d.rolling_friction = m.number("mu_r", 0.0, Range::non_negative());
         d.rolling_damping = m.number("rolling_damping", 0.0, Range::non_negative());
         d.surface_energy = m.number("surface_energy", 0.0, Range::non_negative(), "J/m^2");
+        // the laws' own parameters (model/law_registry.hpp), each read only where given (a
+        // material that leaves one out has the default, or, where the law needs it, is refused
+        // naming the pair)
+        read_law_values(m, d.law_values);
         // [materials.A.pairs.B]: the pair's own values, overriding the mixing rule
         if (auto pairs = m.optional_table("pairs")) {
             for (const auto& partner : pairs->keys()) {
@@ -166,7 +191,8 @@ void read_materials(TomlReader r, Scenario& s) {
                 read("mu_r", values.rolling_friction, Range::non_negative(), "");
                 read("rolling_damping", values.rolling_damping, Range::non_negative(), "");
                 read("surface_energy", values.surface_energy, Range::non_negative(), "J/m^2");
-                if (!any) pr.fail("", "give the pair's own e, mu, gamma_n, gamma_t, mu_r, rolling_damping or surface_energy");
+                any = read_law_values(pr, values.law_values) || any;
+                if (!any) pr.fail("", "give the pair's own " + pair_value_keys());
                 if (values.gamma_n >= 0 && values.restitution >= 0) pr.fail("gamma_n", "give either e or gamma_n, not both");
                 d.pair_restitution.push_back(values);
                 pr.finish();
@@ -818,6 +844,8 @@ void read_output(std::optional<TomlReader> r, Scenario& s) {
     s.output.energy_budget = r->boolean("energy_budget", false);
     s.output.frame_at_stage_end = r->boolean("frame_at_stage_end", false);
     s.world.energy_budget = s.output.energy_budget;
+    if (s.world.energy_budget)
+        if (auto err = energy_budget_refusal(s.world.law); !err.empty()) r->fail("energy_budget", err);
     read_track(*r, s);
     // planes that count the particles crossing them (an outlet's discharge as a mass flow)
     if (auto counters = r->optional_table("counters")) {

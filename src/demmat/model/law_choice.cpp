@@ -27,6 +27,13 @@ std::string validate(const LawChoice& c) {
         if (c.normal_force == NormalForceRule::clipped)
             return law + " is attractive by design: contact.normal_force = \"clipped\" would remove the adhesion";
     }
+    const bool takes_restitution =
+        with_normal_slot(c, []<class N>(std::type_identity<N>) { return N::takes_restitution; });
+    if (c.cohesion == CohesionModel::none && !takes_restitution &&
+        (c.damping != DampingRule::viscous || c.restitution_input))
+        return fmt::format("contact.normal = \"{}\" takes the materials' gamma_n (viscous damping), not a restitution "
+                           "e nor Tsuji's damping (docs/models.md)",
+                           to_string(c.normal));
     if (!kAllLawsCompiled && !with_law(c, [](auto law) { return law_compiled<decltype(law)>(); }))
         return fmt::format("this build compiles the paper's laws only (built with -DDEMMAT_LAWS=paper), not {}: "
                            "build with -DDEMMAT_LAWS=all",
@@ -76,8 +83,36 @@ std::string describe(const LawChoice& c) {
                        c.lever_arm == LeverArmRule::radius ? "R" : "R - h/2", extra);
 }
 
+std::string energy_budget_refusal(const LawChoice& c) {
+    return with_normal_slot(c, []<class N>(std::type_identity<N>) -> std::string {
+        if constexpr (requires { N::energy_budget; })
+            if (!N::energy_budget)
+                return fmt::format("the {} law's work is not booked by the energy budget ({}): turn "
+                                   "output.energy_budget off",
+                                   N::name, N::energy_budget_reason);
+        return {};
+    });
+}
+
+namespace {
+// The law's slots' parameters that have no default are required of every pair.
+template <class Slot>
+void require_parameters(LawParameters& p) {
+    const auto declared = slot_parameters<Slot>();
+    for (std::size_t k = 0; k < declared.size(); ++k)
+        if (std::isnan(declared[k].fallback)) p.required_values[law_value_offset<Slot> + k] = true;
+}
+}  // namespace
+
 LawParameters law_parameters(const LawChoice& c) {
     LawParameters p;
+    with_law(c, [&](auto law) {
+        using Law = decltype(law);
+        require_parameters<typename Law::normal_model>(p);
+        require_parameters<typename Law::damping_model>(p);
+        require_parameters<typename Law::tangential_model>(p);
+        require_parameters<typename Law::rolling_model>(p);
+    });
     switch (c.tangential_stiffness) {
         case TangentialStiffness::kohring_mindlin: break;  // the defaults: 16/3 G* a
         case TangentialStiffness::mindlin: p.tangential_stiffness_factor = 8.0; break;

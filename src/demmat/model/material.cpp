@@ -1,9 +1,11 @@
 #include "demmat/model/material.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
 
+#include "demmat/model/law_registry.hpp"
 #include "demmat/model/restitution.hpp"
 
 namespace demmat {
@@ -21,9 +23,17 @@ PairParams mix(const Material& a, const Material& b) {
     p.rolling_friction = std::sqrt(a.def.rolling_friction * b.def.rolling_friction);
     p.rolling_damping = std::sqrt(a.def.rolling_damping * b.def.rolling_damping);
     p.surface_energy = std::sqrt(a.def.surface_energy * b.def.surface_energy);
+    // the laws' own parameters (slot.hpp): a material that does not give one has its default
+    for (std::size_t k = 0; k < registered_parameters.size(); ++k) {
+        const double fallback = registered_parameters[k].parameter.fallback;
+        const double va = a.def.law_values[k], vb = b.def.law_values[k];
+        p.law_values[k] = std::sqrt((std::isnan(va) ? fallback : va) * (std::isnan(vb) ? fallback : vb));
+    }
     for (const auto* m : {&a, &b})
         for (const auto& pr : m->def.pair_restitution)
             if (pr.partner == (m == &a ? b : a).def.name) {
+                for (std::size_t k = 0; k < registered_parameters.size(); ++k)
+                    if (!std::isnan(pr.law_values[k])) p.law_values[k] = pr.law_values[k];
                 if (pr.rolling_friction >= 0) p.rolling_friction = pr.rolling_friction;
                 if (pr.surface_energy >= 0) p.surface_energy = pr.surface_energy;
                 if (pr.friction >= 0) p.friction = pr.friction;
@@ -67,6 +77,43 @@ std::string validate(const MaterialDef& d) {
             if (!(x >= -1 && std::isfinite(x)))  // -1: not given
                 return fmt::format("mu, gamma_n, gamma_t, mu_r, rolling_damping and surface energy against '{}' must "
                                    "be >= 0, got {}", pr.partner, x);
+    // the laws' own parameters, where given (NaN: not given)
+    const auto check_law_values = [](const auto& values, const std::string& against) -> std::string {
+        for (std::size_t k = 0; k < registered_parameters.size(); ++k) {
+            const LawParameter& lp = registered_parameters[k].parameter;
+            if (!std::isnan(values[k]) && !lp.contains(values[k]))
+                return fmt::format("{}{} must lie in {}{}, {}] {}, got {}", lp.key, against, lp.lo_open ? "(" : "[",
+                                   lp.lo, lp.hi, lp.unit, values[k]);
+        }
+        return {};
+    };
+    if (auto err = check_law_values(d.law_values, ""); !err.empty()) return err;
+    for (const auto& pr : d.pair_restitution)
+        if (auto err = check_law_values(pr.law_values, fmt::format(" against '{}'", pr.partner)); !err.empty())
+            return err;
+    // and each slot's own rule between its values (a slot's check_values), where all are given
+    std::string slot_error;
+    const auto check_slot_values = [&](const auto& values, const std::string& against) {
+        std::apply(
+            [&](auto... slot) {
+                (
+                    [&] {
+                        using S = decltype(slot);
+                        if constexpr (requires(const double* v) { S::check_values(v); }) {
+                            const double* own = values.data() + law_value_offset<S>;
+                            const bool all = std::none_of(own, own + slot_parameters<S>().size(),
+                                                          [](double x) { return std::isnan(x); });
+                            if (all && slot_error.empty())
+                                if (auto err = S::check_values(own); !err.empty()) slot_error = err + against;
+                        }
+                    }(),
+                    ...);
+            },
+            RegisteredSlots{});
+    };
+    check_slot_values(d.law_values, "");
+    for (const auto& pr : d.pair_restitution) check_slot_values(pr.law_values, fmt::format(" (against '{}')", pr.partner));
+    if (!slot_error.empty()) return slot_error;
     for (const auto& pr : d.pair_restitution)
         if (pr.gamma_n >= 0 && !(pr.restitution < 0))
             return fmt::format("give either e or gamma_n against '{}', not both", pr.partner);
@@ -90,7 +137,13 @@ int MaterialTable::add(const MaterialDef& def) {
     if (auto err = validate(def); !err.empty())
         throw std::invalid_argument(fmt::format("material '{}': {}", def.name, err));
     materials_.push_back(resolved(def));
-    update_pairs();
+    try {
+        update_pairs();  // throws when a pair lacks a value the law needs
+    } catch (...) {
+        materials_.pop_back();
+        update_pairs();
+        throw;
+    }
     return size() - 1;
 }
 
@@ -229,6 +282,15 @@ void MaterialTable::update_pairs() {
             // a constant spring is a stiffness like G*: the settling aid scales it the same way
             p.kt_constant = law_.tangential_stiffness_constant * shear_scale_;
             p.normal_force_floor = law_.normal_force_floor;
+            for (std::size_t k = 0; k < registered_parameters.size(); ++k) {
+                const RegisteredParameter& rp = registered_parameters[k];
+                if (law_.required_values[k] && std::isnan(p.law_values[k]))
+                    throw std::invalid_argument(fmt::format(
+                        "materials '{}' and '{}' give their pair no {} ({}, {}), which the {} law reads: give it in "
+                        "both materials, or in the pair's table",
+                        ma.def.name, mb.def.name, rp.parameter.key, rp.parameter.meaning, rp.parameter.unit, rp.slot));
+                if (rp.parameter.stiffness) p.law_values[k] *= stiffness_scale_;
+            }
             apply_restitution(p, materials_[static_cast<size_t>(a)], materials_[static_cast<size_t>(b)]);
             pairs_[static_cast<size_t>(a * n + b)] = p;
         }

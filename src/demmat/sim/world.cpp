@@ -133,6 +133,8 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
     if (config_.threads < 1) throw std::invalid_argument("threads must be >= 1");
     if (auto err = validate(config_.law); !err.empty()) throw std::invalid_argument(err);
+    if (config_.energy_budget)
+        if (auto err = energy_budget_refusal(config_.law); !err.empty()) throw std::invalid_argument(err);
     materials_.set_law_parameters(law_parameters(config_.law));  // the law's numbers, once per run
     with_law(config_.law, [&](auto law) { search_.set_history_width(decltype(law)::history_width); });
     if (norm2(config_.gravity) > 0) {
@@ -930,10 +932,15 @@ void put_material(BinaryWriter& out, const MaterialDef& d) {
                          pr.rolling_damping})
             out.put(x);
     }
+    // flag 64: the laws' own parameters (law_registry.hpp), the material's then each pair's
+    for (std::size_t k = 0; k < registered_parameters.size(); ++k) out.put(d.law_values[k]);
+    for (const auto& pr : d.pair_restitution)
+        for (std::size_t k = 0; k < registered_parameters.size(); ++k) out.put(pr.law_values[k]);
 }
 
-// wide: the pairs' seven values (flag 16 of the checkpoint); else the three that came first
-MaterialDef get_material(BinaryReader& in, bool wide) {
+// wide: the pairs' seven values (flag 16 of the checkpoint); else the three that came first;
+// law_values: the laws' own parameters follow (flag 64)
+MaterialDef get_material(BinaryReader& in, bool wide, bool law_values) {
     MaterialDef d;
     d.name = in.get_string();
     for (double* x : {&d.youngs_modulus, &d.poisson_ratio, &d.shear_modulus, &d.gamma_n, &d.gamma_t, &d.friction,
@@ -947,6 +954,11 @@ MaterialDef get_material(BinaryReader& in, bool wide) {
         if (wide)
             for (double* x : {&pr.friction, &pr.gamma_n, &pr.gamma_t, &pr.rolling_damping}) *x = in.get<double>();
         d.pair_restitution.push_back(pr);
+    }
+    if (law_values) {
+        for (std::size_t k = 0; k < registered_parameters.size(); ++k) d.law_values[k] = in.get<double>();
+        for (auto& pr : d.pair_restitution)
+            for (std::size_t k = 0; k < registered_parameters.size(); ++k) pr.law_values[k] = in.get<double>();
     }
     return d;
 }
@@ -993,8 +1005,9 @@ void World::save_state(BinaryWriter& out) const {
     // not, and its checkpoints stay as they were)
     // flag 32: the walls' force and torque follow their motion states (a frame written before the
     // first step of a resumed run, at a stage's end, shows the forces of the step before)
-    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) | (materials_replaced_ ? 8 | 16 : 0) |
-                          32);
+    // flag 64 with 8: each material's law values follow its definition (registry order)
+    out.put<std::uint8_t>((particles_.has_gear_state() ? 1 : 0) | (halo ? 6 : 0) |
+                          (materials_replaced_ ? 8 | 16 | 64 : 0) | 32);
     out.put(time_);
     out.put(steps_);
     out.put(time_origin_);
@@ -1099,7 +1112,7 @@ void World::save_state(BinaryWriter& out) const {
 void World::load_state(BinaryReader& in) {
     const auto n = in.get<std::uint64_t>(), nw = in.get<std::uint64_t>();
     const auto flags = in.get<std::uint8_t>();
-    if (flags > 63 || (flags & 6) == 4 || (flags & 24) == 16) throw std::runtime_error("checkpoint: corrupt integrator flag");
+    if (flags > 127 || (flags & 6) == 4 || (flags & 24) == 16 || (flags & 72) == 64) throw std::runtime_error("checkpoint: corrupt integrator flag");
     if ((flags & 6) == 2)
         throw std::runtime_error("checkpoint: written by an earlier demmat's distributed run (the first format, "
                                  "before each rank read its own slice); resume it with that version");
@@ -1127,7 +1140,7 @@ void World::load_state(BinaryReader& in) {
             throw std::runtime_error("checkpoint: its material table is not the scenario's");
         for (int m = 0; m < materials_.size(); ++m) {
             try {
-                materials_.replace(m, get_material(in, (flags & 16) != 0));
+                materials_.replace(m, get_material(in, (flags & 16) != 0, (flags & 64) != 0));
             } catch (const std::invalid_argument& e) {
                 throw std::runtime_error(fmt::format("checkpoint: {}", e.what()));
             }
