@@ -97,6 +97,15 @@ add_executable(demmat_law_tests test_law_choices.cpp)
 target_link_libraries(demmat_law_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_law_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS validation)
 
+# The golden table of the laws (tests/data/law_golden.csv): every compiled law on a small probe,
+# on the scalar loop and the vectorised kernel, one and two threads, against stored values.
+# Its 84 two-thread runs are short (200 steps): passive waiting keeps an idle thread from
+# spinning against a loaded machine's other work (which made a run up to 50 times slower).
+add_executable(demmat_golden_tests test_law_golden.cpp)
+target_link_libraries(demmat_golden_tests PRIVATE demmat_engine_internal GTest::gtest_main)
+target_compile_definitions(demmat_golden_tests PRIVATE DEMMAT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(demmat_golden_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
 # Insertion during a run: counts and masses by time t, no overlap at insertion, a full region's
 # shortfall, same seed same bits, a restore mid-pour bitwise.
 add_executable(demmat_insertion_tests test_insertion.cpp)
