@@ -9,8 +9,9 @@
 // part of the law acts:
 //  - A rests on the floor, rolling slowly, and B presses on it obliquely: the springs of A-B
 //    and A-floor load and stay stuck (below the Coulomb limit); the rolling springs load;
-//  - C skids along the floor against its spin and D strikes it obliquely: both contacts reach
-//    the Coulomb limit within a few steps and slide (the sliding rules differ there);
+//  - C skids along the floor against its spin and D strikes it obliquely: both contacts slide at
+//    the Coulomb limit (Hertz's from the first step; Hooke's stiffer contact on the floor sticks
+//    first), where the sliding rules differ;
 //  - E and F, in the air, start overlapped and fly apart: the contact unloads, the dashpot pulls
 //    (the clipped normal force differs there), and a JKR contact stretches into its neck
 //    beyond touching.
@@ -29,7 +30,8 @@
 //   DEMMAT_GOLDEN_WRITE=tests/data/law_golden.csv build/tests/demmat_golden_tests \
 //       --gtest_filter=LawGolden.WriteTable
 // writes the table of golden_laws() with the scalar loop on one thread (relative paths are
-// taken from the working directory).
+// taken from the working directory). ctest runs it with OMP_WAIT_POLICY=passive
+// (tests/CMakeLists.txt): run by hand on a loaded machine, set it too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,7 +59,7 @@ using namespace demmat;
 namespace {
 
 constexpr int kSteps = 200;
-constexpr double kDt = 2e-6;  // s: 1/500 of the stiffest contact's period (Hooke, C on the floor)
+constexpr double kDt = 2e-6;  // s: 1/500 of the stiffest contact's period (Hooke, A or C on the floor)
 
 // Relative tolerance of each stored vector: |got - stored| <= tol |stored| in the max norm, so a
 // vector stored as exactly zero must come out exactly zero (a torque is measured against the
@@ -69,10 +71,12 @@ constexpr double kDt = 2e-6;  // s: 1/500 of the stiffest contact's period (Hook
 // and +, -, *, / and sqrt are correctly rounded on every IEEE 754 machine; but libm's pow, cbrt,
 // exp, log and atan2 are not required to be, and the laws use them (the calibrated viscous
 // damping's pow per contact, JKR's cbrt, the calibration of e into damping at set-up), so
-// another compiler, C library or CPU may differ in a last bit there. Over 200 steps of this probe
-// such a difference grows by a few orders at most (a short run, no contact near a change of
-// branch at the end), far below 1e-12, while a change in a law's arithmetic (a constant, a
-// term, a branch) moves some value by more (a relative change of 1e-11 in Hertz's 4/3 fails).
+// another compiler, C library or CPU may differ in a last bit there. Over the 200 steps of this
+// short probe, with no contact near a change of branch at its end, such a difference stays far
+// below 1e-12: a last-bit change in every contact's E* moves no value by more than 4e-15
+// (ALastBitChangeStaysWithinTheTolerance asserts under 1e-13), while a change in a law's
+// arithmetic moves many by more (a relative change of 1e-11 in Hertz's 4/3 fails every law that
+// uses it).
 constexpr double kTolerance = 1e-12;
 
 // ---- the laws, named by their scenario keys ([contact], and the materials' e) ----
@@ -144,9 +148,10 @@ Law parse_law(const std::string& name) {
     return law;
 }
 
-// The laws of the table: the 49 law types (law_choice.hpp), each once, and the restitution's
-// second route to Hooke's scaled damping (materials=e besides damping=tsuji), then each
-// numeric choice at least once, some on other laws than the paper's where they act differently.
+// The laws of the table: the 49 law types (law_choice.hpp), each once but Hooke's with Tsuji's
+// damping type, which two routes reach with other numbers (damping=tsuji, and materials=e with
+// the viscous dashpot scaled from e); then each numeric choice at least once, some also on
+// another law than the paper's, and several at once on one.
 std::vector<Law> golden_laws() {
     std::vector<Law> laws;
     const auto law_with = [](NormalModel normal, DampingRule damping, bool e) {
@@ -187,7 +192,7 @@ std::vector<Law> golden_laws() {
     Law l = paper();
     l.choice.tangential_stiffness = TangentialStiffness::mindlin;
     laws.push_back(l);
-    l.choice.rolling = RollingModel::epsd;  // EPSD's rolling stiffness follows k_t
+    l.choice.rolling = RollingModel::epsd;  // beside the rolling spring
     laws.push_back(l);
     l = paper();
     l.choice.tangential_stiffness = TangentialStiffness::constant;
@@ -249,12 +254,14 @@ constexpr Backend kBackends[] = {
 // Two sphere materials and the floor's, all with rolling friction and surface energy (read only
 // by the laws that have them); with gamma_n, or with e in its place. One e for all: the
 // calibration of Hertz's gamma_n from e (materials=e) solves an impact some fifty times for
-// each value of e among the pairs, a tenth of a second each time.
+// each value of e among the pairs, about a tenth of a second for each.
 struct Materials {
     int grain, steel, floor;
 };
 
-Materials add_materials(World& w, bool restitution_given) {
+// nudged: the grain's E one ulp up, a change in the last bit of every contact's E* (what another
+// libm's last bit would do to a force)
+Materials add_materials(World& w, bool restitution_given, bool nudged = false) {
     const auto def = [&](const char* name, double youngs, double poisson, double shear, double gamma_n, double e,
                          double gamma_t, double mu, double density, double mu_r, double eta_r, double surface) {
         MaterialDef m;
@@ -273,7 +280,7 @@ Materials add_materials(World& w, bool restitution_given) {
         return w.add_material(m);
     };
     Materials m;
-    m.grain = def("grain", 1e7, 0.3, 0.0, 200.0, 0.7, 100.0, 0.5, 2500.0, 0.1, 0.3, 0.05);
+    m.grain = def("grain", nudged ? std::nextafter(1e7, 2e7) : 1e7, 0.3, 0.0, 200.0, 0.7, 100.0, 0.5, 2500.0, 0.1, 0.3, 0.05);
     m.steel = def("steel", 5e7, 0.25, 1.5e7, 100.0, 0.7, 50.0, 0.3, 7800.0, 0.05, 0.2, 0.02);
     m.floor = def("floor", 2e7, 0.35, 0.0, 150.0, 0.7, 80.0, 0.4, 0.0, 0.08, 0.25, 0.03);
     return m;
@@ -309,21 +316,21 @@ std::vector<ParticleDef> probe_spheres(const Materials& m) {
     };
     std::vector<ParticleDef> s;
     // A on the floor (overlap 10 um), rolling slowly; B pressing on it at 0.3 rad from the
-    // vertical (overlap 15 um), approaching at 2 cm/s and sliding slowly across it
+    // vertical (overlap 15 um), approaching at 2 cm/s and sliding slowly (3 mm/s) across it
     const Vec3 a{0, 0, 5e-3 - 1e-5}, nab = unit({std::sin(0.3), 0.1, std::cos(0.3)});
     const Vec3 va{0.002, -0.001, -0.01};
     s.push_back(sphere(0, 5e-3, m.grain, a, va, {0.5, 1.0, -0.3}));
     s.push_back(sphere(1, 4e-3, m.grain, a + (9e-3 - 1.5e-5) * nab, va - 0.02 * nab + across(nab, {0.0, 0.003, 0.0}),
                        {0.0, -2.0, 1.0}));
     // C skidding at 0.3 m/s against its spin (slip 0.4 m/s at the floor); D striking it
-    // obliquely, approaching at 0.1 m/s and sliding across it at 0.3 m/s
+    // obliquely, approaching at 0.1 m/s and sliding across it at about 0.3 m/s
     const Vec3 c{0.05, 0, 5e-3 - 5e-6}, ncd = unit({-0.6, 0.2, 0.77});
     const Vec3 vc{0.3, 0.05, -0.02};
     s.push_back(sphere(2, 5e-3, m.grain, c, vc, {0.0, -20.0, 0.0}));
     s.push_back(sphere(3, 6e-3, m.steel, c + (11e-3 - 5e-6) * ncd, vc - 0.1 * ncd + across(ncd, {0.0, 0.3, 0.0}),
                        {3.0, 0.0, -5.0}));
     // E and F in the air, overlapped by 8 um, parting at 4 cm/s along their normal and sliding
-    // across it at 2 cm/s
+    // across it at about 2 cm/s
     const Vec3 e{-0.05, 0, 0.05}, nef = unit({0.3, 0.5, 0.81});
     s.push_back(sphere(4, 4.5e-3, m.grain, e, {}, {0.0, 2.0, 0.0}));
     s.push_back(sphere(5, 5.5e-3, m.steel, e + (10e-3 - 8e-6) * nef, 0.04 * nef + across(nef, {0.02, 0.0, 0.0}),
@@ -360,9 +367,9 @@ WorldConfig probe_config(const Law& law, const Backend& backend) {
     return cfg;
 }
 
-std::unique_ptr<World> probe_world(const Law& law, const Backend& backend) {
+std::unique_ptr<World> probe_world(const Law& law, const Backend& backend, bool nudged = false) {
     auto w = std::make_unique<World>(probe_config(law, backend));
-    const Materials m = add_materials(*w, law.restitution_given);
+    const Materials m = add_materials(*w, law.restitution_given, nudged);
     w->add_wall(WallDef::plane(0, 0, 1, 0, m.floor));
     const auto probe = probe_spheres(m);
     // slots: A C E, then B D F; on two threads with half the bystanders between them and half
@@ -421,8 +428,8 @@ Outcome outcome(World& w, const std::vector<ParticleDef>& start) {
     return out;
 }
 
-Outcome run_probe(const Law& law, const Backend& backend, std::string* kernel = nullptr) {
-    auto w = probe_world(law, backend);
+Outcome run_probe(const Law& law, const Backend& backend, std::string* kernel = nullptr, bool nudged = false) {
+    auto w = probe_world(law, backend, nudged);
     if (kernel) *kernel = w->pair_kernel();
     w->run(kSteps);
     return outcome(*w, probe_spheres(Materials{}));
@@ -488,6 +495,41 @@ double max_abs(const Vec3& v) { return std::max({std::abs(v.x), std::abs(v.y), s
 
 bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
 
+// The table's rows of one law, by quantity, and the floor of its torques (see kTolerance): F R.
+struct StoredLaw {
+    std::map<std::string, const Row*> rows;
+    double torque_floor = 0;
+    // |got - stored| over the stored value's scale (0 where both are 0, infinite where only the
+    // stored value is)
+    double relative_difference(const Quantity& q) const {
+        const Row& r = *rows.at(q.name);
+        const bool sphere_torque = q.name.size() == 8 && q.name.substr(1) == ".torque";
+        const double err = max_abs(q.value - r.value);
+        const double scale = sphere_torque ? std::max(max_abs(r.value), torque_floor) : max_abs(r.value);
+        return err == 0 ? 0.0 : err / scale;
+    }
+};
+
+// The table by law, in its order.
+struct Table {
+    std::vector<Row> rows;
+    std::vector<std::string> laws;
+    std::map<std::string, StoredLaw> by_law;
+};
+
+Table load_table() {
+    Table t;
+    t.rows = read_table(table_path());
+    for (const Row& r : t.rows) {
+        if (!t.by_law.count(r.law)) t.laws.push_back(r.law);
+        StoredLaw& law = t.by_law[r.law];
+        if (!law.rows.emplace(r.quantity, &r).second) throw std::runtime_error(r.law + " " + r.quantity + " twice");
+        if (r.quantity.size() == 7 && r.quantity.substr(1) == ".force")
+            law.torque_floor = std::max(law.torque_floor, max_abs(r.value) * kLargestRadius);
+    }
+    return t;
+}
+
 }  // namespace
 
 // Writes the table (see the top of this file); skipped unless DEMMAT_GOLDEN_WRITE names a file.
@@ -534,23 +576,12 @@ TEST(LawGolden, TableCoversEveryLaw) {
 // Every law of the table on every backend, against the stored values; and the backends against
 // one another, bit for bit.
 TEST(LawGolden, EveryBackendMatchesTheTable) {
-    const auto rows = read_table(table_path());
-    ASSERT_FALSE(rows.empty());
-    std::map<std::string, std::map<std::string, const Row*>> table;
-    std::vector<std::string> order;
-    for (const Row& r : rows) {
-        if (!table.count(r.law)) order.push_back(r.law);
-        ASSERT_TRUE(table[r.law].emplace(r.quantity, &r).second) << r.law << " " << r.quantity << " twice";
-    }
+    const Table table = load_table();
+    ASSERT_FALSE(table.laws.empty());
     std::size_t compared = 0, kernel_runs = 0;
-    for (const std::string& name : order) {
+    for (const std::string& name : table.laws) {
         const Law law = parse_law(name);
-        const auto& stored = table[name];
-        // the torques' floor (see kTolerance): F R
-        double force = 0;
-        for (const auto& [quantity, row] : stored)
-            if (quantity.size() == 7 && quantity.substr(1) == ".force") force = std::max(force, max_abs(row->value));
-        const double torque_floor = force * kLargestRadius;
+        const StoredLaw& stored = table.by_law.at(name);
         Outcome first;
         for (const Backend& backend : kBackends) {
             std::string kernel;
@@ -560,19 +591,15 @@ TEST(LawGolden, EveryBackendMatchesTheTable) {
                 ++kernel_runs;
             }
             const Outcome got = run_probe(law, backend, &kernel);
-            ASSERT_EQ(got.size(), stored.size()) << name << " on the " << backend.name;
+            ASSERT_EQ(got.size(), stored.rows.size()) << name << " on the " << backend.name;
             for (std::size_t k = 0; k < got.size(); ++k) {
                 const Quantity& q = got[k];
-                const auto it = stored.find(q.name);
-                ASSERT_NE(it, stored.end()) << name << ": " << q.name << " is not in the table";
-                const Row& r = *it->second;
-                const bool sphere_torque = q.name.size() == 8 && q.name.substr(1) == ".torque";
-                const double err = max_abs(q.value - r.value),
-                             scale = sphere_torque ? std::max(max_abs(r.value), torque_floor) : max_abs(r.value);
-                EXPECT_LE(err, r.tolerance * scale)
+                ASSERT_TRUE(stored.rows.count(q.name)) << name << ": " << q.name << " is not in the table";
+                const Row& r = *stored.rows.at(q.name);
+                EXPECT_LE(stored.relative_difference(q), r.tolerance)
                     << name << ", " << q.name << " on the " << backend.name << " (" << kernel << "): got (" << q.value.x
                     << ", " << q.value.y << ", " << q.value.z << "), stored (" << r.value.x << ", " << r.value.y << ", "
-                    << r.value.z << "), relative difference " << err / scale;
+                    << r.value.z << ")";
                 ++compared;
                 if (!first.empty())
                     EXPECT_TRUE(same_bits(q.value, first[k].value))
@@ -583,8 +610,30 @@ TEST(LawGolden, EveryBackendMatchesTheTable) {
         }
     }
     EXPECT_GT(kernel_runs, 0u) << "no law ran on the vectorised kernel";
-    std::printf("%zu laws, %zu values compared, %zu runs on the vectorised kernel\n", order.size(), compared,
+    std::printf("%zu laws, %zu values compared, %zu runs on the vectorised kernel\n", table.laws.size(), compared,
                 kernel_runs);
+}
+
+// The tolerance holds what it is for: a change in the last bit of every contact's E* (as another
+// libm's pow or cbrt could make in a force) moves no value of any law by more than a tenth of it
+// after the 200 steps.
+TEST(LawGolden, ALastBitChangeStaysWithinTheTolerance) {
+    const Table table = load_table();
+    double largest = 0;
+    std::string where;
+    for (const std::string& name : table.laws) {
+        const StoredLaw& stored = table.by_law.at(name);
+        for (const Quantity& q : run_probe(parse_law(name), kBackends[0], nullptr, true)) {
+            const double d = stored.relative_difference(q);
+            if (d > largest) {
+                largest = d;
+                where = name + ", " + q.name;
+            }
+        }
+    }
+    EXPECT_GT(largest, 0.0) << "the nudge changed nothing";
+    EXPECT_LE(largest, 0.1 * kTolerance) << where;
+    std::printf("largest relative change: %.3g (%s)\n", largest, where.c_str());
 }
 
 namespace {
