@@ -12,8 +12,8 @@
 //    its restitution_damping names when the materials give e (Hertz: gamma_n calibrated from e
 //    per contact; Hooke: the stiffness-scaled form). A cohesive or plastic normal law takes the
 //    materials' gamma_n only. With every tangential and rolling choice (a rolling model needs
-//    the spring-dashpot tangential law): 7 per normal law and damping, 49 for the laws
-//    registered today. Combinations outside these are refused (validate(LawChoice)), each with
+//    the spring-dashpot tangential law): 7 per normal law and damping (docs/architecture.md
+//    gives the count). Combinations outside these are refused (validate(LawChoice)), each with
 //    its reason.
 //  - numbers: the tangential stiffness (16/3 G* a, 8 G* a or a constant), the clipping of the
 //    normal force and the lever arm. Each is exactly the paper's arithmetic at its default.
