@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests of the pieces and analytic validation, one executable per level.
 add_executable(demmat_unit_tests
   test_materials.cpp test_contact_law.cpp test_walls.cpp test_neighbor.cpp test_world.cpp test_time_step.cpp
-  test_stage_runner.cpp)
+  test_stage_runner.cpp test_walton_braun.cpp)
 target_link_libraries(demmat_unit_tests PRIVATE demmat_engine_internal GTest::gtest_main)
 gtest_discover_tests(demmat_unit_tests DISCOVERY_TIMEOUT 60)
 

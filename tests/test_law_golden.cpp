@@ -148,7 +148,7 @@ Law parse_law(const std::string& name) {
     return law;
 }
 
-// The laws of the table: the 49 law types (law_choice.hpp), each once but Hooke's with Tsuji's
+// The laws of the table: the 56 law types (law_choice.hpp), each once but Hooke's with Tsuji's
 // damping type, which two routes reach with other numbers (damping=tsuji, and materials=e with
 // the viscous dashpot scaled from e); then each numeric choice at least once, some also on
 // another law than the paper's, and several at once on one.
@@ -182,6 +182,8 @@ std::vector<Law> golden_laws() {
     add_tangential_variants(law_with(NormalModel::hooke, DampingRule::viscous, false));
     add_tangential_variants(law_with(NormalModel::hooke, DampingRule::tsuji, true));
     add_tangential_variants(law_with(NormalModel::hooke, DampingRule::viscous, true));
+    // Walton and Braun's plastic law, with the materials' gamma_n
+    add_tangential_variants(law_with(NormalModel::walton_braun, DampingRule::viscous, false));
     for (CohesionModel cohesion : {CohesionModel::dmt, CohesionModel::jkr}) {
         Law l = law_with(NormalModel::hertz, DampingRule::viscous, false);
         l.choice.cohesion = cohesion;
@@ -277,6 +279,9 @@ Materials add_materials(World& w, bool restitution_given, bool nudged = false) {
         m.rolling_friction = mu_r;
         m.rolling_damping = eta_r;
         m.surface_energy = surface;
+        // Walton and Braun's stiffnesses, read by that law only: k1 ~ 4/3 E* R of the grains
+        m.law_values[law_value_offset<WaltonBraunNormal>] = 1e-2 * youngs;
+        m.law_values[law_value_offset<WaltonBraunNormal> + 1] = 2.5e-2 * youngs;
         return w.add_material(m);
     };
     Materials m;
@@ -569,8 +574,8 @@ TEST(LawGolden, TableCoversEveryLaw) {
               "calibrated_at_1=" + std::to_string(c.calibration_speed == 1.0)})
             values.insert(v);
     }
-    EXPECT_EQ(types.size(), 49u) << "the compiled law types (law_choice.hpp)";
-    EXPECT_EQ(values.size(), 2u + 2 + 2 + 2 + 2 + 3 + 2 + 2 + 3 + 3 + 2 + 2 + 2) << "every value of every choice";
+    EXPECT_EQ(types.size(), 56u) << "the compiled law types (law_choice.hpp)";
+    EXPECT_EQ(values.size(), 3u + 2 + 2 + 2 + 2 + 3 + 2 + 2 + 3 + 3 + 2 + 2 + 2) << "every value of every choice";
 }
 
 // Every law of the table on every backend, against the stored values; and the backends against

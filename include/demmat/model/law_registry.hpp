@@ -23,6 +23,7 @@
 #include "demmat/model/normal_cohesive.hpp"
 #include "demmat/model/normal_hertz.hpp"
 #include "demmat/model/normal_hooke.hpp"
+#include "demmat/model/normal_walton_braun.hpp"
 #include "demmat/model/rolling_resistance.hpp"
 #include "demmat/model/slot.hpp"
 #include "demmat/model/tangential_kohring_mindlin.hpp"
@@ -50,9 +51,10 @@ struct OptionList {
 
 // ---- the keys that choose a slot -------------------------------------------------------
 // contact.normal: the normal elastic law (eqs 19-20)
-enum class NormalModel { hertz, hooke };
+enum class NormalModel { hertz, hooke, walton_braun };
 using NormalLaws = OptionList<Option<NormalModel::hertz, HertzNormal>,  //
-                              Option<NormalModel::hooke, HookeNormal>>;
+                              Option<NormalModel::hooke, HookeNormal>,  //
+                              Option<NormalModel::walton_braun, WaltonBraunNormal>>;
 // contact.cohesion: an adhesive normal law in place of Hertz's ("none": the normal law's own)
 enum class CohesionModel { none, dmt, jkr };
 using CohesiveLaws = OptionList<Option<CohesionModel::dmt, DmtNormal>,  //
