@@ -8,7 +8,10 @@
 // on j (a couple: the contact force, and so Newton's third law and momentum, are untouched).
 // Its limit is M_m = mu_r R_ij L, L the load that caps friction (|F_n|, or max(F_n, 0) with
 // a clipped force, or a cohesive law's |F_ne + 2 F_po|), R_ij the rolling radius (R_i at a wall).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
@@ -75,6 +78,27 @@ struct EpsdRolling {
     static constexpr bool has_torque = true;
     static constexpr std::size_t history_vectors = 1;  // the spring torque M_k (record slot 1)
     static constexpr bool has_history = true;
+    // Its own time-step rule (a slot's time_step_warning, sim/time_step.hpp): at mu_r >= 0.3 the
+    // rolling spring and dashpot, explicit, act on the spheres' own inertia from every contact
+    // and need dt <= T_c / 40 (docs/pile_study.md: at T_c / 20 a pile never came to rest).
+    // Empty when dt is fine.
+    static std::string general(double x, int digits) {  // printf's %.*g
+        char text[40];
+        std::snprintf(text, sizeof text, "%.*g", digits, x);
+        return text;
+    }
+    static std::string time_step_warning(const MaterialTable& materials, double dt, double collision_time) {
+        if (!(dt > collision_time / 40.0)) return {};
+        double mu_r = 0;
+        for (int m = 0; m < materials.size(); ++m)
+            for (int n = 0; n < materials.size(); ++n) mu_r = std::max(mu_r, materials.pair(m, n).rolling_friction);
+        if (mu_r < 0.3) return {};
+        return "contact.rolling = \"epsd\" with mu_r = " + general(mu_r, 6) + " needs dt <= T_c/40 = " +
+               general(collision_time / 40.0, 4) +
+               " s (its spring and dashpot, explicit, act on the spheres' own inertia from every contact; at T_c/20 a "
+               "pile never came to rest); dt = " +
+               general(dt, 4) + " s";
+    }
     // spring_before2: |M_k|^2 before this step's increment, for the energy budget
     static Vec3 torque(const PairParams& p, const ContactKinematics& c, double load, double k_n, Vec3& spring,
                        double dt, double& power, double& spring_before2) {

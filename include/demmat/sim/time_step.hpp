@@ -53,6 +53,11 @@ struct IncomingSphere {
 TimeStepAdvice advise_time_step(const World& world, double impact_speed, bool this_rank_only = false,
                                 const std::vector<IncomingSphere>& incoming = {});
 
+// The warnings of the law's slots' own time-step rules (a slot's time_step_warning: EPSD's
+// dt <= T_c/40 at large mu_r), for a step dt and the collision time of the stiffest pair.
+std::vector<std::string> slot_time_step_warnings(const LawChoice& law, const MaterialTable& materials, double dt,
+                                                 double collision_time);
+
 // A warning with the numbers when dt exceeds T_c/30 of the stiffest pair; nothing otherwise.
 std::optional<std::string> time_step_warning(const World& world, double dt, double impact_speed);
 

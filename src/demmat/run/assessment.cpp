@@ -60,20 +60,9 @@ RunAssessment assess(World& world, const io::Scenario& s) {
                 "{}: dt = {:.4g} s exceeds T_c/30 = {:.4g} s of the stiffest pair ({}: T_c = {:.4g} s at an impact speed "
                 "of {:g} m/s); the paper finds dt <= T_c/30 needed for accuracy",
                 where, dt, a.recommended(), a.stiffest_pair, a.collision_time, s.impact_speed));
-        // EPSD's rolling spring and dashpot at large mu_r need a finer step than the normal
-        // spring (docs/models.md "Rolling resistance": measured in docs/pile_study.md)
-        if (s.world.law.rolling == RollingModel::epsd && dt > a.collision_time / 40.0) {
-            double mu_r = 0;
-            for (int m = 0; m < world.materials().size(); ++m)
-                for (int n = 0; n < world.materials().size(); ++n)
-                    mu_r = std::max(mu_r, world.materials().pair(m, n).rolling_friction);
-            if (mu_r >= 0.3)
-                d.warnings.push_back(fmt::format(
-                    "{}: contact.rolling = \"epsd\" with mu_r = {:g} needs dt <= T_c/40 = {:.4g} s (its spring and "
-                    "dashpot, explicit, act on the spheres' own inertia from every contact; at T_c/20 a pile "
-                    "never came to rest); dt = {:.4g} s",
-                    where, mu_r, a.collision_time / 40.0, dt));
-        }
+        // the law's slots' own rules (EPSD's, rolling_resistance.hpp)
+        for (const auto& w : slot_time_step_warnings(s.world.law, world.materials(), dt, a.collision_time))
+            d.warnings.push_back(fmt::format("{}: {}", where, w));
     };
     for (const auto& st : s.stages) {
         const double dt = st.dt.value_or(s.world.dt);

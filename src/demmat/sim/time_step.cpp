@@ -101,6 +101,23 @@ TimeStepAdvice advise_time_step(const World& world, double v, bool this_rank_onl
     return a;
 }
 
+std::vector<std::string> slot_time_step_warnings(const LawChoice& law, const MaterialTable& materials, double dt,
+                                                 double collision_time) {
+    std::vector<std::string> out;
+    with_law(law, [&](auto l) {
+        using Law = decltype(l);
+        const auto ask = [&]<class Slot>(std::type_identity<Slot>) {
+            if constexpr (requires { Slot::time_step_warning(materials, dt, collision_time); })
+                if (auto w = Slot::time_step_warning(materials, dt, collision_time); !w.empty()) out.push_back(w);
+        };
+        ask(std::type_identity<typename Law::normal_model>{});
+        ask(std::type_identity<typename Law::damping_model>{});
+        ask(std::type_identity<typename Law::tangential_model>{});
+        ask(std::type_identity<typename Law::rolling_model>{});
+    });
+    return out;
+}
+
 std::optional<std::string> time_step_warning(const World& world, double dt, double v) {
     const auto a = advise_time_step(world, v);
     if (!(dt > a.recommended())) return std::nullopt;
