@@ -58,7 +58,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
   src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
-  src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp
+  src/demmat/sim/contact_arrays.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
@@ -82,7 +82,7 @@ target_compile_options(demmat_engine PRIVATE -fno-math-errno)
 # no fused multiply-add anywhere in the engine: the vectorised pair kernel (sim/pair_tile.cpp)
 # gives the scalar law's bits only if neither contracts a * b + c, and a -march=native build
 # then gives a portable build's bits too. Private: every law is instantiated in the engine's
-# own files (World::for_each_contact included), so a consumer's flags never reach the physics;
+# own files (World::contacts included), so a consumer's flags never reach the physics;
 # the project's tests and tools (demmat_engine_internal) take it too, for their own arithmetic.
 target_compile_options(demmat_engine PRIVATE -ffp-contract=off)
 demmat_warnings(demmat_engine)

@@ -199,9 +199,9 @@ TEST(Inserter, InsertingKeepsEveryContactsSpring) {
                 world->insert_particles({{.position = {0.08, 0.08, 0.08 - 0.005 * n / 10}, .velocity = {},
                                           .angular_velocity = {}, .radius = 0.002, .material = 0, .id = -1, .mass = 0}});
             world->step();
-            world->for_each_contact([&](std::size_t i, std::ptrdiff_t, const ContactGeometry& g, const ContactForce& f) {
-                if (i < 3) tangential.push_back(f.force - dot(f.force, g.kin.normal) * g.kin.normal);
-            });
+            const ContactArrays c = world->contacts();
+            for (std::size_t k = 0; k < c.size(); ++k)
+                if (c.particle[k] < 3) tangential.push_back(c.force[k] - dot(c.force[k], c.normal[k]) * c.normal[k]);
         }
         return tangential;
     };

@@ -373,9 +373,7 @@ TEST(LawChoices, ClippedNormalForceMatchesTheDampedLinearClosedForm) {
         for (int s = 0; s < 3000; ++s) {
             w.step();
             if (norm(w.particles().force[0]) > 0) last_force = w.time();
-            w.for_each_contact([&](std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce& f) {
-                min_normal = std::min(min_normal, f.normal);
-            });
+            for (double f : w.contacts().normal_force) min_normal = std::min(min_normal, f);
         }
         const double e = w.particles().velocity[0].z / v0;
         const std::string what = to_string(rule);

@@ -73,12 +73,13 @@ struct PairForce {
 
 PairForce pair_force(World& w) {
     PairForce out;
-    w.for_each_contact([&](std::size_t, std::ptrdiff_t partner, const ContactGeometry& g, const ContactForce& f) {
-        if (partner < 0) return;
+    const ContactArrays c = w.contacts();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        if (c.partner[k] < 0) continue;
         out.found = true;
-        out.normal_force = f.normal * g.kin.normal;
-        out.tangential_force = f.force - out.normal_force;
-    });
+        out.normal_force = c.normal_force[k] * c.normal[k];
+        out.tangential_force = c.force[k] - out.normal_force;
+    }
     return out;
 }
 
@@ -177,9 +178,8 @@ TEST(Periodic, BedEqualsTheMiddleOfAWiderOpenBed) {
         periodic->step();
         wide->step();
         if (step % 50 == 0)
-            periodic->for_each_contact([&](std::size_t, std::ptrdiff_t j, const ContactGeometry&, const ContactForce&) {
+            for (std::ptrdiff_t j : periodic->contacts().partner)
                 seam_contacts += j >= static_cast<std::ptrdiff_t>(periodic->particles().owned);
-            });
     }
     EXPECT_GT(seam_contacts, 0u) << "no contact across the seam: the test would show nothing";
     // the middle copy (ids 2n .. 3n-1) against the periodic bed, coordinates taken modulo L

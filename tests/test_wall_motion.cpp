@@ -270,16 +270,15 @@ TEST(WallMotion, ContactVelocityIsOmegaCrossR) {
         p.radius = R;
         p.position = x;
         world.add_particle(p);
-        int contacts = 0;
-        world.for_each_contact([&](std::size_t, std::ptrdiff_t partner, const auto& g, const auto&) {
-            ASSERT_EQ(partner, -1);
-            ++contacts;
-            const Vec3 contact_point = x + g.arm_i();
+        const ContactArrays contacts = world.contacts();
+        for (std::size_t k = 0; k < contacts.size(); ++k) {
+            ASSERT_EQ(contacts.partner[k], -1);
+            const Vec3 contact_point = contacts.point[k];
             EXPECT_NEAR(contact_point.z, -0.5 * h, 1e-18);
-            expect_vec_near(g.kin.velocity, -cross(Vec3{0, 0, w}, contact_point), 1e-15);
-            expect_vec_near(g.kin.velocity, {w * 0.02, -w * 0.05, 0}, 1e-15);
-        });
-        EXPECT_EQ(contacts, 1) << "shape " << shape;
+            expect_vec_near(contacts.velocity[k], -cross(Vec3{0, 0, w}, contact_point), 1e-15);
+            expect_vec_near(contacts.velocity[k], {w * 0.02, -w * 0.05, 0}, 1e-15);
+        }
+        EXPECT_EQ(contacts.size(), 1u) << "shape " << shape;
     }
 }
 
@@ -322,14 +321,15 @@ TEST(WallMotion, AxisTorqueIsTheSumOfMomentsAboutTheAxis) {
     double expected = 0, scale = 0;
     int contacts = 0, tangential = 0;
     const Wall& wall = world.walls()[0];
-    world.for_each_contact([&](std::size_t i, std::ptrdiff_t partner, const auto& g, const auto& f) {
-        if (partner >= 0) return;
+    const ContactArrays found = world.contacts();
+    for (std::size_t k = 0; k < found.size(); ++k) {
+        if (found.partner[k] >= 0) continue;
         ++contacts;
-        const Vec3 arm = world.particles().position[i] + g.arm_i() - wall.pivot();
-        expected += dot(cross(arm, -f.force), wall.def().axis);
-        scale += norm(arm) * norm(f.force);
-        if (norm(f.force - dot(f.force, g.kin.normal) * g.kin.normal) > 1e-3 * norm(f.force)) ++tangential;
-    });
+        const Vec3 &f = found.force[k], arm = found.point[k] - wall.pivot();
+        expected += dot(cross(arm, -f), wall.def().axis);
+        scale += norm(arm) * norm(f);
+        if (norm(f - dot(f, found.normal[k]) * found.normal[k]) > 1e-3 * norm(f)) ++tangential;
+    }
     ASSERT_EQ(contacts, 4);
     EXPECT_GT(tangential, 0);
     EXPECT_NEAR(wall.axis_torque(), expected, 1e-12 * scale);
@@ -387,13 +387,9 @@ TEST(WallMotion, SphereOnATurningDrumSlipsAtTheFrictionAngle) {
     world.state_changed();
     // (omega about +y carries the bottom towards -x: the sphere rides up the -x side)
     const auto normal_angle = [&] {
-        Vec3 n;
-        int contacts = 0;
-        world.for_each_contact([&](std::size_t, std::ptrdiff_t, const auto& geo, const auto&) {
-            n = geo.kin.normal;
-            ++contacts;
-        });
-        EXPECT_EQ(contacts, 1);
+        const ContactArrays c = world.contacts();
+        EXPECT_EQ(c.size(), 1u);
+        const Vec3 n = c.empty() ? Vec3{} : c.normal.back();
         return std::atan2(n.x, n.z);
     };
     const double atan_mu = std::atan(mu);

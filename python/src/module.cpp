@@ -382,30 +382,34 @@ py::list stage_records(const std::vector<StageRecord>& records) {
 // Every current contact as columns (docs/python.md): ids of i and j (j < 0: -1 - wall index),
 // the normal and tangential force on i, the overlap and the contact point.
 py::dict contacts_of(World& world) {
-    std::vector<std::int64_t> id_i, id_j;
-    std::vector<double> normal, tangential, overlap, point;
+    const ContactArrays c = world.contacts();
     const ParticleStore& p = world.particles();
-    world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
-        id_i.push_back(p.id[i]);
-        id_j.push_back(j >= 0 ? p.id[static_cast<std::size_t>(j)] : j);
-        const Vec3 fn = dot(f.force, g.kin.normal) * g.kin.normal, ft = f.force - fn, x = p.position[i] + g.arm_i();
-        normal.insert(normal.end(), {fn.x, fn.y, fn.z});
-        tangential.insert(tangential.end(), {ft.x, ft.y, ft.z});
-        point.insert(point.end(), {x.x, x.y, x.z});
-        overlap.push_back(g.kin.overlap);
-    });
-    const auto rows = [](std::vector<double>& v) {
-        py::array_t<double> a({static_cast<py::ssize_t>(v.size() / 3), py::ssize_t{3}});
-        std::copy(v.begin(), v.end(), a.mutable_data());
-        return a;
+    const auto n = static_cast<py::ssize_t>(c.size());
+    py::array_t<std::int64_t> id_i(n), id_j(n);
+    py::array_t<double> normal({n, py::ssize_t{3}}), tangential({n, py::ssize_t{3}}), point({n, py::ssize_t{3}});
+    py::array_t<double> overlap(n);
+    std::int64_t *ii = id_i.mutable_data(), *jj = id_j.mutable_data();
+    double *fn = normal.mutable_data(), *ft = tangential.mutable_data(), *x = point.mutable_data();
+    double* h = overlap.mutable_data();
+    const auto put = [](double* rows, std::size_t k, const Vec3& v) {
+        rows[3 * k] = v.x, rows[3 * k + 1] = v.y, rows[3 * k + 2] = v.z;
     };
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        const std::ptrdiff_t j = c.partner[k];
+        ii[k] = p.id[c.particle[k]];
+        jj[k] = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
+        put(fn, k, c.normal_part(k));
+        put(ft, k, c.tangential_part(k));
+        put(x, k, c.point[k]);
+        h[k] = c.overlap[k];
+    }
     py::dict d;
-    d["i"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(id_i.size()), id_i.data());
-    d["j"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(id_j.size()), id_j.data());
-    d["normal_force"] = rows(normal);
-    d["tangential_force"] = rows(tangential);
-    d["overlap"] = py::array_t<double>(static_cast<py::ssize_t>(overlap.size()), overlap.data());
-    d["point"] = rows(point);
+    d["i"] = id_i;
+    d["j"] = id_j;
+    d["normal_force"] = normal;
+    d["tangential_force"] = tangential;
+    d["overlap"] = overlap;
+    d["point"] = point;
     return d;
 }
 

@@ -19,6 +19,7 @@
 #include "demmat/core/vec3.hpp"
 #include "demmat/geometry/wall.hpp"
 #include "demmat/particles/particles.hpp"
+#include "demmat/sim/contact_arrays.hpp"
 
 namespace demmat::io {
 
@@ -49,6 +50,11 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
 // One VTK line cell a -> b per contact. Cell data: normal_force, tangential_force,
 // normal_force_magnitude, id_a, id_b.
 void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time);
+// The same file from World::contacts() as it lies: a is particle i's centre, b the partner's or
+// the contact point on a wall, the forces the force on i along the normal and across it, the
+// ids p's (a wall's -1 - wall index). Reads the columns while it writes, so a frame of 10^6
+// contacts holds no copy of them.
+void write_contacts_vtp(const std::string& path, const ContactArrays& contacts, const ParticleStore& p, double time);
 // A distributed run's contact frame: one write_contacts_vtp piece a rank as one data set.
 void write_contacts_pvtp(const std::string& path, const std::vector<std::string>& pieces);
 

@@ -6,7 +6,6 @@
 // Built from plain definition structs (add_material, add_particle, add_wall), stepped, read:
 // that is the whole public surface, which a Python binding can mirror one to one.
 #include <array>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -23,6 +22,7 @@
 #include "demmat/parallel/comm.hpp"
 #include "demmat/parallel/halo.hpp"
 #include "demmat/sim/body_force.hpp"
+#include "demmat/sim/contact_arrays.hpp"
 #include "demmat/sim/contact_pass.hpp"
 #include "demmat/particles/particles.hpp"
 
@@ -213,14 +213,14 @@ public:
         return std::pair{particles_.id[c.i], particles_.id[c.j]};
     }
 
-    // Calls fn(slot_i, partner, const ContactGeometry&, const ContactForce&) for each current
-    // contact; partner is a slot, or -1 - wall index. For output, not for the step. Distributed:
-    // each rank visits the contacts it evaluates (each contact on one rank; partner may be a
-    // ghost slot, >= particles().owned). Collective.
-    // Compiled in the engine (sim/contact_visit.cpp) for every law: a program using World does not
+    // The current contacts as columns (sim/contact_arrays.hpp): each contact's particle and
+    // partner slots, contact point, normal, overlap, relative velocity and force, with the force
+    // the law gives now (histories read, not advanced). For output, not for the step.
+    // Distributed: the contacts this rank evaluates (each contact on one rank; a partner may be
+    // a ghost slot, >= particles().owned). Collective.
+    // Filled in the engine (sim/contact_arrays.cpp) for every law: a program using World does not
     // instantiate the force loop, so it builds with its own flags and gets the engine's bits.
-    using ContactVisitor = std::function<void(std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce&)>;
-    void for_each_contact(const ContactVisitor& fn);
+    ContactArrays contacts();
 
 private:
     double checked_mass(const ParticleDef& def) const;  // validates def; throws std::invalid_argument

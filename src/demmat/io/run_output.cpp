@@ -311,26 +311,13 @@ void RunOutput::write_frame(World& world) {
         walls_pvd_.add(t, wfile);
     }
     if (scenario_.output.contacts) {
-        // counted first and freed after the frame: at 10^6 particles the records (112 bytes a
-        // contact) are a third of the run's memory, held only while a frame is written
-        std::size_t count = 0;
-        world.for_each_contact([&](std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce&) { ++count; });
-        std::vector<ContactRecord> contacts;
-        contacts.reserve(count);
-        world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
-            ContactRecord c;
-            c.a = p.position[i];
-            c.b = j >= 0 ? p.position[static_cast<std::size_t>(j)] : p.position[i] + g.arm_i();
-            c.normal_force = dot(f.force, g.kin.normal) * g.kin.normal;
-            c.tangential_force = f.force - c.normal_force;
-            c.id_a = p.id[i];
-            c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
-            contacts.push_back(c);
-        });
+        // freed after the frame: at 10^6 particles the contacts are a third of the run's memory,
+        // held only while a frame is written
+        const ContactArrays contacts = world.contacts();
         // distributed, each pair is listed on one rank only (its lower id's owner), so the
         // pieces together are the network once
         write_frame("contacts", "vtp", "pvtp", t, contacts_pvd_,
-                    [&](const std::string& path) { write_contacts_vtp(path, contacts, t); }, write_contacts_pvtp);
+                    [&](const std::string& path) { write_contacts_vtp(path, contacts, p, t); }, write_contacts_pvtp);
     }
     last_frame_time_ = t;
     ++frames_;

@@ -940,10 +940,14 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
             d.mass = 1.0;
             probe.add_particle(d);
         }
-        probe.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce&) {
-            if (overlap || j < 0 || g.kin.overlap <= 1e-9 * probe.particles().radius[i]) return;
-            refuse_pair(probe.particles().id[i], probe.particles().id[static_cast<std::size_t>(j)], g.kin.overlap);
-        });
+        const ContactArrays contacts = probe.contacts();
+        const ParticleStore& pp = probe.particles();
+        for (std::size_t k = 0; k < contacts.size() && !overlap; ++k) {
+            const std::size_t i = contacts.particle[k];
+            const std::ptrdiff_t j = contacts.partner[k];
+            if (j < 0 || contacts.overlap[k] <= 1e-9 * pp.radius[i]) continue;
+            refuse_pair(pp.id[i], pp.id[static_cast<std::size_t>(j)], contacts.overlap[k]);
+        }
         // a pair at zero distance is no contact (it has no normal), but the lists saw it
         if (!overlap)
             if (const auto pair = probe.coincident_pair()) refuse_pair(pair->first, pair->second, 0.0);

@@ -300,27 +300,70 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, co
     f.write(path);
 }
 
-void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time) {
-    const std::size_t n = contacts.size();
-    const ContactRecord* c = contacts.data();
+namespace {
+
+// One VTK line cell a -> b per contact, of n contacts whose fields `lines` gives by index:
+// a(k), b(k), normal_force(k), tangential_force(k), id_a(k), id_b(k), read while the file is
+// written (lines must outlive f.write).
+template <class Lines>
+void write_contact_lines(const std::string& path, std::size_t n, const Lines& lines, double time) {
+    const Lines* c = &lines;
     AppendedVtkFile f("PolyData", time);
     f.text(fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
                        "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
                        2 * n, n));
     const std::string_view in = "        ";
     f.text("      <CellData Scalars=\"normal_force_magnitude\" Vectors=\"normal_force\">\n");
-    f.generated<Vec3>(in, "normal_force", n, [c](std::size_t k) { return c[k].normal_force; });
-    f.generated<Vec3>(in, "tangential_force", n, [c](std::size_t k) { return c[k].tangential_force; });
-    f.generated<double>(in, "normal_force_magnitude", n, [c](std::size_t k) { return norm(c[k].normal_force); });
-    f.generated<std::int64_t>(in, "id_a", n, [c](std::size_t k) { return c[k].id_a; });
-    f.generated<std::int64_t>(in, "id_b", n, [c](std::size_t k) { return c[k].id_b; });
+    f.generated<Vec3>(in, "normal_force", n, [c](std::size_t k) { return c->normal_force(k); });
+    f.generated<Vec3>(in, "tangential_force", n, [c](std::size_t k) { return c->tangential_force(k); });
+    f.generated<double>(in, "normal_force_magnitude", n, [c](std::size_t k) { return norm(c->normal_force(k)); });
+    f.generated<std::int64_t>(in, "id_a", n, [c](std::size_t k) { return c->id_a(k); });
+    f.generated<std::int64_t>(in, "id_b", n, [c](std::size_t k) { return c->id_b(k); });
     f.text("      </CellData>\n      <Points>\n");
     // each contact a line from a to b
-    f.generated<Vec3>(in, "Points", 2 * n, [c](std::size_t k) { return k % 2 == 0 ? c[k / 2].a : c[k / 2].b; });
+    f.generated<Vec3>(in, "Points", 2 * n, [c](std::size_t k) { return k % 2 == 0 ? c->a(k / 2) : c->b(k / 2); });
     f.text("      </Points>\n      <Lines>\n");
     cells(f, in, n, 2);
     f.text("      </Lines>\n    </Piece>\n");
     f.write(path);
+}
+
+struct RecordLines {
+    const ContactRecord* c;
+    Vec3 a(std::size_t k) const { return c[k].a; }
+    Vec3 b(std::size_t k) const { return c[k].b; }
+    Vec3 normal_force(std::size_t k) const { return c[k].normal_force; }
+    Vec3 tangential_force(std::size_t k) const { return c[k].tangential_force; }
+    std::int64_t id_a(std::size_t k) const { return c[k].id_a; }
+    std::int64_t id_b(std::size_t k) const { return c[k].id_b; }
+};
+
+// a pair's line runs centre to centre, a wall contact's from the centre to the contact point
+struct ArrayLines {
+    const ContactArrays& c;
+    const ParticleStore& p;
+    Vec3 a(std::size_t k) const { return p.position[c.particle[k]]; }
+    Vec3 b(std::size_t k) const {
+        const std::ptrdiff_t j = c.partner[k];
+        return j >= 0 ? p.position[static_cast<std::size_t>(j)] : c.point[k];
+    }
+    Vec3 normal_force(std::size_t k) const { return c.normal_part(k); }
+    Vec3 tangential_force(std::size_t k) const { return c.tangential_part(k); }
+    std::int64_t id_a(std::size_t k) const { return p.id[c.particle[k]]; }
+    std::int64_t id_b(std::size_t k) const {
+        const std::ptrdiff_t j = c.partner[k];
+        return j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
+    }
+};
+
+}  // namespace
+
+void write_contacts_vtp(const std::string& path, const std::vector<ContactRecord>& contacts, double time) {
+    write_contact_lines(path, contacts.size(), RecordLines{contacts.data()}, time);
+}
+
+void write_contacts_vtp(const std::string& path, const ContactArrays& contacts, const ParticleStore& p, double time) {
+    write_contact_lines(path, contacts.size(), ArrayLines{contacts, p}, time);
 }
 
 PvdCollection::PvdCollection(std::string path) : path_(std::move(path)) {}
