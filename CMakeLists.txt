@@ -44,7 +44,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenMP)
 
 # The engine: public headers under include/ (no third-party header among them; OpenMP pragmas only), sources and
-# private headers (TOML reading, the run driver's internals) under src/.
+# private headers (TOML reading, the force loop, the run driver's internals) under src/.
 set(DEMMAT_ENGINE_SOURCES
   src/demmat/core/random.cpp
   src/demmat/core/vec3.cpp
@@ -92,8 +92,7 @@ target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 find_package(hwy REQUIRED)
 target_link_libraries(demmat_engine PRIVATE hwy::hwy)
 if(OpenMP_CXX_FOUND)
-  # public: loops in the public headers (core/parallel.hpp, sim/contact_pass.hpp) carry its
-  # pragmas
+  # public: loops in a public header (core/parallel.hpp) carry its pragmas
   target_link_libraries(demmat_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
 if(DEMMAT_MPI)

@@ -14,9 +14,15 @@ fail() { echo "FAIL: $*"; exit 1; }
 cmake --install "$build" --prefix "$work/prefix" > /dev/null
 test -f "$work/prefix/lib/cmake/demmat/demmatConfig.cmake" || fail "no demmatConfig.cmake installed"
 test -f "$work/prefix/include/demmat/sim/world.hpp" || fail "no public headers installed"
-# only the standard library's headers and demmat's own: a consumer needs no toml++, fmt or
-# Highway headers (contact_pass.hpp included <hwy/cache_control.h>)
-third_party=$(grep -rhoE '#include [<"][^>"]*/[^>"]*[>"]' "$work/prefix/include" | grep -vE '#include [<"]demmat/' | sort -u || true)
+# only the standard library's headers and demmat's own: a consumer needs no toml++, fmt, CLI11,
+# Highway, pybind11, MPI or OpenMP headers (contact_pass.hpp, public then, included
+# <hwy/cache_control.h>). The C++ library's names have neither a folder nor an extension.
+third_party=$(grep -rhoE '#include [<"][^>"]*[>"]' "$work/prefix/include" | grep -vE '#include [<"]demmat/' |
+              grep -E '[/.]' | sort -u || true)
+# and no private header of the engine's (the force loop stays under src/)
+for private in sim/contact_pass.hpp sim/force_pass.hpp sim/pair_tile.hpp; do
+  test ! -e "$work/prefix/include/demmat/$private" || fail "the private header $private is installed"
+done
 [ -z "$third_party" ] || fail "installed headers include third-party headers: $third_party"
 # and no compile flag of the engine's is forced on a consumer (-ffp-contract=off was public)
 if grep -q "ffp-contract" "$work/prefix/lib/cmake/demmat/"*.cmake; then

@@ -23,10 +23,12 @@
 #include "demmat/parallel/halo.hpp"
 #include "demmat/sim/body_force.hpp"
 #include "demmat/sim/contact_arrays.hpp"
-#include "demmat/sim/contact_pass.hpp"
+#include "demmat/sim/contact_stats.hpp"
 #include "demmat/particles/particles.hpp"
 
 namespace demmat {
+
+struct ContactPassScratch;  // the force pass's per-thread memory (sim/contact_pass.hpp, private)
 
 struct WorldConfig {
     double dt = 1e-5;  // s
@@ -102,6 +104,9 @@ struct EnergyBudget {
 class World {
 public:
     explicit World(const WorldConfig& config);
+    World(World&&) noexcept;
+    World& operator=(World&&) noexcept;
+    ~World();
 
     int add_material(const MaterialDef& def) { return materials_.add(def); }
     // Material i's new definition, from the next force evaluation on (MaterialTable::replace
@@ -282,7 +287,7 @@ private:
     std::unique_ptr<Integrator> integrator_;
     NeighborSearch search_;
     ContactStats stats_;
-    ContactPassScratch scratch_;  // per-thread force bands and wall sums of the force pass
+    std::unique_ptr<ContactPassScratch> scratch_;  // per-thread force bands and wall sums of the force pass
     CellGrid sort_grid_;          // kept to reuse its memory
     // per block of the integrator's passes: the largest squared move since the list build and
     // whether the state is finite (World::step's StepPasses), kept to reuse their memory

@@ -127,7 +127,8 @@ private:
 
 }  // namespace
 
-World::World(const WorldConfig& config) : config_(config), integrator_(make_integrator(config.integrator)) {
+World::World(const WorldConfig& config)
+    : config_(config), integrator_(make_integrator(config.integrator)), scratch_(std::make_unique<ContactPassScratch>()) {
     if (!(config_.dt > 0) || !std::isfinite(config_.dt))
         throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", config_.dt));
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
@@ -144,6 +145,11 @@ World::World(const WorldConfig& config) : config_(config), integrator_(make_inte
     integrator_->set_threads(config_.threads);
     search_.set_threads(config_.threads);
 }
+
+// here, where the force pass's scratch is a complete type
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+World::~World() = default;
 
 double World::checked_mass(const ParticleDef& def) const {
     if (def.material < 0 || def.material >= materials_.size())
@@ -511,7 +517,7 @@ void World::evaluate_forces(double t, double history_dt, bool body_forces, std::
     }
     update_contact_reach();
     refresh_lists(owned_move2);
-    stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
+    stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, *scratch_,
                                       config_.energy_budget, config_.vectorised_kernel});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
     if (halo_) {

@@ -2,6 +2,8 @@
 // The force loop: contact geometry (eqs 1-8) for every listed pair and particle-wall
 // candidate, the composed contact law (eqs 18-27), and the accumulation of forces, torques
 // (eq 32) and f_i (eq 44). Specialised at compile time for one law; allocation-free.
+// A private header of the engine: its laws are instantiated in the engine's own files
+// (sim/force_pass_*.cpp, sim/contact_arrays.cpp), with the engine's flags.
 //
 // Each pair's force is computed once and added to i and subtracted from j, so Newton's third
 // law holds to the last bit. Torques: T_i = d_cij x F_ij with d_cij = -(R_i - h/2) n_ij (eq 5;
@@ -33,56 +35,32 @@
 #include "demmat/model/tangential_kohring_mindlin.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/particles/particles.hpp"
+#include "demmat/sim/contact_stats.hpp"
 #include "demmat/sim/pair_tile.hpp"
 
 namespace demmat {
 
-// What the contacts take from the bodies' motion, and what the walls put in, W (the energy
-// budget, docs/models.md: World integrates them over the steps).
-struct ContactPower {
-    double normal_damping = 0, tangential_damping = 0, friction = 0, rolling = 0;
-    double wall = 0;  // the work rate of the walls on the particles
-    double stiffening = 0;  // what springs gain from their stiffness changing (Mindlin, EPSD)
-    void add(const ContactPower& o) {
-        normal_damping += o.normal_damping;
-        tangential_damping += o.tangential_damping;
-        friction += o.friction;
-        rolling += o.rolling;
-        wall += o.wall;
-        stiffening += o.stiffening;
+// Adds one contact's rates to `power`, from its force and its record after the evaluation over dt.
+template <class Law>
+void note_power(ContactPower& power, const PairParams& p, const ContactKinematics& c, const ContactForce& f,
+                const Vec3* record, double dt) {
+    power.normal_damping += f.normal_damping_power();  // -(F_n - F_e) v_n, the dashpot's part
+    power.tangential_damping += f.tangential_damping_power();
+    power.friction += f.friction_power;
+    power.rolling += f.rolling_power;
+    // a static contact's spring before the increment: delta_t - v_t dt (as projected)
+    const double before2 = f.spring_before2 >= 0 ? f.spring_before2 : norm2(record[0] - f.tangential_velocity * dt);
+    power.stiffening += Law::tangential_model::stiffening_power(p, c, f.normal_velocity, dt, before2);
+    if constexpr (Law::rolling_model::has_history) {
+        using Normal = typename Law::normal_model;
+        ContactKinematics old = c;  // a step ago: overlap h + v_n dt
+        old.overlap = std::max(c.overlap + f.normal_velocity * dt, 0.0);
+        old.contact_radius = std::sqrt(c.r_eff * old.overlap);
+        power.stiffening += Law::rolling_model::stiffening_power(p, c, Normal::secant_stiffness(p, c),
+                                                                 Normal::secant_stiffness(p, old), dt,
+                                                                 f.rolling_before2);
     }
-    // one contact's rates, from its force and its record after the evaluation over dt
-    template <class Law>
-    void note(const PairParams& p, const ContactKinematics& c, const ContactForce& f, const Vec3* record, double dt) {
-        normal_damping += f.normal_damping_power();  // -(F_n - F_e) v_n, the dashpot's part
-        tangential_damping += f.tangential_damping_power();
-        friction += f.friction_power;
-        rolling += f.rolling_power;
-        // a static contact's spring before the increment: delta_t - v_t dt (as projected)
-        const double before2 = f.spring_before2 >= 0 ? f.spring_before2 : norm2(record[0] - f.tangential_velocity * dt);
-        stiffening += Law::tangential_model::stiffening_power(p, c, f.normal_velocity, dt, before2);
-        if constexpr (Law::rolling_model::has_history) {
-            using Normal = typename Law::normal_model;
-            ContactKinematics old = c;  // a step ago: overlap h + v_n dt
-            old.overlap = std::max(c.overlap + f.normal_velocity * dt, 0.0);
-            old.contact_radius = std::sqrt(c.r_eff * old.overlap);
-            stiffening += Law::rolling_model::stiffening_power(p, c, Normal::secant_stiffness(p, c),
-                                                               Normal::secant_stiffness(p, old), dt, f.rolling_before2);
-        }
-    }
-};
-
-struct ContactStats {
-    std::size_t pair_contacts = 0;
-    std::size_t wall_contacts = 0;
-    std::size_t sliding = 0;
-    double max_overlap_ratio = 0;  // largest h / min(R_i, R_j)
-    // where that largest overlap is: particle slots, and the partner's slot or -1 - wall index
-    std::ptrdiff_t worst_particle = -1, worst_partner = -1;
-    ContactPower power;
-
-    std::size_t contacts() const { return pair_contacts + wall_contacts; }
-};
+}
 
 // Geometry of one contact: kinematics for the law and the lever arms of the torques.
 struct ContactGeometry {
@@ -629,7 +607,7 @@ void accumulate_pair_rows(const ParticleView& view, const MaterialTable& materia
             sink.add_partner(j, -f.force, plus_couple<Law>(-g.lever_j * turn, -f.torque), magnitude);
             ++contacts;
             sliding += f.sliding;
-            if (budget) power.note<Law>(pp, g.kin, f, record, history_dt);
+            if (budget) note_power<Law>(power, pp, g.kin, f, record, history_dt);
             watch.note(g.kin.overlap, std::min(p.radius[i], p.radius[j]), i, j);
         }
     }
@@ -791,7 +769,7 @@ void accumulate_wall_rows(const ParticleView& p, const MaterialTable& materials,
             ++contacts;
             sliding += f.sliding;
             if (budget) {
-                power.note<Law>(pp, g.kin, f, record, history_dt);
+                note_power<Law>(power, pp, g.kin, f, record, history_dt);
                 // the wall's work: its force through its own material's velocity, its couple through its spin
                 power.wall += dot(f.force, wall.velocity_at(contact_point)) + dot(f.torque, wall.angular_velocity());
             }
