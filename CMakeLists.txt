@@ -62,7 +62,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
-  src/demmat/io/toml_reader.cpp src/demmat/io/vtk_writer.cpp
+  src/demmat/io/toml_reader.cpp src/demmat/io/vtk_frames.cpp src/demmat/io/vtk_writer.cpp
   src/demmat/run/assessment.cpp src/demmat/run/driver.cpp src/demmat/run/output_dir.cpp
   src/demmat/run/resume_file.cpp
   src/demmat/validation/linear_contact_solution.cpp src/demmat/validation/paper_tests.cpp

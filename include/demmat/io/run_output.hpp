@@ -9,7 +9,6 @@
 // Frames are written every output interval of simulated time (the stage's, else the run's; 0
 // writes the first and the last), series rows every series interval (0: every 100 steps).
 #include <cstdio>
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +22,11 @@
 
 namespace demmat::io {
 
+class FrameFormat;  // io/frame_format.hpp (private): what each kind of frame file holds
+struct Frame;
+
+// When the outputs are written (the cadence, stage ends, the frames' numbering and .pvd lists,
+// the ranks' pieces, the checkpoint of it all); what the frame files hold is their formats'.
 class RunOutput {
 public:
     // resume: continue the files of a run restored from a checkpoint (restore() and
@@ -53,9 +57,13 @@ public:
     std::size_t series_rows() const { return rows_; }
 
 private:
-    void write_frame(const std::string& name, const std::string& ext, const std::string& pext, double time,
-                     PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
-                     void (*write_index)(const std::string&, const std::vector<std::string>&));
+    // one kind of frame file, its .pvd list, and whether this scenario writes it
+    struct FrameKind {
+        std::unique_ptr<FrameFormat> format;
+        PvdCollection pvd;
+        bool enabled;
+    };
+    void write_frame(FrameKind& kind, const Frame& frame);
     void write_frame(World& world);
     void write_series_row(World& world);
 
@@ -64,7 +72,7 @@ private:
     // A distributed run: every rank computes each row and frame (the sums are collective) and
     // writes its own piece of each frame; the root writes everything else.
     Comm comm_;
-    PvdCollection particles_pvd_, walls_pvd_, contacts_pvd_;
+    std::vector<FrameKind> frame_kinds_;  // in the order a frame writes them
     std::FILE* series_ = nullptr;
     // series columns: walls grouped by their base name (an STL mesh's facets sum into one)
     std::vector<std::string> wall_bases_;

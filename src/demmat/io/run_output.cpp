@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
+#include "demmat/io/frame_format.hpp"
+
 namespace demmat::io {
 
 namespace fs = std::filesystem;
@@ -33,10 +35,12 @@ bool exchanges_mass(const Scenario& s) {
 RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
     : dir_(std::move(directory)),
       scenario_(scenario),
-      comm_(world.comm()),
-      particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
-      walls_pvd_((fs::path(dir_) / "walls.pvd").string()),
-      contacts_pvd_((fs::path(dir_) / "contacts.pvd").string()) {
+      comm_(world.comm()) {
+    for (auto& format : frame_formats()) {
+        const std::string pvd = (fs::path(dir_) / (format->name() + ".pvd")).string();
+        const bool enabled = format->enabled(scenario);
+        frame_kinds_.push_back({std::move(format), PvdCollection(pvd), enabled});
+    }
     // a mesh, an STL file or a tool of several polygons alike, is one wall with one set of columns
     for (const auto& w : world.walls()) {
         auto it = std::find(wall_bases_.begin(), wall_bases_.end(), w.name());
@@ -265,34 +269,30 @@ void RunOutput::write_series_row(World& world) {
 
 // One frame of one kind: on one process NAME_NNNNNN.EXT; distributed, a piece a rank
 // (NAME_NNNNNN_rK.EXT) and, once every rank has written its own, the root's index over them
-// (NAME_NNNNNN.PEXT), which the .pvd lists.
-void RunOutput::write_frame(const std::string& name, const std::string& ext, const std::string& pext, double t,
-                            PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
-                            void (*write_index)(const std::string&, const std::vector<std::string>&)) {
-    const std::string stem = fmt::format("{}_{:06d}", name, frames_);
-    if (!comm_.distributed()) {
-        write_piece((fs::path(dir_) / (stem + "." + ext)).string());
-        pvd.add(t, stem + "." + ext);
+// (NAME_NNNNNN.INDEX), which the .pvd lists; or the root's whole file, for a kind written whole.
+void RunOutput::write_frame(FrameKind& kind, const Frame& frame) {
+    const FrameFormat& format = *kind.format;
+    const std::string stem = fmt::format("{}_{:06d}", format.name(), frames_), ext = format.extension();
+    if (!comm_.distributed() || !format.per_rank()) {
+        if (!comm_.is_root()) return;
+        format.write((fs::path(dir_) / (stem + "." + ext)).string(), frame);
+        kind.pvd.add(frame.time, stem + "." + ext);
         return;
     }
     const auto piece = [&](int r) { return fmt::format("{}_r{}.{}", stem, r, ext); };
-    write_piece((fs::path(dir_) / piece(comm_.rank())).string());
+    format.write((fs::path(dir_) / piece(comm_.rank())).string(), frame);
     comm_.barrier();
     if (!comm_.is_root()) return;
     std::vector<std::string> pieces;
     for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
-    write_index((fs::path(dir_) / (stem + "." + pext)).string(), pieces);
-    pvd.add(t, stem + "." + pext);
+    const std::string index = stem + "." + format.index_extension();
+    format.write_index((fs::path(dir_) / index).string(), pieces);
+    kind.pvd.add(frame.time, index);
 }
 
 void RunOutput::write_frame(World& world) {
     world.prepare();
     const auto& p = world.particles();
-    const double t = world.time();
-    const std::string n = fmt::format("{:06d}", frames_);
-    const std::string wfile = "walls_" + n + ".vtp";
-    write_frame("particles", "vtu", "pvtu", t, particles_pvd_, [&](const std::string& path) { write_particles_vtu(path, p, t); },
-                write_particles_pvtu);
     // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (std::size_t i = 0; i < p.owned; ++i) {
@@ -306,20 +306,16 @@ void RunOutput::write_frame(World& world) {
         hi = {comm_.max(hi.x), comm_.max(hi.y), comm_.max(hi.z)};
     }
     if (world.particle_count() == 0) lo = hi = {};
-    if (comm_.is_root()) {
-        write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
-        walls_pvd_.add(t, wfile);
+    // the contacts are evaluated for the first kind that reads them, after the kinds before it
+    // are written (the lists' refresh may move particles between slots), and freed after the
+    // frame: at 10^6 particles they are a third of the run's memory
+    std::optional<ContactArrays> contacts;
+    for (FrameKind& kind : frame_kinds_) {
+        if (!kind.enabled) continue;
+        if (kind.format->reads_contacts() && !contacts) contacts = world.contacts();
+        write_frame(kind, Frame{world.time(), p, world.walls(), lo, hi, contacts ? &*contacts : nullptr});
     }
-    if (scenario_.output.contacts) {
-        // freed after the frame: at 10^6 particles the contacts are a third of the run's memory,
-        // held only while a frame is written
-        const ContactArrays contacts = world.contacts();
-        // distributed, each pair is listed on one rank only (its lower id's owner), so the
-        // pieces together are the network once
-        write_frame("contacts", "vtp", "pvtp", t, contacts_pvd_,
-                    [&](const std::string& path) { write_contacts_vtp(path, contacts, p, t); }, write_contacts_pvtp);
-    }
-    last_frame_time_ = t;
+    last_frame_time_ = world.time();
     ++frames_;
 }
 
@@ -352,9 +348,7 @@ void RunOutput::save_state(BinaryWriter& out) const {
     out.put<std::uint64_t>(rows_);
     out.put(steps_since_row_);
     out.put(series_bytes_);
-    put_entries(out, particles_pvd_);
-    put_entries(out, walls_pvd_);
-    put_entries(out, contacts_pvd_);
+    for (const FrameKind& kind : frame_kinds_) put_entries(out, kind.pvd);
     // the counters over all ranks (collective: every rank saves), held by the root on restore
     if (!crossed_.empty()) {
         std::vector<double> total = crossed_;
@@ -370,9 +364,7 @@ void RunOutput::restore(BinaryReader& in) {
     rows_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     steps_since_row_ = in.get<std::uint64_t>();
     series_bytes_ = in.get<std::uint64_t>();
-    get_entries(in, particles_pvd_);
-    get_entries(in, walls_pvd_);
-    get_entries(in, contacts_pvd_);
+    for (FrameKind& kind : frame_kinds_) get_entries(in, kind.pvd);
     for (double& v : crossed_) v = comm_.is_root() ? in.get<double>() : (in.get<double>(), 0.0);
     resumed_ = true;
 }
@@ -381,13 +373,20 @@ void RunOutput::restore(BinaryReader& in) {
 // died. The continued run writes them again, but under another rank count by other names (a
 // .vtu for a .pvtu and its pieces _rK, or fewer pieces), which would stay beside the new ones.
 void RunOutput::remove_frames_from(std::size_t first) const {
+    // the names and extensions of every kind (a kind the scenario no longer writes included)
+    std::vector<std::string> stems, extensions;
+    for (const FrameKind& kind : frame_kinds_) {
+        stems.push_back(kind.format->name() + "_");
+        for (const std::string& e : {kind.format->extension(), kind.format->index_extension()})
+            if (!e.empty()) extensions.push_back("." + e);
+    }
     std::error_code ec;
     std::vector<fs::path> stale;
     for (const auto& entry : fs::directory_iterator(dir_, ec)) {
         const std::string name = entry.path().filename().string();
         std::size_t prefix = 0;
-        for (const char* stem : {"particles_", "contacts_", "walls_"})
-            if (name.rfind(stem, 0) == 0) prefix = std::char_traits<char>::length(stem);
+        for (const std::string& stem : stems)
+            if (name.rfind(stem, 0) == 0) prefix = stem.size();
         if (prefix == 0 || name.size() < prefix + 6) continue;
         const std::string digits = name.substr(prefix, 6), rest = name.substr(prefix + 6);
         if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
@@ -395,7 +394,7 @@ void RunOutput::remove_frames_from(std::size_t first) const {
         const auto dot = rest.find('.');
         const std::string ext = dot == std::string::npos ? "" : rest.substr(dot), piece = rest.substr(0, std::min(dot, rest.size()));
         if (!piece.empty() && piece.rfind("_r", 0) != 0) continue;
-        if (ext != ".vtu" && ext != ".pvtu" && ext != ".vtp" && ext != ".pvtp") continue;
+        if (std::find(extensions.begin(), extensions.end(), ext) == extensions.end()) continue;
         if (std::stoul(digits) >= first) stale.push_back(entry.path());
     }
     for (const auto& path : stale) {
@@ -421,9 +420,9 @@ void RunOutput::continue_files() {
     if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
     std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
     remove_frames_from(frames_);
-    // contacts.pvd only where the run writes contacts (a resumed run made an empty one before)
-    for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_})
-        if (pvd != &contacts_pvd_ || scenario_.output.contacts) pvd->rewrite();
+    // only the lists of the kinds the run writes (a resumed run made an empty contacts.pvd before)
+    for (const FrameKind& kind : frame_kinds_)
+        if (kind.enabled) kind.pvd.rewrite();
 }
 
 }  // namespace demmat::io
