@@ -8,7 +8,6 @@
 // Distributed: particles_NNNNNN.pvtu over one particles_NNNNNN_rK.vtu piece a rank.
 // Frames are written every output interval of simulated time (the stage's, else the run's; 0
 // writes the first and the last), series rows every series interval (0: every 100 steps).
-#include <cstdio>
 #include <map>
 #include <memory>
 #include <optional>
@@ -24,9 +23,11 @@ namespace demmat::io {
 
 class FrameFormat;  // io/frame_format.hpp (private): what each kind of frame file holds
 struct Frame;
+class SeriesFormat;  // io/series_format.hpp (private): how the series' rows are written
 
 // When the outputs are written (the cadence, stage ends, the frames' numbering and .pvd lists,
-// the ranks' pieces, the checkpoint of it all); what the frame files hold is their formats'.
+// the ranks' pieces, the checkpoint of it all) and what the series' columns hold; how each file
+// is written is its format's (FrameFormat, SeriesFormat).
 class RunOutput {
 public:
     // resume: continue the files of a run restored from a checkpoint (restore() and
@@ -73,7 +74,7 @@ private:
     // writes its own piece of each frame; the root writes everything else.
     Comm comm_;
     std::vector<FrameKind> frame_kinds_;  // in the order a frame writes them
-    std::FILE* series_ = nullptr;
+    std::unique_ptr<SeriesFormat> series_;
     // series columns: walls grouped by their base name (an STL mesh's facets sum into one)
     std::vector<std::string> wall_bases_;
     std::vector<std::size_t> wall_base_of_;  // per wall index
@@ -85,7 +86,6 @@ private:
     double frame_interval_ = 0, next_frame_ = 0, next_row_ = 0;
     double last_frame_time_ = -1, last_row_time_ = -1;
     std::size_t frames_ = 0, rows_ = 0;
-    std::uint64_t series_bytes_ = 0;
     bool resumed_ = false;  // the next stage_begin continues a stage, it does not start one
     std::uint64_t steps_since_row_ = 0;
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "demmat/io/frame_format.hpp"
+#include "demmat/io/series_format.hpp"
 
 namespace demmat::io {
 
@@ -35,7 +36,8 @@ bool exchanges_mass(const Scenario& s) {
 RunOutput::RunOutput(std::string directory, const Scenario& scenario, const World& world, bool resume)
     : dir_(std::move(directory)),
       scenario_(scenario),
-      comm_(world.comm()) {
+      comm_(world.comm()),
+      series_(csv_series(dir_, comm_.is_root())) {
     for (auto& format : frame_formats()) {
         const std::string pvd = (fs::path(dir_) / (format->name() + ".pvd")).string();
         const bool enabled = format->enabled(scenario);
@@ -76,39 +78,29 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     }
     crossed_.assign(2 * scenario.output.counters.size(), 0.0);
     if (resume) return;  // restore() reopens the series where the checkpoint left it
-    if (!comm_.is_root()) return;
-    const std::string path = (fs::path(dir_) / "series.csv").string();
-    series_ = std::fopen(path.c_str(), "w");
-    if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
-    // a buffer larger than any row: each row reaches the file in one write(), so a kill leaves
-    // whole rows only
-    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
-    std::string header =
-        "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed,inserted";
-    if (pours(scenario)) header += ",insert_shortfall";
-    if (exchanges_mass(scenario)) header += ",removed_mass,inserted_mass";
+    std::vector<std::string> columns = {"time", "step", "stage", "dt", "kinetic_energy", "rotational_energy",
+                                        "contacts", "sliding", "max_overlap_ratio", "stiffness_scale", "removed",
+                                        "inserted"};
+    if (pours(scenario)) columns.push_back("insert_shortfall");
+    if (exchanges_mass(scenario)) columns.insert(columns.end(), {"removed_mass", "inserted_mass"});
     const auto vector_columns = [&](const std::string& name) {
-        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) columns.push_back(fmt::format("{}_{}", name, c));
     };
     for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
         vector_columns(wall_bases_[b]);
-        if (wall_turns_[b]) header += fmt::format(",{}_taxis", wall_bases_[b]);
+        if (wall_turns_[b]) columns.push_back(fmt::format("{}_taxis", wall_bases_[b]));
     }
     for (const auto& g : groups_) vector_columns(g.first);
-    for (const auto& c : scenario.output.counters) header += fmt::format(",{}_crossed,{}_crossed_mass", c.name, c.name);
+    for (const auto& c : scenario.output.counters)
+        columns.insert(columns.end(), {fmt::format("{}_crossed", c.name), fmt::format("{}_crossed_mass", c.name)});
     for (ParticleId id : scenario.output.track)
-        for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
-    if (scenario.output.energy_budget)
-        for (const char* c : kBudgetColumns) header += fmt::format(",{}", c);
-    header += '\n';
-    if (std::fwrite(header.data(), 1, header.size(), series_) != header.size())
-        throw std::runtime_error(fmt::format("{}: cannot write the series file", path));
-    series_bytes_ = header.size();
+        for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"})
+            columns.push_back(fmt::format("p{}_{}", id, c));
+    if (scenario.output.energy_budget) columns.insert(columns.end(), std::begin(kBudgetColumns), std::end(kBudgetColumns));
+    series_->begin(columns);
 }
 
-RunOutput::~RunOutput() {
-    if (series_) std::fclose(series_);
-}
+RunOutput::~RunOutput() = default;
 
 void RunOutput::stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval) {
     stage_ = stage;
@@ -173,11 +165,7 @@ void RunOutput::stage_end(World& world, std::optional<bool> frame_at_end) {
 void RunOutput::finish(World& world) {
     if (world.time() != last_row_time_) write_series_row(world);
     if (world.time() != last_frame_time_) write_frame(world);
-    if (series_) {
-        std::fflush(series_);
-        std::fclose(series_);
-        series_ = nullptr;
-    }
+    series_->close();
 }
 
 void RunOutput::write_series_row(World& world) {
@@ -193,12 +181,21 @@ void RunOutput::write_series_row(World& world) {
         re = comm_.sum(re);
     }
     const auto& st = world.contact_stats();
-    std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
-                                  world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
-                                  st.max_overlap_ratio, world.stiffness_scale(), world.removed());
-    row += fmt::format(",{}", world.inserted());
-    if (pours(scenario_)) row += fmt::format(",{}", world.insertion_shortfall());
-    if (exchanges_mass(scenario_)) row += fmt::format(",{:.9g},{:.9g}", world.removed_mass(), world.inserted_mass());
+    using V = SeriesValue;
+    std::vector<V> row = {V::of(world.time()),
+                          V::of_count(world.step_count()),
+                          V::of_word(stage_),
+                          V::of(world.dt(), 6),
+                          V::of(ke),
+                          V::of(re),
+                          V::of_count(st.contacts()),
+                          V::of_count(st.sliding),
+                          V::of(st.max_overlap_ratio, 6),
+                          V::of(world.stiffness_scale(), 6),
+                          V::of_count(world.removed()),
+                          V::of_count(world.inserted())};
+    if (pours(scenario_)) row.push_back(V::of_count(world.insertion_shortfall()));
+    if (exchanges_mass(scenario_)) row.insert(row.end(), {V::of(world.removed_mass()), V::of(world.inserted_mass())});
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
     std::vector<double> axis_torque(wall_bases_.size(), 0.0);
     for (std::size_t w = 0; w < world.walls().size(); ++w) {
@@ -207,11 +204,11 @@ void RunOutput::write_series_row(World& world) {
         axis_torque[wall_base_of_[w]] += world.walls()[w].axis_torque();
     }
     const auto put = [&](const Vec3& f, const Vec3& t) {
-        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", f.x, f.y, f.z, t.x, t.y, t.z);
+        for (double x : {f.x, f.y, f.z, t.x, t.y, t.z}) row.push_back(V::of(x));
     };
     for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
         put(force[b], torque[b]);
-        if (wall_turns_[b]) row += fmt::format(",{:.9g}", axis_torque[b]);
+        if (wall_turns_[b]) row.push_back(V::of(axis_torque[b]));
     }
     for (const auto& [name, members] : groups_) {
         Vec3 f, t;
@@ -224,7 +221,8 @@ void RunOutput::write_series_row(World& world) {
     if (!crossed_.empty()) {  // each rank counted its own particles
         std::vector<double> total = crossed_;
         comm_.sum(total);
-        for (std::size_t c = 0; c < total.size(); c += 2) row += fmt::format(",{:.0f},{:.9g}", total[c], total[c + 1]);
+        for (std::size_t c = 0; c < total.size(); c += 2)
+            row.insert(row.end(), {V::whole_number(total[c]), V::of(total[c + 1])});
     }
     // a tracked particle's state from the rank that owns it (a sum: the others add zeros)
     std::vector<double> track(10 * tracked_.size(), 0.0);
@@ -241,12 +239,8 @@ void RunOutput::write_series_row(World& world) {
     comm_.sum(track);
     for (std::size_t k = 0; k < tracked_.size(); ++k) {
         const double* t = &track[10 * k];
-        if (t[0] == 0.0) {  // it left the domain
-            row += ",nan,nan,nan,nan,nan,nan,nan,nan,nan";
-            continue;
-        }
-        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", t[1], t[2], t[3], t[4],
-                           t[5], t[6], t[7], t[8], t[9]);
+        const bool left = t[0] == 0.0;  // it left the domain: nan
+        for (int c = 1; c < 10; ++c) row.push_back(V::of(left ? std::numeric_limits<double>::quiet_NaN() : t[c]));
     }
     if (scenario_.output.energy_budget) {
         // 15 digits: the balance is read as its change, a small difference of large terms
@@ -255,12 +249,9 @@ void RunOutput::write_series_row(World& world) {
         const double balance = world.energy_balance();
         for (double x : {e.gravitational, e.elastic, e.tangential_spring, e.rolling_spring, b.normal_damping,
                          b.tangential_damping, b.friction, b.rolling, b.wall_work, b.stiffening, balance})
-            row += fmt::format(",{:.15g}", x);
+            row.push_back(V::of(x, 15));
     }
-    row += '\n';
-    if (comm_.is_root() && (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0))
-        throw std::runtime_error(fmt::format("{}: cannot write the series file (disk full?)", dir_));
-    series_bytes_ += row.size();
+    series_->row(row);
     last_row_time_ = world.time();
     steps_since_row_ = 0;
     ++rows_;
@@ -341,13 +332,13 @@ void get_entries(BinaryReader& in, PvdCollection& pvd) {
 }  // namespace
 
 void RunOutput::save_state(BinaryWriter& out) const {
-    if (series_) std::fflush(series_);
+    series_->flush();
     out.put_string(stage_);
     for (double v : {frame_interval_, next_frame_, next_row_, last_frame_time_, last_row_time_}) out.put(v);
     out.put<std::uint64_t>(frames_);
     out.put<std::uint64_t>(rows_);
     out.put(steps_since_row_);
-    out.put(series_bytes_);
+    out.put(series_->position());
     for (const FrameKind& kind : frame_kinds_) put_entries(out, kind.pvd);
     // the counters over all ranks (collective: every rank saves), held by the root on restore
     if (!crossed_.empty()) {
@@ -363,7 +354,7 @@ void RunOutput::restore(BinaryReader& in) {
     frames_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     rows_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     steps_since_row_ = in.get<std::uint64_t>();
-    series_bytes_ = in.get<std::uint64_t>();
+    series_->restore_position(in.get<std::uint64_t>());
     for (FrameKind& kind : frame_kinds_) get_entries(in, kind.pvd);
     for (double& v : crossed_) v = comm_.is_root() ? in.get<double>() : (in.get<double>(), 0.0);
     resumed_ = true;
@@ -406,19 +397,7 @@ void RunOutput::remove_frames_from(std::size_t first) const {
 
 void RunOutput::continue_files() {
     if (!comm_.is_root()) return;
-    // the series as it was at the checkpoint: rows written after it are dropped. Checked before
-    // anything is changed, so a refused continuation leaves the directory as it was.
-    const std::string path = (fs::path(dir_) / "series.csv").string();
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) < series_bytes_)
-        throw std::runtime_error(fmt::format("{}: missing or shorter than at the checkpoint: cannot continue it", path));
-    if (series_) std::fclose(series_);
-    series_ = nullptr;
-    fs::resize_file(path, series_bytes_, ec);
-    if (ec) throw std::runtime_error(fmt::format("{}: cannot truncate: {}", path, ec.message()));
-    series_ = std::fopen(path.c_str(), "a");
-    if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
-    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
+    series_->continue_at_position();
     remove_frames_from(frames_);
     // only the lists of the kinds the run writes (a resumed run made an empty contacts.pvd before)
     for (const FrameKind& kind : frame_kinds_)
