@@ -52,7 +52,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenMP)
 
 # The engine: public headers under include/ (no third-party header among them; OpenMP pragmas only), sources and
-# private headers (TOML reading, the run driver's internals) under src/.
+# private headers (TOML reading, the force loop, the run driver's internals) under src/.
 set(DEMMAT_ENGINE_SOURCES
   src/demmat/core/random.cpp
   src/demmat/core/vec3.cpp
@@ -66,11 +66,11 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
   src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_part0.cpp
   src/demmat/sim/force_pass_part1.cpp src/demmat/sim/force_pass_part2.cpp src/demmat/sim/inserter.cpp
-  src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp
+  src/demmat/sim/contact_arrays.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
-  src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
+  src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/csv_series.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
-  src/demmat/io/toml_reader.cpp src/demmat/io/vtk_writer.cpp
+  src/demmat/io/toml_reader.cpp src/demmat/io/vtk_frames.cpp src/demmat/io/vtk_writer.cpp
   src/demmat/run/assessment.cpp src/demmat/run/driver.cpp src/demmat/run/output_dir.cpp
   src/demmat/run/resume_file.cpp
   src/demmat/validation/linear_contact_solution.cpp src/demmat/validation/paper_tests.cpp
@@ -94,7 +94,7 @@ target_compile_options(demmat_engine PRIVATE -fno-math-errno)
 # no fused multiply-add anywhere in the engine: the vectorised pair kernel (sim/pair_tile.cpp)
 # gives the scalar law's bits only if neither contracts a * b + c, and a -march=native build
 # then gives a portable build's bits too. Private: every law is instantiated in the engine's
-# own files (World::for_each_contact included), so a consumer's flags never reach the physics;
+# own files (World::contacts included), so a consumer's flags never reach the physics;
 # the project's tests and tools (demmat_engine_internal) take it too, for their own arithmetic.
 target_compile_options(demmat_engine PRIVATE -ffp-contract=off)
 demmat_warnings(demmat_engine)
@@ -104,8 +104,7 @@ target_link_libraries(demmat_engine PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 find_package(hwy REQUIRED)
 target_link_libraries(demmat_engine PRIVATE hwy::hwy)
 if(OpenMP_CXX_FOUND)
-  # public: loops in the public headers (core/parallel.hpp, sim/contact_pass.hpp) carry its
-  # pragmas
+  # public: loops in a public header (core/parallel.hpp) carry its pragmas
   target_link_libraries(demmat_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
 if(DEMMAT_MPI)

@@ -659,22 +659,27 @@ std::map<std::string, ContactHistory> contact_histories(const Law& law) {
     for (int step = 1; step <= kSteps; ++step) {
         w->step();
         std::set<std::string> seen;
-        w->for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
+        const ContactArrays contacts = w->contacts();
+        for (std::size_t k = 0; k < contacts.size(); ++k) {
+            const std::size_t i = contacts.particle[k];
+            const std::ptrdiff_t j = contacts.partner[k];
+            const bool sliding = contacts.sliding[k] != 0;
             const auto id_i = w->particles().id[i];
-            const long id_j = j < 0 ? -1 : static_cast<long>(w->particles().id[static_cast<std::size_t>(j)]);
+            const long id_j =
+                ContactArrays::is_wall(j) ? -1 : static_cast<long>(w->particles().id[static_cast<std::size_t>(j)]);
             for (const ContactName& c : kContacts) {
                 if (!((c.i == id_i && c.j == id_j) || (c.j == id_i && c.i == id_j && c.j >= 0))) continue;
                 ContactHistory& h = out[c.name];
                 seen.insert(c.name);
                 ++h.touching;
-                (f.sliding ? h.sliding : h.stuck)++;
-                if (step == 1) h.first_stuck = !f.sliding;
-                h.last_sliding = f.sliding;
-                h.least_normal = std::min(h.least_normal, f.normal);
-                h.least_overlap = std::min(h.least_overlap, g.kin.overlap);
-                h.largest_torque = std::max(h.largest_torque, norm(f.torque));
+                (sliding ? h.sliding : h.stuck)++;
+                if (step == 1) h.first_stuck = !sliding;
+                h.last_sliding = sliding;
+                h.least_normal = std::min(h.least_normal, contacts.normal_force[k]);
+                h.least_overlap = std::min(h.least_overlap, contacts.overlap[k]);
+                h.largest_torque = std::max(h.largest_torque, norm(contacts.couple[k]));
             }
-        });
+        }
         for (auto& [name, h] : out) h.last_touching = seen.count(name) > 0;
     }
     return out;

@@ -8,8 +8,6 @@
 // Distributed: particles_NNNNNN.pvtu over one particles_NNNNNN_rK.vtu piece a rank.
 // Frames are written every output interval of simulated time (the stage's, else the run's; 0
 // writes the first and the last), series rows every series interval (0: every 100 steps).
-#include <cstdio>
-#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -23,6 +21,13 @@
 
 namespace demmat::io {
 
+class FrameFormat;  // io/frame_format.hpp (private): what each kind of frame file holds
+struct Frame;
+class SeriesFormat;  // io/series_format.hpp (private): how the series' rows are written
+
+// When the outputs are written (the cadence, stage ends, the frames' numbering and .pvd lists,
+// the ranks' pieces, the checkpoint of it all) and what the series' columns hold; how each file
+// is written is its format's (FrameFormat, SeriesFormat).
 class RunOutput {
 public:
     // resume: continue the files of a run restored from a checkpoint (restore() and
@@ -53,9 +58,13 @@ public:
     std::size_t series_rows() const { return rows_; }
 
 private:
-    void write_frame(const std::string& name, const std::string& ext, const std::string& pext, double time,
-                     PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
-                     void (*write_index)(const std::string&, const std::vector<std::string>&));
+    // one kind of frame file, its .pvd list, and whether this scenario writes it
+    struct FrameKind {
+        std::unique_ptr<FrameFormat> format;
+        PvdCollection pvd;
+        bool enabled;
+    };
+    void write_frame(FrameKind& kind, const Frame& frame);
     void write_frame(World& world);
     void write_series_row(World& world);
 
@@ -64,8 +73,8 @@ private:
     // A distributed run: every rank computes each row and frame (the sums are collective) and
     // writes its own piece of each frame; the root writes everything else.
     Comm comm_;
-    PvdCollection particles_pvd_, walls_pvd_, contacts_pvd_;
-    std::FILE* series_ = nullptr;
+    std::vector<FrameKind> frame_kinds_;  // in the order a frame writes them
+    std::unique_ptr<SeriesFormat> series_;
     // series columns: walls grouped by their base name (an STL mesh's facets sum into one)
     std::vector<std::string> wall_bases_;
     std::vector<std::size_t> wall_base_of_;  // per wall index
@@ -77,7 +86,6 @@ private:
     double frame_interval_ = 0, next_frame_ = 0, next_row_ = 0;
     double last_frame_time_ = -1, last_row_time_ = -1;
     std::size_t frames_ = 0, rows_ = 0;
-    std::uint64_t series_bytes_ = 0;
     bool resumed_ = false;  // the next stage_begin continues a stage, it does not start one
     std::uint64_t steps_since_row_ = 0;
 

@@ -7,6 +7,9 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
+#include "demmat/io/frame_format.hpp"
+#include "demmat/io/series_format.hpp"
+
 namespace demmat::io {
 
 namespace fs = std::filesystem;
@@ -34,9 +37,12 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     : dir_(std::move(directory)),
       scenario_(scenario),
       comm_(world.comm()),
-      particles_pvd_((fs::path(dir_) / "particles.pvd").string()),
-      walls_pvd_((fs::path(dir_) / "walls.pvd").string()),
-      contacts_pvd_((fs::path(dir_) / "contacts.pvd").string()) {
+      series_(csv_series(dir_, comm_.is_root())) {
+    for (auto& format : frame_formats()) {
+        const std::string pvd = (fs::path(dir_) / (format->name() + ".pvd")).string();
+        const bool enabled = format->enabled(scenario);
+        frame_kinds_.push_back({std::move(format), PvdCollection(pvd), enabled});
+    }
     // a mesh, an STL file or a tool of several polygons alike, is one wall with one set of columns
     for (const auto& w : world.walls()) {
         auto it = std::find(wall_bases_.begin(), wall_bases_.end(), w.name());
@@ -72,39 +78,29 @@ RunOutput::RunOutput(std::string directory, const Scenario& scenario, const Worl
     }
     crossed_.assign(2 * scenario.output.counters.size(), 0.0);
     if (resume) return;  // restore() reopens the series where the checkpoint left it
-    if (!comm_.is_root()) return;
-    const std::string path = (fs::path(dir_) / "series.csv").string();
-    series_ = std::fopen(path.c_str(), "w");
-    if (!series_) throw std::runtime_error(fmt::format("{}: cannot create the series file", path));
-    // a buffer larger than any row: each row reaches the file in one write(), so a kill leaves
-    // whole rows only
-    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
-    std::string header =
-        "time,step,stage,dt,kinetic_energy,rotational_energy,contacts,sliding,max_overlap_ratio,stiffness_scale,removed,inserted";
-    if (pours(scenario)) header += ",insert_shortfall";
-    if (exchanges_mass(scenario)) header += ",removed_mass,inserted_mass";
+    std::vector<std::string> columns = {"time", "step", "stage", "dt", "kinetic_energy", "rotational_energy",
+                                        "contacts", "sliding", "max_overlap_ratio", "stiffness_scale", "removed",
+                                        "inserted"};
+    if (pours(scenario)) columns.push_back("insert_shortfall");
+    if (exchanges_mass(scenario)) columns.insert(columns.end(), {"removed_mass", "inserted_mass"});
     const auto vector_columns = [&](const std::string& name) {
-        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) header += fmt::format(",{}_{}", name, c);
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) columns.push_back(fmt::format("{}_{}", name, c));
     };
     for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
         vector_columns(wall_bases_[b]);
-        if (wall_turns_[b]) header += fmt::format(",{}_taxis", wall_bases_[b]);
+        if (wall_turns_[b]) columns.push_back(fmt::format("{}_taxis", wall_bases_[b]));
     }
     for (const auto& g : groups_) vector_columns(g.first);
-    for (const auto& c : scenario.output.counters) header += fmt::format(",{}_crossed,{}_crossed_mass", c.name, c.name);
+    for (const auto& c : scenario.output.counters)
+        columns.insert(columns.end(), {fmt::format("{}_crossed", c.name), fmt::format("{}_crossed_mass", c.name)});
     for (ParticleId id : scenario.output.track)
-        for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"}) header += fmt::format(",p{}_{}", id, c);
-    if (scenario.output.energy_budget)
-        for (const char* c : kBudgetColumns) header += fmt::format(",{}", c);
-    header += '\n';
-    if (std::fwrite(header.data(), 1, header.size(), series_) != header.size())
-        throw std::runtime_error(fmt::format("{}: cannot write the series file", path));
-    series_bytes_ = header.size();
+        for (const char* c : {"x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"})
+            columns.push_back(fmt::format("p{}_{}", id, c));
+    if (scenario.output.energy_budget) columns.insert(columns.end(), std::begin(kBudgetColumns), std::end(kBudgetColumns));
+    series_->begin(columns);
 }
 
-RunOutput::~RunOutput() {
-    if (series_) std::fclose(series_);
-}
+RunOutput::~RunOutput() = default;
 
 void RunOutput::stage_begin(World& world, const std::string& stage, std::optional<double> frame_interval) {
     stage_ = stage;
@@ -169,11 +165,7 @@ void RunOutput::stage_end(World& world, std::optional<bool> frame_at_end) {
 void RunOutput::finish(World& world) {
     if (world.time() != last_row_time_) write_series_row(world);
     if (world.time() != last_frame_time_) write_frame(world);
-    if (series_) {
-        std::fflush(series_);
-        std::fclose(series_);
-        series_ = nullptr;
-    }
+    series_->close();
 }
 
 void RunOutput::write_series_row(World& world) {
@@ -189,12 +181,21 @@ void RunOutput::write_series_row(World& world) {
         re = comm_.sum(re);
     }
     const auto& st = world.contact_stats();
-    std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
-                                  world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
-                                  st.max_overlap_ratio, world.stiffness_scale(), world.removed());
-    row += fmt::format(",{}", world.inserted());
-    if (pours(scenario_)) row += fmt::format(",{}", world.insertion_shortfall());
-    if (exchanges_mass(scenario_)) row += fmt::format(",{:.9g},{:.9g}", world.removed_mass(), world.inserted_mass());
+    using V = SeriesValue;
+    std::vector<V> row = {V::of(world.time()),
+                          V::of_count(world.step_count()),
+                          V::of_word(stage_),
+                          V::of(world.dt(), 6),
+                          V::of(ke),
+                          V::of(re),
+                          V::of_count(st.contacts()),
+                          V::of_count(st.sliding),
+                          V::of(st.max_overlap_ratio, 6),
+                          V::of(world.stiffness_scale(), 6),
+                          V::of_count(world.removed()),
+                          V::of_count(world.inserted())};
+    if (pours(scenario_)) row.push_back(V::of_count(world.insertion_shortfall()));
+    if (exchanges_mass(scenario_)) row.insert(row.end(), {V::of(world.removed_mass()), V::of(world.inserted_mass())});
     std::vector<Vec3> force(wall_bases_.size()), torque(wall_bases_.size());
     std::vector<double> axis_torque(wall_bases_.size(), 0.0);
     for (std::size_t w = 0; w < world.walls().size(); ++w) {
@@ -203,11 +204,11 @@ void RunOutput::write_series_row(World& world) {
         axis_torque[wall_base_of_[w]] += world.walls()[w].axis_torque();
     }
     const auto put = [&](const Vec3& f, const Vec3& t) {
-        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", f.x, f.y, f.z, t.x, t.y, t.z);
+        for (double x : {f.x, f.y, f.z, t.x, t.y, t.z}) row.push_back(V::of(x));
     };
     for (std::size_t b = 0; b < wall_bases_.size(); ++b) {
         put(force[b], torque[b]);
-        if (wall_turns_[b]) row += fmt::format(",{:.9g}", axis_torque[b]);
+        if (wall_turns_[b]) row.push_back(V::of(axis_torque[b]));
     }
     for (const auto& [name, members] : groups_) {
         Vec3 f, t;
@@ -220,7 +221,8 @@ void RunOutput::write_series_row(World& world) {
     if (!crossed_.empty()) {  // each rank counted its own particles
         std::vector<double> total = crossed_;
         comm_.sum(total);
-        for (std::size_t c = 0; c < total.size(); c += 2) row += fmt::format(",{:.0f},{:.9g}", total[c], total[c + 1]);
+        for (std::size_t c = 0; c < total.size(); c += 2)
+            row.insert(row.end(), {V::whole_number(total[c]), V::of(total[c + 1])});
     }
     // a tracked particle's state from the rank that owns it (a sum: the others add zeros)
     std::vector<double> track(10 * tracked_.size(), 0.0);
@@ -237,12 +239,8 @@ void RunOutput::write_series_row(World& world) {
     comm_.sum(track);
     for (std::size_t k = 0; k < tracked_.size(); ++k) {
         const double* t = &track[10 * k];
-        if (t[0] == 0.0) {  // it left the domain
-            row += ",nan,nan,nan,nan,nan,nan,nan,nan,nan";
-            continue;
-        }
-        row += fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", t[1], t[2], t[3], t[4],
-                           t[5], t[6], t[7], t[8], t[9]);
+        const bool left = t[0] == 0.0;  // it left the domain: nan
+        for (int c = 1; c < 10; ++c) row.push_back(V::of(left ? std::numeric_limits<double>::quiet_NaN() : t[c]));
     }
     if (scenario_.output.energy_budget) {
         // 15 digits: the balance is read as its change, a small difference of large terms
@@ -251,12 +249,9 @@ void RunOutput::write_series_row(World& world) {
         const double balance = world.energy_balance();
         for (double x : {e.gravitational, e.elastic, e.tangential_spring, e.rolling_spring, b.normal_damping,
                          b.tangential_damping, b.friction, b.rolling, b.wall_work, b.stiffening, balance})
-            row += fmt::format(",{:.15g}", x);
+            row.push_back(V::of(x, 15));
     }
-    row += '\n';
-    if (comm_.is_root() && (std::fwrite(row.data(), 1, row.size(), series_) != row.size() || std::fflush(series_) != 0))
-        throw std::runtime_error(fmt::format("{}: cannot write the series file (disk full?)", dir_));
-    series_bytes_ += row.size();
+    series_->row(row);
     last_row_time_ = world.time();
     steps_since_row_ = 0;
     ++rows_;
@@ -265,34 +260,30 @@ void RunOutput::write_series_row(World& world) {
 
 // One frame of one kind: on one process NAME_NNNNNN.EXT; distributed, a piece a rank
 // (NAME_NNNNNN_rK.EXT) and, once every rank has written its own, the root's index over them
-// (NAME_NNNNNN.PEXT), which the .pvd lists.
-void RunOutput::write_frame(const std::string& name, const std::string& ext, const std::string& pext, double t,
-                            PvdCollection& pvd, const std::function<void(const std::string&)>& write_piece,
-                            void (*write_index)(const std::string&, const std::vector<std::string>&)) {
-    const std::string stem = fmt::format("{}_{:06d}", name, frames_);
-    if (!comm_.distributed()) {
-        write_piece((fs::path(dir_) / (stem + "." + ext)).string());
-        pvd.add(t, stem + "." + ext);
+// (NAME_NNNNNN.INDEX), which the .pvd lists; or the root's whole file, for a kind written whole.
+void RunOutput::write_frame(FrameKind& kind, const Frame& frame) {
+    const FrameFormat& format = *kind.format;
+    const std::string stem = fmt::format("{}_{:06d}", format.name(), frames_), ext = format.extension();
+    if (!comm_.distributed() || !format.per_rank()) {
+        if (!comm_.is_root()) return;
+        format.write((fs::path(dir_) / (stem + "." + ext)).string(), frame);
+        kind.pvd.add(frame.time, stem + "." + ext);
         return;
     }
     const auto piece = [&](int r) { return fmt::format("{}_r{}.{}", stem, r, ext); };
-    write_piece((fs::path(dir_) / piece(comm_.rank())).string());
+    format.write((fs::path(dir_) / piece(comm_.rank())).string(), frame);
     comm_.barrier();
     if (!comm_.is_root()) return;
     std::vector<std::string> pieces;
     for (int r = 0; r < comm_.size(); ++r) pieces.push_back(piece(r));
-    write_index((fs::path(dir_) / (stem + "." + pext)).string(), pieces);
-    pvd.add(t, stem + "." + pext);
+    const std::string index = stem + "." + format.index_extension();
+    format.write_index((fs::path(dir_) / index).string(), pieces);
+    kind.pvd.add(frame.time, index);
 }
 
 void RunOutput::write_frame(World& world) {
     world.prepare();
     const auto& p = world.particles();
-    const double t = world.time();
-    const std::string n = fmt::format("{:06d}", frames_);
-    const std::string wfile = "walls_" + n + ".vtp";
-    write_frame("particles", "vtu", "pvtu", t, particles_pvd_, [&](const std::string& path) { write_particles_vtu(path, p, t); },
-                write_particles_pvtu);
     // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     for (std::size_t i = 0; i < p.owned; ++i) {
@@ -306,33 +297,16 @@ void RunOutput::write_frame(World& world) {
         hi = {comm_.max(hi.x), comm_.max(hi.y), comm_.max(hi.z)};
     }
     if (world.particle_count() == 0) lo = hi = {};
-    if (comm_.is_root()) {
-        write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
-        walls_pvd_.add(t, wfile);
+    // the contacts are evaluated for the first kind that reads them, after the kinds before it
+    // are written (the lists' refresh may move particles between slots), and freed after the
+    // frame: at 10^6 particles they are a third of the run's memory
+    std::optional<ContactArrays> contacts;
+    for (FrameKind& kind : frame_kinds_) {
+        if (!kind.enabled) continue;
+        if (kind.format->reads_contacts() && !contacts) contacts = world.contacts();
+        write_frame(kind, Frame{world.time(), p, world.walls(), lo, hi, contacts ? &*contacts : nullptr});
     }
-    if (scenario_.output.contacts) {
-        // counted first and freed after the frame: at 10^6 particles the records (112 bytes a
-        // contact) are a third of the run's memory, held only while a frame is written
-        std::size_t count = 0;
-        world.for_each_contact([&](std::size_t, std::ptrdiff_t, const ContactGeometry&, const ContactForce&) { ++count; });
-        std::vector<ContactRecord> contacts;
-        contacts.reserve(count);
-        world.for_each_contact([&](std::size_t i, std::ptrdiff_t j, const ContactGeometry& g, const ContactForce& f) {
-            ContactRecord c;
-            c.a = p.position[i];
-            c.b = j >= 0 ? p.position[static_cast<std::size_t>(j)] : p.position[i] + g.arm_i();
-            c.normal_force = dot(f.force, g.kin.normal) * g.kin.normal;
-            c.tangential_force = f.force - c.normal_force;
-            c.id_a = p.id[i];
-            c.id_b = j >= 0 ? p.id[static_cast<std::size_t>(j)] : j;
-            contacts.push_back(c);
-        });
-        // distributed, each pair is listed on one rank only (its lower id's owner), so the
-        // pieces together are the network once
-        write_frame("contacts", "vtp", "pvtp", t, contacts_pvd_,
-                    [&](const std::string& path) { write_contacts_vtp(path, contacts, t); }, write_contacts_pvtp);
-    }
-    last_frame_time_ = t;
+    last_frame_time_ = world.time();
     ++frames_;
 }
 
@@ -358,16 +332,14 @@ void get_entries(BinaryReader& in, PvdCollection& pvd) {
 }  // namespace
 
 void RunOutput::save_state(BinaryWriter& out) const {
-    if (series_) std::fflush(series_);
+    series_->flush();
     out.put_string(stage_);
     for (double v : {frame_interval_, next_frame_, next_row_, last_frame_time_, last_row_time_}) out.put(v);
     out.put<std::uint64_t>(frames_);
     out.put<std::uint64_t>(rows_);
     out.put(steps_since_row_);
-    out.put(series_bytes_);
-    put_entries(out, particles_pvd_);
-    put_entries(out, walls_pvd_);
-    put_entries(out, contacts_pvd_);
+    out.put(series_->position());
+    for (const FrameKind& kind : frame_kinds_) put_entries(out, kind.pvd);
     // the counters over all ranks (collective: every rank saves), held by the root on restore
     if (!crossed_.empty()) {
         std::vector<double> total = crossed_;
@@ -382,10 +354,8 @@ void RunOutput::restore(BinaryReader& in) {
     frames_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     rows_ = static_cast<std::size_t>(in.get<std::uint64_t>());
     steps_since_row_ = in.get<std::uint64_t>();
-    series_bytes_ = in.get<std::uint64_t>();
-    get_entries(in, particles_pvd_);
-    get_entries(in, walls_pvd_);
-    get_entries(in, contacts_pvd_);
+    series_->restore_position(in.get<std::uint64_t>());
+    for (FrameKind& kind : frame_kinds_) get_entries(in, kind.pvd);
     for (double& v : crossed_) v = comm_.is_root() ? in.get<double>() : (in.get<double>(), 0.0);
     resumed_ = true;
 }
@@ -394,13 +364,20 @@ void RunOutput::restore(BinaryReader& in) {
 // died. The continued run writes them again, but under another rank count by other names (a
 // .vtu for a .pvtu and its pieces _rK, or fewer pieces), which would stay beside the new ones.
 void RunOutput::remove_frames_from(std::size_t first) const {
+    // the names and extensions of every kind (a kind the scenario no longer writes included)
+    std::vector<std::string> stems, extensions;
+    for (const FrameKind& kind : frame_kinds_) {
+        stems.push_back(kind.format->name() + "_");
+        for (const std::string& e : {kind.format->extension(), kind.format->index_extension()})
+            if (!e.empty()) extensions.push_back("." + e);
+    }
     std::error_code ec;
     std::vector<fs::path> stale;
     for (const auto& entry : fs::directory_iterator(dir_, ec)) {
         const std::string name = entry.path().filename().string();
         std::size_t prefix = 0;
-        for (const char* stem : {"particles_", "contacts_", "walls_"})
-            if (name.rfind(stem, 0) == 0) prefix = std::char_traits<char>::length(stem);
+        for (const std::string& stem : stems)
+            if (name.rfind(stem, 0) == 0) prefix = stem.size();
         if (prefix == 0 || name.size() < prefix + 6) continue;
         const std::string digits = name.substr(prefix, 6), rest = name.substr(prefix + 6);
         if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
@@ -408,7 +385,7 @@ void RunOutput::remove_frames_from(std::size_t first) const {
         const auto dot = rest.find('.');
         const std::string ext = dot == std::string::npos ? "" : rest.substr(dot), piece = rest.substr(0, std::min(dot, rest.size()));
         if (!piece.empty() && piece.rfind("_r", 0) != 0) continue;
-        if (ext != ".vtu" && ext != ".pvtu" && ext != ".vtp" && ext != ".pvtp") continue;
+        if (std::find(extensions.begin(), extensions.end(), ext) == extensions.end()) continue;
         if (std::stoul(digits) >= first) stale.push_back(entry.path());
     }
     for (const auto& path : stale) {
@@ -420,23 +397,11 @@ void RunOutput::remove_frames_from(std::size_t first) const {
 
 void RunOutput::continue_files() {
     if (!comm_.is_root()) return;
-    // the series as it was at the checkpoint: rows written after it are dropped. Checked before
-    // anything is changed, so a refused continuation leaves the directory as it was.
-    const std::string path = (fs::path(dir_) / "series.csv").string();
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) < series_bytes_)
-        throw std::runtime_error(fmt::format("{}: missing or shorter than at the checkpoint: cannot continue it", path));
-    if (series_) std::fclose(series_);
-    series_ = nullptr;
-    fs::resize_file(path, series_bytes_, ec);
-    if (ec) throw std::runtime_error(fmt::format("{}: cannot truncate: {}", path, ec.message()));
-    series_ = std::fopen(path.c_str(), "a");
-    if (!series_) throw std::runtime_error(fmt::format("{}: cannot reopen the series file", path));
-    std::setvbuf(series_, nullptr, _IOFBF, 1 << 20);
+    series_->continue_at_position();
     remove_frames_from(frames_);
-    // contacts.pvd only where the run writes contacts (a resumed run made an empty one before)
-    for (PvdCollection* pvd : {&particles_pvd_, &walls_pvd_, &contacts_pvd_})
-        if (pvd != &contacts_pvd_ || scenario_.output.contacts) pvd->rewrite();
+    // only the lists of the kinds the run writes (a resumed run made an empty contacts.pvd before)
+    for (const FrameKind& kind : frame_kinds_)
+        if (kind.enabled) kind.pvd.rewrite();
 }
 
 }  // namespace demmat::io
