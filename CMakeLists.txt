@@ -52,7 +52,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/model/law_choice.cpp src/demmat/model/material.cpp src/demmat/model/restitution.cpp
   src/demmat/particles/particles.cpp
   src/demmat/neighbor/cell_grid.cpp src/demmat/neighbor/crowded_cells.cpp src/demmat/neighbor/neighbor_search.cpp src/demmat/neighbor/pair_list.cpp
-  src/demmat/neighbor/spatial_order.cpp src/demmat/neighbor/wall_list.cpp
+  src/demmat/neighbor/spatial_order.cpp src/demmat/neighbor/wall_list.cpp src/demmat/neighbor/history_keeping.cpp
   src/demmat/integrate/gear5.cpp src/demmat/integrate/integrator.cpp src/demmat/integrate/taylor.cpp
   src/demmat/integrate/velocity_verlet.cpp
   src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
@@ -60,6 +60,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
   src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
+  src/demmat/sim/world_checkpoint.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
   src/demmat/io/toml_reader.cpp src/demmat/io/vtk_writer.cpp

@@ -1,8 +1,9 @@
 // Checkpoint files, streamed both ways (io/checkpoint.hpp): what is written reads back equal,
 // across the writer's block boundary, and every kind of bad file is refused, naming the file,
-// before any of its payload reaches the caller.
+// before any of its payload reaches the caller; and the field registry the particles are stored by.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,9 +11,11 @@
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "demmat/io/checkpoint.hpp"
+#include "demmat/particles/particles.hpp"
 
 using namespace demmat;
 namespace fs = std::filesystem;
@@ -147,4 +150,33 @@ TEST(Checkpoint, CorruptPayloadIsNeverHandedOver) {
     bool called = false;
     EXPECT_THROW(io::read_checkpoint(path, 3, [&](BinaryReader&) { called = true; }), std::runtime_error);
     EXPECT_FALSE(called);
+}
+
+// The field registry (ParticleStore::for_each_field) that checkpoints, sorting, removal and
+// migration walk: every array once, each under its own name, all of one length; Gear's
+// derivatives join it while the Gear integrator keeps them.
+TEST(Checkpoint, FieldRegistryListsEveryArrayOnceByName) {
+    ParticleStore p;
+    p.append(7, 0.01, 1e-3, 0, {1, 2, 3}, {0, 0, -1}, {0, 1, 0});
+    p.append(9, 0.02, 2e-3, 0, {4, 5, 6}, {}, {});
+    const auto names_and_sizes = [&] {
+        std::vector<std::pair<std::string, std::size_t>> out;
+        std::as_const(p).for_each_field([&](const char* name, const auto& a) { out.emplace_back(name, a.size()); });
+        return out;
+    };
+    auto fields = names_and_sizes();
+    EXPECT_EQ(fields.size(), 17u);
+    p.enable_gear_state();
+    fields = names_and_sizes();
+    ASSERT_EQ(fields.size(), 23u);
+    std::vector<std::string> names;
+    for (const auto& [name, size] : fields) {
+        EXPECT_EQ(size, 2u) << name;
+        names.push_back(name);
+    }
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
+    // the order checkpoints store: identity first, Gear's derivatives last
+    EXPECT_EQ(fields.front().first, "id");
+    EXPECT_EQ(fields.back().first, "rot_b5");
 }

@@ -56,16 +56,20 @@ struct ParticleStore {
 
     std::size_t size() const { return id.size(); }
 
-    // Visits every per-particle array, so that adding a field cannot be forgotten by copy,
-    // removal or reordering.
+    // The field registry: every per-particle array, each listed once with its name, in the
+    // order checkpoints store them (sim/world_checkpoint.cpp). Appending, removal, reordering
+    // (the spatial sort), migration between ranks (parallel/halo.cpp), save and load all walk
+    // this list, so a new field is carried by all of them once it is added here.
+    // fn(name, array); Gear's derivatives only while the Gear integrator keeps them.
     template <class Fn>
-    void for_each_array(Fn&& fn) {
-        fn(id); fn(radius); fn(mass); fn(inv_mass); fn(inertia); fn(inv_inertia); fn(material);
-        fn(position); fn(velocity); fn(acceleration);
-        fn(rotation); fn(angular_velocity); fn(angular_acceleration);
-        fn(force); fn(torque); fn(force_sum); fn(contact_count);
-        if (has_gear_state()) { fn(b3); fn(b4); fn(b5); fn(rot_b3); fn(rot_b4); fn(rot_b5); }
-    }
+    void for_each_field(Fn&& fn) { visit_fields(*this, fn); }
+    template <class Fn>
+    void for_each_field(Fn&& fn) const { visit_fields(*this, fn); }
+    // The same without the names: fn(array).
+    template <class Fn>
+    void for_each_array(Fn&& fn) { visit_fields(*this, [&](const char*, auto& a) { fn(a); }); }
+    template <class Fn>
+    void for_each_array(Fn&& fn) const { visit_fields(*this, [&](const char*, auto& a) { fn(a); }); }
 
     bool has_gear_state() const { return gear_enabled_; }
     void enable_gear_state();
@@ -92,6 +96,37 @@ struct ParticleStore {
     void permute(const std::vector<std::size_t>& order);
 
 private:
+    template <class Store, class Fn>
+    static void visit_fields(Store& s, Fn&& fn) {
+        fn("id", s.id);
+        fn("radius", s.radius);
+        fn("mass", s.mass);
+        fn("inv_mass", s.inv_mass);
+        fn("inertia", s.inertia);
+        fn("inv_inertia", s.inv_inertia);
+        fn("material", s.material);
+        fn("position", s.position);
+        fn("velocity", s.velocity);
+        fn("acceleration", s.acceleration);
+        fn("rotation", s.rotation);
+        fn("angular_velocity", s.angular_velocity);
+        fn("angular_acceleration", s.angular_acceleration);
+        fn("force", s.force);
+        fn("torque", s.torque);
+        fn("force_sum", s.force_sum);
+        fn("contact_count", s.contact_count);
+        if (s.has_gear_state()) visit_gear_fields(s, fn);
+    }
+    template <class Store, class Fn>
+    static void visit_gear_fields(Store& s, Fn&& fn) {
+        fn("b3", s.b3);
+        fn("b4", s.b4);
+        fn("b5", s.b5);
+        fn("rot_b3", s.rot_b3);
+        fn("rot_b4", s.rot_b4);
+        fn("rot_b5", s.rot_b5);
+    }
+
     bool gear_enabled_ = false;
 };
 

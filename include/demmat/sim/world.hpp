@@ -18,7 +18,7 @@
 #include "demmat/integrate/integrator.hpp"
 #include "demmat/model/law_choice.hpp"
 #include "demmat/model/material.hpp"
-#include "demmat/neighbor/keyed_history.hpp"
+#include "demmat/neighbor/history_keeping.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/parallel/comm.hpp"
 #include "demmat/parallel/halo.hpp"
@@ -256,18 +256,11 @@ private:
     // positions, keeping every contact's history.
     void sort_spatially();
 
-    // Non-zero contact histories keyed by global ids (neighbor/keyed_history.hpp), the form
+    // Non-zero contact histories keyed by global ids (neighbor/history_keeping.hpp), the form
     // in which they survive a change of slots (removal, sorting, migration) or a rebuild from a
-    // checkpoint. The record is history_width vectors (the checkpoint holds those only).
-    struct Histories {
-        std::vector<KeyedHistory> contacts;
-        std::vector<KeyedMeshSlot> mesh;
-    };
-    template <class Fn>
-    void for_each_history(Fn&& fn) const;  // fn(const KeyedHistory&) for each, in list order
-    template <class Fn>
-    void for_each_mesh_slot(Fn&& fn) const;  // fn(const KeyedMeshSlot&) for each slot in use
-    Histories collect_histories() const;
+    // checkpoint.
+    using Histories = KeyedHistories;
+    Histories collect_histories() const { return demmat::collect_histories(particles_, search_); }
     void append_particles(const std::vector<ParticleDef>& defs);  // add_particles without its guard
     // Rebuilds the lists and puts the histories back; require_all throws if one is not listed.
     void restore_histories(const Histories& histories, bool require_all);

@@ -9,7 +9,7 @@ namespace demmat {
 
 void ParticleStore::enable_gear_state() {
     gear_enabled_ = true;
-    for (auto* a : {&b3, &b4, &b5, &rot_b3, &rot_b4, &rot_b5}) a->assign(size(), Vec3{});
+    visit_gear_fields(*this, [&](const char*, auto& a) { a.assign(size(), Vec3{}); });
 }
 
 std::size_t ParticleStore::append(ParticleId pid, double r, double m, int mat, const Vec3& x, const Vec3& v,
