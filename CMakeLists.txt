@@ -55,7 +55,8 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/neighbor/spatial_order.cpp src/demmat/neighbor/wall_list.cpp src/demmat/neighbor/history_keeping.cpp
   src/demmat/integrate/gear5.cpp src/demmat/integrate/integrator.cpp src/demmat/integrate/taylor.cpp
   src/demmat/integrate/velocity_verlet.cpp
-  src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/halo.cpp
+  src/demmat/parallel/comm.cpp src/demmat/parallel/decomposition.cpp src/demmat/parallel/domain_exchange.cpp
+  src/demmat/parallel/halo.cpp
   src/demmat/sim/body_force.cpp src/demmat/sim/force_pass.cpp src/demmat/sim/force_pass_cohesive.cpp
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
   src/demmat/sim/contact_visit.cpp src/demmat/sim/pair_tile.cpp

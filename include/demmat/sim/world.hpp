@@ -21,6 +21,7 @@
 #include "demmat/neighbor/history_keeping.hpp"
 #include "demmat/neighbor/neighbor_search.hpp"
 #include "demmat/parallel/comm.hpp"
+#include "demmat/parallel/domain_exchange.hpp"
 #include "demmat/parallel/halo.hpp"
 #include "demmat/sim/body_force.hpp"
 #include "demmat/sim/contact_pass.hpp"
@@ -170,13 +171,13 @@ public:
     const Comm& comm() const { return config_.comm; }
     // The ghosts and the decomposition, when the world has either (periodic axes, or more than
     // one rank); null otherwise.
-    const Halo* halo() const { return halo_.get(); }
+    const Halo* halo() const { return exchange_.halo(); }
     // The most over the least particle count of the ranks (1 on one rank). Collective.
     double imbalance() const;
     // Wall-clock seconds this rank has spent in ghost communication (refresh, reverse forces,
     // the global sums) and in the rebuilds with migration, for the performance report.
-    double halo_seconds() const { return halo_seconds_; }
-    double rebuild_seconds() const { return rebuild_seconds_; }
+    double halo_seconds() const { return exchange_.halo_seconds(); }
+    double rebuild_seconds() const { return exchange_.rebuild_seconds(); }
     // Call after editing positions or velocities directly: accelerations are recomputed before
     // the next step and the neighbour lists rebuilt.
     void state_changed();
@@ -230,21 +231,12 @@ private:
     void evaluate_forces(double t, double history_dt, bool body_forces = true,
                          std::optional<double> owned_move2 = std::nullopt);
     void update_contact_reach();  // a cohesive law's reach for the lists, from the current stiffness
-    // With ghosts (periodic or distributed): the decomposition at the first step; the collective
-    // rebuild (migration, ghosts, lists) when the skin is used up; the ghosts' refresh; forces
-    // and the global sums after the force pass.
-    bool uses_halo() const;
-    void set_up_decomposition();
-    // search_.update, or its collective form with ghosts
+    // search_.update, or with ghosts the distribution's hook before the forces (the ghosts'
+    // refresh, or the collective rebuild)
     void refresh_lists(std::optional<double> owned_move2 = std::nullopt);
-    void rebuild_with_halo(bool rebalance);
-    // The grid of ranks: the configured one, or the one chosen for the region the particles can
-    // reach (bed_lo..bed_hi the whole bed's box; reach the ghost reach a layer must hold).
-    std::array<int, 3> grid_of_ranks(const Vec3& bed_lo, const Vec3& bed_hi, double reach) const;
-    bool regrid(double reach);  // at the balancing cadence: another grid, if clearly better
-    void sync_ghosts();    // the ghosts' positions and velocities as their owners' now
-    void detach_ghosts();  // keeps their histories aside (pending_) and drops them
-    void reduce_contact_sums();
+    // the force pass's sums over the ranks, packed for the one collective and unpacked
+    std::vector<double> contact_sums() const;
+    void take_contact_sums(const std::vector<double>& sums);
     std::size_t history_width() const { return search_.pairs().history_width(); }
     // Throws SimulationUnstable if the state is not finite (state_finite: the step's scan of every
     // owned particle) or an overlap is past the limit.
@@ -293,11 +285,9 @@ private:
     ParticleId next_id_ = 0;
     bool ready_ = false;
     bool materials_replaced_ = false;  // set_material was called: checkpoints carry the table
-    std::unique_ptr<Halo> halo_;
-    std::optional<Histories> pending_;  // histories kept while the ghosts are dropped
-    double max_radius_ = 0;             // the largest over all ranks, at the last rebuild
+    // the ranks and the periodic images: decomposition, ghosts, migration, balance, the sums
+    DomainExchange exchange_;
     double local_max_overlap_ratio_ = 0;  // this rank's, whose worst pair stats_ names
-    double halo_seconds_ = 0, rebuild_seconds_ = 0;
     std::string local_instability(bool state_finite) const;  // what check_stability would report here, or 
 };
 

@@ -15,43 +15,9 @@ namespace demmat {
 
 namespace {
 
-// The owned particles' bounding box over every rank (lo > hi without particles). Collective.
-std::pair<Vec3, Vec3> bed_box(const ParticleStore& p, const Comm& comm) {
-    Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    for (std::size_t i = 0; i < p.owned; ++i)
-        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p.position[i][a]), hi[a] = std::max(hi[a], p.position[i][a]);
-    if (!comm.distributed()) return {lo, hi};
-    return {{comm.min(lo.x), comm.min(lo.y), comm.min(lo.z)}, {comm.max(hi.x), comm.max(hi.y), comm.max(hi.z)}};
-}
-
-// The extent of the region the particles can reach, for the grid of ranks: the bed's box
-// [bed_lo, bed_hi] (empty when lo > hi), widened to the pours' regions and on to the planes
-// normal to an axis beyond them (a bed poured onto a floor reaches down to it), cut to the
-// domain where it is set; along a periodic axis the period. A point (the first poured sphere)
-// or a plane (a monolayer) cost every grid the same: the region is what makes the choice.
-Vec3 reachable_extent(const WorldConfig& c, const std::vector<Wall>& walls, Vec3 lo, Vec3 hi) {
-    if (c.reach_min.x <= c.reach_max.x && c.reach_min.y <= c.reach_max.y && c.reach_min.z <= c.reach_max.z)
-        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c.reach_min[a]), hi[a] = std::max(hi[a], c.reach_max[a]);
-    if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return {1, 1, 1};
-    for (const Wall& w : walls) {
-        if (w.is_bounded()) continue;
-        const Vec3 n = w.plane_normal(), x = w.plane_point();
-        for (int a = 0; a < 3; ++a) {
-            const int b = (a + 1) % 3, d = (a + 2) % 3;
-            if (n[b] != 0.0 || n[d] != 0.0) continue;
-            // the plane faces into the domain: the particles lie on its normal's side
-            if (n[a] > 0) lo[a] = std::min(lo[a], x[a]);
-            if (n[a] < 0) hi[a] = std::max(hi[a], x[a]);
-        }
-    }
-    const bool domain = c.domain_min.x <= c.domain_max.x && c.domain_min.y <= c.domain_max.y &&
-                        c.domain_min.z <= c.domain_max.z;
-    Vec3 extent;
-    for (int a = 0; a < 3; ++a) {
-        if (domain) lo[a] = std::max(lo[a], c.domain_min[a]), hi[a] = std::min(hi[a], c.domain_max[a]);
-        extent[a] = c.periodic[a] ? c.domain_max[a] - c.domain_min[a] : std::max(hi[a] - lo[a], 0.0);
-    }
-    return extent;
+DistributionSettings distribution_settings(const WorldConfig& c) {
+    return {c.comm,     c.periodic,  c.domain_min,       c.domain_max,       c.rank_grid,
+            c.reach_min, c.reach_max, c.balance_interval, c.balance_threshold};
 }
 
 // Whether slots [begin, end) have finite positions, or velocities and spins (the stability
@@ -127,7 +93,8 @@ private:
 
 }  // namespace
 
-World::World(const WorldConfig& config) : config_(config), integrator_(make_integrator(config.integrator)) {
+World::World(const WorldConfig& config)
+    : config_(config), integrator_(make_integrator(config.integrator)), exchange_(distribution_settings(config)) {
     if (!(config_.dt > 0) || !std::isfinite(config_.dt))
         throw std::invalid_argument(fmt::format("time step dt must be a positive number of s, got {}", config_.dt));
     if (!is_finite(config_.gravity)) throw std::invalid_argument("gravity must be finite");
@@ -162,9 +129,9 @@ double World::checked_mass(const ParticleDef& def) const {
 
 ParticleId World::add_particle(const ParticleDef& def) {
     const double mass = checked_mass(def);
-    if (halo_ && config_.comm.distributed())
+    if (exchange_.active() && config_.comm.distributed())
         throw std::invalid_argument("particle: adding particles to a running distributed world is collective: use insert_particles");
-    detach_ghosts();
+    exchange_.before_particles_change(particles_, search_);
     const ParticleId pid = def.id >= 0 ? def.id : next_id_;
     // ids at or above next_id_ are unused: files that number their particles in order are read in
     // linear time, and only an id below the highest so far is searched for
@@ -176,7 +143,7 @@ ParticleId World::add_particle(const ParticleDef& def) {
 }
 
 void World::add_particles(const std::vector<ParticleDef>& defs) {
-    if (halo_ && config_.comm.distributed() && !defs.empty())
+    if (exchange_.active() && config_.comm.distributed() && !defs.empty())
         throw std::invalid_argument(
             "particle: adding particles to a running distributed world is collective: use insert_particles");
     append_particles(defs);
@@ -197,7 +164,7 @@ void World::append_particles(const std::vector<ParticleDef>& defs) {
     if (const auto twin = std::adjacent_find(all.begin(), all.end()); twin != all.end())
         throw std::invalid_argument(fmt::format("particle: id {} is used more than once", *twin));
     all = {};
-    detach_ghosts();
+    exchange_.before_particles_change(particles_, search_);
     particles_.reserve(particles_.size() + defs.size());
     for (std::size_t k = 0; k < defs.size(); ++k) {
         const ParticleDef& d = defs[k];
@@ -207,7 +174,7 @@ void World::append_particles(const std::vector<ParticleDef>& defs) {
     // the integrator prepares the new ones (Gear's derivatives at zero); a pour's spheres join
     // the valid lists where they can (NeighborSearch::append), else the next step rebuilds them
     ready_ = false;
-    if (halo_ || !search_.append(particles_, walls_)) search_.invalidate();
+    if (exchange_.active() || !search_.append(particles_, walls_)) search_.invalidate();
 }
 
 void World::insert_particles(const std::vector<ParticleDef>& defs) {
@@ -225,7 +192,7 @@ void World::insert_particles(const std::vector<ParticleDef>& defs) {
             d.id = take_id(d, next);
             if (k % static_cast<std::size_t>(comm.size()) == static_cast<std::size_t>(comm.rank())) share.push_back(d);
         }
-        detach_ghosts();
+        exchange_.before_particles_change(particles_, search_);
         append_particles(share);
         next_id_ = next;
     }
@@ -268,153 +235,26 @@ std::size_t World::particle_count() const {
                : particles_.owned;
 }
 
-double World::imbalance() const {
-    return config_.comm.distributed() && halo_ ? Decomposition::imbalance(config_.comm, particles_.owned) : 1.0;
-}
-
-bool World::uses_halo() const {
-    return config_.comm.distributed() || config_.periodic[0] || config_.periodic[1] || config_.periodic[2];
-}
-
-// Each rank holds a share of the bed here (any share: the scenario's every size-th particle, or a
-// checkpoint's slice): the decomposition is chosen from the whole bed's extent and counts, and
-// the particles go to their owners (with the histories they carry) by the exchange of a
-// rebuild, repeated until every one is home.
-void World::set_up_decomposition() {
-    const Comm& comm = config_.comm;
-    const Vec3 &lo = config_.domain_min, &hi = config_.domain_max;
-    ParticleStore& p = particles_;
-    const char* axis = "xyz";
-    for (int a = 0; a < 3; ++a)
-        if (config_.periodic[a] && !(lo[a] < hi[a]))
-            throw std::invalid_argument(fmt::format(
-                "periodic along {} needs the domain's bounds along {} (lower < upper): they are the period", axis[a],
-                axis[a]));
-    // periodic coordinates into [lo, hi)
-    for (std::size_t i = 0; i < p.owned; ++i)
-        for (int a = 0; a < 3; ++a) {
-            if (!config_.periodic[a]) continue;
-            double& x = p.position[i][a];
-            const double period = hi[a] - lo[a];
-            if (!std::isfinite(x)) continue;
-            x -= period * std::floor((x - lo[a]) / period);
-            if (x >= hi[a]) x -= period;
-            if (x < lo[a]) x += period;
-        }
-    const auto [bed_lo, bed_hi] = bed_box(p, comm);
-    double rmax = 0;
-    for (std::size_t i = 0; i < p.owned; ++i) rmax = std::max(rmax, p.radius[i]);
-    if (comm.distributed()) {
-        rmax = comm.max(rmax);
-        next_id_ = static_cast<ParticleId>(comm.max(static_cast<std::uint64_t>(next_id_)));
-    }
-    const double reach = 2 * rmax + std::max(config_.skin, 0.0) + search_.reach_for(rmax);
-    const std::array<int, 3> dims = comm.distributed() ? grid_of_ranks(bed_lo, bed_hi, reach)
-                                                       : std::array<int, 3>{1, 1, 1};
-    Decomposition d(comm, config_.periodic, lo, hi, dims);
-    if (comm.distributed()) {
-        d.balance(comm, p.position.data(), p.owned, reach);
-        halo_ = std::make_unique<Halo>(comm, std::move(d));
-        Histories h = pending_ ? std::move(*pending_) : Histories{};
-        pending_.reset();
-        while (!halo_->settled(p)) halo_->exchange(p, h.contacts, h.mesh);
-        // in the order of their ids (the bed's order, whichever share each came from)
-        std::vector<std::size_t> order(p.owned);
-        std::iota(order.begin(), order.end(), std::size_t{0});
-        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
-        p.permute(order);
-        p.drop_ghosts();
-        if (!h.contacts.empty() || !h.mesh.empty()) pending_ = std::move(h);
-    } else {
-        d.check_width(reach);
-        halo_ = std::make_unique<Halo>(comm, std::move(d));
-    }
-    search_.discard();
-}
-
-// Before the particle set changes (added, removed): the histories are kept by id for the next
-// rebuild, even on a rank without ghosts (its lists are about to be invalid all the same).
-void World::detach_ghosts() {
-    if (!halo_) return;
-    if (!pending_) pending_ = collect_histories();
-    particles_.drop_ghosts();
-    search_.discard();
-}
+double World::imbalance() const { return exchange_.imbalance(particles_.owned); }
 
 void World::refresh_lists(std::optional<double> owned_move2) {
-    if (!halo_) {
-        search_.update(particles_, walls_, owned_move2);
-        return;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const bool rebuild = config_.comm.any(search_.needs_rebuild(particles_, walls_, owned_move2));
-    if (rebuild) rebuild_with_halo(false);
-    else halo_->forward(particles_);
-    (rebuild ? rebuild_seconds_ : halo_seconds_) +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (exchange_.active()) exchange_.before_forces(particles_, search_, walls_, config_.skin, owned_move2);
+    else search_.update(particles_, walls_, owned_move2);
 }
 
-std::array<int, 3> World::grid_of_ranks(const Vec3& bed_lo, const Vec3& bed_hi, double reach) const {
-    const std::array<int, 3>& given = config_.rank_grid;
-    const int ranks = config_.comm.size();
-    if (given[0] > 0) {
-        if (given[0] * given[1] * given[2] != ranks)
-            throw std::invalid_argument(fmt::format("simulation.ranks = [{}, {}, {}] is {} ranks; the run has {}",
-                                                    given[0], given[1], given[2], given[0] * given[1] * given[2], ranks));
-        return given;
-    }
-    return Decomposition::choose_dims(ranks, reachable_extent(config_, walls_, bed_lo, bed_hi), config_.periodic, reach);
-}
-
-// At the balancing cadence: the grid chosen again for the bed as it is now, taken when it cuts
-// less than 0.8 of the current grid's area (a margin, so that a bed near a tie does not switch
-// back and forth). Collective; every rank computes the same from the same sums.
-bool World::regrid(double reach) {
-    if (config_.rank_grid[0] > 0) return false;
-    const Comm& comm = config_.comm;
-    const auto [lo, hi] = bed_box(particles_, comm);
-    const Decomposition& now = halo_->decomposition();
-    const Vec3 extent = reachable_extent(config_, walls_, lo, hi);
-    const auto dims = Decomposition::choose_dims(comm.size(), extent, config_.periodic, reach);
-    if (dims == now.dims() || !(Decomposition::cut_area(dims, extent) < 0.8 * Decomposition::cut_area(now.dims(), extent)))
-        return false;
-    halo_->decomposition() = Decomposition(comm, config_.periodic, config_.domain_min, config_.domain_max, dims);
-    return true;
-}
-
-void World::rebuild_with_halo(bool rebalance) {
-    Histories h = pending_ ? std::move(*pending_) : collect_histories();
-    pending_.reset();
-    particles_.drop_ghosts();
-    const Comm& comm = config_.comm;
-    double rmax = 0;
-    for (std::size_t i = 0; i < particles_.owned; ++i) rmax = std::max(rmax, particles_.radius[i]);
-    max_radius_ = comm.max(rmax);
-    const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
-    // the grid may change at the balancing cadence; the cuts move then, and when the reach has
-    // grown past a layer's width (larger particles poured in than the bed had)
-    const bool regridded = rebalance && regrid(reach);
-    Decomposition& d = halo_->decomposition();
-    if (rebalance || regridded || !d.wide_enough(reach))
-        d.balance(comm, particles_.position.data(), particles_.owned, reach);
-    do halo_->exchange(particles_, h.contacts, h.mesh);
-    while (!halo_->settled(particles_));
-    d.check_width(reach);
-    halo_->borders(particles_, reach);
-    search_.discard();
-    search_.rebuild(particles_, walls_, max_radius_);
-    restore_histories(h, false);
-}
-
-void World::reduce_contact_sums() {
-    const Comm& comm = config_.comm;
+// The force pass's sums that the ranks add up: the contact counts, the dissipation rates, each
+// wall's force and torque, in one array for one collective.
+std::vector<double> World::contact_sums() const {
     std::vector<double> v{static_cast<double>(stats_.pair_contacts), static_cast<double>(stats_.wall_contacts),
                           static_cast<double>(stats_.sliding), stats_.power.normal_damping,
                           stats_.power.tangential_damping, stats_.power.friction, stats_.power.rolling,
                           stats_.power.wall, stats_.power.stiffening};
     for (const auto& w : walls_)
         for (const Vec3& f : {w.force, w.torque}) v.insert(v.end(), {f.x, f.y, f.z});
-    comm.sum(v);
+    return v;
+}
+
+void World::take_contact_sums(const std::vector<double>& v) {
     stats_.pair_contacts = static_cast<std::size_t>(v[0]);
     stats_.wall_contacts = static_cast<std::size_t>(v[1]);
     stats_.sliding = static_cast<std::size_t>(v[2]);
@@ -425,8 +265,6 @@ void World::reduce_contact_sums() {
         w.torque = {v[k + 3], v[k + 4], v[k + 5]};
         k += 6;
     }
-    local_max_overlap_ratio_ = stats_.max_overlap_ratio;
-    stats_.max_overlap_ratio = comm.max(stats_.max_overlap_ratio);
 }
 
 void World::state_changed() {
@@ -473,11 +311,15 @@ void World::decompose() {
         if (rmin < HUGE_VAL) config_.skin = 0.3 * rmin;
     }
     if (config_.skin >= 0 && search_.skin() != config_.skin) search_.set_skin(config_.skin);
-    if (!halo_ && uses_halo() && config_.skin >= 0) set_up_decomposition();
+    if (exchange_.active() || !exchange_.needed() || config_.skin < 0) return;
+    // ids poured in later are given from the whole bed's highest
+    if (config_.comm.distributed())
+        next_id_ = static_cast<ParticleId>(config_.comm.max(static_cast<std::uint64_t>(next_id_)));
+    exchange_.decompose(particles_, search_, walls_, config_.skin);
 }
 
 void World::ensure_ready() {
-    if (ready_ && (halo_ || !uses_halo())) return;
+    if (ready_ && (exchange_.active() || !exchange_.needed())) return;
     decompose();
     if (ready_) return;
     integrator_->prepare(particles_);
@@ -514,11 +356,10 @@ void World::evaluate_forces(double t, double history_dt, bool body_forces, std::
     stats_ = force_pass(config_.law, {particles_, materials_, search_, walls_, history_dt, config_.threads, scratch_,
                                       config_.energy_budget, config_.vectorised_kernel});
     local_max_overlap_ratio_ = stats_.max_overlap_ratio;
-    if (halo_) {
-        const auto start = std::chrono::steady_clock::now();
-        halo_->reverse(particles_);  // the ghosts' forces to their owners
-        if (config_.comm.distributed()) reduce_contact_sums();
-        halo_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (exchange_.active()) {
+        std::vector<double> sums = config_.comm.distributed() ? contact_sums() : std::vector<double>{};
+        exchange_.after_forces(particles_, sums, stats_.max_overlap_ratio);
+        if (config_.comm.distributed()) take_contact_sums(sums);
     }
     if (!body_forces) return;
     for_each_block(config_.threads, particles_.owned, [&](std::size_t begin, std::size_t end) {
@@ -529,10 +370,7 @@ void World::evaluate_forces(double t, double history_dt, bool body_forces, std::
 void World::step() {
     ensure_ready();
     if (config_.sort_interval > 0 && steps_ > 0 && steps_ % config_.sort_interval == 0) sort_spatially();
-    // the cuts between ranks, at the same steps on every rank (and in a restarted run)
-    if (halo_ && config_.comm.distributed() && config_.balance_interval > 0 && steps_ > 0 &&
-        steps_ % config_.balance_interval == 0 && imbalance() > config_.balance_threshold)
-        rebuild_with_halo(true);
+    exchange_.at_balance_cadence(steps_, particles_, search_, walls_, config_.skin);
     const double dt = config_.dt;
     StepPasses passes(search_, body_forces_, block_count(config_.threads, particles_.owned),
                       search_.tracks(particles_), !integrator_->corrects_positions(), block_moves_, block_finite_);
@@ -599,14 +437,14 @@ void World::remove_escaped() {
 }
 
 void World::restore_histories(const Histories& histories, bool require_all) {
-    if (!halo_) search_.update(particles_, walls_);
+    if (!exchange_.active()) search_.update(particles_, walls_);
     demmat::restore_histories(particles_, search_, histories, require_all);
 }
 
 void World::remove_slots(std::vector<std::size_t> slots) {
     std::sort(slots.begin(), slots.end(), std::greater<>());
-    if (halo_) {  // the histories wait for the next (collective) rebuild
-        detach_ghosts();
+    if (exchange_.active()) {  // the histories wait for the next (collective) rebuild
+        exchange_.before_particles_change(particles_, search_);
         for (std::size_t i : slots) particles_.swap_remove(i);
         search_.discard();
         return;
@@ -627,7 +465,7 @@ void World::remove_slots(std::vector<std::size_t> slots) {
 void World::sort_spatially() {
     // with ghosts: the owned particles are sorted, and the ghosts made again (the same steps on
     // every rank, so a distributed run rebuilds together)
-    if (halo_) detach_ghosts();
+    exchange_.before_particles_change(particles_, search_);
     const std::size_t n = particles_.size();
     if (n < 2) return;
     double max_radius = 0;
@@ -637,7 +475,7 @@ void World::sort_spatially() {
     bool sorted = true;
     for (std::size_t k = 0; k < n && sorted; ++k) sorted = order[k] == k;
     if (sorted) return;
-    if (halo_) {
+    if (exchange_.active()) {
         particles_.permute(order);
         search_.discard();
         return;

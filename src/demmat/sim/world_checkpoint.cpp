@@ -172,7 +172,7 @@ void World::save_state(BinaryWriter& out) const {
     // With ghosts (periodic, or distributed) the owned particles only, every rank's in rank
     // order (gathered at the root, which writes), and a block at the end that lets a run on the
     // same ranks continue bitwise (flag 2 of the third field says it is there).
-    const bool halo = halo_ != nullptr;
+    const bool halo = exchange_.active();
     const Comm& comm = config_.comm;
     const std::size_t owned = particles_.owned;
     out.put<std::uint64_t>(halo ? comm.sum(std::uint64_t{owned}) : particles_.size());
@@ -222,7 +222,7 @@ void World::save_state(BinaryWriter& out) const {
     out.put(inserted_mass_);
     const std::size_t width = history_width();
     if (halo) {
-        const Histories h = pending_ ? *pending_ : collect_histories();
+        const Histories h = exchange_.pending() ? *exchange_.pending() : collect_histories();
         Bytes contacts, mesh;
         ByteSink to_contacts{contacts}, to_mesh{mesh};
         for (const auto& k : h.contacts) put_contact(to_contacts, k, width);
@@ -254,12 +254,12 @@ void World::save_state(BinaryWriter& out) const {
     // the decomposition and the lists' build state: the cuts, the positions at the last build
     // and the walls' placements then (a run on as many ranks rebuilds from them the same ghosts
     // and lists, and rebuilds again when the uninterrupted run would)
-    const Decomposition& d = halo_->decomposition();
-    const bool lists = !pending_ && search_.valid() && particles_.size() == search_.positions_at_build().size();
+    const Decomposition& d = exchange_.halo()->decomposition();
+    const bool lists = !exchange_.pending() && search_.valid() && particles_.size() == search_.positions_at_build().size();
     for (int a = 0; a < 3; ++a) out.put<std::int64_t>(d.dims(a));
     for (int a = 0; a < 3; ++a) out.put_vector(d.cuts(a));
     out.put<std::uint8_t>(comm.sum(std::uint64_t{lists ? 0u : 1u}) == 0);
-    out.put(max_radius_);
+    out.put(exchange_.max_radius());
     put_gathered(out, comm, lists ? bytes_of(search_.positions_at_build().data(), owned) : Bytes(owned * sizeof(Vec3)),
                  sizeof(Vec3));
     out.put_vector(search_.wall_placements_at_build());
@@ -326,8 +326,7 @@ void World::load_state(BinaryReader& in) {
         for (std::uint64_t k = 0; k < r; ++k) first += counts[static_cast<std::size_t>(k)];
         mine = counts[static_cast<std::size_t>(r)];
     }
-    halo_.reset();
-    pending_.reset();
+    exchange_.reset();
     particles_.drop_ghosts();
     search_.discard();  // the lists name the slots of the world before: none of theirs carries over
     particles_.for_each_field([&](const char* name, auto& a) {
@@ -381,20 +380,20 @@ void World::load_state(BinaryReader& in) {
         for (auto& d : dims) d = static_cast<int>(in.get<std::int64_t>());
         for (auto& c : cuts) in.get_vector(c);
         lists = in.get<std::uint8_t>() != 0;
-        max_radius_ = in.get<double>();
+        exchange_.set_max_radius(in.get<double>());
         in.get_vector_slice(built, first, mine);
         in.get_vector(placements);
         if (placements.size() != walls_.size() || static_cast<std::uint64_t>(dims[0]) * dims[1] * dims[2] != ranks)
             throw std::runtime_error("checkpoint: corrupt decomposition block");
     }
-    if (!uses_halo()) {  // one process, no periodic axis: every particle here
+    if (!exchange_.needed()) {  // one process, no periodic axis: every particle here
         restore_histories(histories, true);
         return;
     }
     if (!same_ranks) {
         // on another number of ranks: the decomposition is made afresh at the first step, and
         // the particles go to their owners with the histories they carry
-        pending_ = std::move(histories);
+        exchange_.keep_pending(std::move(histories));
         search_.discard();
         return;
     }
@@ -405,9 +404,9 @@ void World::load_state(BinaryReader& in) {
             throw std::runtime_error("checkpoint: corrupt decomposition cuts");
         d.set_cuts(a, cuts[a]);
     }
-    halo_ = std::make_unique<Halo>(comm, std::move(d));
+    exchange_.adopt(std::move(d));
     if (!lists) {
-        pending_ = std::move(histories);
+        exchange_.keep_pending(std::move(histories));
         search_.discard();
         return;
     }
@@ -415,14 +414,13 @@ void World::load_state(BinaryReader& in) {
     // build, then given the current positions
     update_contact_reach();
     std::swap_ranges(built.begin(), built.end(), particles_.position.begin());
-    const double reach = 2 * max_radius_ + config_.skin + search_.reach_for(max_radius_);
-    halo_->borders(particles_, reach);
+    exchange_.halo()->borders(particles_, exchange_.reach(search_, config_.skin));
     search_.discard();
-    search_.rebuild(particles_, walls_, max_radius_);
+    search_.rebuild(particles_, walls_, exchange_.max_radius());
     search_.set_wall_placements_at_build(placements);
     restore_histories(histories, false);
     std::swap_ranges(built.begin(), built.end(), particles_.position.begin());
-    halo_->forward(particles_);
+    exchange_.halo()->forward(particles_);
 }
 
 }  // namespace demmat
