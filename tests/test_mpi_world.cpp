@@ -12,6 +12,7 @@
 #include "demmat/io/scenario.hpp"
 #include "demmat/parallel/comm.hpp"
 #include "demmat/sim/inserter.hpp"
+#include "demmat/sim/observables.hpp"
 
 using namespace demmat;
 
@@ -190,6 +191,26 @@ TEST(Distributed, RanksTimesThreadsAgreeWithSerial) {
     ASSERT_EQ(a.size(), b.size());
     EXPECT_LT(worst_difference(a, b), 1e-9);  // the bound of DenseBedAgreesWithSerial, and why
     for (const auto& [id, st] : a) ASSERT_EQ(0, std::memcmp(&st, &c.at(id), sizeof(State))) << "id " << id;
+}
+
+// The observables' one fused reduction (Comm::sum_and_min) against a collective per value, as
+// the series, the frames and the stage runner each made before: the same bits on 2-4 ranks.
+TEST(Distributed, ObservablesInOneReductionAreEachSumAlone) {
+    auto dist = make(bed("verlet", 200), true);
+    dist->run(300);
+    const Comm& comm = dist->comm();
+    const Observables o = observe(*dist);
+    const MotionSums m = motion_sums(dist->particles());
+    EXPECT_EQ(o.kinetic, comm.sum(m.kinetic));
+    EXPECT_EQ(o.rotational, comm.sum(m.rotational));
+    EXPECT_EQ(o.mass, comm.sum(m.mass));
+    EXPECT_EQ(o.particles, dist->particle_count());
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(o.lo[a], comm.min(m.lo[a])) << a;
+        EXPECT_EQ(o.hi[a], comm.max(m.hi[a])) << a;
+    }
+    EXPECT_EQ(o.kinetic, dist->energies().kinetic);
+    EXPECT_EQ(o.contacts, dist->contact_stats().contacts());
 }
 
 TEST(Distributed, SameRanksTwiceGiveTheSameBits) {

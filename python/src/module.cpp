@@ -42,6 +42,7 @@
 #include "demmat/parallel/comm.hpp"
 #include "demmat/run/assessment.hpp"
 #include "demmat/run/driver.hpp"
+#include "demmat/sim/observables.hpp"
 #include "demmat/sim/stage_runner.hpp"
 #include "demmat/sim/world.hpp"
 
@@ -844,6 +845,22 @@ BufferError while a view of the world's arrays is alive.)")
             d["total"] = e.total();
             return d;
         }, "J: kinetic, rotational, gravitational, elastic (normal springs), tangential_spring, rolling_spring, total")
+        .def("observables", [](World& w) {
+            w.prepare();
+            const Observables o = observe(w);
+            py::dict d;
+            d["kinetic"] = o.kinetic;
+            d["rotational"] = o.rotational;
+            d["mass"] = o.mass;
+            d["particles"] = o.particles;
+            d["bounds"] = py::make_tuple(py::make_tuple(o.lo.x, o.lo.y, o.lo.z), py::make_tuple(o.hi.x, o.hi.y, o.hi.z));
+            d["contacts"] = o.contacts;
+            d["sliding"] = o.sliding;
+            d["max_overlap_ratio"] = o.max_overlap_ratio;
+            return d;
+        }, R"(The bed as series.csv sees it, over every rank (one reduction): kinetic and rotational
+energy (J), mass (kg), particle count, bounds ((x, y, z) low, (x, y, z) high: the spheres' box, zeros
+without particles), and of the last step contacts, sliding and max_overlap_ratio.)")
         .def("state_changed", &World::state_changed,
              "Call after changing velocities by hand between steps where the integrator keeps derivatives (Gear).")
         .def("__repr__", [](const World& w) {

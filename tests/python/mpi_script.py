@@ -37,6 +37,9 @@ mine = dict(zip(w.ids.tolist(), map(tuple, w.positions)))
 theirs = dict(zip(again.ids.tolist(), map(tuple, again.positions)))
 assert mine == theirs, f"rank {rank}: the resumed world is not the straight one's"
 energies = w.energies()
+observed = w.observables()  # the one fused reduction gives the sums energies() gives
+assert observed["kinetic"] == energies["kinetic"] and observed["rotational"] == energies["rotational"]
+assert observed["particles"] == w.particle_count
 np.savez(os.path.join(work, f"rank{rank}.npz"), ids=w.ids.copy(), positions=w.positions.copy(),
          kinetic=energies["kinetic"], count=w.particle_count)
 print(f"rank {rank} of {size}: ok ({len(w.ids)} of {w.particle_count} particles)")

@@ -188,6 +188,11 @@ def test_a_world_steps_like_a_run(tmp_path):
     assert pressed < 0  # the spheres pressed on the floor (the force of the particles on it)
     e = w.energies()
     assert e["kinetic"] > 0 and abs(e["total"] - sum(e[k] for k in ("kinetic", "rotational", "gravitational", "elastic"))) < 1e-12
+    o = w.observables()  # the series' pass: the same sums as energies(), bit for bit
+    assert o["kinetic"] == e["kinetic"] and o["rotational"] == e["rotational"]
+    assert o["particles"] == w.particle_count and o["mass"] > 0
+    lo, hi = o["bounds"]
+    assert all(lo[a] <= w.positions[:, a].min() and w.positions[:, a].max() <= hi[a] for a in range(3))
     calls = []
     w2 = s.build_world()
     demmat.run_stages(w2, s, callback=lambda name, t: calls.append(t) or len(calls) < 3, every=100)

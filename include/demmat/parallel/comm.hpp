@@ -34,6 +34,11 @@ public:
     void sum(std::vector<double>& x) const;  // element-wise, in place
     void sum(std::vector<std::uint64_t>& x) const;
     double max(double x) const;
+    // Sums and minima in one collective: values[0, sums) are summed over the ranks, the rest
+    // replaced by the least of them (give a maximum negated). A sum here has the bits of sum()
+    // of that value alone (both reduce pairwise as MPI_SUM does; exact for two ranks, where
+    // a + b is b + a); one collective in place of one a value.
+    void sum_and_min(std::vector<double>& values, std::size_t sums) const;
     double min(double x) const;
     std::uint64_t max(std::uint64_t x) const;
     bool any(bool x) const;

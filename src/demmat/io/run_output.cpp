@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
+#include "demmat/sim/observables.hpp"
+
 namespace demmat::io {
 
 namespace fs = std::filesystem;
@@ -179,19 +181,10 @@ void RunOutput::finish(World& world) {
 void RunOutput::write_series_row(World& world) {
     world.prepare();  // distributed: each rank its own particles from here on
     const auto& p = world.particles();
-    double ke = 0, re = 0;
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-        re += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
-    }
-    if (comm_.distributed()) {
-        ke = comm_.sum(ke);
-        re = comm_.sum(re);
-    }
-    const auto& st = world.contact_stats();
+    const Observables o = observe(world);
     std::string row = fmt::format("{:.9g},{},{},{:.6g},{:.9g},{:.9g},{},{},{:.6g},{:.6g},{}", world.time(),
-                                  world.step_count(), stage_, world.dt(), ke, re, st.contacts(), st.sliding,
-                                  st.max_overlap_ratio, world.stiffness_scale(), world.removed());
+                                  world.step_count(), stage_, world.dt(), o.kinetic, o.rotational, o.contacts,
+                                  o.sliding, o.max_overlap_ratio, world.stiffness_scale(), world.removed());
     row += fmt::format(",{}", world.inserted());
     if (pours(scenario_)) row += fmt::format(",{}", world.insertion_shortfall());
     if (exchanges_mass(scenario_)) row += fmt::format(",{:.9g},{:.9g}", world.removed_mass(), world.inserted_mass());
@@ -294,18 +287,8 @@ void RunOutput::write_frame(World& world) {
     write_frame("particles", "vtu", "pvtu", t, particles_pvd_, [&](const std::string& path) { write_particles_vtu(path, p, t); },
                 write_particles_pvtu);
     // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        const Vec3 &x = p.position[i];
-        const double r = p.radius[i];
-        lo = {std::min(lo.x, x.x - r), std::min(lo.y, x.y - r), std::min(lo.z, x.z - r)};
-        hi = {std::max(hi.x, x.x + r), std::max(hi.y, x.y + r), std::max(hi.z, x.z + r)};
-    }
-    if (comm_.distributed()) {
-        lo = {comm_.min(lo.x), comm_.min(lo.y), comm_.min(lo.z)};
-        hi = {comm_.max(hi.x), comm_.max(hi.y), comm_.max(hi.z)};
-    }
-    if (world.particle_count() == 0) lo = hi = {};
+    const Observables o = observe(world);
+    const Vec3 lo = o.lo, hi = o.hi;
     if (comm_.is_root()) {
         write_walls_vtp((fs::path(dir_) / wfile).string(), world.walls(), lo, hi, t);
         walls_pvd_.add(t, wfile);

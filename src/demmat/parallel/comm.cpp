@@ -57,6 +57,42 @@ void Comm::sum(std::vector<std::uint64_t>& x) const {
     if (mpi_ && !x.empty())
         MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
 }
+namespace {
+
+// The reduction of Comm::sum_and_min over records of one derived type: a record is the split
+// (how many sums, as a double), the sums, then the minima. A record is one element of its type,
+// so MPI never cuts one apart, and the split travels with the data (no state beside the op).
+void sum_then_min(void* in, void* inout, int* len, MPI_Datatype* type) {
+    int bytes = 0;
+    MPI_Type_size(*type, &bytes);
+    const auto n = static_cast<std::size_t>(bytes) / sizeof(double);
+    const auto* a = static_cast<const double*>(in);
+    auto* b = static_cast<double*>(inout);
+    for (int r = 0; r < *len; ++r, a += n, b += n) {
+        const auto sums = static_cast<std::size_t>(a[0]);
+        for (std::size_t k = 1; k <= sums; ++k) b[k] = a[k] + b[k];
+        for (std::size_t k = sums + 1; k < n; ++k) b[k] = std::min(a[k], b[k]);
+    }
+}
+
+}  // namespace
+
+void Comm::sum_and_min(std::vector<double>& values, std::size_t sums) const {
+    if (!mpi_ || values.empty()) return;
+    std::vector<double> record(values.size() + 1);
+    record[0] = static_cast<double>(sums);
+    std::copy(values.begin(), values.end(), record.begin() + 1);
+    MPI_Datatype type;
+    MPI_Type_contiguous(static_cast<int>(record.size()), MPI_DOUBLE, &type);
+    MPI_Type_commit(&type);
+    MPI_Op op;
+    MPI_Op_create(&sum_then_min, 1, &op);
+    MPI_Allreduce(MPI_IN_PLACE, record.data(), 1, type, op, MPI_COMM_WORLD);
+    MPI_Op_free(&op);
+    MPI_Type_free(&type);
+    std::copy(record.begin() + 1, record.end(), values.begin());
+}
+
 double Comm::max(double x) const {
     if (mpi_) MPI_Allreduce(MPI_IN_PLACE, &x, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
     return x;
@@ -201,6 +237,7 @@ void Comm::sum(std::vector<double>&) const {}
 void Comm::sum(std::vector<std::uint64_t>&) const {}
 double Comm::max(double x) const { return x; }
 double Comm::min(double x) const { return x; }
+void Comm::sum_and_min(std::vector<double>&, std::size_t) const {}
 std::uint64_t Comm::max(std::uint64_t x) const { return x; }
 bool Comm::any(bool x) const { return x; }
 int Comm::first_with(bool flag) const { return flag ? 0 : -1; }

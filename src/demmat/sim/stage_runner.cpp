@@ -7,6 +7,8 @@
 #include <limits>
 #include <optional>
 
+#include "demmat/sim/observables.hpp"
+
 namespace demmat {
 
 StageRunner::StageRunner(World& world, std::vector<StageSpec> stages, double base_dt)
@@ -147,10 +149,7 @@ void StageRunner::insert_due() {
 std::optional<std::string> StageRunner::end_reason(const StageSpec& st, std::uint64_t steps,
                                                    std::uint64_t min_steps) const {
     if (st.kinetic_energy_below && stage_steps_ > 0 && stage_steps_ >= min_steps && stage_steps_ % 50 == 0) {
-        double ke = 0;
-        const auto& p = world_.particles();
-        for (std::size_t i = 0; i < p.owned; ++i) ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-        ke = world_.comm().sum(ke);  // over every rank
+        const double ke = observe(world_).kinetic;  // over every rank
         if (ke < *st.kinetic_energy_below)
             return fmt::format("kinetic energy {:.3g} J below {:.3g} J", ke, *st.kinetic_energy_below);
     }

@@ -9,6 +9,7 @@
 
 #include "demmat/neighbor/spatial_order.hpp"
 #include "demmat/sim/force_pass.hpp"
+#include "demmat/sim/observables.hpp"
 #include "demmat/sim/time_step.hpp"
 
 namespace demmat {
@@ -553,12 +554,10 @@ std::string World::local_instability(bool finite) const {
 EnergyReport World::energies() {
     ensure_ready();
     EnergyReport e;
-    const ParticleStore& p = particles_;
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        e.kinetic += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-        e.rotational += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
-    }
-    for (const auto& f : body_forces_) e.gravitational += f->potential_energy(p);
+    const MotionSums motion = motion_sums(particles_);  // the observables' pass, this rank's share
+    e.kinetic = motion.kinetic;
+    e.rotational = motion.rotational;
+    for (const auto& f : body_forces_) e.gravitational += f->potential_energy(particles_);
     refresh_lists();
     const StoredEnergy stored = stored_energies(config_.law, particles_, materials_, search_, walls_);
     e.elastic = stored.normal;
