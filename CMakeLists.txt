@@ -61,7 +61,7 @@ set(DEMMAT_ENGINE_SOURCES
   src/demmat/sim/force_pass_hertz.cpp src/demmat/sim/force_pass_hooke.cpp src/demmat/sim/inserter.cpp
   src/demmat/sim/contact_visit.cpp src/demmat/sim/observables.cpp src/demmat/sim/pair_tile.cpp
   src/demmat/sim/stage_runner.cpp src/demmat/sim/time_step.cpp src/demmat/sim/world.cpp
-  src/demmat/sim/world_checkpoint.cpp
+  src/demmat/sim/world_checkpoint.cpp src/demmat/sim/world_particles.cpp src/demmat/sim/world_stability.cpp
   src/demmat/io/atomic_file.cpp src/demmat/io/checkpoint.cpp src/demmat/io/particle_sources.cpp
   src/demmat/io/run_output.cpp src/demmat/io/scenario.cpp src/demmat/io/stl_reader.cpp
   src/demmat/io/toml_reader.cpp src/demmat/io/vtk_writer.cpp

@@ -1,4 +1,4 @@
-// Distributed runs (parallel/halo.hpp, sim/world.cpp) against the serial program, run by CTest
+// Distributed runs (parallel/halo.hpp, parallel/domain_exchange.cpp) against the serial program, run by CTest
 // under `mpirun -np N` for N = 2, 3, 4 (on a 2-core machine, oversubscribed). Each rank builds
 // the distributed world and, for comparison, the same world on its own (a Comm of one).
 #include <gtest/gtest.h>

@@ -306,7 +306,7 @@ TEST(World, CoincidentParticlesStopTheRun) {
     }
 }
 
-// The skin rule's scan rides in the integrator's predictor pass, chunk by chunk (sim/world.cpp,
+// The skin rule's scan rides in the integrator's predictor pass, chunk by chunk (sim/step_passes.hpp,
 // StepPasses): with one particle moving, in the first chunk, a middle chunk of the second block
 // or the last chunk, on one and two threads and with each integrator, the lists are rebuilt
 // exactly when that particle has used up half the skin since the last build (no walls: d_p +

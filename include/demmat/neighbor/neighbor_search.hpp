@@ -65,7 +65,7 @@ public:
                 std::optional<double> owned_move2 = std::nullopt);
     // The skin rule alone (over the owned particles: ghosts move with their owners), and the
     // rebuild alone, with the largest radius given: a distributed run decides both over all
-    // ranks, and moves particles between them in between (sim/world.cpp).
+    // ranks, and moves particles between them in between (parallel/domain_exchange.cpp).
     bool needs_rebuild(const ParticleStore& particles, const std::vector<Wall>& walls,
                        std::optional<double> owned_move2 = std::nullopt) const;
     // Whether the lists were built for these particles (valid, and as many slots), so that
@@ -75,7 +75,7 @@ public:
     }
     // The largest |x - x_build|^2 over slots [begin, end), NaN if one is not a number: the skin
     // rule's scan for one block, for a pass that has the positions at hand (the integrator's
-    // predictor, sim/world.cpp); the largest over the blocks is needs_rebuild's owned_move2.
+    // predictor, sim/step_passes.hpp); the largest over the blocks is needs_rebuild's owned_move2.
     double largest_move2(const ParticleStore& particles, std::size_t begin, std::size_t end) const;
     void rebuild(const ParticleStore& particles, const std::vector<Wall>& walls, double max_radius);
     // Particles appended since the lists were last built or appended to (a pour): their pairs
@@ -91,7 +91,7 @@ public:
     // The cohesive reach the lists would get for a largest radius (0 for non-cohesive laws).
     double reach_for(double max_radius) const;
 
-    // The build state, for checkpoints of runs with ghosts (sim/world.cpp).
+    // The build state, for checkpoints of runs with ghosts (sim/world_checkpoint.cpp).
     bool valid() const { return valid_; }
     const std::vector<Vec3>& positions_at_build() const { return position_at_build_; }
     const std::vector<Wall::Placement>& wall_placements_at_build() const { return wall_placement_at_build_; }
