@@ -9,6 +9,7 @@
 
 #include "demmat/io/frame_format.hpp"
 #include "demmat/io/series_format.hpp"
+#include "demmat/sim/observables.hpp"
 
 namespace demmat::io {
 
@@ -171,26 +172,17 @@ void RunOutput::finish(World& world) {
 void RunOutput::write_series_row(World& world) {
     world.prepare();  // distributed: each rank its own particles from here on
     const auto& p = world.particles();
-    double ke = 0, re = 0;
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        ke += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-        re += 0.5 * p.inertia[i] * norm2(p.angular_velocity[i]);
-    }
-    if (comm_.distributed()) {
-        ke = comm_.sum(ke);
-        re = comm_.sum(re);
-    }
-    const auto& st = world.contact_stats();
+    const Observables o = observe(world);
     using V = SeriesValue;
     std::vector<V> row = {V::of(world.time()),
                           V::of_count(world.step_count()),
                           V::of_word(stage_),
                           V::of(world.dt(), 6),
-                          V::of(ke),
-                          V::of(re),
-                          V::of_count(st.contacts()),
-                          V::of_count(st.sliding),
-                          V::of(st.max_overlap_ratio, 6),
+                          V::of(o.kinetic),
+                          V::of(o.rotational),
+                          V::of_count(o.contacts),
+                          V::of_count(o.sliding),
+                          V::of(o.max_overlap_ratio, 6),
                           V::of(world.stiffness_scale(), 6),
                           V::of_count(world.removed()),
                           V::of_count(world.inserted())};
@@ -285,18 +277,8 @@ void RunOutput::write_frame(World& world) {
     world.prepare();
     const auto& p = world.particles();
     // planes are drawn across the particles' bounding box (owned particles: ghosts are copies)
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (std::size_t i = 0; i < p.owned; ++i) {
-        const Vec3 &x = p.position[i];
-        const double r = p.radius[i];
-        lo = {std::min(lo.x, x.x - r), std::min(lo.y, x.y - r), std::min(lo.z, x.z - r)};
-        hi = {std::max(hi.x, x.x + r), std::max(hi.y, x.y + r), std::max(hi.z, x.z + r)};
-    }
-    if (comm_.distributed()) {
-        lo = {comm_.min(lo.x), comm_.min(lo.y), comm_.min(lo.z)};
-        hi = {comm_.max(hi.x), comm_.max(hi.y), comm_.max(hi.z)};
-    }
-    if (world.particle_count() == 0) lo = hi = {};
+    const Observables o = observe(world);
+    const Vec3 lo = o.lo, hi = o.hi;
     // the contacts are evaluated for the first kind that reads them, after the kinds before it
     // are written (the lists' refresh may move particles between slots), and freed after the
     // frame: at 10^6 particles they are a third of the run's memory
