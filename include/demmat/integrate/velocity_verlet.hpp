@@ -7,7 +7,7 @@
 // is known. The common choice, the half-step velocity v(t) + a(t) dt/2 (LAMMPS's nve/sphere),
 // is only first-order accurate there and makes the whole scheme first order on a damped
 // contact. We give the forces the explicit estimate v* = v(t) + a(t) dt, which is second-order
-// accurate, so the scheme stays second order with damping (tests/test_integrator_orders.cpp);
+// accurate, so the scheme stays second order with damping (tests/validation/test_integrator_orders.cpp);
 // for position-only forces it is the textbook scheme exactly.
 #include "demmat/integrate/integrator.hpp"
 

@@ -15,7 +15,7 @@
 //    GranSubModDampingTsuji::init): alpha = sqrt(2) (1.2728 - 4.2783 e + 11.087 e^2
 //    - 22.348 e^3 + 27.467 e^4 - 18.022 e^5 + 4.8218 e^6), the fit of Marshall 2009 eq 53 to
 //    Tsuji 1992, with LAMMPS's factor sqrt(2) for the reduced mass m_ij. A fit: for Hertz the
-//    restitution it gives differs from e by up to about 3e-4 (measured, tests/test_law_choices.cpp).
+//    restitution it gives differs from e by up to about 3e-4 (measured, tests/validation/test_law_choices.cpp).
 //  - Hertz with the paper's constant gamma_n: m x'' = -K x^(3/2) - gamma_n m x' (K = 4/3 E*
 //    sqrt(R_ij)); with x = v T xi, t = T tau and T = (m_ij / (K v^(1/2)))^(2/5) it becomes
 //    xi'' = -xi^(3/2) - g xi', g = gamma_n T, xi(0) = 0, xi'(0) = 1, and e = -xi'(end) depends on g

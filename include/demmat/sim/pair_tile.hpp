@@ -22,7 +22,7 @@
 // with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as
 // selects: every lane's results are the scalar law's to the last bit, and the scatter adds them
 // in the same order, so a run's outputs do not depend on the kernel, nor on the CPU's vector
-// width (tests/test_pair_tile.cpp). The vector instructions are chosen at run time for the CPU
+// width (tests/validation/test_pair_tile.cpp). The vector instructions are chosen at run time for the CPU
 // (Google Highway's dynamic dispatch: SSE4, AVX2, AVX-512 on x86; NEON, SVE on ARM), so a
 // portable build runs as fast as a native one.
 #include <cstddef>

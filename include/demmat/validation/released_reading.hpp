@@ -12,7 +12,7 @@
 //  - T_c: the undamped Hertz collision time of the pair at v0 (table1_collision_time), dt = T_c / N;
 //  - Test 3: gravity on both spheres, so the relative motion is Test 2's and z falls besides;
 //  - the reference: the relative motion integrated by classical Runge-Kutta at T_c / 20000
-//    through the contact (free flight is exact), checked in tests/test_paper_validation.cpp
+//    through the contact (free flight is exact), checked in tests/validation/test_paper_validation.cpp
 //    against the energy and the closed-form T_c of the undamped Hertz impact.
 #include <vector>
 
