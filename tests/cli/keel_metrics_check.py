@@ -3,12 +3,12 @@
 answer is known by hand: the ratio of means and its interval, the per-seed ratios of the means
 and of the peaks (max_fy) to the E = 1e6 run of the same seed, the counts inside the paper's
 range, the verdicts, the closest reading by each metric, and the readings table's cells.
-Run by tests/test_keel_study.sh; exits non-zero on the first wrong answer."""
+Run by tests/cli/test_keel_study.sh; exits non-zero on the first wrong answer."""
 import math
 import os
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import keel_report as kr  # noqa: E402
 

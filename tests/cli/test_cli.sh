@@ -76,7 +76,7 @@ grep -q "particle id" "$work/err.txt" || fail "diagnostic names the particle"
 # a real run, read back
 "$demmat" run "$work/drop.toml" -o "$work/out" > "$work/log.txt" 2>&1 || { cat "$work/log.txt"; fail "run"; }
 grep -q "particle-steps/s" "$work/log.txt" || fail "summary"
-/usr/bin/python3 "$src/tests/check_run_output.py" "$work/out" || fail "run output read-back"
+/usr/bin/python3 "$src/tests/cli/check_run_output.py" "$work/out" || fail "run output read-back"
 # check: EPSD rolling resistance at a large mu_r with dt > T_c/40 is warned of, the per-pair
 # values are printed, and a refused law combination names its key
 "$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.5 \

@@ -4,7 +4,7 @@
 # reading's overrides give a scenario demmat accepts and runs, the summary CSV gets one row per
 # run with the ratio to the E = 1e6 run of the same seed, finished runs are not redone, rows
 # outlive their runs, and the report has a row and a verdict per reading. The report's statistics
-# (ratio of means, peak ratio) are checked first on synthetic data (tests/keel_metrics_check.py),
+# (ratio of means, peak ratio) are checked first on synthetic data (tests/cli/keel_metrics_check.py),
 # and the peaks recomputed from the runs on disk must be the CSV's at its filter width.
 set -euo pipefail
 exe=$1
@@ -16,7 +16,7 @@ study=(/usr/bin/python3 "$root/scripts/keel_study.py" --study "$work/study" --cs
 small=(--set particles.0.count=150 --set stages.penetrate.duration=0.08 --set stages.settle.duration=0.3)
 fail() { echo "FAIL: $*"; exit 1; }
 
-/usr/bin/python3 "$root/tests/keel_metrics_check.py" || fail "the report's statistics on synthetic data"
+/usr/bin/python3 "$root/tests/cli/keel_metrics_check.py" || fail "the report's statistics on synthetic data"
 
 "${study[@]}" run --E 1e8 --seeds 1-2 "${small[@]}" > "$work/log1"
 # every other value of every axis in one reading, at one seed

@@ -7,7 +7,7 @@ set -u
 demmat=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cp "$(dirname "$0")/data/pour.toml" "$work/pour.toml" || exit 1
+cp "$(dirname "$0")/../fixtures/pour.toml" "$work/pour.toml" || exit 1
 RANDOM=7
 for k in 1 2 3 4 5 6 7 8; do
   out="$work/out$k"

@@ -1,4 +1,4 @@
-"""Run under mpirun by tests/test_python_mpi.sh (not collected by pytest: its name does not
+"""Run under mpirun by tests/python/test_python_mpi.sh (not collected by pytest: its name does not
 start with test_). Usage: mpirun -np N python3 mpi_script.py WORK SCENARIO OVERRIDE...
 
 On every rank: a whole run with demmat.run (into WORK/py, compared by the shell script with

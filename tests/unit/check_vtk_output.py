@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reads demmat's ParaView output back with VTK and checks it against expected.json.
 
-Run by tests/test_vtk_output.cpp as `python3 check_vtk_output.py DIR`; DIR holds the .vtu/.vtp/.pvd
+Run by tests/unit/test_vtk_output.cpp as `python3 check_vtk_output.py DIR`; DIR holds the .vtu/.vtp/.pvd
 files and expected.json, the values the C++ test put into them. VTK's own readers are used, not a
 parser of ours, so a pass means ParaView reads the same values. Exit 0 when everything matches,
 1 on a mismatch, 2 when VTK is missing (the test must then fail: an unverified writer is not a

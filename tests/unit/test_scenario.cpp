@@ -512,7 +512,7 @@ TEST(ScenarioErrors, MisspeltRequiredTableIsNamed) {
 
 // A skin beyond 10 x the largest radius (1e300 was accepted, and would list every pair: one cell
 // for the whole bed) is refused at its line; simulation.ranks must be three whole numbers (their
-// product is checked against the rank count under mpirun: tests/test_mpi_grid.sh).
+// product is checked against the rank count under mpirun: tests/cli/test_mpi_grid.sh).
 TEST(ScenarioErrors, SkinAndRankGridBounds) {
     for (const char* skin : {"1e300", "0.051"}) {
         const auto text = replace(kBase, "dt = 1e-5", std::string("dt = 1e-5\nskin = ") + skin);

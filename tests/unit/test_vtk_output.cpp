@@ -1,4 +1,4 @@
-// ParaView output: the files are read back by VTK itself (tests/check_vtk_output.py, through
+// ParaView output: the files are read back by VTK itself (tests/unit/check_vtk_output.py, through
 // Debian's python3-vtk9) and every array compared with the values written here, so a file that
 // merely parses is not enough to pass.
 #include <gtest/gtest.h>
@@ -24,7 +24,7 @@
 #include "demmat/particles/particles.hpp"
 
 #ifndef DEMMAT_SOURCE_DIR
-#error "DEMMAT_SOURCE_DIR must name the source tree (tests/check_vtk_output.py is run from it)"
+#error "DEMMAT_SOURCE_DIR must name the source tree (tests/unit/check_vtk_output.py is run from it)"
 #endif
 
 namespace fs = std::filesystem;
@@ -303,7 +303,7 @@ TEST(VtkOutput, FilesReadBackThroughVtkWithEveryValue) {
         << "/usr/bin/python3 cannot import vtk: install Debian's python3-vtk9 (apt-get install python3-vtk9); "
            "the VTK output cannot be verified without it";
 
-    const std::string script = std::string(DEMMAT_SOURCE_DIR) + "/tests/check_vtk_output.py";
+    const std::string script = std::string(DEMMAT_SOURCE_DIR) + "/tests/unit/check_vtk_output.py";
     const std::string command = fmt::format("/usr/bin/python3 '{}' '{}'", script, dir.string());
     const int status = std::system(command.c_str());
     ASSERT_TRUE(status != -1 && WIFEXITED(status)) << command << " did not run to completion";

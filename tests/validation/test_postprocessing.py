@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Tests of demmat's post-processing scripts (scripts/post/): a standalone script, no pytest.
 
-    /usr/bin/python3 tests/test_postprocessing.py [--keep]
+    /usr/bin/python3 tests/validation/test_postprocessing.py [--keep]
 
 Exit status 0 when every check passes; otherwise 1, after printing each failure.  --keep leaves
 the synthetic output directories (and the PNGs drawn from them) in place and prints where.
@@ -55,7 +55,8 @@ import tempfile
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-POST = os.path.join(os.path.dirname(HERE), "scripts", "post")
+ROOT = os.path.dirname(os.path.dirname(HERE))
+POST = os.path.join(ROOT, "scripts", "post")
 sys.path.insert(0, POST)
 
 from filter import rect_filter, time_mean, time_std  # noqa: E402
@@ -516,7 +517,7 @@ def test_keel_force_report(tmp):
             fh.write(f"{seed},1e8,lammps,spring_direction,{f},10,1\n")
             fh.write(f"{seed},1e8,demmat,spring_direction,{f * cs},10,1\n")
             fh.write(f"{seed},1e8,demmat,slip_velocity,{f * paper},10,1\n")
-    script = os.path.join(os.path.dirname(HERE), "bench", "keel_force_report.py")
+    script = os.path.join(ROOT, "bench", "keel_force_report.py")
     p = subprocess.run([sys.executable, script, path], capture_output=True, text=True)
     lines = p.stdout.splitlines()
     cs_line = next((l for l in lines if "spring_direction (LAMMPS" in l), "")
@@ -552,7 +553,7 @@ def test_bench_report(tmp):
                                   {"name": "dense", "wall_time_s": dense_demmat[k], "steps": 10}],
                        "derived": {"particles": 100},
                        "performance": {"peak_memory_per_particle_bytes": 500.0 + k, "pair_kernel": "AVX3"}}, fh)
-    script = os.path.join(os.path.dirname(HERE), "bench", "report.py")
+    script = os.path.join(ROOT, "bench", "report.py")
     p = subprocess.run([sys.executable, script, work, "1"], capture_output=True, text=True)
     lines = p.stdout.splitlines()
     lammps_settle = next((line.split() for line in lines if line.startswith("LAMMPS verlet")), [])
