@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <thread>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -102,8 +104,10 @@ int main(int argc, char** argv) {
     cmd_run->add_option("--checkpoint-minutes", run.checkpoint_minutes,
                         "Write a checkpoint every M minutes of wall time (default 10; 0: off)")
         ->check(non_negative("minutes", false));
-    cmd_run->add_option("--kill-at-step", run.kill_at_step, "Testing: exit at once at this step, as if killed")
-        ->group("");
+    // For the tests of restarts and resumes (tests/cli): exit at once after step N with the status
+    // of a SIGKILL, the step's outputs written and its checkpoint not. Not in --help.
+    std::uint64_t kill_at_step = 0;
+    cmd_run->add_option("--kill-at-step", kill_at_step)->group("");
     cmd_run->add_flag("--scalar-kernel", run.scalar_kernel,
                       "Evaluate the pairs with the scalar loop, not the vectorised kernel (the same results; "
                       "for benchmarks)");
@@ -145,7 +149,13 @@ int main(int argc, char** argv) {
     }
     try {
         if (*cmd_validate) return demmat::app::run_validate(validate);
-        if (*cmd_run) return demmat::run::run_scenario(run);
+        if (*cmd_run) {
+            if (kill_at_step != 0)
+                run.after_step = [kill_at_step](std::uint64_t step) {
+                    if (step == kill_at_step) std::_Exit(137);
+                };
+            return demmat::run::run_scenario(run);
+        }
         if (*cmd_check) return demmat::run::check_scenario(check);
         if (*cmd_resume) return demmat::run::resume_run(resume_dir, resume);
     } catch (const std::exception& e) {

@@ -20,7 +20,6 @@ struct RunOptions {
     std::string restart;             // checkpoint to continue from
     std::uint64_t checkpoint_every = 0;   // steps; 0: by wall time only
     double checkpoint_minutes = 10.0;     // wall-time interval; 0: off
-    std::uint64_t kill_at_step = 0;       // testing: exit at once at this step, as if killed
     bool scalar_kernel = false;           // the scalar pair loop, not the vectorised kernel (same bits)
     // Where the run's words go, each a whole message ending in '\n'; unset: stderr (warnings,
     // errors) and stdout (notes, the check report, the summary). Python collects them. Only the
@@ -29,6 +28,9 @@ struct RunOptions {
     // Where the progress lines go (one every 2 s), if set; else to stderr
     // (a bar redrawn in place on a terminal). Python sends them to sys.stderr.
     std::function<void(const std::string&)> print_progress;
+    // Called after each step of `run` and `resume` with the world's step count, once that step's
+    // outputs are written and before its checkpoint, if one is due; on every rank. Unset: nothing.
+    std::function<void(std::uint64_t step)> after_step;
 };
 
 // Each returns the exit status of the command line: 0 done, 2 bad input or a refused start

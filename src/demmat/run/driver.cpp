@@ -265,7 +265,7 @@ public:
                 ranks = fmt::format("{} ranks, imbalance {:.2f}", comm.size(), world.imbalance());
             progress_.update(stage_, world.time(), step, runner_.remaining(), ranks);
         }
-        if (options_.kill_at_step && step == options_.kill_at_step) std::_Exit(137);  // as if SIGKILLed
+        if (options_.after_step) options_.after_step(step);
         const bool by_steps = options_.checkpoint_every && step % options_.checkpoint_every == 0;
         // by the root's clock: every rank checkpoints at the same step
         const bool by_time = options_.checkpoint_minutes > 0 && (step & 255) == 0 &&
