@@ -7,7 +7,8 @@ set -u
 demmat=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cp "$(dirname "$0")/../fixtures/pour.toml" "$work/pour.toml" || exit 1
+. "$(dirname "$0")/lib.sh"
+cp "$fixtures/pour.toml" "$work/pour.toml" || exit 1
 RANDOM=7
 for k in 1 2 3 4 5 6 7 8; do
   out="$work/out$k"

@@ -10,8 +10,7 @@ demmat=$1
 mpiexec=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-mpi() { local n=$1; shift; OMP_NUM_THREADS=1 "$mpiexec" --allow-run-as-root --oversubscribe -np "$n" "$@"; }
+. "$(dirname "$0")/lib.sh"
 json() { /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 
 # 400 spheres poured onto a 0.2 m x 0.2 m floor: a bed one sphere thick (damped enough that

@@ -10,61 +10,9 @@ set -u
 demmat=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/lib.sh"
 
-# Every output file of two runs byte for byte, and the same set of files.
-same_files() {  # DIR_A DIR_B WHAT
-  for f in $(cd "$1" && ls *.csv *.vtu *.vtp *.pvd); do
-    cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs after restart"
-  done
-  [ "$(ls "$1")" = "$(ls "$2")" ] || { ls "$1" "$2"; fail "$3: different sets of files"; }
-}
-
-cat > "$work/push.toml" <<'TOML'
-[simulation]
-integrator = "verlet"
-dt = 1e-5
-impact_speed = 0.5
-gravity = [0.0, 0.0, -9.81]
-[materials.grain]
-E = 1e7
-nu = 0.3
-gamma_n = 20.0
-gamma_t = 10.0
-mu = 0.3
-density = 2500.0
-[[particles]]
-kind = "lattice"
-material = "grain"
-region = { min = [0.0, 0.0, 0.0], max = [0.04, 0.02, 0.02] }
-radius = { distribution = "uniform", min = 0.0018, max = 0.0024 }
-velocity_jitter = 0.02
-[[walls]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "grain"
-[[walls]]
-name = "pusher"
-type = "rectangle"
-center = [-0.003, 0.01, 0.01]
-u = [0.0, 0.02, 0.0]
-v = [0.0, 0.0, 0.02]
-material = "grain"
-[[stages]]
-name = "settle"
-duration = 0.02
-[[stages]]
-name = "push"
-duration = 0.03
-walls = { pusher = { velocity = [0.3, 0.0, 0.0] } }
-[output]
-vtk_interval = 0.004
-series_interval = 0.0004
-contacts = true
-track = [3]
-TOML
+cp "$fixtures/push.toml" "$work/push.toml"
 
 for integrator in gear5 verlet taylor; do
   set_args=(--set simulation.integrator=$integrator)

@@ -10,7 +10,8 @@
 # try) or less. Usage: test_signals.sh DEMMAT
 set -u
 demmat=$1
-scenario="$(dirname "$0")/../fixtures/pour.toml"
+. "$(dirname "$0")/lib.sh"
+scenario=$fixtures/pour.toml
 [ -f "$scenario" ] || { echo "FAIL: no $scenario"; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

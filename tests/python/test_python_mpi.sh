@@ -10,16 +10,15 @@ mpiexec=$2
 src=$3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-mpi() { OMP_NUM_THREADS=1 "$mpiexec" --allow-run-as-root --oversubscribe -np 2 "$@"; }
+. "$(dirname "$0")/../cli/lib.sh"
 
 scenario=$src/examples/keel.toml
 set -- particles.0.count=300 stages.settle.duration=0.05 stages.penetrate.duration=0.01 output.vtk_interval=0.02
 sets=()
 for o in "$@"; do sets+=(--set "$o"); done
 
-mpi /usr/bin/python3 "$src/tests/python/mpi_script.py" "$work" "$scenario" "$@" || fail "the Python ranks failed"
-mpi "$demmat" run "$scenario" -o "$work/cli" "${sets[@]}" > /dev/null || fail "mpirun demmat run failed"
+mpi 2 /usr/bin/python3 "$src/tests/python/mpi_script.py" "$work" "$scenario" "$@" || fail "the Python ranks failed"
+mpi 2 "$demmat" run "$scenario" -o "$work/cli" "${sets[@]}" > /dev/null || fail "mpirun demmat run failed"
 n=0
 for f in $(cd "$work/cli" && ls); do
   case $f in run.json|resume.toml|.demmat.lock) continue ;; esac
