@@ -15,6 +15,7 @@
 #include "demmat/sim/world.hpp"
 
 #include "memory_state.hpp"
+#include "small_worlds.hpp"
 
 using namespace demmat;
 
@@ -27,20 +28,7 @@ std::unique_ptr<World> empty_box(double gravity = -9.81) {
     WorldConfig c;
     c.dt = kDt;
     c.gravity = {0, 0, gravity};
-    auto world = std::make_unique<World>(c);
-    MaterialDef m;
-    m.name = "grain";
-    m.youngs_modulus = 1e7;
-    m.density = 2500;
-    m.gamma_n = 100;
-    m.friction = 0.3;
-    world->add_material(m);
-    world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 0, 1}));
-    world->add_wall(WallDef::plane_through({0, 0, 0}, {1, 0, 0}));
-    world->add_wall(WallDef::plane_through({0.1, 0, 0}, {-1, 0, 0}));
-    world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 1, 0}));
-    world->add_wall(WallDef::plane_through({0, 0.1, 0}, {0, -1, 0}));
-    return world;
+    return test_support::open_box(c, 0.1, 0.1);
 }
 
 InsertSpec pour(double count_rate) {
@@ -74,15 +62,7 @@ std::vector<unsigned char> bytes_of(const World& w) {
 
 class Quiet final : public StageObserver {};
 
-// Stops the run after a given step (as a signal would).
-class StopAt final : public StageObserver {
-public:
-    explicit StopAt(std::uint64_t step) : step_(step) {}
-    bool after_step(World& world, std::size_t, const StageSpec&) override { return world.step_count() != step_; }
-
-private:
-    std::uint64_t step_;
-};
+using test_support::StopAt;
 
 }  // namespace
 

@@ -13,6 +13,8 @@
 #include "demmat/parallel/comm.hpp"
 #include "demmat/sim/inserter.hpp"
 
+#include "small_worlds.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -73,15 +75,7 @@ std::unique_ptr<World> make(const std::string& text, bool distributed) {
     return io::build_world(io::parse_scenario(text, "mpi.toml", {}, {}, distributed ? Comm::world() : Comm{}));
 }
 
-const char* kMaterial = R"(
-[materials.glass]
-E = 1e7
-nu = 0.3
-gamma_n = 100.0
-gamma_t = 50.0
-mu = 0.5
-density = 2500.0
-)";
+using test_support::kGlass;
 
 // A dense box of spheres settling under gravity with friction: a floor and four side walls.
 std::string bed(const std::string& integrator, int sort_interval = 1000) {
@@ -94,7 +88,7 @@ skin = 0.0003
 duration = 1.0
 sort_interval = {}
 )", integrator, sort_interval);
-    s += kMaterial;
+    s += kGlass;
     s += R"(
 [[particles]]
 kind = "lattice"
@@ -214,7 +208,7 @@ skin = 0.0002
 duration = 1.0
 sort_interval = 0
 )";
-    s += kMaterial;
+    s += kGlass;
     const auto sphere = [&](double x, double y, double vy) {
         s += fmt::format("[[particles]]\nkind = \"list\"\npositions = [[{}, {}, 0.0]]\nvelocity = [0.0, {}, 0.0]\n"
                          "radius = 0.001\nmaterial = \"glass\"\nallow_overlap = true\n", x, y, vy);
@@ -263,7 +257,7 @@ seed = 3
 periodic = ["x"]
 domain = { min = [0.0, -1.0, -1.0], max = [0.024, 1.0, 1.0] }
 )";
-    text += kMaterial;
+    text += kGlass;
     text += R"(
 [[particles]]
 kind = "lattice"
@@ -366,20 +360,7 @@ TEST(Distributed, PouringAgreesWithSerial) {
         c.dt = 1e-5;
         c.gravity = {0, 0, -9.81};
         if (distributed) c.comm = Comm::world();
-        auto world = std::make_unique<World>(c);
-        MaterialDef m;
-        m.name = "grain";
-        m.youngs_modulus = 1e7;
-        m.density = 2500;
-        m.gamma_n = 100;
-        m.friction = 0.3;
-        world->add_material(m);
-        world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 0, 1}));
-        world->add_wall(WallDef::plane_through({0, 0, 0}, {1, 0, 0}));
-        world->add_wall(WallDef::plane_through({0.06, 0, 0}, {-1, 0, 0}));
-        world->add_wall(WallDef::plane_through({0, 0, 0}, {0, 1, 0}));
-        world->add_wall(WallDef::plane_through({0, 0.03, 0}, {0, -1, 0}));
-        return world;
+        return test_support::open_box(c, 0.06, 0.03);
     };
     InsertSpec spec;
     spec.region_min = {0, 0, 0.0};  // down to the floor: later particles go in among the first

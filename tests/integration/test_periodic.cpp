@@ -12,19 +12,13 @@
 #include "demmat/io/scenario.hpp"
 #include "demmat/parallel/decomposition.hpp"
 
+#include "small_worlds.hpp"
+
 using namespace demmat;
 
 namespace {
 
-const char* kMaterial = R"(
-[materials.glass]
-E = 1e7
-nu = 0.3
-gamma_n = 100.0
-gamma_t = 50.0
-mu = 0.5
-density = 2500.0
-)";
+using test_support::kGlass;
 
 // Two spheres stacked between a floor and a ceiling that press them together, the upper one
 // 0.3 mm ahead along x, so that the pair straddles x = 0.01, moving along +x across it, the upper
@@ -41,7 +35,7 @@ duration = 1.0
 sort_interval = 0
 )";
     if (periodic) s += "periodic = [\"x\"]\ndomain = { min = [0.0, -1.0, -1.0], max = [0.01, 1.0, 1.0] }\n";
-    s += kMaterial;
+    s += kGlass;
     s += R"(
 [[particles]]
 kind = "list"
@@ -131,7 +125,7 @@ sort_interval = 50
 seed = 7
 )";
     if (periodic) s += fmt::format("periodic = [\"x\"]\ndomain = {{ min = [0.0, -1.0, -1.0], max = [{}, 1.0, 1.0] }}\n", L);
-    s += kMaterial;
+    s += kGlass;
     for (int c = 0; c < copies; ++c) {
         const double x0 = (c - (copies - 1) / 2) * L;
         s += fmt::format(R"(

@@ -11,6 +11,8 @@
 #include "demmat/sim/body_force.hpp"
 #include "demmat/sim/world.hpp"
 
+#include "hand_contact.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -19,46 +21,23 @@ using HertzMindlin = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindli
 using HookeMindlin = ContactLaw<HookeNormal, ViscousNormalDamping, KohringMindlinTangential>;
 using HertzFrictionless = ContactLaw<HertzNormal, ViscousNormalDamping, NoTangential>;
 
-// A tilted contact frame, so that no result can come out right by using a fixed axis:
-// n = (0.6, 0, 0.8), tangents t1 = (0.8, 0, -0.6) and t2 = (0, 1, 0).
-const Vec3 kN{0.6, 0.0, 0.8}, kT1{0.8, 0.0, -0.6}, kT2{0.0, 1.0, 0.0};
-
-// E* = 1e6 Pa, G* = 4e5 Pa, gamma_n = 10 1/s, gamma_t = 5 1/s, mu = 0.5.
-PairParams params() {
-    PairParams p;
-    p.e_eff = 1e6;
-    p.g_eff = 4e5;
-    p.gamma_n = 10.0;
-    p.gamma_t = 5.0;
-    p.friction = 0.5;
-    return p;
-}
-
+// The hand-built contact (support/hand_contact.hpp): n = (0.6, 0, 0.8), tangents t1 = (0.8, 0, -0.6)
+// and t2 = (0, 1, 0); E* = 1e6 Pa, G* = 4e5 Pa, gamma_n = 10 1/s, gamma_t = 5 1/s, mu = 0.5;
 // R_ij = 0.01 m, h = 1e-4 m, m_ij = 0.02 kg.
-ContactKinematics contact(const Vec3& velocity) {
-    ContactKinematics c;
-    c.normal = kN;
-    c.overlap = 1e-4;
-    c.r_eff = 0.01;
-    c.m_eff = 0.02;
-    c.velocity = velocity;
-    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
-    return c;
-}
-
-void expect_vec_near(const Vec3& a, const Vec3& b, double tol) {
-    EXPECT_NEAR(a.x, b.x, tol);
-    EXPECT_NEAR(a.y, b.y, tol);
-    EXPECT_NEAR(a.z, b.z, tol);
-}
+using test_support::expect_vec_near;
+using test_support::hand_contact;
+using test_support::hand_params;
+using test_support::kN;
+using test_support::kT1;
+using test_support::kT2;
 
 }  // namespace
 
 TEST(ContactLaw, HertzNormalForce) {
-    PairParams p = params();
+    PairParams p = hand_params();
     p.gamma_n = 0;
     Vec3 delta;
-    const auto f = HertzFrictionless::evaluate(p, contact({}), delta, 1e-4);
+    const auto f = HertzFrictionless::evaluate(p, hand_contact({}), delta, 1e-4);
     // 4/3 E* sqrt(R) h^1.5 = 4/3 * 1e6 * 0.1 * 1e-6 = 0.1333333 N along n
     EXPECT_NEAR(f.normal, 0.4 / 3.0, 1e-15);
     expect_vec_near(f.force, (0.4 / 3.0) * kN, 1e-15);
@@ -66,10 +45,10 @@ TEST(ContactLaw, HertzNormalForce) {
 }
 
 TEST(ContactLaw, HookeNormalForce) {
-    PairParams p = params();
+    PairParams p = hand_params();
     p.gamma_n = 0;
     Vec3 delta;
-    const auto f = HookeMindlin::evaluate(p, contact({}), delta, 1e-4);
+    const auto f = HookeMindlin::evaluate(p, hand_contact({}), delta, 1e-4);
     // 4/3 E* R h = 4/3 * 1e6 * 0.01 * 1e-4 = 1.333333 N along n; no slip, no tangential force
     EXPECT_NEAR(f.normal, 4.0 / 3.0, 1e-14);
     expect_vec_near(f.force, (4.0 / 3.0) * kN, 1e-14);
@@ -78,16 +57,16 @@ TEST(ContactLaw, HookeNormalForce) {
 TEST(ContactLaw, NormalViscousDamping) {
     Vec3 delta;
     // approaching at v_n = -0.5 m/s: damping -gamma_n m_ij v_n = -10 * 0.02 * (-0.5) = +0.1 N
-    const auto approach = HertzFrictionless::evaluate(params(), contact(-0.5 * kN), delta, 1e-4);
+    const auto approach = HertzFrictionless::evaluate(hand_params(), hand_contact(-0.5 * kN), delta, 1e-4);
     EXPECT_NEAR(approach.normal, 0.4 / 3.0 + 0.1, 1e-15);
     // separating at +0.5 m/s: -0.1 N; the total is not clamped (documented choice)
-    const auto separate = HertzFrictionless::evaluate(params(), contact(0.5 * kN), delta, 1e-4);
+    const auto separate = HertzFrictionless::evaluate(hand_params(), hand_contact(0.5 * kN), delta, 1e-4);
     EXPECT_NEAR(separate.normal, 0.4 / 3.0 - 0.1, 1e-15);
     // separating fast: the damping outweighs the spring and the force turns attractive
-    const auto fast = HertzFrictionless::evaluate(params(), contact(5.0 * kN), delta, 1e-4);
+    const auto fast = HertzFrictionless::evaluate(hand_params(), hand_contact(5.0 * kN), delta, 1e-4);
     EXPECT_NEAR(fast.normal, 0.4 / 3.0 - 1.0, 1e-14);
     // a tangential velocity does not enter the normal damping
-    const auto oblique = HertzFrictionless::evaluate(params(), contact(-0.5 * kN + 3.0 * kT2), delta, 1e-4);
+    const auto oblique = HertzFrictionless::evaluate(hand_params(), hand_contact(-0.5 * kN + 3.0 * kT2), delta, 1e-4);
     EXPECT_NEAR(oblique.normal, 0.4 / 3.0 + 0.1, 1e-15);
     expect_vec_near(oblique.force, (0.4 / 3.0 + 0.1) * kN, 1e-15);
 }
@@ -100,7 +79,7 @@ TEST(ContactLaw, StaticFrictionBelowCoulombLimit) {
     // k_t = 16/3 G* sqrt(R h) = 16/3 * 4e5 * 1e-3 = 2133.333 N/m.
     // F_s = -k_t delta_t - gamma_t m v_t = -(0.0234667 + 0.001) t1 = -0.0244667 t1  (< 0.1166667)
     Vec3 delta = 1e-5 * kT1;
-    const auto f = HertzMindlin::evaluate(params(), contact(-0.5 * kN + 0.01 * kT1), delta, 1e-4);
+    const auto f = HertzMindlin::evaluate(hand_params(), hand_contact(-0.5 * kN + 0.01 * kT1), delta, 1e-4);
     EXPECT_FALSE(f.sliding);
     EXPECT_NEAR(f.normal, 0.7 / 3.0, 1e-15);
     const Vec3 ft = f.force - f.normal * kN;
@@ -113,8 +92,8 @@ TEST(ContactLaw, StaticFrictionBelowCoulombLimit) {
 TEST(ContactLaw, CoulombFrictionAboveLimit) {
     // stored spring 1e-4 along t2, slip along t1: k_t |delta_t| = 0.2133 N > mu |F_n| = 0.1166667 N
     Vec3 delta = 1e-4 * kT2;
-    const PairParams p = params();
-    const ContactKinematics c = contact(-0.5 * kN + 0.01 * kT1);
+    const PairParams p = hand_params();
+    const ContactKinematics c = hand_contact(-0.5 * kN + 0.01 * kT1);
     const auto f = HertzMindlin::evaluate(p, c, delta, 1e-4);
     EXPECT_TRUE(f.sliding);
     const double limit = 0.5 * (0.7 / 3.0);  // mu |F_n| = 0.1166667 N
@@ -135,7 +114,7 @@ TEST(ContactLaw, CoulombFrictionAboveLimit) {
 // force acts against the stored spring (eq 17, second case).
 TEST(ContactLaw, CoulombFrictionWithoutSlipVelocityOpposesSpring) {
     Vec3 delta = 1e-4 * kT2;
-    const auto f = HertzMindlin::evaluate(params(), contact(-0.5 * kN), delta, 1e-4);
+    const auto f = HertzMindlin::evaluate(hand_params(), hand_contact(-0.5 * kN), delta, 1e-4);
     EXPECT_TRUE(f.sliding);
     const double limit = 0.5 * (0.7 / 3.0);
     expect_vec_near(f.force - f.normal * kN, -limit * kT2, 1e-15);
@@ -147,7 +126,7 @@ TEST(ContactLaw, MinRuleSwitchesAtTheLimit) {
     const double kt = (16.0 / 3.0) * 4e5 * 1e-3, limit = 0.5 * (0.4 / 3.0);  // no velocity, no damping
     for (double factor : {0.999, 1.001}) {
         Vec3 delta = (factor * limit / kt) * kT1;
-        const auto f = HertzMindlin::evaluate(params(), contact({}), delta, 1e-4);
+        const auto f = HertzMindlin::evaluate(hand_params(), hand_contact({}), delta, 1e-4);
         const double ft = norm(f.force - f.normal * kN);
         if (factor < 1) {
             EXPECT_FALSE(f.sliding);
@@ -161,10 +140,10 @@ TEST(ContactLaw, MinRuleSwitchesAtTheLimit) {
 
 // As the contact turns, delta_t is projected onto the new tangent plane and keeps its length.
 TEST(ContactLaw, HistoryRotatedIntoTangentPlane) {
-    PairParams p = params();
+    PairParams p = hand_params();
     p.friction = 1e6;  // no sliding: only the rotation of the spring is looked at
     const double theta = 0.1;
-    ContactKinematics c = contact({});
+    ContactKinematics c = hand_contact({});
     c.normal = {std::sin(theta), 0.0, std::cos(theta)};  // the old normal was z
 
     // spring along x, in the old tangent plane: it turns with the normal into
@@ -189,7 +168,7 @@ TEST(ContactLaw, HistoryRotatedIntoTangentPlane) {
 
 TEST(ContactLaw, NoTangentialGivesNormalForceOnly) {
     Vec3 delta{1e-3, 0, 0};
-    const auto f = HertzFrictionless::evaluate(params(), contact(0.3 * kT1), delta, 1e-4);
+    const auto f = HertzFrictionless::evaluate(hand_params(), hand_contact(0.3 * kT1), delta, 1e-4);
     expect_vec_near(f.force, (0.4 / 3.0) * kN, 1e-15);
     EXPECT_EQ(delta, (Vec3{1e-3, 0, 0}));  // no history kept
     EXPECT_FALSE(HertzFrictionless::has_history);

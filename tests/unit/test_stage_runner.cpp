@@ -10,6 +10,7 @@
 #include "demmat/sim/world.hpp"
 
 #include "memory_state.hpp"
+#include "small_worlds.hpp"
 
 using namespace demmat;
 
@@ -37,15 +38,7 @@ std::unique_ptr<World> falling_sphere(double dt) {
     return world;
 }
 
-// Records nothing; stops the run after a given step (as a signal would).
-class StopAt final : public StageObserver {
-public:
-    explicit StopAt(std::uint64_t step) : step_(step) {}
-    bool after_step(World& world, std::size_t, const StageSpec&) override { return world.step_count() != step_; }
-
-private:
-    std::uint64_t step_;
-};
+using test_support::StopAt;
 
 }  // namespace
 

@@ -19,6 +19,8 @@
 #include "demmat/sim/world.hpp"
 #include "demmat/validation/linear_contact_solution.hpp"
 
+#include "hand_contact.hpp"
+
 using namespace demmat;
 
 namespace {
@@ -143,36 +145,15 @@ LawChoice law_with(SlidingRule rule) {
     return law;
 }
 
-// The hand-built contact of test_contact_law.cpp: n = (0.6, 0, 0.8), tangents t1, t2; E* = 1e6,
-// G* = 4e5 Pa, gamma_n = 10, gamma_t = 5 1/s, mu = 0.5; R_ij = 0.01 m, h = 1e-4 m, m_ij = 0.02 kg.
-const Vec3 kN{0.6, 0.0, 0.8}, kT1{0.8, 0.0, -0.6}, kT2{0.0, 1.0, 0.0};
-
-PairParams hand_params() {
-    PairParams p;
-    p.e_eff = 1e6;
-    p.g_eff = 4e5;
-    p.gamma_n = 10.0;
-    p.gamma_t = 5.0;
-    p.friction = 0.5;
-    return p;
-}
-
-ContactKinematics hand_contact(const Vec3& velocity) {
-    ContactKinematics c;
-    c.normal = kN;
-    c.overlap = 1e-4;
-    c.r_eff = 0.01;
-    c.m_eff = 0.02;
-    c.velocity = velocity;
-    c.contact_radius = std::sqrt(c.r_eff * c.overlap);
-    return c;
-}
-
-void expect_vec_near(const Vec3& a, const Vec3& b, double tol) {
-    EXPECT_NEAR(a.x, b.x, tol);
-    EXPECT_NEAR(a.y, b.y, tol);
-    EXPECT_NEAR(a.z, b.z, tol);
-}
+// The hand-built contact of test_contact_law.cpp (support/hand_contact.hpp): n = (0.6, 0, 0.8),
+// tangents t1, t2; E* = 1e6, G* = 4e5 Pa, gamma_n = 10, gamma_t = 5 1/s, mu = 0.5; R_ij = 0.01 m,
+// h = 1e-4 m, m_ij = 0.02 kg.
+using test_support::expect_vec_near;
+using test_support::hand_contact;
+using test_support::hand_params;
+using test_support::kN;
+using test_support::kT1;
+using test_support::kT2;
 
 }  // namespace
 
