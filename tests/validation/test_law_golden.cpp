@@ -1,4 +1,4 @@
-// The golden table of the contact laws (tests/data/law_golden.csv; docs/validation.md "Golden
+// The golden table of the contact laws (tests/fixtures/law_golden.csv; docs/validation.md "Golden
 // table of the laws"): every compiled law type, and each numeric choice of the law, run on one
 // small probe for a fixed number of steps, and what the probe holds at the end compared with
 // the stored values, on every backend: the scalar force loop and the vectorised pair kernel
@@ -27,7 +27,7 @@
 // quantity, x y z with 17 significant digits, and its relative tolerance.
 //
 // Regenerating it (only when a law's result changes on purpose; say why in the commit):
-//   DEMMAT_GOLDEN_WRITE=tests/data/law_golden.csv build/tests/demmat_golden_tests \
+//   DEMMAT_GOLDEN_WRITE=tests/fixtures/law_golden.csv build/tests/validation/demmat_golden_tests \
 //       --gtest_filter=LawGolden.WriteTable
 // writes the table of golden_laws() with the scalar loop on one thread (relative paths are
 // taken from the working directory). ctest runs it with OMP_WAIT_POLICY=passive
@@ -51,7 +51,7 @@
 #include "demmat/sim/world.hpp"
 
 #ifndef DEMMAT_SOURCE_DIR
-#error "DEMMAT_SOURCE_DIR must name the source tree (the table is tests/data/law_golden.csv in it)"
+#error "DEMMAT_SOURCE_DIR must name the source tree (the table is tests/fixtures/law_golden.csv in it)"
 #endif
 
 using namespace demmat;
@@ -448,7 +448,7 @@ struct Row {
     double tolerance;
 };
 
-std::string table_path() { return std::string(DEMMAT_SOURCE_DIR) + "/tests/data/law_golden.csv"; }
+std::string table_path() { return std::string(DEMMAT_SOURCE_DIR) + "/tests/fixtures/law_golden.csv"; }
 
 std::vector<Row> read_table(const std::string& path) {
     std::ifstream in(path);
