@@ -13,9 +13,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-# -O1 -g1, as scripts/sanitize.sh: line tables for the reports, a faster build
+# -O1 -g1, as scripts/sanitize.sh: line tables for the reports, a faster build; the paper's laws
+# only (a scenario asking for another is refused at [contact], after which it parses no further)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_COMPILER=clang++-14 \
-      -DDEMMAT_FUZZ=ON -DDEMMAT_TESTS=OFF -DDEMMAT_PYTHON=OFF > /dev/null
+      -DDEMMAT_FUZZ=ON -DDEMMAT_TESTS=OFF -DDEMMAT_PYTHON=OFF -DDEMMAT_LAWS=paper > /dev/null
 cmake --build build-fuzz -j "$(nproc)" --target fuzz_scenario fuzz_stl
 mkdir -p out/fuzz/corpus_scenario out/fuzz/corpus_stl
 cp examples/*.toml bench/*.toml out/fuzz/corpus_scenario/

@@ -8,6 +8,21 @@ include(GoogleTest)
 
 # demmat_gtest(NAME SOURCES file.cpp... [LABELS label...] [LIBS library...]): a GoogleTest
 # executable of the engine's internals and the helpers in support/, each of its tests a CTest test.
+# A build of the paper's laws only (-DDEMMAT_LAWS=paper: the sanitizer build, scripts/sanitize.sh)
+# refuses every other law with "this build compiles the paper's laws only": a test that meets
+# the refusal is reported skipped, not failed (the Release suite runs every law, and the golden
+# table pins them all).
+if(DEMMAT_LAWS STREQUAL "paper")
+  set(DEMMAT_TEST_SKIP_PROPERTIES SKIP_REGULAR_EXPRESSION "compiles the paper's laws only")
+endif()
+# The same for the tests add_test made in the calling directory (call at its end).
+function(demmat_skip_missing_laws)
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  if(DEMMAT_TEST_SKIP_PROPERTIES AND tests)
+    set_tests_properties(${tests} PROPERTIES ${DEMMAT_TEST_SKIP_PROPERTIES})
+  endif()
+endfunction()
+
 function(demmat_gtest name)
   cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SOURCES;LABELS;LIBS;ENVIRONMENT")
   add_executable(${name} ${arg_SOURCES})

@@ -48,3 +48,5 @@ if(NOT DEMMAT_SANITIZE)
                                             ${CMAKE_SOURCE_DIR} $<TARGET_FILE:demmat>)
   set_tests_properties(library_out_of_tree PROPERTIES TIMEOUT 600)
 endif()
+
+demmat_skip_missing_laws()

@@ -27,3 +27,5 @@ if(DEMMAT_MPI)
                          ENVIRONMENT "OMP_NUM_THREADS=1;${DEMMAT_MPI_TEST_ENV}")
   endforeach()
 endif()
+
+demmat_skip_missing_laws()

@@ -19,3 +19,5 @@ if(DEMMAT_MPI)
   set_tests_properties(python_mpi PROPERTIES TIMEOUT 600 LABELS mpi
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;${DEMMAT_MPI_TEST_ENV}")
 endif()
+
+demmat_skip_missing_laws()

@@ -18,3 +18,5 @@ demmat_gtest(demmat_mesh_tests SOURCES test_mesh_wall.cpp)
 
 # Walls that turn and move along profiles: closed forms, omega x r, axis torque, a drum.
 demmat_gtest(demmat_wall_motion_tests SOURCES test_wall_motion.cpp)
+
+demmat_skip_missing_laws()

@@ -26,3 +26,5 @@ demmat_gtest(demmat_model_tests SOURCES test_rolling_cohesion.cpp test_energy_bu
 # Post-processing scripts (eq 47 filter against analytic results, plot smoke tests).
 add_test(NAME postprocessing COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_postprocessing.py)
 set_tests_properties(postprocessing PROPERTIES TIMEOUT 300)
+
+demmat_skip_missing_laws()
