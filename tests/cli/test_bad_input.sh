@@ -8,6 +8,7 @@ demmat=$1
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/lib.sh"
 fail() { echo "FAIL: $*"; [ -f "$work/err.txt" ] && head -c 2000 "$work/err.txt"; exit 1; }
 
 # expect_refused NAME CMD...: exit 2 within 20 s, and an error on stderr. Memory is capped so
@@ -125,7 +126,7 @@ expect_refused "coincident particles" "$demmat" check "$work/twin.toml"
 grep -q "particles 0 and 1 are at the same position" "$work/err.txt" || fail "coincident particles: message"
 # (e = 0.02 took 14 s, smaller ones minutes: the calibration ran creeping contacts to its time
 # cap; now under a second, and 1e-300 is refused in a few)
-for e in 0.02 1e-300; do
+every_law "$demmat" && for e in 0.02 1e-300; do
   sed "s/^E = 1e7/E = 1e7\nnu = 0.3\nmu = 0.5\ne = $e/" "$work/base.toml" > "$work/e.toml"
   limit=20; [ "$e" = 0.02 ] && limit=8
   ( timeout $limit "$demmat" check "$work/e.toml" ) > "$work/out.txt" 2> "$work/err.txt"; rc=$?

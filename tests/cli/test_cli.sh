@@ -7,14 +7,19 @@ demmat=$1
 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+. "$(dirname "$0")/lib.sh"
 fail() { echo "FAIL: $*"; exit 1; }
 
 "$demmat" --version | grep -q "demmat" || fail "--version"
 "$demmat" --help | grep -q "run" || fail "--help lists run"
 
 # every example passes check
+# (a build of the paper's laws only refuses the examples of other laws, naming the option)
 for f in "$src"/examples/*.toml; do
-  "$demmat" check "$f" > "$work/check.txt" 2>&1 || { cat "$work/check.txt"; fail "check $f"; }
+  if ! "$demmat" check "$f" > "$work/check.txt" 2>&1; then
+    ! every_law "$demmat" && grep -q "compiles the paper's laws only" "$work/check.txt" && continue
+    cat "$work/check.txt"; fail "check $f"
+  fi
 done
 grep -q "T_c" "$work/check.txt" || fail "check prints T_c"
 
@@ -79,12 +84,14 @@ grep -q "particle-steps/s" "$work/log.txt" || fail "summary"
 /usr/bin/python3 "$src/tests/cli/check_run_output.py" "$work/out" || fail "run output read-back"
 # check: EPSD rolling resistance at a large mu_r with dt > T_c/40 is warned of, the per-pair
 # values are printed, and a refused law combination names its key
-"$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.5 \
-  --set simulation.dt=0.0006 > "$work/epsd.txt" 2>&1 || fail "check with epsd"
-grep -q 'warning: .*epsd.* mu_r = 0.5 needs dt <= T_c/40' "$work/epsd.txt" || { cat "$work/epsd.txt"; fail "no EPSD step warning"; }
-grep -q 'ball-ball: mu_r = 0.5, eta_r = 0' "$work/epsd.txt" || fail "check does not print the pair's mu_r"
-"$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.1 \
-  --set simulation.dt=0.0006 2>&1 | grep -q "T_c/40" && fail "EPSD step warning at mu_r = 0.1"
+if every_law "$demmat"; then
+  "$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.5 \
+    --set simulation.dt=0.0006 > "$work/epsd.txt" 2>&1 || fail "check with epsd"
+  grep -q 'warning: .*epsd.* mu_r = 0.5 needs dt <= T_c/40' "$work/epsd.txt" || { cat "$work/epsd.txt"; fail "no EPSD step warning"; }
+  grep -q 'ball-ball: mu_r = 0.5, eta_r = 0' "$work/epsd.txt" || fail "check does not print the pair's mu_r"
+  "$demmat" check "$src/examples/box_fig6b.toml" --set contact.rolling=epsd --set materials.ball.mu_r=0.1 \
+    --set simulation.dt=0.0006 2>&1 | grep -q "T_c/40" && fail "EPSD step warning at mu_r = 0.1"
+fi
 "$demmat" check "$src/examples/box_fig6b.toml" --set contact.cohesion=jkr --set contact.normal=hooke > "$work/jkr.txt" 2>&1
 [ $? -eq 2 ] && grep -q 'contact.cohesion: .*needs contact.normal = "hertz"' "$work/jkr.txt" || { cat "$work/jkr.txt"; fail "JKR with Hooke not refused by key"; }
 # a frame at each stage's end (output.frame_at_stage_end; a stage's frame_at_end overrides it):

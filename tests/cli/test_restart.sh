@@ -38,7 +38,7 @@ done
 # The laws beyond the paper, whose history records are wider (EPSD rolling spring, JKR state),
 # with the energy budget's columns: killed and resumed, every output byte for byte the same
 # (the threaded force pass with them: test_rolling_cohesion.cpp, below kParallelMinimum here).
-for law in "epsd jkr" "constant dmt"; do
+every_law "$demmat" && for law in "epsd jkr" "constant dmt"; do
   read -r rolling cohesion <<< "$law"
   set_args=(--set contact.rolling=$rolling --set contact.cohesion=$cohesion --set materials.grain.mu_r=0.1
             --set materials.grain.rolling_damping=0.3 --set materials.grain.surface_energy=0.05

@@ -153,9 +153,11 @@ namespace detail {
 // The paper's law, the type a dispatch names when it must name one it cannot reach.
 using PaperLaw = ContactLaw<HertzNormal, ViscousNormalDamping, KohringMindlinTangential>;
 
-template <class Law, class Fn>
+// fn(Law{}) where this build compiles Law (or, Every, for any registered law: fn then only
+// asks about the type, as law_is_compiled does)
+template <class Law, bool Every, class Fn>
 decltype(auto) call_compiled(Fn& fn) {
-    if constexpr (law_compiled<Law>()) {
+    if constexpr (Every || law_compiled<Law>()) {
         return fn(Law{});
     } else {
         throw std::invalid_argument("this build compiles the paper's laws only (DEMMAT_LAWS=paper)");
@@ -164,25 +166,26 @@ decltype(auto) call_compiled(Fn& fn) {
 }
 
 // The rolling and tangential slots of the choice, after N and D.
-template <class N, class D, class Fn>
+template <class N, class D, bool Every, class Fn>
 decltype(auto) with_tangential_law(const LawChoice& choice, Fn& fn) {
-    if (choice.tangential == TangentialModel::none) return call_compiled<ContactLaw<N, D, NoTangential>>(fn);
+    if (choice.tangential == TangentialModel::none) return call_compiled<ContactLaw<N, D, NoTangential>, Every>(fn);
     return with_option<SlidingRules>(choice.sliding, [&]<class S>(std::type_identity<S>) -> decltype(auto) {
         return with_option<RollingLaws>(choice.rolling, [&]<class R>(std::type_identity<R>) -> decltype(auto) {
-            return call_compiled<ContactLaw<N, D, SpringCoulombTangential<S>, R>>(fn);
+            return call_compiled<ContactLaw<N, D, SpringCoulombTangential<S>, R>, Every>(fn);
         });
     });
 }
 
 // The damping slot for normal law N: the materials' gamma_n (viscous), or, for a law that takes
 // a restitution, Tsuji's damping or the type its restitution_damping names when e is given.
-template <class N, class Fn>
+template <class N, bool Every, class Fn>
 decltype(auto) with_damping_law(const LawChoice& choice, Fn& fn) {
     if constexpr (N::takes_restitution) {
-        if (choice.damping == DampingRule::tsuji) return with_tangential_law<N, TsujiNormalDamping>(choice, fn);
-        if (choice.restitution_input) return with_tangential_law<N, typename N::restitution_damping>(choice, fn);
+        if (choice.damping == DampingRule::tsuji) return with_tangential_law<N, TsujiNormalDamping, Every>(choice, fn);
+        if (choice.restitution_input)
+            return with_tangential_law<N, typename N::restitution_damping, Every>(choice, fn);
     }
-    return with_tangential_law<N, ViscousNormalDamping>(choice, fn);
+    return with_tangential_law<N, ViscousNormalDamping, Every>(choice, fn);
 }
 }  // namespace detail
 
@@ -194,11 +197,20 @@ decltype(auto) with_normal_slot(const LawChoice& choice, Fn&& fn) {
     return with_option<NormalLaws>(choice.normal, fn);
 }
 
-// Calls fn(Law{}) with the ContactLaw type that `choice` names (a valid choice: validate()).
+// Calls fn(Law{}) with the ContactLaw type that `choice` names (a valid choice: validate();
+// a law this build does not compile throws std::invalid_argument).
 template <class Fn>
 decltype(auto) with_law(const LawChoice& choice, Fn&& fn) {
     return with_normal_slot(choice, [&]<class N>(std::type_identity<N>) -> decltype(auto) {
-        return detail::with_damping_law<N>(choice, fn);
+        return detail::with_damping_law<N, false>(choice, fn);
+    });
+}
+
+// Whether this build compiles the law `choice` names (DEMMAT_LAWS).
+inline bool law_is_compiled(const LawChoice& choice) {
+    const auto ask = [](auto law) { return law_compiled<decltype(law)>(); };
+    return with_normal_slot(choice, [&]<class N>(std::type_identity<N>) {
+        return detail::with_damping_law<N, true>(choice, ask);
     });
 }
 

@@ -108,8 +108,14 @@ void read_contact(std::optional<TomlReader> r, Scenario& s) {
     law.shear_modulus_arithmetic = r->string("shear_mixing", "eq26", {"eq26", "arithmetic"}) == "arithmetic";
     if (law.tangential_damping_from_normal && law.damping == DampingRule::tsuji)
         r->fail("tangential_damping", "\"normal\" takes each pair's gamma_t = gamma_n, which Tsuji's damping has not");
+    // the key the refusal names: the choice that makes the combination (or, in a build of the
+    // paper's laws only, the first that is not the paper's)
     if (auto err = validate(law); !err.empty())
-        r->fail(law.rolling != RollingModel::none && law.tangential == TangentialModel::none ? "rolling" : "cohesion",
+        r->fail(law.rolling != RollingModel::none && law.tangential == TangentialModel::none ? "rolling"
+                : law.cohesion != CohesionModel::none                                       ? "cohesion"
+                : law.rolling != RollingModel::none                                         ? "rolling"
+                : law.damping != DampingRule::viscous                                       ? "damping"
+                                                                                            : "normal",
                 err);
     r->finish();
 }
@@ -907,8 +913,14 @@ Scenario parse_table(toml::table& root, const std::string& name, const Generatio
     read_simulation(std::move(sim), s);
     read_contact(r.optional_table("contact"), s);
     read_materials(r.table("materials"), s);
-    // a cohesive law refuses a restitution given in the materials, known only now
-    if (auto err = validate(s.world.law); !err.empty()) r.table("contact").fail("cohesion", err);
+    // a cohesive or plastic law refuses a restitution given in the materials, known only now (and
+    // a build of the paper's laws only, the calibrated damping e selects): named at [contact]'s
+    // key where the table is there, else at the materials
+    if (auto err = validate(s.world.law); !err.empty()) {
+        if (auto contact = r.optional_table("contact"))
+            contact->fail(s.world.law.cohesion != CohesionModel::none ? "cohesion" : "normal", err);
+        r.table("materials").fail("", err);
+    }
     Rng rng(s.seed);
     s.world.comm = comm;
     std::vector<bool> explicit_source;

@@ -34,7 +34,7 @@ std::string validate(const LawChoice& c) {
         return fmt::format("contact.normal = \"{}\" takes the materials' gamma_n (viscous damping), not a restitution "
                            "e nor Tsuji's damping (docs/models.md)",
                            to_string(c.normal));
-    if (!kAllLawsCompiled && !with_law(c, [](auto law) { return law_compiled<decltype(law)>(); }))
+    if (!kAllLawsCompiled && !law_is_compiled(c))
         return fmt::format("this build compiles the paper's laws only (built with -DDEMMAT_LAWS=paper), not {}: "
                            "build with -DDEMMAT_LAWS=all",
                            describe(c));
