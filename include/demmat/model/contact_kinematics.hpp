@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -29,14 +30,20 @@ struct ContactKinematics {
 // Turns a spring stored in a contact's history (delta_t, the EPSD rolling spring) into the
 // current tangent plane with its length kept, before each increment (where the paper is
 // silent: eq 16 integrates in a fixed frame, in which a rotating contact's spring would acquire
-// a normal part; LAMMPS and LIGGGHTS do the same).
-DEMMAT_ALWAYS_INLINE void turn_into_tangent_plane(Vec3& spring, const Vec3& n) {
-    const double off_plane = dot(spring, n);
-    if (off_plane == 0.0) return;
-    const double length2 = norm2(spring);
-    spring -= off_plane * n;
-    const double in_plane2 = norm2(spring);
-    if (in_plane2 > 0.0) spring *= std::sqrt(length2 / in_plane2);
+// a normal part; LAMMPS and LIGGGHTS do the same). Over any number type (core/lanes.hpp): a
+// spring with no normal part keeps its bits, signed zeros included, and one that lies along
+// the normal keeps only its in-plane remainder.
+template <class V3>
+DEMMAT_ALWAYS_INLINE void turn_into_tangent_plane(V3& spring, const V3& n) {
+    const auto off_plane = dot(spring, n);
+    spring = select_lazy(
+        off_plane == 0.0, [&] { return spring; },
+        [&] {
+            const auto length2 = norm2(spring);
+            const V3 in_plane = spring - off_plane * n;
+            const auto in_plane2 = norm2(in_plane);
+            return select(in_plane2 > 0.0, in_plane * sqrt(length2 / in_plane2), in_plane);
+        });
 }
 
 }  // namespace demmat

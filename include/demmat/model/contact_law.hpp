@@ -10,11 +10,11 @@
 // declare how many they keep, slot.hpp): [0] the tangential displacement delta_t (eq 16), [1]
 // the rolling spring (EpsdRolling), [2] the normal law's state (JkrNormal's bond). A law that
 // needs none of the later ones keeps a record of one vector.
-#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
 #include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 #include "demmat/model/rolling_resistance.hpp"
@@ -22,26 +22,31 @@
 
 namespace demmat {
 
-struct ContactForce {
-    Vec3 force;          // on i from j
-    double normal = 0;   // signed normal component (positive = repulsive)
-    bool sliding = false;
+// Over a number type T (core/lanes.hpp): ContactForce for one contact, and the same fields for
+// the lanes of the pair kernel (sim/pair_tile.cpp), which reads force, normal and sliding.
+template <class T>
+struct BasicContactForce {
+    using V3 = vec3_t<T>;
+    V3 force;          // on i from j
+    T normal = T(0.0);  // signed normal component (positive = repulsive)
+    mask_of<T> sliding = mask_of<T>(false);
     // false: the cohesive law says the contact no longer exists (its record is then cleared)
-    bool touching = true;
-    Vec3 torque;  // the rolling torque on i (-torque on j); zero without rolling resistance
+    mask_of<T> touching = mask_of<T>(true);
+    V3 torque;  // the rolling torque on i (-torque on j); zero without rolling resistance
     // for the energy budget (docs/models.md "Energy budget"): what the force is made of, from
     // which the pass works out (only when it measures the budget, so that a run without it
     // pays nothing) what the normal and tangential dashpots dissipate; and what sliding
     // friction and rolling resistance take from the bodies' motion, W
-    double elastic_normal = 0, normal_velocity = 0;  // F_e (cohesive: F_ne) and v_n
-    Vec3 tangential_velocity, tangential_viscous;     // v_t and a static contact's dashpot force
-    double friction_power = 0, rolling_power = 0;
+    T elastic_normal = T(0.0), normal_velocity = T(0.0);  // F_e (cohesive: F_ne) and v_n
+    V3 tangential_velocity, tangential_viscous;             // v_t and a static contact's dashpot force
+    T friction_power = T(0.0), rolling_power = T(0.0);
     // |delta_t|^2 and |M_k|^2 before this step's increment; < 0: not set (a static contact's
     // delta_t - v_t dt, from its record)
-    double spring_before2 = -1, rolling_before2 = -1;
-    double normal_damping_power() const { return (elastic_normal - normal) * normal_velocity; }
-    double tangential_damping_power() const { return dot(tangential_viscous, tangential_velocity); }
+    T spring_before2 = T(-1.0), rolling_before2 = T(-1.0);
+    T normal_damping_power() const { return (elastic_normal - normal) * normal_velocity; }
+    T tangential_damping_power() const { return dot(tangential_viscous, tangential_velocity); }
 };
+using ContactForce = BasicContactForce<double>;
 
 template <NormalSlot Normal, DampingSlot Damping, TangentialSlot Tangential, RollingSlot Rolling = NoRolling>
 struct ContactLaw {
@@ -71,7 +76,18 @@ struct ContactLaw {
     // integrates over (0: evaluate without advancing it)
     DEMMAT_ALWAYS_INLINE static ContactForce evaluate(const PairParams& p, const ContactKinematics& c, Vec3* history,
                                                       double dt) {
+        return evaluate(p, c, history, dt, true);
+    }
+
+    // The same over any number type (core/lanes.hpp): p and c a pair's PairParams and
+    // ContactKinematics, or their lanes' (the pair kernel, sim/pair_tile.cpp, for the laws
+    // whose normal force is one of the overlap and that have no rolling resistance); active:
+    // the lanes whose results are kept (true for one contact).
+    template <class P, class K, class T>
+    DEMMAT_ALWAYS_INLINE static BasicContactForce<T> evaluate(const P& p, const K& c, vec3_t<T>* history, const T& dt,
+                                                              const mask_of<T>& active) {
         if constexpr (normal_contact) {
+            static_assert(is_scalar<T>, "a normal law with a state or an adhesion has no lanes");
             Vec3 no_state;
             const auto s = Normal::contact(p, c, has_state ? history[state_slot] : no_state);
             if (!s.touching) {
@@ -81,33 +97,39 @@ struct ContactLaw {
             }
             ContactKinematics k = c;
             k.contact_radius = s.contact_radius;  // JKR's a, for k_t
-            return resolve(p, k, s.force, s.load, history, dt);  // friction load |F_ne + 2 F_po|
+            return resolve(p, k, s.force, s.load, history, dt, active);  // friction load |F_ne + 2 F_po|
         } else {
-            return resolve(p, c, Normal::force(p, c), -1.0, history, dt);  // eqs 19-20
+            return resolve(p, c, Normal::force(p, c), T(-1.0), history, dt, active);  // eqs 19-20
         }
     }
 
 private:
     // The law from the elastic normal force on; load >= 0: the load that caps friction and
     // rolling resistance, else |F_n| (the paper's cap, eq 24)
-    DEMMAT_ALWAYS_INLINE static ContactForce resolve(const PairParams& p, const ContactKinematics& c, double f_elastic, double load,
-                                Vec3* history, double dt) {
-        const Vec3& n = c.normal;
-        const double vn = dot(c.velocity, n);                   // eq 12-14
-        const Vec3 vt = c.velocity - vn * n;                     // eq 15
-        ContactForce out;
+    template <class P, class K, class T>
+    DEMMAT_ALWAYS_INLINE static BasicContactForce<T> resolve(const P& p, const K& c, const T& f_elastic, T load,
+                                                             vec3_t<T>* history, const T& dt,
+                                                             const mask_of<T>& active) {
+        using V3 = vec3_t<T>;
+        const V3& n = c.normal;
+        const T vn = dot(c.velocity, n);                         // eq 12-14
+        const V3 vt = c.velocity - vn * n;                       // eq 15
+        BasicContactForce<T> out;
         // eqs 21-22; the floor is -inf for the paper's signed force (the dashpot may pull near
         // separation, and friction is then capped by mu |F_n|) or 0 to clip it (no attraction,
-        // cap mu max(F_n, 0)); max(x, -inf) is x exactly, so the default costs no bit
-        const double fn = std::max(f_elastic + Damping::force(p, c, f_elastic, vn), p.normal_force_floor);
+        // cap mu max(F_n, 0)); max(x, -inf) is x exactly, so the default costs no bit. The max
+        // is std::max's rule: x < floor ? floor : x.
+        const T f_trial = f_elastic + Damping::force(p, c, f_elastic, vn);
+        const T fn = select(f_trial < p.normal_force_floor, p.normal_force_floor, f_trial);
         out.normal = fn;
         out.elastic_normal = f_elastic;
         out.normal_velocity = vn;
         out.tangential_velocity = vt;
-        if (!(load >= 0.0)) load = std::abs(fn);
+        load = select(load >= 0.0, load, abs(fn));
         out.force = fn * n + Tangential::force(p, c, load, vt, history[0], dt, out.sliding, out.tangential_viscous,
-                                               out.friction_power, out.spring_before2);
+                                               out.friction_power, out.spring_before2, active);
         if constexpr (Rolling::has_torque) {
+            static_assert(is_scalar<T>, "rolling resistance has no lanes");
             Vec3 no_spring;
             out.torque = Rolling::torque(p, c, load, Normal::secant_stiffness(p, c),
                                          Rolling::has_history ? history[rolling_slot] : no_spring, dt,

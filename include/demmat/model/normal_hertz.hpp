@@ -3,6 +3,7 @@
 //   F = 4/3 E* R_ij^(1/2) h^(3/2) n_ij
 #include <cmath>
 
+#include "demmat/core/inline.hpp"
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/damping_viscous_calibrated.hpp"
 #include "demmat/model/material.hpp"
@@ -23,8 +24,11 @@ struct HertzNormal {
     static double force(const PairParams& p, double r_eff, double h) {
         return (4.0 / 3.0) * p.e_eff * std::sqrt(r_eff) * h * std::sqrt(h);
     }
-    // the same, from the contact's kinematics: R^(1/2) h^(3/2) = a h with a = sqrt(R h)
-    static double force(const PairParams& p, const ContactKinematics& c) {
+    // the same, from the contact's kinematics: R^(1/2) h^(3/2) = a h with a = sqrt(R h); over any
+    // number type (core/lanes.hpp: p and c a pair's PairParams and ContactKinematics, or their
+    // lanes')
+    template <class P, class K>
+    DEMMAT_ALWAYS_INLINE static auto force(const P& p, const K& c) {
         return (4.0 / 3.0) * p.e_eff * c.contact_radius * c.overlap;
     }
     // F / h = 4/3 E* a, the secant stiffness (the rolling spring's k_n, rolling_resistance.hpp)

@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -23,14 +24,16 @@ struct SlipVelocitySliding {
     static constexpr const char* name = "slip_velocity";
 
     // f_static: the trial force -k_t delta_t - viscous; viscous = gamma_t m_ij v_t; limit = mu |F_n|.
-    // Returns the sliding force and resets delta_t.
-    DEMMAT_ALWAYS_INLINE static Vec3 slide(const Vec3& /*f_static*/, const Vec3& /*viscous*/, double kt, double limit, const Vec3& vt,
-                      Vec3& delta_t, double dt) {
-        const double slip = norm(vt), stored = norm(delta_t);
-        Vec3 t;  // eq 17
-        if (slip > 0.0 && slip * dt > 1e-9 * stored) t = vt / slip;
-        else if (stored > 0.0) t = delta_t / stored;
-        delta_t = kt > 0.0 ? (limit / kt) * t : Vec3{};
+    // Returns the sliding force and resets delta_t. Over any number type (core/lanes.hpp).
+    template <class V3, class T>
+    DEMMAT_ALWAYS_INLINE static V3 slide(const V3& /*f_static*/, const V3& /*viscous*/, const T& kt, const T& limit,
+                                         const V3& vt, V3& delta_t, const T& dt) {
+        const T slip = norm(vt), stored = norm(delta_t);
+        // eq 17's direction; none when there is neither slip nor spring
+        const V3 t = select_lazy(
+            slip > 0.0 && slip * dt > 1e-9 * stored, [&] { return vt / slip; },
+            [&] { return select_lazy(stored > 0.0, [&] { return delta_t / stored; }, [] { return V3{}; }); });
+        delta_t = select_lazy(kt > 0.0, [&] { return (limit / kt) * t; }, [] { return V3{}; });
         return -limit * t;
     }
 };

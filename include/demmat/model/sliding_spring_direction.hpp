@@ -15,6 +15,7 @@
 // viscous trial force like any other, so that those evaluations give the first step's force.
 // With k_t = 0 (no shear modulus) the spring stays empty.
 #include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 #include "demmat/core/vec3.hpp"
 
 namespace demmat {
@@ -22,10 +23,12 @@ namespace demmat {
 struct SpringDirectionSliding {
     static constexpr const char* name = "spring_direction";
 
-    DEMMAT_ALWAYS_INLINE static Vec3 slide(const Vec3& f_static, const Vec3& viscous, double kt, double limit, const Vec3& /*vt*/,
-                      Vec3& delta_t, double /*dt*/) {
-        const Vec3 f = (limit / norm(f_static)) * f_static;  // |f_static| > limit >= 0 here
-        delta_t = kt > 0.0 ? (-1.0 / kt) * (f + viscous) : Vec3{};
+    // Over any number type (core/lanes.hpp).
+    template <class V3, class T>
+    DEMMAT_ALWAYS_INLINE static V3 slide(const V3& f_static, const V3& viscous, const T& kt, const T& limit,
+                                         const V3& /*vt*/, V3& delta_t, const T& /*dt*/) {
+        const V3 f = (limit / norm(f_static)) * f_static;  // |f_static| > limit >= 0 here
+        delta_t = select_lazy(kt > 0.0, [&] { return (-1.0 / kt) * (f + viscous); }, [] { return V3{}; });
         return f;
     }
 };

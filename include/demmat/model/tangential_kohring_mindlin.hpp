@@ -31,6 +31,7 @@
 #include <cmath>
 
 #include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
@@ -70,33 +71,46 @@ struct SpringCoulombTangential {
         return 0.5 * before2 * p.kt_factor * p.g_eff * (c.contact_radius - a_old) / dt;
     }
 
-    // fn_abs: the load that caps friction. For the energy budget: viscous_out, the dashpot's
-    // force of a static contact (its power, viscous . v_t, is what it dissipates; zero while
-    // sliding), and friction_power, what sliding takes from the bodies' motion (the work of the
-    // force over the step less the energy the spring stores, 1/2 k_t |delta_t|^2 at this k_t), W.
-    DEMMAT_ALWAYS_INLINE static Vec3 force(const PairParams& p, const ContactKinematics& c, double fn_abs, const Vec3& vt,
-                      Vec3& delta_t, double dt, bool& sliding, Vec3& viscous_out, double& friction_power,
-                      double& spring_before2) {
+    // fn_abs: the load that caps friction. For the energy budget (for double only: the budget is
+    // measured by the scalar loop): viscous_out, the dashpot's force of a static contact (its
+    // power, viscous . v_t, is what it dissipates; zero while sliding), and friction_power, what
+    // sliding takes from the bodies' motion (the work of the force over the step less the energy
+    // the spring stores, 1/2 k_t |delta_t|^2 at this k_t), W. Over any number type
+    // (core/lanes.hpp: p and c a pair's PairParams and ContactKinematics, or their lanes');
+    // `active`: the lanes whose results are kept (lanes past a vector's count do not ask for the
+    // sliding branch), true for one contact. For double a contact that sticks returns before
+    // the sliding rule; for lanes the rule is computed when any kept lane slides, and each lane
+    // keeps its own branch's force and spring.
+    template <class P, class K, class T, class V3>
+    DEMMAT_ALWAYS_INLINE static V3 force(const P& p, const K& c, const T& fn_abs, const V3& vt, V3& delta_t,
+                                         const T& dt, mask_of<T>& sliding, V3& viscous_out, T& friction_power,
+                                         T& spring_before2, const mask_of<T>& active = mask_of<T>(true)) {
         turn_into_tangent_plane(delta_t, c.normal);
         delta_t += vt * dt;
 
-        const double kt = p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant;  // stiffness(), a given
-        const Vec3 viscous = p.gamma_t * c.m_eff * vt;
-        const Vec3 f_static = -kt * delta_t - viscous;
-        const double f_dynamic = p.friction * fn_abs;
-        if (norm2(f_static) <= f_dynamic * f_dynamic) {
-            sliding = false;
-            viscous_out = viscous;
-            friction_power = 0.0;
+        const T kt = p.kt_factor * p.g_eff * c.contact_radius + p.kt_constant;  // stiffness(), a given
+        const V3 viscous = p.gamma_t * c.m_eff * vt;
+        const V3 f_static = -kt * delta_t - viscous;
+        const T f_dynamic = p.friction * fn_abs;
+        const mask_of<T> stuck = norm2(f_static) <= f_dynamic * f_dynamic;
+        sliding = !stuck;
+        if (all_lanes(stuck || !active)) {
+            if constexpr (is_scalar<T>) {
+                viscous_out = viscous;
+                friction_power = 0.0;
+            }
             return f_static;
         }
-        sliding = true;
-        const double stored_before = norm2(delta_t - vt * dt);  // the spring before this increment
-        spring_before2 = stored_before;
-        const Vec3 f = Sliding::slide(f_static, viscous, kt, f_dynamic, vt, delta_t, dt);
-        viscous_out = Vec3{};
-        friction_power = dt > 0.0 ? -dot(f, vt) - 0.5 * kt * (norm2(delta_t) - stored_before) / dt : 0.0;
-        return f;
+        V3 slid = delta_t;
+        const V3 f = Sliding::slide(f_static, viscous, kt, f_dynamic, vt, slid, dt);
+        if constexpr (is_scalar<T>) {  // (stuck is false here)
+            const double stored_before = norm2(delta_t - vt * dt);  // the spring before this increment
+            spring_before2 = stored_before;
+            viscous_out = Vec3{};
+            friction_power = dt > 0.0 ? -dot(f, vt) - 0.5 * kt * (norm2(slid) - stored_before) / dt : 0.0;
+        }
+        delta_t = select(stuck, delta_t, slid);
+        return select(stuck, f_static, f);
     }
 };
 

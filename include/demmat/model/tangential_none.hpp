@@ -14,7 +14,7 @@ struct NoTangential {
     static double energy(const PairParams&, const ContactKinematics&, const Vec3&) { return 0.0; }
     static Vec3 force(const PairParams&, const ContactKinematics&, double /*fn_abs*/, const Vec3& /*vt*/,
                       Vec3& /*delta_t*/, double /*dt*/, bool& sliding, Vec3& viscous_out,
-                      double& friction_power, double& /*spring_before2*/) {
+                      double& friction_power, double& /*spring_before2*/, bool /*active*/ = true) {
         sliding = false;
         viscous_out = Vec3{};
         friction_power = 0.0;
