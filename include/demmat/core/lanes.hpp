@@ -7,17 +7,18 @@
 // that give its mask type (mask_of<T>: bool for double, a lane mask for vectors) with &&, ||
 // and !; and, found by argument-dependent lookup for a vector type and declared here for
 // double:
-//   select(m, a, b)        m ? a : b, lane by lane (both a and b are computed)
-//   select_lazy(m, a, b)   the same from two callables: for double only the chosen one is
-//                          called (a branch), for vectors both
+//   select(m, a, b)   m ? a : b, lane by lane (both a and b are computed)
 //   sqrt(x), abs(x)
-//   all_lanes(m)           whether m holds in every lane (m itself for double)
+//   all_lanes(m)      whether m holds in every lane (m itself for double)
 // A law written with these does each operation of its double form, in the same order, in
 // every lane: with no fused multiply-add (the engine is built with -ffp-contract=off) the lanes
 // give the double law's bits, which is what the pair kernel's tests check
 // (tests/test_pair_tile.cpp). Its branches are selects, so a lane computes both sides and keeps
-// one: an expression whose untaken side divides by zero is fine (no trapping), and a side that
-// is expensive for one contact goes in select_lazy.
+// one (an untaken side that divides by zero is fine: nothing traps). Where one side is
+// expensive and usually not wanted, `if (all_lanes(m)) return ...;` before it skips it: for
+// double that is the branch of the scalar code, for vectors it skips the side when no lane
+// wants it, and after it m is false for double, so the selects that follow fold away. A branch
+// that vectors would seldom take, and that costs them a test, is `if constexpr (is_scalar<T>)`.
 //
 // A 3-vector over T is vec3_t<T>: Vec3 for double, Lanes3<T> for vectors, with Vec3's
 // operations in Vec3's order of operations (a * s and s * a both compute a.x * s, as Vec3 does).
@@ -70,16 +71,6 @@ DEMMAT_ALWAYS_INLINE T abs(T x) {
 }
 DEMMAT_ALWAYS_INLINE bool all_lanes(bool m) { return m; }
 DEMMAT_ALWAYS_INLINE Vec3 select(bool m, const Vec3& a, const Vec3& b) { return m ? a : b; }
-
-template <class A, class B>
-DEMMAT_ALWAYS_INLINE auto select_lazy(bool m, const A& a, const B& b) {
-    return m ? a() : b();
-}
-template <class M, class A, class B>
-    requires(!std::same_as<M, bool>)
-DEMMAT_ALWAYS_INLINE auto select_lazy(const M& m, const A& a, const B& b) {
-    return select(m, a(), b());
-}
 
 // Vec3's operations on three lanes' numbers, each in Vec3's order of operations.
 template <class T>

@@ -36,14 +36,16 @@ struct ContactKinematics {
 template <class V3>
 DEMMAT_ALWAYS_INLINE void turn_into_tangent_plane(V3& spring, const V3& n) {
     const auto off_plane = dot(spring, n);
-    spring = select_lazy(
-        off_plane == 0.0, [&] { return spring; },
-        [&] {
-            const auto length2 = norm2(spring);
-            const V3 in_plane = spring - off_plane * n;
-            const auto in_plane2 = norm2(in_plane);
-            return select(in_plane2 > 0.0, in_plane * sqrt(length2 / in_plane2), in_plane);
-        });
+    const auto in_plane_already = off_plane == 0.0;
+    // one contact skips the rest (its selects then fold away); lanes do not test for it: a
+    // branch here made the pair kernel 5 % slower, and few vectors would take it
+    if constexpr (std::is_same_v<V3, Vec3>)
+        if (in_plane_already) return;
+    const auto length2 = norm2(spring);
+    const V3 in_plane = spring - off_plane * n;
+    const auto in_plane2 = norm2(in_plane);
+    spring = select(in_plane_already, spring,
+                    select(in_plane2 > 0.0, in_plane * sqrt(length2 / in_plane2), in_plane));
 }
 
 }  // namespace demmat

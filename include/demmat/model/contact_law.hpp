@@ -4,7 +4,9 @@
 //   F_ij = F_n,ij + F_t,ij,  and a rolling torque M_r beside it (none in the paper)
 // The composition is a type, chosen once per run (see law_choice.hpp), so the force loop is
 // compiled for it and makes no virtual call per contact. The same law serves particle pairs
-// and particle-wall contacts.
+// and particle-wall contacts. The slots' arithmetic and this composition are templates over a
+// number type (core/lanes.hpp): the scalar loop evaluates them on double, the vectorised pair
+// kernel (sim/pair_tile.cpp) on vectors of contacts, the same source.
 //
 // A contact's history record is history_width vectors, each slot's at its offset (the slots
 // declare how many they keep, slot.hpp): [0] the tangential displacement delta_t (eq 16), [1]
@@ -107,7 +109,7 @@ private:
     // The law from the elastic normal force on; load >= 0: the load that caps friction and
     // rolling resistance, else |F_n| (the paper's cap, eq 24)
     template <class P, class K, class T>
-    DEMMAT_ALWAYS_INLINE static BasicContactForce<T> resolve(const P& p, const K& c, const T& f_elastic, T load,
+    DEMMAT_ALWAYS_INLINE static BasicContactForce<T> resolve(const P& p, const K& c, const T& f_elastic, const T& load,
                                                              vec3_t<T>* history, const T& dt,
                                                              const mask_of<T>& active) {
         using V3 = vec3_t<T>;
@@ -125,13 +127,13 @@ private:
         out.elastic_normal = f_elastic;
         out.normal_velocity = vn;
         out.tangential_velocity = vt;
-        load = select(load >= 0.0, load, abs(fn));
-        out.force = fn * n + Tangential::force(p, c, load, vt, history[0], dt, out.sliding, out.tangential_viscous,
+        const T cap = select(load >= 0.0, load, abs(fn));
+        out.force = fn * n + Tangential::force(p, c, cap, vt, history[0], dt, out.sliding, out.tangential_viscous,
                                                out.friction_power, out.spring_before2, active);
         if constexpr (Rolling::has_torque) {
             static_assert(is_scalar<T>, "rolling resistance has no lanes");
             Vec3 no_spring;
-            out.torque = Rolling::torque(p, c, load, Normal::secant_stiffness(p, c),
+            out.torque = Rolling::torque(p, c, cap, Normal::secant_stiffness(p, c),
                                          Rolling::has_history ? history[rolling_slot] : no_spring, dt,
                                          out.rolling_power, out.rolling_before2);
         }

@@ -29,11 +29,13 @@ struct SlipVelocitySliding {
     DEMMAT_ALWAYS_INLINE static V3 slide(const V3& /*f_static*/, const V3& /*viscous*/, const T& kt, const T& limit,
                                          const V3& vt, V3& delta_t, const T& dt) {
         const T slip = norm(vt), stored = norm(delta_t);
-        // eq 17's direction; none when there is neither slip nor spring
-        const V3 t = select_lazy(
-            slip > 0.0 && slip * dt > 1e-9 * stored, [&] { return vt / slip; },
-            [&] { return select_lazy(stored > 0.0, [&] { return delta_t / stored; }, [] { return V3{}; }); });
-        delta_t = select_lazy(kt > 0.0, [&] { return (limit / kt) * t; }, [] { return V3{}; });
+        // eq 17's direction: v_t / |v_t|, else delta_t / |delta_t|, else none (one division of
+        // the chosen vector by its length)
+        const auto along_slip = slip > 0.0 && slip * dt > 1e-9 * stored;
+        const auto along_spring = !along_slip && stored > 0.0;
+        const V3 t = select(along_slip || along_spring,
+                            select(along_slip, vt, delta_t) / select(along_slip, slip, stored), V3{});
+        delta_t = select(kt > 0.0, (limit / kt) * t, V3{});
         return -limit * t;
     }
 };

@@ -28,7 +28,7 @@ struct SpringDirectionSliding {
     DEMMAT_ALWAYS_INLINE static V3 slide(const V3& f_static, const V3& viscous, const T& kt, const T& limit,
                                          const V3& /*vt*/, V3& delta_t, const T& /*dt*/) {
         const V3 f = (limit / norm(f_static)) * f_static;  // |f_static| > limit >= 0 here
-        delta_t = select_lazy(kt > 0.0, [&] { return (-1.0 / kt) * (f + viscous); }, [] { return V3{}; });
+        delta_t = select(kt > 0.0, (-1.0 / kt) * (f + viscous), V3{});
         return f;
     }
 };

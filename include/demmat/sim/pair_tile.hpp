@@ -18,12 +18,15 @@
 // did before, was half of a step at 10^5 particles: a third of the listed pairs do not touch,
 // and the stores were the bottleneck (docs/performance.md).
 //
-// The kernel does each operation of the scalar law in the scalar code's order, on IEEE doubles,
-// with no fused multiply-add (the engine is built with -ffp-contract=off), its branches as
-// selects: every lane's results are the scalar law's to the last bit, and the scatter adds them
+// The law in the kernel is the scalar law's source: the slots' arithmetic is written once over
+// a number type (core/lanes.hpp) and the kernel instantiates ContactLaw::evaluate on Highway
+// vectors (pair_tile.cpp). So each lane does each operation of the scalar law in the scalar
+// code's order, on IEEE doubles, with no fused multiply-add (the engine is built with
+// -ffp-contract=off), its branches as selects: every lane's results are the scalar law's to
+// the last bit, and the scatter adds them
 // in the same order, so a run's outputs do not depend on the kernel, nor on the CPU's vector
 // width (tests/test_pair_tile.cpp). The vector instructions are chosen at run time for the CPU
-// (Google Highway's dynamic dispatch: SSE4, AVX2, AVX-512 on x86; NEON, SVE on ARM), so a
+// (Google Highway's dynamic dispatch: SSE4, AVX2, AVX-512 on x86; NEON on ARM), so a
 // portable build runs as fast as a native one.
 #include <cstddef>
 #include <cstdint>

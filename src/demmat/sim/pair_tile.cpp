@@ -1,24 +1,42 @@
 // The vectorised pair kernel (pair_tile.hpp), compiled once per instruction set by Google
 // Highway (foreach_target.h re-includes this file for each target) and dispatched at run time.
 //
-// Each line mirrors an expression of the scalar code, in its order of operations, so that the
-// lanes give the scalar law's bits:
-//   geometry:   sim/contact_pass.hpp pair_geometry (eqs 1-8); a contact tile's kinematics
-//               are given (wall_geometry's, computed by the caller)
-//   normal:     model/normal_hertz.hpp (eq 20), model/damping_viscous.hpp (eq 21), ContactLaw's
-//               floor max(F_n, floor) as (F_n < floor ? floor : F_n), std::max's own rule
-//   tangential: model/contact_kinematics.hpp turn_into_tangent_plane,
-//               model/tangential_kohring_mindlin.hpp (eqs 16, 23-27), and the sliding rules
-//               model/sliding_slip_velocity.hpp (eq 17) and model/sliding_spring_direction.hpp
-// Scalar branches become selects that keep the untaken branch's input exactly (a spring with no
-// off-plane part keeps its bits, signed zeros included).
+// The law is the scalar law's own source: the slots' arithmetic is written over a number type
+// (core/lanes.hpp), and the kernel instantiates ContactLaw::evaluate (model/contact_law.hpp:
+// Hertz, model/normal_hertz.hpp, eq 20; viscous damping, model/damping_viscous.hpp, eq 21; the
+// floor max(F_n, floor); the Kohring-Mindlin spring, model/tangential_kohring_mindlin.hpp, eqs
+// 16 and 23-27, turn_into_tangent_plane of model/contact_kinematics.hpp, and either sliding
+// rule, model/sliding_slip_velocity.hpp, eq 17, or model/sliding_spring_direction.hpp) on
+// Wide, a Highway vector of doubles with those operations, each one Highway operation. The geometry
+// (PairLanes) mirrors sim/contact_pass.hpp's pair_geometry (eqs 1-8) line by line, in its order
+// of operations; a contact tile's kinematics are given (wall_geometry's, computed by the
+// caller). Branches are selects that keep the untaken branch's input exactly (a spring with no
+// off-plane part keeps its bits, signed zeros included), so every lane gives the scalar law's
+// bits.
+//
+// The laws' templates are defined outside this file's per-target region, so they are compiled
+// for the baseline instruction set and cannot inline Wide's operations on their own (forced
+// inlining of a target's function into a baseline one does not compile): Wide's operations are
+// ordinary inline functions of the target, and the kernels that evaluate the law are flattened
+// (HWY_FLATTEN), which inlines the law and the operations into them.
 #include <algorithm>
+
+// Wide holds a vector as a member, which the sizeless vectors of SVE and RISC-V cannot be: the
+// kernel is not compiled for them (an SVE CPU runs the NEON one).
+#ifndef HWY_DISABLED_TARGETS
+#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
+#endif
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "demmat/sim/pair_tile.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include "demmat/core/lanes.hpp"
+#include "demmat/model/contact_law.hpp"
+#include "demmat/model/damping_viscous.hpp"
+#include "demmat/model/normal_hertz.hpp"
+#include "demmat/model/tangential_kohring_mindlin.hpp"
 #include "demmat/sim/pair_tile.hpp"
 
 HWY_BEFORE_NAMESPACE();
@@ -26,119 +44,97 @@ namespace demmat {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The law on the lanes from their kinematics: normal n, overlap h, relative velocity v at the
-// contact point, contact radius a and effective mass. Reads the spring (hx, hy, hz) and leaves
-// the new one there; writes the force on i, |F|, n x F and the sliding flag.
-template <class D>
-HWY_INLINE void LawLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
-                         double dt, bool spring_direction, hn::Mask<D> active, hn::Vec<D> nx, hn::Vec<D> ny,
-                         hn::Vec<D> nz, hn::Vec<D> h, hn::Vec<D> vx, hn::Vec<D> vy, hn::Vec<D> vz, hn::Vec<D> a,
-                         hn::Vec<D> m_eff) {
+// at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU
+using Lanes16 = hn::CappedTag<double, 16>;
+static_assert(PairTile::capacity % 16 == 0);
+
+// A vector's lanes of a condition (the mask type of Wide).
+struct WideMask {
+    hn::Mask<Lanes16> m;
+    HWY_ATTR WideMask(hn::Mask<Lanes16> lanes) : m(lanes) {}
+    HWY_ATTR explicit WideMask(bool every) : m(hn::FirstN(Lanes16(), every ? hn::Lanes(Lanes16()) : 0)) {}
+    friend HWY_ATTR inline WideMask operator&&(const WideMask& a, const WideMask& b) { return hn::And(a.m, b.m); }
+    friend HWY_ATTR inline WideMask operator||(const WideMask& a, const WideMask& b) { return hn::Or(a.m, b.m); }
+    friend HWY_ATTR inline WideMask operator!(const WideMask& a) { return hn::Not(a.m); }
+    friend HWY_ATTR inline bool all_lanes(const WideMask& a) { return hn::AllTrue(Lanes16(), a.m); }
+};
+
+// A vector of doubles as a number type of the laws (core/lanes.hpp): each operation one
+// Highway operation, IEEE's in every lane, and no fused multiply-add; a double converts
+// implicitly (the laws' constants, broadcast).
+struct Wide {
+    using mask = WideMask;
+    hn::Vec<Lanes16> v;
+    HWY_ATTR Wide() : v(hn::Zero(Lanes16())) {}
+    HWY_ATTR Wide(double x) : v(hn::Set(Lanes16(), x)) {}  // NOLINT: implicit, as a double's constant
+    HWY_ATTR Wide(hn::Vec<Lanes16> lanes) : v(lanes) {}      // NOLINT
+    friend HWY_ATTR inline Wide operator+(const Wide& a, const Wide& b) { return hn::Add(a.v, b.v); }
+    friend HWY_ATTR inline Wide operator-(const Wide& a, const Wide& b) { return hn::Sub(a.v, b.v); }
+    friend HWY_ATTR inline Wide operator*(const Wide& a, const Wide& b) { return hn::Mul(a.v, b.v); }
+    friend HWY_ATTR inline Wide operator/(const Wide& a, const Wide& b) { return hn::Div(a.v, b.v); }
+    friend HWY_ATTR inline Wide operator-(const Wide& a) { return hn::Neg(a.v); }
+    friend HWY_ATTR inline WideMask operator<(const Wide& a, const Wide& b) { return hn::Lt(a.v, b.v); }
+    friend HWY_ATTR inline WideMask operator<=(const Wide& a, const Wide& b) { return hn::Le(a.v, b.v); }
+    friend HWY_ATTR inline WideMask operator>(const Wide& a, const Wide& b) { return hn::Gt(a.v, b.v); }
+    friend HWY_ATTR inline WideMask operator>=(const Wide& a, const Wide& b) { return hn::Ge(a.v, b.v); }
+    friend HWY_ATTR inline WideMask operator==(const Wide& a, const Wide& b) { return hn::Eq(a.v, b.v); }
+    friend HWY_ATTR inline Wide sqrt(const Wide& a) { return hn::Sqrt(a.v); }
+    friend HWY_ATTR inline Wide abs(const Wide& a) { return hn::Abs(a.v); }
+    friend HWY_ATTR inline Wide select(const WideMask& m, const Wide& a, const Wide& b) {
+        return hn::IfThenElse(m.m, a.v, b.v);
+    }
+};
+using Wide3 = Lanes3<Wide>;
+
+// A vector of contacts as the laws read them: the fields of ContactKinematics and PairParams
+// that the tiled laws use, under their names.
+struct WideKinematics {
+    Wide3 normal;  // n, towards i
+    Wide overlap, contact_radius, m_eff;
+    Wide3 velocity;  // of i relative to the partner at the contact
+};
+struct WideParams {
+    Wide e_eff, g_eff, gamma_n, gamma_t, friction, kt_factor, kt_constant, normal_force_floor;
+};
+
+// The laws the kernel evaluates (contact_pass.hpp's kTiledLaw), by their sliding rule.
+template <class Sliding>
+using TiledLaw = ContactLaw<HertzNormal, ViscousNormalDamping, SpringCoulombTangential<Sliding>, NoRolling>;
+
+// The law on lanes k.. of the tile from their kinematics: reads the springs (hx, hy, hz) and
+// leaves the new ones there; writes the force on i, |F|, n x F and the sliding flag. Lanes
+// outside `active` are computed and ignored.
+template <class Law>
+HWY_INLINE void LawOnLanes(double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform, double dt,
+                           const WideMask& active, const WideKinematics& c) {
     using T = PairTile;
-    using V = hn::Vec<D>;
-    const V zero = hn::Zero(d), step = hn::Set(d, dt);
-    const V four_thirds = hn::Set(d, 4.0 / 3.0), tiny = hn::Set(d, 1e-9), minus_one = hn::Set(d, -1.0);
-    const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-    const auto out = [&](T::Field f, V v) { hn::Store(v, d, base + f * T::stride + k); };
-    const auto param = [&](T::Field f) { return uniform ? hn::Set(d, uniform[f - T::e_eff]) : in(f); };
-    // ---- normal force (Hertz, viscous damping, the floor) ----
-    const V f_elastic = hn::Mul(hn::Mul(hn::Mul(four_thirds, param(T::e_eff)), a), h);
-    const V vn = hn::Add(hn::Add(hn::Mul(vx, nx), hn::Mul(vy, ny)), hn::Mul(vz, nz));
-    const V vtx = hn::Sub(vx, hn::Mul(nx, vn)), vty = hn::Sub(vy, hn::Mul(ny, vn)),
-            vtz = hn::Sub(vz, hn::Mul(nz, vn));
-    const V damping = hn::Mul(hn::Mul(hn::Neg(param(T::gamma_n)), m_eff), vn);
-    const V f_trial = hn::Add(f_elastic, damping);
-    const V floor = param(T::force_floor);
-    const V fn = hn::IfThenElse(hn::Lt(f_trial, floor), floor, f_trial);
-    const V load = hn::Abs(fn);
-    // ---- the spring: into the tangent plane, then the increment ----
-    V hx = in(T::hx), hy = in(T::hy), hz = in(T::hz);
-    {
-        const V off_plane = hn::Add(hn::Add(hn::Mul(hx, nx), hn::Mul(hy, ny)), hn::Mul(hz, nz));
-        const V length2 = hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz));
-        const V px = hn::Sub(hx, hn::Mul(nx, off_plane)), py = hn::Sub(hy, hn::Mul(ny, off_plane)),
-                pz = hn::Sub(hz, hn::Mul(nz, off_plane));
-        const V in_plane2 = hn::Add(hn::Add(hn::Mul(px, px), hn::Mul(py, py)), hn::Mul(pz, pz));
-        const V scale = hn::Sqrt(hn::Div(length2, in_plane2));
-        const auto rescale = hn::Gt(in_plane2, zero);
-        const auto keep = hn::Eq(off_plane, zero);
-        hx = hn::IfThenElse(keep, hx, hn::IfThenElse(rescale, hn::Mul(px, scale), px));
-        hy = hn::IfThenElse(keep, hy, hn::IfThenElse(rescale, hn::Mul(py, scale), py));
-        hz = hn::IfThenElse(keep, hz, hn::IfThenElse(rescale, hn::Mul(pz, scale), pz));
-    }
-    hx = hn::Add(hx, hn::Mul(vtx, step));
-    hy = hn::Add(hy, hn::Mul(vty, step));
-    hz = hn::Add(hz, hn::Mul(vtz, step));
-    const V kt = hn::Add(hn::Mul(hn::Mul(param(T::kt_factor), param(T::g_eff)), a), param(T::kt_constant));
-    const V viscous_scale = hn::Mul(param(T::gamma_t), m_eff);
-    const V visx = hn::Mul(vtx, viscous_scale), visy = hn::Mul(vty, viscous_scale),
-            visz = hn::Mul(vtz, viscous_scale);
-    const V minus_kt = hn::Neg(kt);
-    const V fsx = hn::Sub(hn::Mul(hx, minus_kt), visx), fsy = hn::Sub(hn::Mul(hy, minus_kt), visy),
-            fsz = hn::Sub(hn::Mul(hz, minus_kt), visz);
-    const V limit = hn::Mul(param(T::friction), load);
-    const V fs2 = hn::Add(hn::Add(hn::Mul(fsx, fsx), hn::Mul(fsy, fsy)), hn::Mul(fsz, fsz));
-    const auto stuck = hn::Le(fs2, hn::Mul(limit, limit));
-    // lanes whose results are discarded (apart, past the count) do not ask for the sliding branch
-    const auto stuck_or_idle = hn::Or(stuck, hn::Not(active));
-    const auto stiff = hn::Gt(kt, zero);
-    // ---- sliding: the rule's force of magnitude mu |F_n|, and its spring (skipped, with
-    // its divisions and roots, when every lane sticks: its results would be discarded) ----
-    V slx = zero, sly = zero, slz = zero, shx = zero, shy = zero, shz = zero;
-    if (hn::AllTrue(d, stuck_or_idle)) {
-    } else if (spring_direction) {
-        const V s = hn::Div(limit, hn::Sqrt(fs2));
-        slx = hn::Mul(fsx, s);
-        sly = hn::Mul(fsy, s);
-        slz = hn::Mul(fsz, s);
-        const V back = hn::Div(minus_one, kt);
-        shx = hn::IfThenElseZero(stiff, hn::Mul(hn::Add(slx, visx), back));
-        shy = hn::IfThenElseZero(stiff, hn::Mul(hn::Add(sly, visy), back));
-        shz = hn::IfThenElseZero(stiff, hn::Mul(hn::Add(slz, visz), back));
-    } else {
-        const V slip = hn::Sqrt(hn::Add(hn::Add(hn::Mul(vtx, vtx), hn::Mul(vty, vty)), hn::Mul(vtz, vtz)));
-        const V stored = hn::Sqrt(hn::Add(hn::Add(hn::Mul(hx, hx), hn::Mul(hy, hy)), hn::Mul(hz, hz)));
-        const auto along_slip = hn::And(hn::Gt(slip, zero), hn::Gt(hn::Mul(slip, step), hn::Mul(tiny, stored)));
-        const auto along_spring = hn::Gt(stored, zero);
-        const V tx = hn::IfThenElse(along_slip, hn::Div(vtx, slip), hn::IfThenElseZero(along_spring, hn::Div(hx, stored)));
-        const V ty = hn::IfThenElse(along_slip, hn::Div(vty, slip), hn::IfThenElseZero(along_spring, hn::Div(hy, stored)));
-        const V tz = hn::IfThenElse(along_slip, hn::Div(vtz, slip), hn::IfThenElseZero(along_spring, hn::Div(hz, stored)));
-        const V length = hn::Div(limit, kt);
-        shx = hn::IfThenElseZero(stiff, hn::Mul(tx, length));
-        shy = hn::IfThenElseZero(stiff, hn::Mul(ty, length));
-        shz = hn::IfThenElseZero(stiff, hn::Mul(tz, length));
-        const V minus_limit = hn::Neg(limit);
-        slx = hn::Mul(tx, minus_limit);
-        sly = hn::Mul(ty, minus_limit);
-        slz = hn::Mul(tz, minus_limit);
-    }
-    const V ftx = hn::IfThenElse(stuck, fsx, slx), fty = hn::IfThenElse(stuck, fsy, sly),
-            ftz = hn::IfThenElse(stuck, fsz, slz);
-    out(T::hx, hn::IfThenElse(stuck, hx, shx));
-    out(T::hy, hn::IfThenElse(stuck, hy, shy));
-    out(T::hz, hn::IfThenElse(stuck, hz, shz));
-    // ---- the force on i, |F|, n x F ----
-    const V fx = hn::Add(hn::Mul(nx, fn), ftx), fy = hn::Add(hn::Mul(ny, fn), fty), fz = hn::Add(hn::Mul(nz, fn), ftz);
-    out(T::fx, fx);
-    out(T::fy, fy);
-    out(T::fz, fz);
-    out(T::magnitude, hn::Sqrt(hn::Add(hn::Add(hn::Mul(fx, fx), hn::Mul(fy, fy)), hn::Mul(fz, fz))));
-    out(T::turn_x, hn::Sub(hn::Mul(ny, fz), hn::Mul(nz, fy)));
-    out(T::turn_y, hn::Sub(hn::Mul(nz, fx), hn::Mul(nx, fz)));
-    out(T::turn_z, hn::Sub(hn::Mul(nx, fy), hn::Mul(ny, fx)));
-    out(T::sliding, hn::IfThenElseZero(hn::Not(stuck), hn::Set(d, 1.0)));
+    const Lanes16 d;
+    const auto in = [&](T::Field f) { return Wide(hn::Load(d, base + f * T::stride + k)); };
+    const auto out = [&](T::Field f, const Wide& v) { hn::Store(v.v, d, base + f * T::stride + k); };
+    const auto param = [&](T::Field f) { return uniform ? Wide(uniform[f - T::e_eff]) : in(f); };
+    const WideParams p{param(T::e_eff),    param(T::g_eff),     param(T::gamma_n),     param(T::gamma_t),
+                       param(T::friction), param(T::kt_factor), param(T::kt_constant), param(T::force_floor)};
+    Wide3 spring{in(T::hx), in(T::hy), in(T::hz)};
+    const BasicContactForce<Wide> f = Law::evaluate(p, c, &spring, Wide(dt), active);
+    out(T::hx, spring.x), out(T::hy, spring.y), out(T::hz, spring.z);
+    // what the scalar loop does with its ContactForce: |F| and n x F
+    out(T::fx, f.force.x), out(T::fy, f.force.y), out(T::fz, f.force.z);
+    out(T::magnitude, norm(f.force));
+    const Wide3 turn = cross(c.normal, f.force);
+    out(T::turn_x, turn.x), out(T::turn_y, turn.y), out(T::turn_z, turn.z);
+    out(T::sliding, select(f.sliding, Wide(1.0), Wide(0.0)));
 }
 
 // A vector of touching pairs from their inputs (the differences x_i - x_j and v_i - v_j, the
 // spins, radii and masses; the springs are in the tile): the geometry (pair_geometry, after its
 // contact test, which filter_touching made), then the law. Lanes outside `valid` are computed
 // and ignored.
-template <class D>
+template <class Law, class D>
 HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const double* HWY_RESTRICT uniform,
-                          double lever_fraction, double dt, bool spring_direction, hn::Vec<D> dx, hn::Vec<D> dy,
-                          hn::Vec<D> dz, hn::Vec<D> dvx, hn::Vec<D> dvy, hn::Vec<D> dvz, hn::Vec<D> wix,
-                          hn::Vec<D> wiy, hn::Vec<D> wiz, hn::Vec<D> wjx, hn::Vec<D> wjy, hn::Vec<D> wjz,
-                          hn::Vec<D> ri, hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj, hn::Mask<D> valid) {
+                          double lever_fraction, double dt, hn::Vec<D> dx, hn::Vec<D> dy, hn::Vec<D> dz,
+                          hn::Vec<D> dvx, hn::Vec<D> dvy, hn::Vec<D> dvz, hn::Vec<D> wix, hn::Vec<D> wiy,
+                          hn::Vec<D> wiz, hn::Vec<D> wjx, hn::Vec<D> wjy, hn::Vec<D> wjz, hn::Vec<D> ri,
+                          hn::Vec<D> rj, hn::Vec<D> mi, hn::Vec<D> mj, hn::Mask<D> valid) {
     using T = PairTile;
     using V = hn::Vec<D>;
     const V one = hn::Set(d, 1.0);
@@ -163,7 +159,8 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
     const V r_eff = hn::Mul(hn::Mul(hn::Mul(ri, rj), msum), inv);
     const V m_eff = hn::Mul(hn::Mul(hn::Mul(mi, mj), reach), inv);
     const V a = hn::Sqrt(hn::Mul(r_eff, h));
-    LawLanes(d, base, k, uniform, dt, spring_direction, valid, nx, ny, nz, h, vx, vy, vz, a, m_eff);
+    LawOnLanes<Law>(base, k, uniform, dt, WideMask(valid),
+                    WideKinematics{Wide3{nx, ny, nz}, h, a, m_eff, Wide3{vx, vy, vz}});
     out(T::lever_i, lever_i);
     out(T::lever_j, lever_j);
     out(T::overlap, h);
@@ -181,11 +178,6 @@ HWY_INLINE void PairLanes(D d, double* HWY_RESTRICT base, std::size_t k, const d
 #elif HWY_TARGET == HWY_AVX2
 #define DEMMAT_LANE_LOADS_AVX2 1
 #endif
-
-// at most 16 lanes (AVX-512 has 8): a tile holds a whole number of vectors on any CPU, a
-// scalable one (SVE, RVV) of any length included
-using Lanes16 = hn::CappedTag<double, 16>;
-static_assert(PairTile::capacity % 16 == 0);
 
 // The packed rows' loads (Spheres, Motions): with AVX-512 and AVX2 each lane's four doubles are
 // one aligned load and the lanes are transposed in registers, where a gather loads a double at a
@@ -373,9 +365,10 @@ std::uint32_t FilterTouching(const PairSources& src, const std::uint32_t* HWY_RE
 // The first `count` queued pairs: the rest of their inputs gathered straight from the particle
 // arrays (no copy into the tile), the outputs in the tile, the new springs in hx, hy, hz. The
 // queue's lanes past count up to the next vector must name valid slots.
-void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const PairQueue* HWY_RESTRICT queue,
-                    std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
-                    bool spring_direction) {
+template <class Law>
+HWY_FLATTEN void EvaluateQueuedFor(double* HWY_RESTRICT base, const PairSources& src,
+                                   const PairQueue* HWY_RESTRICT queue, std::size_t count,
+                                   const double* HWY_RESTRICT uniform, double lever_fraction, double dt) {
     using T = PairTile;
     const Lanes16 d;
     const hn::RebindToSigned<decltype(d)> di;
@@ -391,25 +384,44 @@ void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const Pai
         V vix, viy, viz, mi, wix, wiy, wiz, vjx, vjy, vjz, mj, wjx, wjy, wjz;
         Motions(d, src.motion, q.i + k, hn::ShiftLeft<3>(i), vix, viy, viz, mi, wix, wiy, wiz);
         Motions(d, src.motion, q.j + k, hn::ShiftLeft<3>(j), vjx, vjy, vjz, mj, wjx, wjy, wjz);
-        PairLanes(d, base, k, uniform, lever_fraction, dt, spring_direction, hn::Load(d, q.dx + k),
-                  hn::Load(d, q.dy + k), hn::Load(d, q.dz + k), hn::Sub(vix, vjx), hn::Sub(viy, vjy),
-                  hn::Sub(viz, vjz), wix, wiy, wiz, wjx, wjy, wjz, hn::Load(d, q.ri + k), hn::Load(d, q.rj + k),
-                  mi, mj, hn::FirstN(d, count - k));
+        PairLanes<Law>(d, base, k, uniform, lever_fraction, dt, hn::Load(d, q.dx + k), hn::Load(d, q.dy + k),
+                       hn::Load(d, q.dz + k), hn::Sub(vix, vjx), hn::Sub(viy, vjy), hn::Sub(viz, vjz), wix, wiy,
+                       wiz, wjx, wjy, wjz, hn::Load(d, q.ri + k), hn::Load(d, q.rj + k), mi, mj,
+                       hn::FirstN(d, count - k));
     }
+}
+
+void EvaluateQueued(double* HWY_RESTRICT base, const PairSources& src, const PairQueue* HWY_RESTRICT queue,
+                    std::size_t count, const double* HWY_RESTRICT uniform, double lever_fraction, double dt,
+                    bool spring_direction) {
+    if (spring_direction)
+        EvaluateQueuedFor<TiledLaw<SpringDirectionSliding>>(base, src, queue, count, uniform, lever_fraction, dt);
+    else
+        EvaluateQueuedFor<TiledLaw<SlipVelocitySliding>>(base, src, queue, count, uniform, lever_fraction, dt);
 }
 
 // Contacts whose kinematics the caller computed (sphere-wall: sim/contact_pass.hpp
 // wall_geometry): the law only.
-void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform, double dt,
-                         bool spring_direction) {
+template <class Law>
+HWY_FLATTEN void EvaluateContactTileFor(double* HWY_RESTRICT base, std::size_t count,
+                                        const double* HWY_RESTRICT uniform, double dt) {
     using T = PairTile;
     const Lanes16 d;
     const std::size_t lanes = hn::Lanes(d);
     for (std::size_t k = 0; k < count; k += lanes) {
-        const auto in = [&](T::Field f) { return hn::Load(d, base + f * T::stride + k); };
-        LawLanes(d, base, k, uniform, dt, spring_direction, hn::FirstN(d, count - k), in(T::nx), in(T::ny),
-                 in(T::nz), in(T::overlap), in(T::vx), in(T::vy), in(T::vz), in(T::contact_radius), in(T::m_eff));
+        const auto in = [&](T::Field f) { return Wide(hn::Load(d, base + f * T::stride + k)); };
+        LawOnLanes<Law>(base, k, uniform, dt, WideMask(hn::FirstN(d, count - k)),
+                        WideKinematics{Wide3{in(T::nx), in(T::ny), in(T::nz)}, in(T::overlap), in(T::contact_radius),
+                                       in(T::m_eff), Wide3{in(T::vx), in(T::vy), in(T::vz)}});
     }
+}
+
+void EvaluateContactTile(double* HWY_RESTRICT base, std::size_t count, const double* HWY_RESTRICT uniform, double dt,
+                         bool spring_direction) {
+    if (spring_direction)
+        EvaluateContactTileFor<TiledLaw<SpringDirectionSliding>>(base, count, uniform, dt);
+    else
+        EvaluateContactTileFor<TiledLaw<SlipVelocitySliding>>(base, count, uniform, dt);
 }
 
 // `count` consecutive entries of a plane wall's list from first_entry (particle slots slot[]):
