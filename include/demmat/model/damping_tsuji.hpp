@@ -12,9 +12,8 @@
 // -gamma_n m_ij v_n with gamma_n = 2 zeta sqrt(k_n / m_ij) set for each contact, so that every
 // particle pair, whatever its radii and masses, rebounds with e).
 // The max(0, ...) and the h > 0 guard are LAMMPS's (gran_damping_tsuji_prefactor).
-#include <algorithm>
-#include <cmath>
-
+#include "demmat/core/inline.hpp"
+#include "demmat/core/lanes.hpp"
 #include "demmat/model/contact_kinematics.hpp"
 #include "demmat/model/material.hpp"
 
@@ -23,10 +22,14 @@ namespace demmat {
 struct TsujiNormalDamping {
     static constexpr const char* name = "tsuji";
     // f_elastic: the elastic normal force of this contact; vn = v_ij . n_ij (negative while
-    // approaching). Returns the signed force component along n_ij.
-    static double force(const PairParams& p, const ContactKinematics& c, double f_elastic, double vn) {
-        const double secant = c.overlap > 0.0 ? std::max(0.0, c.m_eff * f_elastic / c.overlap) : 0.0;
-        return -p.damping_alpha * std::sqrt(secant) * vn;
+    // approaching). Returns the signed force component along n_ij. Over any number type
+    // (core/lanes.hpp: p and c a pair's PairParams and ContactKinematics, or their lanes');
+    // max(0, x) is std::max's rule, 0 < x ? x : 0.
+    template <class P, class K, class T>
+    DEMMAT_ALWAYS_INLINE static T force(const P& p, const K& c, const T& f_elastic, const T& vn) {
+        const T ratio = c.m_eff * f_elastic / c.overlap;
+        const T secant = select(c.overlap > 0.0, select(0.0 < ratio, ratio, T(0.0)), T(0.0));
+        return -p.damping_alpha * sqrt(secant) * vn;
     }
 };
 
