@@ -44,6 +44,33 @@ PairParams mix(const Material& a, const Material& b) {
     return p;
 }
 
+namespace {
+
+template <class S>
+concept ChecksValues = requires(const double* v) {
+    { S::check_values(v) } -> std::convertible_to<std::string>;
+};
+
+// The first complaint of a slot's check_values about its values among `values` (the law values
+// of a material or a pair), for the slots of Tuple that declare one and whose values are all given.
+template <class Tuple, std::size_t K = 0>
+std::string slot_value_error(const double* values) {
+    if constexpr (K == std::tuple_size_v<Tuple>) {
+        return {};
+    } else {
+        using S = std::tuple_element_t<K, Tuple>;
+        if constexpr (ChecksValues<S>) {
+            const double* own = values + law_value_offset<S>;
+            const bool all = std::none_of(own, own + slot_parameters<S>().size(), [](double x) { return std::isnan(x); });
+            if (all)
+                if (auto err = S::check_values(own); !err.empty()) return err;
+        }
+        return slot_value_error<Tuple, K + 1>(values);
+    }
+}
+
+}  // namespace
+
 std::string validate(const MaterialDef& d) {
     if (!(d.youngs_modulus > 0) || !std::isfinite(d.youngs_modulus))
         return fmt::format("Young's modulus E must be a positive number of Pa, got {}", d.youngs_modulus);
@@ -92,28 +119,10 @@ std::string validate(const MaterialDef& d) {
         if (auto err = check_law_values(pr.law_values, fmt::format(" against '{}'", pr.partner)); !err.empty())
             return err;
     // and each slot's own rule between its values (a slot's check_values), where all are given
-    std::string slot_error;
-    const auto check_slot_values = [&](const auto& values, const std::string& against) {
-        std::apply(
-            [&](auto... slot) {
-                (
-                    [&] {
-                        using S = decltype(slot);
-                        if constexpr (requires(const double* v) { S::check_values(v); }) {
-                            const double* own = values.data() + law_value_offset<S>;
-                            const bool all = std::none_of(own, own + slot_parameters<S>().size(),
-                                                          [](double x) { return std::isnan(x); });
-                            if (all && slot_error.empty())
-                                if (auto err = S::check_values(own); !err.empty()) slot_error = err + against;
-                        }
-                    }(),
-                    ...);
-            },
-            RegisteredSlots{});
-    };
-    check_slot_values(d.law_values, "");
-    for (const auto& pr : d.pair_restitution) check_slot_values(pr.law_values, fmt::format(" (against '{}')", pr.partner));
-    if (!slot_error.empty()) return slot_error;
+    if (auto err = slot_value_error<RegisteredSlots>(d.law_values.data()); !err.empty()) return err;
+    for (const auto& pr : d.pair_restitution)
+        if (auto err = slot_value_error<RegisteredSlots>(pr.law_values.data()); !err.empty())
+            return fmt::format("{} (against '{}')", err, pr.partner);
     for (const auto& pr : d.pair_restitution)
         if (pr.gamma_n >= 0 && !(pr.restitution < 0))
             return fmt::format("give either e or gamma_n against '{}', not both", pr.partner);
